@@ -1,0 +1,15 @@
+# app: the `saae` command line (always) and `saae-studio` (with SAAE_BUILD_STUDIO).
+# The commands live in a library so that tests can call them in-process.
+file(GLOB SAAE_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cmd_*.cpp)
+add_library(saae_cli STATIC ${SAAE_CLI_SOURCES} commands.cpp)
+target_link_libraries(saae_cli PUBLIC saae_core CLI11::CLI11)
+if(SAAE_BUILD_STUDIO)
+  target_link_libraries(saae_cli PUBLIC saae_render)
+  target_compile_definitions(saae_cli PUBLIC SAAE_HAVE_RENDER=1)
+endif()
+saae_warnings(saae_cli)
+saae_optimise(saae_cli)
+
+add_executable(saae saae_main.cpp)
+target_link_libraries(saae PRIVATE saae_cli)
+saae_warnings(saae)

@@ -1,0 +1,31 @@
+// app/commands.h: the subcommands of the `saae` command line.
+//
+// Each command is a free function taking its own argv (argv[0] is the
+// command's name) and returning the process exit code: 0 on success, 1 on bad
+// input (after printing a message on stderr), 2 on a usage error. Each one
+// builds its own CLI11 parser, so `saae CMD --help` describes CMD alone.
+// The table lives in commands.cpp; add a line there for a new command.
+#pragma once
+
+#include <span>
+#include <string_view>
+
+namespace saae::app {
+
+using CommandFn = int (*)(int argc, char** argv);
+
+struct Command {
+  std::string_view name;
+  std::string_view summary;
+  CommandFn run;
+};
+
+std::span<const Command> commands();
+
+// `saae bench WHAT`: the benchmarks, dispatched by cmd_bench.
+std::span<const Command> benchmarks();
+
+// The commands, one per file (app/cmd_*.cpp).
+int cmd_bench(int argc, char** argv);
+
+}  // namespace saae::app

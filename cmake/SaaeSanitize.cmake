@@ -1,0 +1,16 @@
+# SAAE_SANITIZE=address|undefined|address+undefined|thread applies the
+# sanitizer to every target, with frame pointers for readable stacks.
+if(SAAE_SANITIZE)
+  string(REPLACE "+" ";" _saae_sans "${SAAE_SANITIZE}")
+  set(_saae_flags "")
+  foreach(s IN LISTS _saae_sans)
+    if(NOT s MATCHES "^(address|undefined|thread)$")
+      message(FATAL_ERROR "SAAE_SANITIZE: unknown sanitizer '${s}'")
+    endif()
+    list(APPEND _saae_flags "-fsanitize=${s}")
+  endforeach()
+  list(APPEND _saae_flags -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  add_compile_options(${_saae_flags})
+  add_link_options(${_saae_flags})
+  message(STATUS "SAAE: sanitizers ${SAAE_SANITIZE}")
+endif()

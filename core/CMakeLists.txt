@@ -1,0 +1,10 @@
+# core: motion data, BVH, features, datasets, the SAAE model, training,
+# evaluation and model files. Eigen, std, nlohmann-json and tinygltf only:
+# never GL, GLFW or ImGui (test_core links this library alone).
+file(GLOB SAAE_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+add_library(saae_core STATIC ${SAAE_CORE_SOURCES})
+target_include_directories(saae_core PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(saae_core PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX nlohmann_json::nlohmann_json)
+target_compile_definitions(saae_core PUBLIC EIGEN_MPL2_ONLY)
+saae_warnings(saae_core)
+saae_optimise(saae_core)

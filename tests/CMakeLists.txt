@@ -1,0 +1,25 @@
+# Tests: one Catch2 binary per layer. test_core links saae_core alone, which
+# proves that core needs no GL, GLFW or ImGui. Each TEST_CASE becomes a CTest
+# test (catch_discover_tests), so `ctest -R parity` runs the parity test.
+include(Catch)
+add_library(saae_test_main STATIC test_main.cpp)
+target_link_libraries(saae_test_main PUBLIC Catch2::Catch2)
+target_compile_definitions(saae_test_main PUBLIC
+  SAAE_SHARED_DIR="${SAAE_SHARED_DIR}"
+  SAAE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  SAAE_BINARY_DIR="${PROJECT_BINARY_DIR}")
+
+function(saae_test_binary name dir)
+  file(GLOB _srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/*.cpp)
+  add_executable(${name} ${_srcs})
+  target_link_libraries(${name} PRIVATE saae_test_main ${ARGN})
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tests)
+  saae_warnings(${name})
+  saae_optimise(${name})
+  catch_discover_tests(${name} TEST_PREFIX "${dir}:" DISCOVERY_TIMEOUT 60
+                       WORKING_DIRECTORY ${PROJECT_BINARY_DIR})
+endfunction()
+
+saae_test_binary(test_core core saae_core)
+saae_test_binary(test_app app saae_cli)
