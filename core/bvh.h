@@ -1,0 +1,47 @@
+// core/bvh.h: BVH import and export.
+//
+// The importer reads the dialects real exporters write (any channel count and
+// order per joint, position channels below the root, CRLF or LF, End Site or
+// not) from a whole-file buffer with std::from_chars, and refuses a malformed
+// file with "file:line:col: message" without returning anything partial.
+// The exporter writes the conventional layout every reader agrees on.
+#pragma once
+
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "core/motion.h"
+
+namespace saae {
+
+struct BvhReadOptions {
+  // Strict (default): fewer frame lines than `Frames:` declares is an error.
+  // Lenient: keep the complete frames that are there, with a warning.
+  bool lenient = false;
+};
+
+struct BvhReadResult {
+  Motion motion;
+  std::vector<std::string> warnings;  // e.g. "file:140:1: 3 frame lines beyond Frames: 120 ignored"
+};
+
+// Parse BVH text; `name` is used in messages (usually the path).
+BvhReadResult parse_bvh(std::string_view text, const std::string& name,
+                        const BvhReadOptions& options = {});
+// Read and parse a file. Throws saae::Error on any failure.
+BvhReadResult load_bvh(const std::string& path, const BvhReadOptions& options = {});
+
+struct BvhWriteResult {
+  std::string text;
+  std::vector<std::string> warnings;  // e.g. a non-root translation that varies over frames
+};
+
+// The conventional layout: position channels on the root only, three rotation
+// channels elsewhere in each joint's own order, constant per-joint
+// translations folded into OFFSET.
+BvhWriteResult write_bvh(const Motion& motion);
+// write_bvh to a file, atomically. Returns the warnings.
+std::vector<std::string> save_bvh(const std::string& path, const Motion& motion);
+
+}  // namespace saae
