@@ -7,14 +7,18 @@ namespace saae::app {
 // Function-local constant tables: no registration through static
 // initialisers, so the order here is the order `saae --help` lists.
 std::span<const Command> commands() {
-  static constexpr std::array<Command, 1> table{{
+  static constexpr std::array<Command, 3> table{{
+      {"info", "Describe a BVH file (joints, frames, rate; --json)", cmd_info},
+      {"convert", "Convert a BVH file to the conventional layout (--fps resamples)", cmd_convert},
       {"bench", "Benchmarks (saae bench --help lists them)", cmd_bench},
   }};
   return table;
 }
 
 std::span<const Command> benchmarks() {
-  static constexpr std::array<Command, 0> table{};
+  static constexpr std::array<Command, 1> table{{
+      {"io", "BVH parse speed over a folder (--data DIR)", cmd_bench_io},
+  }};
   return table;
 }
 

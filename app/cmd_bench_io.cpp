@@ -1,0 +1,99 @@
+// saae bench io --data DIR: BVH parsing speed. Every .bvh under DIR is read
+// into memory first; the parse of those buffers is timed on its own (the
+// figure the parser is judged by) and read + parse is reported beside it.
+#include <CLI/CLI.hpp>
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "app/commands.h"
+#include "core/atomic_file.h"
+#include "core/bvh.h"
+#include "core/error.h"
+
+namespace saae::app {
+
+int cmd_bench_io(int argc, char** argv) {
+  CLI::App cli{"Time BVH parsing of every .bvh under a folder (from memory buffers)."};
+  cli.name("saae bench io");
+  std::string dir;
+  bool json = false;
+  int repeat = 3;
+  cli.add_option("--data", dir, "Folder searched recursively for .bvh files")->required();
+  cli.add_flag("--json", json, "Print the figures as JSON");
+  cli.add_option("--repeat", repeat, "Parse every buffer this many times; the fastest pass counts")
+      ->check(CLI::Range(1, 1000));
+  try {
+    cli.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return cli.exit(e) == 0 ? 0 : 2;
+  }
+  using clock = std::chrono::steady_clock;
+  auto seconds = [](clock::time_point a, clock::time_point b) {
+    return std::chrono::duration<double>(b - a).count();
+  };
+  std::vector<std::string> paths;
+  std::error_code ec;
+  if (!std::filesystem::is_directory(dir, ec)) {
+    std::fprintf(stderr, "saae bench io: error: %s is not a folder\n", dir.c_str());
+    return 1;
+  }
+  for (auto it = std::filesystem::recursive_directory_iterator(dir, ec);
+       !ec && it != std::filesystem::recursive_directory_iterator(); it.increment(ec))
+    if (it->is_regular_file() && it->path().extension() == ".bvh") paths.push_back(it->path().string());
+  std::sort(paths.begin(), paths.end());
+  if (paths.empty()) {
+    std::fprintf(stderr, "saae bench io: error: no .bvh files under %s\n", dir.c_str());
+    return 1;
+  }
+  std::vector<std::string> buffers;
+  size_t bytes = 0;
+  long long frames = 0;
+  double read_s = 0, best_parse = 1e300, first_parse = 0;
+  try {
+    const auto t0 = clock::now();
+    for (const auto& p : paths) {
+      buffers.push_back(read_file(p));
+      bytes += buffers.back().size();
+    }
+    read_s = seconds(t0, clock::now());
+    for (int rep = 0; rep < repeat; ++rep) {
+      long long n = 0;
+      const auto t1 = clock::now();
+      for (size_t i = 0; i < buffers.size(); ++i) n += parse_bvh(buffers[i], paths[i]).motion.frames;
+      const double s = seconds(t1, clock::now());
+      if (rep == 0) first_parse = s;
+      best_parse = std::min(best_parse, s);
+      frames = n;
+    }
+  } catch (const Error& e) {
+    std::fprintf(stderr, "saae bench io: error: %s\n", e.what());
+    return 1;
+  }
+  const double mb = static_cast<double>(bytes) / 1e6;
+  const double read_parse = read_s + first_parse;
+  if (json) {
+    nlohmann::json j;
+    j["files"] = paths.size();
+    j["bytes"] = bytes;
+    j["frames"] = frames;
+    j["repeat"] = repeat;
+    j["seconds"] = best_parse;
+    j["mb_per_s"] = mb / best_parse;
+    j["read_seconds"] = read_s;
+    j["read_parse_seconds"] = read_parse;
+    j["read_parse_mb_per_s"] = mb / read_parse;
+    std::printf("%s\n", j.dump(2).c_str());
+  } else {
+    std::printf("%zu files, %.1f MB, %lld frames\n", paths.size(), mb, frames);
+    std::printf("parse: %.3f s (best of %d), %.1f MB/s\n", best_parse, repeat, mb / best_parse);
+    std::printf("read + parse: %.3f s, %.1f MB/s\n", read_parse, mb / read_parse);
+  }
+  return 0;
+}
+
+}  // namespace saae::app

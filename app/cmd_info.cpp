@@ -1,0 +1,73 @@
+// saae info FILE.bvh: what a BVH file holds (joint tree, frames, rate,
+// channels), as text for a person or as JSON for scripts.
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "app/commands.h"
+#include "core/bvh.h"
+#include "core/error.h"
+
+namespace saae::app {
+
+int cmd_info(int argc, char** argv) {
+  CLI::App cli{"Describe a BVH file: joint tree, frames, frame rate, channels."};
+  cli.name("saae info");
+  std::string path;
+  bool json = false;
+  BvhReadOptions options;
+  cli.add_option("FILE", path, "BVH file")->required();
+  cli.add_flag("--json", json, "Print JSON (joints, frames, frame_time, channels, root, rotation_orders)");
+  cli.add_flag("--lenient", options.lenient, "Keep the complete frames of a truncated file");
+  try {
+    cli.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return cli.exit(e) == 0 ? 0 : 2;
+  }
+  BvhReadResult r;
+  try {
+    r = load_bvh(path, options);
+  } catch (const Error& e) {
+    std::fprintf(stderr, "saae info: error: %s\n", e.what());
+    return 1;
+  }
+  const Motion& m = r.motion;
+  const Skeleton& sk = m.skeleton;
+  for (const auto& w : r.warnings) std::fprintf(stderr, "saae info: warning: %s\n", w.c_str());
+  if (json) {
+    nlohmann::json j;
+    j["file"] = path;
+    j["joints"] = sk.joint_count();
+    j["frames"] = m.frames;
+    j["frame_time"] = m.frame_time;
+    j["fps"] = m.fps();
+    j["duration"] = m.duration();
+    j["channels"] = sk.channel_count();
+    j["root"] = sk.joints[0].name;
+    nlohmann::json orders = nlohmann::json::array();
+    for (int i = 0; i < sk.joint_count(); ++i) orders.push_back(sk.rotation_order_name(i));
+    j["rotation_orders"] = orders;
+    j["warnings"] = r.warnings;
+    std::printf("%s\n", j.dump(2).c_str());
+    return 0;
+  }
+  std::printf("%s\n", path.c_str());
+  std::vector<int> depth(sk.joint_count(), 0);
+  for (int i = 0; i < sk.joint_count(); ++i) {
+    const Joint& jt = sk.joints[i];
+    if (jt.parent >= 0) depth[i] = depth[jt.parent] + 1;
+    std::string ch;
+    for (Channel c : jt.channels) ch += std::string(" ") + channel_name(c);
+    std::printf("  %*s%s  (%zu channels:%s)%s\n", depth[i] * 2, "", jt.name.c_str(), jt.channels.size(),
+                ch.c_str(), jt.has_end_site ? " + End Site" : "");
+  }
+  std::printf("joints: %d, channels: %d\n", sk.joint_count(), sk.channel_count());
+  std::printf("frames: %d, frame time: %g s (%.3f fps), duration: %.3f s\n", m.frames, m.frame_time,
+              m.fps(), m.duration());
+  std::printf("warnings: %zu\n", r.warnings.size());
+  for (const auto& w : r.warnings) std::printf("  %s\n", w.c_str());
+  return 0;
+}
+
+}  // namespace saae::app
