@@ -19,11 +19,14 @@ int cmd_convert(int argc, char** argv) {
   std::string in, out;
   float fps = 0;
   BvhReadOptions options;
+  BvhWriteOptions write_options;
   cli.add_option("IN", in, "BVH file to read")->required();
   cli.add_option("OUT", out, "BVH file to write")->required();
   cli.add_option("--fps", fps, "Resample to this frame rate (slerp rotations, lerp translations)")
       ->check(CLI::PositiveNumber);
   cli.add_flag("--lenient", options.lenient, "Keep the complete frames of a truncated file");
+  cli.add_flag("--keep-positions", write_options.keep_varying_positions,
+               "Keep position channels on non-root joints whose translation varies (lossless)");
   try {
     cli.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -33,7 +36,7 @@ int cmd_convert(int argc, char** argv) {
     BvhReadResult r = load_bvh(in, options);
     for (const auto& w : r.warnings) std::fprintf(stderr, "saae convert: warning: %s\n", w.c_str());
     Motion m = fps > 0 ? resample(r.motion, fps) : std::move(r.motion);
-    for (const auto& w : save_bvh(out, m))
+    for (const auto& w : save_bvh(out, m, write_options))
       std::fprintf(stderr, "saae convert: warning: %s: %s\n", out.c_str(), w.c_str());
     std::printf("%s -> %s: %d joints, %d frames at %.3f fps\n", in.c_str(), out.c_str(), m.joint_count(),
                 m.frames, m.fps());

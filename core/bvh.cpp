@@ -508,7 +508,7 @@ bool translation_varies(const Motion& m, int j) {
 
 }  // namespace
 
-BvhWriteResult write_bvh(const Motion& m) {
+BvhWriteResult write_bvh(const Motion& m, const BvhWriteOptions& options) {
   BvhWriteResult result;
   const Skeleton& sk = m.skeleton;
   const int J = sk.joint_count();
@@ -518,13 +518,18 @@ BvhWriteResult write_bvh(const Motion& m) {
   // readers that replace it then agree); other joints get their constant
   // translation.
   std::vector<Eigen::Vector3f> offsets(J);
+  std::vector<char> positions(J, 0);  // joints written with position channels
   for (int j = 0; j < J; ++j) {
     if (sk.joints[j].parent < 0) {
       offsets[j] = Eigen::Vector3f::Zero();
+      positions[j] = 1;
       continue;
     }
     offsets[j] = m.frames > 0 ? m.translation(0, j) : sk.joints[j].offset;
-    if (translation_varies(m, j))
+    if (!translation_varies(m, j)) continue;
+    if (options.keep_varying_positions)
+      positions[j] = 1;
+    else
       result.warnings.push_back("joint '" + sk.joints[j].name +
                                 "': its translation varies over frames; BVH export keeps position "
                                 "channels on the root only, so its first frame's value is written as "
@@ -576,7 +581,7 @@ BvhWriteResult write_bvh(const Motion& m) {
     out += '\n';
     indent(open.size() + 1);
     const std::string order = sk.rotation_order_name(j);
-    if (jt.parent < 0) out += "CHANNELS 6 Xposition Yposition Zposition";
+    if (positions[j]) out += "CHANNELS 6 Xposition Yposition Zposition";
     else out += "CHANNELS 3";
     for (char a : order) {
       out += ' ';
@@ -603,7 +608,7 @@ BvhWriteResult write_bvh(const Motion& m) {
       append_float(out, v);
     };
     for (int j = 0; j < J; ++j) {
-      if (sk.joints[j].parent < 0)
+      if (positions[j])
         for (int k = 0; k < 3; ++k) put(m.translation(f, j)[k]);
       for (float v : quat_to_euler(m.rotation(f, j), orders[j])) put(v);
     }
@@ -612,8 +617,9 @@ BvhWriteResult write_bvh(const Motion& m) {
   return result;
 }
 
-std::vector<std::string> save_bvh(const std::string& path, const Motion& motion) {
-  BvhWriteResult r = write_bvh(motion);
+std::vector<std::string> save_bvh(const std::string& path, const Motion& motion,
+                                  const BvhWriteOptions& options) {
+  BvhWriteResult r = write_bvh(motion, options);
   write_file_atomic(path, r.text);
   return std::move(r.warnings);
 }

@@ -37,11 +37,21 @@ struct BvhWriteResult {
   std::vector<std::string> warnings;  // e.g. a non-root translation that varies over frames
 };
 
+struct BvhWriteOptions {
+  // Off (default): the conventional layout, where a non-root translation
+  // that varies over frames is flattened to its first frame's value (with a
+  // warning). On: such joints keep Xposition Yposition Zposition channels,
+  // which is lossless (e.g. the Bandai-Namco hips) but read differently by
+  // readers that add position channels to OFFSET (three.js).
+  bool keep_varying_positions = false;
+};
+
 // The conventional layout: position channels on the root only, three rotation
 // channels elsewhere in each joint's own order, constant per-joint
 // translations folded into OFFSET.
-BvhWriteResult write_bvh(const Motion& motion);
+BvhWriteResult write_bvh(const Motion& motion, const BvhWriteOptions& options = {});
 // write_bvh to a file, atomically. Returns the warnings.
-std::vector<std::string> save_bvh(const std::string& path, const Motion& motion);
+std::vector<std::string> save_bvh(const std::string& path, const Motion& motion,
+                                  const BvhWriteOptions& options = {});
 
 }  // namespace saae
