@@ -3,8 +3,9 @@
 function(saae_warnings target)
   target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic -Wshadow=local
                                            -Wno-missing-field-initializers
-                                           # GCC 12 warns falsely inside std::string (PR105329).
-                                           $<$<CXX_COMPILER_ID:GNU>:-Wno-restrict>)
+                                           # GCC 12 warns falsely inside std::string (PR105329) and
+                                           # inside its own AVX-512 intrinsics once Eigen inlines them.
+                                           $<$<CXX_COMPILER_ID:GNU>:-Wno-restrict -Wno-maybe-uninitialized>)
 endfunction()
 
 # Optimisation flags shared by all targets. Never -ffast-math: the model

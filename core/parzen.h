@@ -1,0 +1,44 @@
+// core/parzen.h: the Gaussian Parzen-window log-likelihood of the SAAE paper
+// (Table 1), after Goodfellow et al. and Denton et al.
+//
+// Given N generated samples g_i and test samples x (each flattened to d
+// numbers), log p(x) = logsumexp_i(-|x - g_i|^2 / (2 s^2)) - log N
+// - (d/2) log(2 pi s^2). Squared distances come from one matrix product per
+// block (|x|^2 + |g|^2 - 2 x.g) in float, accumulated in double, so memory
+// stays bounded by the block size whatever N is, and every bandwidth of a
+// grid search reuses the same distance blocks.
+#pragma once
+
+#include <Eigen/Core>
+#include <vector>
+
+namespace saae {
+
+using RowMatrixXf = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+
+struct ParzenResult {
+  double sigma = 0;    // bandwidth used
+  double mean_ll = 0;  // mean log-likelihood of the test samples
+  double std_error = 0;  // std / sqrt(n)
+  std::vector<double> per_sample;  // log p(x_k) for each test sample
+};
+
+// Log-likelihood of each row of `test` under the Parzen window on the rows of
+// `generated`, for every bandwidth in `sigmas` at once. Result[s] is for sigmas[s].
+std::vector<ParzenResult> parzen_log_likelihood(const RowMatrixXf& test, const RowMatrixXf& generated,
+                                                const std::vector<double>& sigmas,
+                                                int block_rows = 512);
+
+// Picks the bandwidth of `grid` with the best mean log-likelihood on
+// `validation`, then evaluates `test` with it.
+struct ParzenEvaluation {
+  std::vector<ParzenResult> validation;  // one per grid entry
+  ParzenResult test;
+};
+ParzenEvaluation parzen_evaluate(const RowMatrixXf& validation, const RowMatrixXf& test,
+                                 const RowMatrixXf& generated, const std::vector<double>& grid);
+
+// A log-spaced grid of n bandwidths from lo to hi.
+std::vector<double> log_grid(double lo, double hi, int n);
+
+}  // namespace saae

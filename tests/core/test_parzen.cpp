@@ -1,0 +1,67 @@
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <random>
+
+#include "core/parzen.h"
+
+using namespace saae;
+
+namespace {
+RowMatrixXf random_rows(int n, int d, unsigned seed, float shift = 0) {
+  std::mt19937 rng(seed);
+  std::normal_distribution<float> nd;
+  RowMatrixXf m(n, d);
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < d; ++j) m(i, j) = nd(rng) + shift;
+  return m;
+}
+
+// The definition, evaluated directly in double, one pair at a time.
+double brute_ll(const RowMatrixXf& x, int k, const RowMatrixXf& g, double s) {
+  std::vector<double> e(g.rows());
+  double mx = -1e300;
+  for (int i = 0; i < g.rows(); ++i) {
+    double d2 = 0;
+    for (int j = 0; j < g.cols(); ++j) d2 += std::pow(double(x(k, j)) - double(g(i, j)), 2);
+    e[i] = -d2 / (2 * s * s);
+    mx = std::max(mx, e[i]);
+  }
+  double sum = 0;
+  for (double v : e) sum += std::exp(v - mx);
+  return mx + std::log(sum) - std::log(double(g.rows())) -
+         0.5 * g.cols() * std::log(2 * M_PI * s * s);
+}
+}  // namespace
+
+TEST_CASE("Parzen log-likelihood matches the definition evaluated directly", "[parzen]") {
+  const RowMatrixXf gen = random_rows(700, 24, 1);  // more than one block of 512
+  const RowMatrixXf test = random_rows(530, 24, 2, 0.3f);
+  const std::vector<double> sigmas{0.3, 1.0, 2.5};
+  const auto res = parzen_log_likelihood(test, gen, sigmas);
+  REQUIRE(res.size() == 3);
+  for (int s = 0; s < 3; ++s) {
+    for (int k : {0, 17, 529}) CHECK(res[s].per_sample[k] == Approx(brute_ll(test, k, gen, sigmas[s])).epsilon(1e-5));
+    double mean = 0;
+    for (double v : res[s].per_sample) mean += v;
+    CHECK(res[s].mean_ll == Approx(mean / 530).epsilon(1e-9));
+    CHECK(res[s].std_error > 0);
+  }
+}
+
+TEST_CASE("Parzen of a single sample at the test point is the Gaussian normaliser", "[parzen]") {
+  RowMatrixXf g = random_rows(1, 10, 3);
+  const auto res = parzen_log_likelihood(g, g, {0.5});
+  CHECK(res[0].per_sample[0] == Approx(-5.0 * std::log(2 * M_PI * 0.25)).epsilon(1e-6));
+}
+
+TEST_CASE("Parzen bandwidth search prefers the generator closer to the data", "[parzen]") {
+  const RowMatrixXf val = random_rows(200, 16, 4), test = random_rows(200, 16, 5);
+  const RowMatrixXf good = random_rows(400, 16, 6), bad = random_rows(400, 16, 7, 1.5f);
+  const auto grid = log_grid(0.1, 10, 12);
+  const auto eg = parzen_evaluate(val, test, good, grid), eb = parzen_evaluate(val, test, bad, grid);
+  CHECK(eg.test.mean_ll > eb.test.mean_ll + 3 * (eg.test.std_error + eb.test.std_error));
+  // The chosen bandwidth is an interior maximum of the validation curve.
+  CHECK(eg.test.sigma > grid.front());
+  CHECK(eg.test.sigma < grid.back());
+}
