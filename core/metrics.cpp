@@ -1,0 +1,173 @@
+#include "core/metrics.h"
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <random>
+
+#include "core/error.h"
+#include "core/kinematics.h"
+
+namespace saae {
+
+namespace {
+
+void mean_cov(const Eigen::MatrixXf& x, Eigen::VectorXd& mu, Eigen::MatrixXd& cov) {
+  const Eigen::MatrixXd d = x.cast<double>();
+  mu = d.colwise().mean().transpose();
+  const Eigen::MatrixXd centred = d.rowwise() - mu.transpose();
+  cov = (centred.transpose() * centred) / std::max<double>(1.0, double(d.rows() - 1));
+}
+
+Eigen::MatrixXd sqrt_psd(const Eigen::MatrixXd& m) {
+  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(m);
+  const Eigen::VectorXd ev = es.eigenvalues().cwiseMax(0.0).cwiseSqrt();
+  return es.eigenvectors() * ev.asDiagonal() * es.eigenvectors().transpose();
+}
+
+double row_distance(const Eigen::MatrixXf& f, Eigen::Index i, Eigen::Index j) {
+  return (f.row(i).cast<double>() - f.row(j).cast<double>()).norm();
+}
+
+}  // namespace
+
+double frechet_distance(const Eigen::MatrixXf& a, const Eigen::MatrixXf& b) {
+  if (a.cols() != b.cols()) throw Error("frechet_distance: feature sets differ in dimension");
+  if (a.rows() < 2 || b.rows() < 2) throw Error("frechet_distance: needs at least two samples per set");
+  Eigen::VectorXd mu_a, mu_b;
+  Eigen::MatrixXd s_a, s_b;
+  mean_cov(a, mu_a, s_a);
+  mean_cov(b, mu_b, s_b);
+  const Eigen::MatrixXd ra = sqrt_psd(s_a);
+  const Eigen::MatrixXd inner = ra * s_b * ra;
+  const double tr_sqrt = sqrt_psd(0.5 * (inner + inner.transpose())).trace();
+  return (mu_a - mu_b).squaredNorm() + s_a.trace() + s_b.trace() - 2.0 * tr_sqrt;
+}
+
+double diversity(const Eigen::MatrixXf& features, int pairs, std::uint64_t seed) {
+  if (features.rows() < 2) throw Error("diversity: needs at least two samples");
+  std::mt19937_64 rng(seed);
+  std::uniform_int_distribution<Eigen::Index> pick(0, features.rows() - 1);
+  double total = 0;
+  for (int p = 0; p < pairs; ++p) {
+    Eigen::Index i = pick(rng), j = pick(rng);
+    while (j == i) j = pick(rng);
+    total += row_distance(features, i, j);
+  }
+  return total / pairs;
+}
+
+double multimodality(const Eigen::MatrixXf& features, const std::vector<int>& labels,
+                     int pairs_per_label, std::uint64_t seed) {
+  if (static_cast<Eigen::Index>(labels.size()) != features.rows())
+    throw Error("multimodality: one label per sample is needed");
+  std::map<int, std::vector<Eigen::Index>> by_label;
+  for (Eigen::Index i = 0; i < features.rows(); ++i) by_label[labels[i]].push_back(i);
+  std::mt19937_64 rng(seed);
+  double total = 0;
+  int used = 0;
+  for (const auto& [label, rows] : by_label) {
+    if (rows.size() < 2) continue;
+    std::uniform_int_distribution<size_t> pick(0, rows.size() - 1);
+    double sum = 0;
+    for (int p = 0; p < pairs_per_label; ++p) {
+      size_t i = pick(rng), j = pick(rng);
+      while (j == i) j = pick(rng);
+      sum += row_distance(features, rows[i], rows[j]);
+    }
+    total += sum / pairs_per_label;
+    ++used;
+  }
+  if (used == 0) throw Error("multimodality: no label has two samples");
+  return total / used;
+}
+
+std::vector<int> foot_joints(const Skeleton& skeleton) {
+  std::vector<int> feet;
+  for (int j = 0; j < skeleton.joint_count(); ++j) {
+    const std::string& n = skeleton.joints[j].name;
+    const bool is_leaf = [&] {
+      for (const Joint& c : skeleton.joints)
+        if (c.parent == j) return false;
+      return true;
+    }();
+    const bool named = n.find("Toe") != std::string::npos || n.find("toe") != std::string::npos ||
+                       n.find("Foot") != std::string::npos || n.find("foot") != std::string::npos ||
+                       n.find("Ankle") != std::string::npos || n.find("ankle") != std::string::npos;
+    // Prefer the ends of named foot chains (toes over ankles).
+    if (named && is_leaf) feet.push_back(j);
+  }
+  if (!feet.empty()) return feet;
+  for (int j = 0; j < skeleton.joint_count(); ++j) {
+    const std::string& n = skeleton.joints[j].name;
+    if (n.find("Foot") != std::string::npos || n.find("foot") != std::string::npos ||
+        n.find("Ankle") != std::string::npos || n.find("ankle") != std::string::npos)
+      feet.push_back(j);
+  }
+  if (!feet.empty()) return feet;
+  // No names to go by: the two leaves lowest in the rest pose.
+  Motion rest = make_rest_motion(skeleton, 1, 1.0f);
+  std::vector<Eigen::Vector3f> pos;
+  forward_kinematics(rest, 0, pos);
+  std::vector<int> leaves;
+  for (int j = 0; j < skeleton.joint_count(); ++j) {
+    bool leaf = true;
+    for (const Joint& c : skeleton.joints) leaf = leaf && c.parent != j;
+    if (leaf) leaves.push_back(j);
+  }
+  std::sort(leaves.begin(), leaves.end(), [&](int a, int b) { return pos[a].y() < pos[b].y(); });
+  leaves.resize(std::min<size_t>(2, leaves.size()));
+  return leaves;
+}
+
+Plausibility plausibility(const Motion& motion, double contact_height) {
+  Plausibility out;
+  if (motion.frames < 4) return out;
+  const int J = motion.joint_count();
+  const std::vector<Eigen::Vector3f> p = world_positions(motion);
+  if (contact_height <= 0) {
+    Eigen::Vector3f lo, hi;
+    Motion rest = make_rest_motion(motion.skeleton, 1, 1.0f);
+    motion_bounds(rest, lo, hi);
+    const double height = std::max(1e-6f, hi.y() - lo.y());
+    contact_height = 2.5 * height / 170.0;
+  }
+  const std::vector<int> feet = foot_joints(motion.skeleton);
+  const double dt = motion.frame_time;
+  double ground = 1e300;
+  for (int f = 0; f < motion.frames; ++f)
+    for (int j : feet) ground = std::min(ground, double(p[size_t(f) * J + j].y()));
+  double skate = 0;
+  long contacts = 0, foot_frames = 0;
+  for (int f = 1; f < motion.frames; ++f) {
+    for (int j : feet) {
+      const Eigen::Vector3f& a = p[size_t(f - 1) * J + j];
+      const Eigen::Vector3f& b = p[size_t(f) * J + j];
+      const double h = 0.5 * (a.y() + b.y()) - ground;
+      ++foot_frames;
+      if (h >= contact_height) continue;
+      ++contacts;
+      const double v = std::hypot(double(b.x() - a.x()), double(b.z() - a.z())) / dt;
+      const double w = std::clamp(2.0 - std::pow(2.0, h / contact_height), 0.0, 1.0);
+      skate += v * w;
+    }
+  }
+  out.foot_skating = contacts ? skate / double(contacts) : 0.0;
+  out.contact_fraction = foot_frames ? double(contacts) / double(foot_frames) : 0.0;
+  double jerk = 0;
+  long n = 0;
+  for (int f = 3; f < motion.frames; ++f) {
+    for (int j = 0; j < J; ++j) {
+      const Eigen::Vector3d d3 = (p[size_t(f) * J + j] - 3 * p[size_t(f - 1) * J + j] +
+                                  3 * p[size_t(f - 2) * J + j] - p[size_t(f - 3) * J + j])
+                                     .cast<double>();
+      jerk += d3.norm() / (dt * dt * dt);
+      ++n;
+    }
+  }
+  out.jerk = n ? jerk / double(n) : 0.0;
+  return out;
+}
+
+}  // namespace saae

@@ -1,0 +1,49 @@
+// core/metrics.h: the sample-quality numbers of the motion-generation
+// literature that need no network: Fréchet distance between feature sets (the
+// FID formula), diversity and multimodality (Action2Motion, ACTOR), and the
+// plausibility measures foot skating and jerk on joint trajectories.
+// The evaluator network that produces the features lives elsewhere
+// (core/evaluator.h); these functions take its features as plain matrices.
+#pragma once
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <vector>
+
+#include "core/motion.h"
+
+namespace saae {
+
+// Fréchet distance between Gaussians fitted to the rows of a and b:
+// |mu_a - mu_b|^2 + Tr(S_a + S_b - 2 (S_a S_b)^(1/2)), computed in double
+// through the symmetric form (S_a^(1/2) S_b S_a^(1/2))^(1/2) for stability.
+double frechet_distance(const Eigen::MatrixXf& a, const Eigen::MatrixXf& b);
+
+// Diversity: the mean Euclidean distance between `pairs` random pairs of rows
+// (Action2Motion uses 200 pairs).
+double diversity(const Eigen::MatrixXf& features, int pairs, std::uint64_t seed);
+
+// Multimodality: for each label, the mean distance between `pairs_per_label`
+// random pairs of rows with that label (20 in Action2Motion), averaged over
+// the labels that have at least two rows.
+double multimodality(const Eigen::MatrixXf& features, const std::vector<int>& labels,
+                     int pairs_per_label, std::uint64_t seed);
+
+struct Plausibility {
+  double foot_skating = 0;  // mean horizontal foot speed in contact, skeleton units per second
+  double contact_fraction = 0;  // fraction of foot-frames judged in contact
+  double jerk = 0;          // mean |d^3 p / dt^3| over joints and frames, units per s^3
+};
+
+// Joints used as feet: names with Toe/Foot/Ankle (the lowest two chains'
+// ends otherwise).
+std::vector<int> foot_joints(const Skeleton& skeleton);
+
+// Foot skating as in Holden et al. / Zhang et al. (mode-adaptive networks): a
+// foot is in contact when its height is under H; its skating on a frame is its
+// horizontal speed weighted by (2 - 2^(h/H)), clamped to [0, 1]. H defaults to
+// 2.5 cm scaled to the skeleton's rest height (170 cm), so it works in any unit.
+// The ground is the lowest foot height of the clip.
+Plausibility plausibility(const Motion& motion, double contact_height = -1);
+
+}  // namespace saae
