@@ -1,0 +1,137 @@
+// core/saae_model.h: the SAAE model of ../shared/design/saae-model.md in Eigen.
+//
+// What it is: a GRU encoder x -> z, a GRU decoder z -> y and an MLP
+// discriminator on z, each network's parameters in ONE flat float32 buffer
+// (PyTorch's parameter order and row-major layout, so `named_tensors` gives
+// the peer's names as views), three Adams with separate state, and the
+// three-phase training step (reconstruction, discriminator, regularisation).
+// Why flat buffers: Adam, clipping, checkpoints and the UI's weight snapshots
+// all walk one contiguous array per network, and there is no per-tensor
+// bookkeeping to get out of sync (llm.c).
+//
+// The layer code lives in core/linear.h and core/gru.h and the network code in
+// core/saae_net.h, all templated on the scalar type, so that the double-
+// precision gradient checks exercise the very code the model runs in float.
+// This header is the public API that the trainer, the CLI and the studio use.
+#pragma once
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <random>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "core/adam.h"
+#include "core/saae_workspace.h"
+
+namespace saae {
+
+// seq2seq: the autoencoder alone (phase 1). saae: unconditional adversarial
+// autoencoder. csaae: encoder and decoder are fed c = onehot(activity) ++
+// onehot(emotion).
+enum class ModelKind { seq2seq, saae, csaae };
+// gaussian: p(z) = N(0, I). mixture: one Gaussian mode per (activity, emotion)
+// label pair, the supervised prior of the AAE paper (see sample_prior).
+enum class PriorKind { gaussian, mixture };
+
+struct ModelConfig {
+  ModelKind kind = ModelKind::saae;
+  int B = 64, T = 64, D = 136, H = 256, Z = 32, A = 0, E = 0;
+  int disc_width = 256;
+  PriorKind prior = PriorKind::gaussian;
+  // Width of the condition vector fed to encoder and decoder: A+E for csaae, else 0.
+  int C() const { return kind == ModelKind::csaae ? A + E : 0; }
+};
+
+// The configurations of saae-model.md: "default" (B=64,T=64,H=256,Z=32),
+// "tiny" (B=8,T=16,H=32,Z=8) and "bench" (default sizes with D=136, A=17,
+// E=15 whatever D, A, E are passed). Throws saae::Error on an unknown name.
+ModelConfig model_preset(std::string_view name, ModelKind kind, int D, int A, int E);
+ModelKind parse_model_kind(std::string_view name);  // "seq2seq" | "saae" | "csaae"; throws saae::Error
+std::string_view model_kind_name(ModelKind);
+
+// Sizes of the three flat buffers for a configuration.
+std::size_t encoder_size(const ModelConfig&);
+std::size_t decoder_size(const ModelConfig&);
+std::size_t discriminator_size(const ModelConfig&);
+
+struct SaaeModel {
+  ModelConfig config;
+  std::vector<float> enc;   // enc.weight_ih_l0, enc.weight_hh_l0, enc.bias_ih_l0, enc.bias_hh_l0, enc_z.weight, enc_z.bias
+  std::vector<float> dec;   // dec_h0.weight, dec_h0.bias, dec.weight_ih_l0, dec.weight_hh_l0, dec.bias_ih_l0, dec.bias_hh_l0, dec_y.weight, dec_y.bias
+  std::vector<float> disc;  // disc.0.weight, disc.0.bias, disc.2.weight, disc.2.bias, disc.4.weight, disc.4.bias
+};
+
+// PyTorch's default initialisation: GRU parameters U(-1/sqrt(H), 1/sqrt(H)),
+// Linear weights and biases U(-1/sqrt(fan_in), 1/sqrt(fan_in)). The generator
+// is a fixed-algorithm mt19937_64, so a seed gives the same model everywhere.
+// Throws saae::Error on non-positive sizes.
+SaaeModel make_model(const ModelConfig&, std::uint64_t seed);
+
+// A view into one of the flat buffers under the peer's parameter name
+// ("enc.weight_ih_l0", "disc.2.weight", ...), shape as in PyTorch.
+struct NamedTensor {
+  std::string name;
+  std::vector<int> shape;
+  float* data;
+  std::size_t size() const;
+};
+std::vector<NamedTensor> named_tensors(SaaeModel&);
+
+// ae: encoder+decoder (lr 1e-3, betas 0.9/0.999); d: discriminator (1e-4,
+// 0.5/0.999); g: encoder in phase 3 (1e-4, 0.5/0.999). Separate moments.
+struct Optimizers {
+  AdamState ae, d, g;
+};
+Optimizers make_optimizers(const SaaeModel&);
+
+struct StepLosses {
+  float L_rec = 0, L_D = 0, L_G = 0;
+  float disc_acc = 0;                  // phase 2: fraction of real logits > 0 and fake logits < 0
+  float norm_ae = 0, norm_d = 0, norm_g = 0;  // global gradient norms before clipping
+};
+
+// One training step on a minibatch: x (B,T,D) row-major, c (B,C) (may be null
+// when C = 0), z_real (B,Z) prior samples for phase 2 (unused by seq2seq,
+// which runs phase 1 only). B and T are the model's config.B and config.T.
+StepLosses train_step(SaaeModel&, Optimizers&, const float* x, const float* c,
+                      const float* z_real, Workspace&);
+
+// x (B,T,D), c (B,C) -> z (B,Z). Any B and T.
+void encode(const SaaeModel&, const float* x, const float* c, int B, int T, float* z, Workspace&);
+// z (B,Z), c (B,C) -> y (B,T,D). Any B and T: the decoder runs for T steps.
+void decode(const SaaeModel&, const float* z, const float* c, int B, int T, float* y, Workspace&);
+// mean (y-x)^2 of the autoencoder on a batch, for validation; no update.
+float reconstruction_loss(const SaaeModel&, const float* x, const float* c, int B, int T, Workspace&);
+
+// Samples B codes of the prior into z (B,Z). For the mixture prior, the code
+// of sample b is drawn from the mode of label pair (activity[b], emotion[b])
+// (either array may be null, meaning label 0): mode m = activity*E + emotion
+// (E counted as 1 when 0) has a fixed mean of norm 4 (a deterministic
+// function of m) and standard deviation 0.5 per dimension.
+void sample_prior(const ModelConfig&, std::mt19937_64&, const int* activity, const int* emotion,
+                  int B, float* z);
+Eigen::VectorXf mixture_mode_mean(const ModelConfig&, int mode);
+
+// Seq2Seq sampling: a full-covariance Gaussian fitted to the training codes.
+struct LatentGaussian {
+  Eigen::VectorXf mean;  // (Z)
+  Eigen::MatrixXf chol;  // (Z,Z) lower-triangular L with L L^T = covariance (+1e-6 I)
+};
+// codes (N,Z) row-major, N >= 2. Throws saae::Error on too few codes.
+LatentGaussian fit_gaussian(const float* codes, int N, int Z);
+// Draws B codes into z (B,Z).
+void sample(const LatentGaussian&, std::mt19937_64&, int B, float* z);
+
+// Threads for Eigen's products and the model's OpenMP loops. The default is
+// max(1, hardware threads - 1), which leaves one core for the UI.
+void set_threads(int n);
+int default_threads();
+int get_threads();
+
+// The peer's FLOP count of one training step (torch_saae.py flops_per_step):
+// 3 x the forward matmul FLOPs. Used to report GFLOP/s comparable with the peer.
+double flops_per_step(const ModelConfig&);
+
+}  // namespace saae
