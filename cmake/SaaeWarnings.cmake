@@ -4,7 +4,11 @@ function(saae_warnings target)
   target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic -Wshadow=local
                                            -Wno-missing-field-initializers
                                            # GCC 12 warns falsely inside std::string (PR105329).
-                                           $<$<CXX_COMPILER_ID:GNU>:-Wno-restrict>)
+                                           $<$<CXX_COMPILER_ID:GNU>:-Wno-restrict>
+                                           # GCC 12 warns falsely inside its own AVX-512 intrinsics
+                                           # (`__m256d __Y = __Y;`, PR105593) when Eigen's double
+                                           # GEMM is compiled with -march=native.
+                                           $<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>)
 endfunction()
 
 # Optimisation flags shared by all targets. Never -ffast-math: the model

@@ -10,6 +10,7 @@
 // code; `Workspace` is the float one the model uses.
 #pragma once
 
+#include <array>
 #include <cstddef>
 #include <vector>
 
@@ -29,7 +30,8 @@ struct GruBuffers {
 
 template <class S>
 struct WorkspaceT {
-  int cap_B = 0, cap_T = 0;  // sizes the buffers were reserved for
+  int cap_B = 0, cap_T = 0;       // sizes the buffers were reserved for
+  std::array<int, 5> dims{};       // D, H, Z, C, W of the model they were reserved for
   // Encoder.
   std::vector<S> x_tm;  // (T, B, D) the input windows, time-major
   GruBuffers<S> enc;

@@ -1,0 +1,75 @@
+// core/linear.h: the dense layer and LeakyReLU, forward and backward.
+//
+// Conventions shared by all layers (llm.c style): matrices are row-major, a
+// weight W is (out, in) as in PyTorch, activations are (N, features) with one
+// row per sample, and backward ADDS into gradient buffers that the caller has
+// zeroed, so a parameter used twice accumulates both contributions. Templated
+// on the scalar so the double gradient checks run the model's own code.
+#pragma once
+
+#include <Eigen/Core>
+
+namespace saae {
+
+template <class S>
+using MatR = Eigen::Matrix<S, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+template <class S>
+using MapR = Eigen::Map<MatR<S>>;
+template <class S>
+using CMapR = Eigen::Map<const MatR<S>>;
+// A block of columns of a row-major matrix (e.g. the [x] part of W_ih [x ; c]).
+template <class S>
+using MapRS = Eigen::Map<MatR<S>, 0, Eigen::OuterStride<>>;
+template <class S>
+using CMapRS = Eigen::Map<const MatR<S>, 0, Eigen::OuterStride<>>;
+template <class S>
+using MapRowV = Eigen::Map<Eigen::Matrix<S, 1, Eigen::Dynamic>>;
+template <class S>
+using CMapRowV = Eigen::Map<const Eigen::Matrix<S, 1, Eigen::Dynamic>>;
+
+template <class S>
+struct LinearParams {
+  const S* W;  // (out, in)
+  const S* b;  // (out)
+  int in, out;
+};
+template <class S>
+struct LinearGrads {
+  S* W;  // (out, in)
+  S* b;  // (out)
+};
+
+// y (N,out) = x (N,in) W^T + b
+template <class S>
+void linear_forward(S* y, const S* x, const LinearParams<S>& p, int N) {
+  MapR<S> Y(y, N, p.out);
+  Y.noalias() = CMapR<S>(x, N, p.in) * CMapR<S>(p.W, p.out, p.in).transpose();
+  Y.rowwise() += CMapRowV<S>(p.b, p.out);
+}
+
+// dx (N,in) += dy W (when dx is not null); dW += dy^T x; db += colsum(dy)
+// (when g.W is not null). The cache of a linear layer is its input x.
+template <class S>
+void linear_backward(S* dx, const LinearGrads<S>& g, const S* dy, const S* x,
+                     const LinearParams<S>& p, int N) {
+  CMapR<S> dY(dy, N, p.out);
+  if (dx) MapR<S>(dx, N, p.in).noalias() += dY * CMapR<S>(p.W, p.out, p.in);
+  if (g.W) {
+    MapR<S>(g.W, p.out, p.in).noalias() += dY.transpose() * CMapR<S>(x, N, p.in);
+    MapRowV<S>(g.b, p.out) += dY.colwise().sum();
+  }
+}
+
+// LeakyReLU with slope `a` for negative inputs, in place on n values.
+template <class S>
+void leaky_relu_forward(S* x, long n, S a) {
+  for (long i = 0; i < n; ++i) x[i] = x[i] > 0 ? x[i] : a * x[i];
+}
+// d (n) *= slope at the forward output y (y > 0 exactly where its input was,
+// since a > 0), as PyTorch's backward does.
+template <class S>
+void leaky_relu_backward(S* d, const S* y, long n, S a) {
+  for (long i = 0; i < n; ++i) d[i] = y[i] > 0 ? d[i] : a * d[i];
+}
+
+}  // namespace saae

@@ -1,0 +1,350 @@
+// core/saae_net.h: the SAAE's three networks and its three losses, forward
+// and backward, templated on the scalar type.
+//
+// The model (core/saae_model.cpp) instantiates these in float; the gradient
+// checks (tests/core/test_gradcheck_*.cpp) instantiate the same code in
+// double. Parameter views are carved out of one flat buffer per network in
+// PyTorch's order (see SaaeModel in core/saae_model.h). Shapes: B rows of the
+// batch, T steps, D features, H hidden units, Z latent, C condition, W the
+// discriminator's width. Buffers of the Workspace are time-major (T, B, ...).
+#pragma once
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+
+#include "core/gru.h"
+#include "core/linear.h"
+#include "core/saae_model.h"
+#include "core/saae_workspace.h"
+
+namespace saae {
+
+struct NetDims {
+  int D, H, Z, C, W;
+};
+
+// ---- parameter layouts ------------------------------------------------------
+
+// Encoder: GRU over [x_t ; c] then z = W_z h_T + b_z.
+template <class P>
+struct EncoderLayout {
+  P W_ih, W_hh, b_ih, b_hh, W_z, b_z;
+};
+template <class P>
+EncoderLayout<P> encoder_layout(P base, const NetDims& d) {
+  const long G = 3L * d.H;
+  EncoderLayout<P> l;
+  l.W_ih = base;
+  l.W_hh = l.W_ih + G * (d.D + d.C);
+  l.b_ih = l.W_hh + G * d.H;
+  l.b_hh = l.b_ih + G;
+  l.W_z = l.b_hh + G;
+  l.b_z = l.W_z + static_cast<long>(d.Z) * d.H;
+  return l;
+}
+inline long encoder_param_count(const NetDims& d) {
+  const long G = 3L * d.H;
+  return G * (d.D + d.C) + G * d.H + 2 * G + static_cast<long>(d.Z) * d.H + d.Z;
+}
+
+// Decoder: h_0 = tanh(W_0 [z ; c] + b_0), GRU with input [z ; c], y_t = W_y h_t + b_y.
+template <class P>
+struct DecoderLayout {
+  P W_0, b_0, W_ih, W_hh, b_ih, b_hh, W_y, b_y;
+};
+template <class P>
+DecoderLayout<P> decoder_layout(P base, const NetDims& d) {
+  const long G = 3L * d.H, K = d.Z + d.C;
+  DecoderLayout<P> l;
+  l.W_0 = base;
+  l.b_0 = l.W_0 + d.H * K;
+  l.W_ih = l.b_0 + d.H;
+  l.W_hh = l.W_ih + G * K;
+  l.b_ih = l.W_hh + G * d.H;
+  l.b_hh = l.b_ih + G;
+  l.W_y = l.b_hh + G;
+  l.b_y = l.W_y + static_cast<long>(d.D) * d.H;
+  return l;
+}
+inline long decoder_param_count(const NetDims& d) {
+  const long G = 3L * d.H, K = d.Z + d.C;
+  return d.H * K + d.H + G * K + G * d.H + 2 * G + static_cast<long>(d.D) * d.H + d.D;
+}
+
+// Discriminator: Linear(Z,W) - LeakyReLU(0.2) - Linear(W,W) - LeakyReLU(0.2) - Linear(W,1).
+template <class P>
+struct DiscLayout {
+  P W1, b1, W2, b2, W3, b3;
+};
+template <class P>
+DiscLayout<P> disc_layout(P base, const NetDims& d) {
+  DiscLayout<P> l;
+  l.W1 = base;
+  l.b1 = l.W1 + static_cast<long>(d.W) * d.Z;
+  l.W2 = l.b1 + d.W;
+  l.b2 = l.W2 + static_cast<long>(d.W) * d.W;
+  l.W3 = l.b2 + d.W;
+  l.b3 = l.W3 + d.W;
+  return l;
+}
+inline long disc_param_count(const NetDims& d) {
+  return static_cast<long>(d.W) * d.Z + d.W + static_cast<long>(d.W) * d.W + d.W + d.W + 1;
+}
+
+inline constexpr double leaky_slope = 0.2;
+
+// ---- encoder ------------------------------------------------------------------
+
+// x (B,T,D) batch-major as the caller holds it, c (B,C) -> ws.z (B,Z).
+// Keeps ws.x_tm and ws.enc for encoder_backward.
+template <class S>
+void encoder_forward(const S* enc, const NetDims& d, const S* x, const S* c, int B, int T,
+                     WorkspaceT<S>& ws) {
+  auto L = encoder_layout(enc, d);
+  // The frames time-major (T, B, D), so each step's rows are one contiguous slab.
+  for (int b = 0; b < B; ++b)
+    for (int t = 0; t < T; ++t)
+      std::copy_n(x + (static_cast<long>(b) * T + t) * d.D, d.D,
+                  ws.x_tm.data() + (static_cast<long>(t) * B + b) * d.D);
+  std::fill_n(ws.enc.h.data(), static_cast<long>(B) * d.H, S(0));  // h_0 = 0
+  gru_forward<S>(ws.enc, ws.x_tm.data(), c, {L.W_ih, L.W_hh, L.b_ih, L.b_hh, d.D, d.C, d.H}, B, T);
+  linear_forward<S>(ws.z.data(), ws.enc.h.data() + static_cast<long>(T) * B * d.H, {L.W_z, L.b_z, d.H, d.Z}, B);
+}
+
+// dz (B,Z) -> adds dL/d(encoder parameters) into genc. Uses the caches of
+// the last encoder_forward.
+template <class S>
+void encoder_backward(S* genc, const S* dz, const S* enc, const NetDims& d, const S* c, int B, int T,
+                      WorkspaceT<S>& ws) {
+  auto L = encoder_layout(enc, d);
+  auto gL = encoder_layout(genc, d);
+  S* dhT = ws.dH.data();  // (B,H): dL/dh_T, the only state the encoder emits
+  std::fill_n(dhT, static_cast<long>(B) * d.H, S(0));
+  linear_backward<S>(dhT, {gL.W_z, gL.b_z}, dz, ws.enc.h.data() + static_cast<long>(T) * B * d.H,
+                     {L.W_z, L.b_z, d.H, d.Z}, B);
+  gru_backward<S>({gL.W_ih, gL.W_hh, gL.b_ih, gL.b_hh}, nullptr, nullptr, nullptr, nullptr, dhT, ws.enc,
+                  ws.x_tm.data(), c, {L.W_ih, L.W_hh, L.b_ih, L.b_hh, d.D, d.C, d.H}, B, T, ws);
+}
+
+// ---- decoder ------------------------------------------------------------------
+
+// z (B,Z), c (B,C) -> ws.y_tm (T,B,D) time-major. Keeps ws.zc and ws.dec.
+template <class S>
+void decoder_forward(const S* dec, const NetDims& d, const S* z, const S* c, int B, int T,
+                     WorkspaceT<S>& ws) {
+  auto L = decoder_layout(dec, d);
+  const int K = d.Z + d.C;
+  for (int b = 0; b < B; ++b) {
+    std::copy_n(z + static_cast<long>(b) * d.Z, d.Z, ws.zc.data() + static_cast<long>(b) * K);
+    if (d.C > 0) std::copy_n(c + static_cast<long>(b) * d.C, d.C, ws.zc.data() + static_cast<long>(b) * K + d.Z);
+  }
+  S* h0 = ws.dec.h.data();  // (B,H) slab 0 of the GRU's states
+  linear_forward<S>(h0, ws.zc.data(), {L.W_0, L.b_0, K, d.H}, B);
+  MapR<S>(h0, B, d.H).array() = MapR<S>(h0, B, d.H).array().tanh();
+  gru_forward<S>(ws.dec, nullptr, ws.zc.data(), {L.W_ih, L.W_hh, L.b_ih, L.b_hh, 0, K, d.H}, B, T);
+  linear_forward<S>(ws.y_tm.data(), ws.dec.h.data() + static_cast<long>(B) * d.H, {L.W_y, L.b_y, d.H, d.D},
+                    static_cast<long>(T) * B);
+}
+
+// dy (T,B,D) in ws.dy -> adds dL/d(decoder parameters) into gdec and writes
+// dL/dz (B,Z) into dz. Uses the caches of the last decoder_forward.
+template <class S>
+void decoder_backward(S* gdec, S* dz, const S* dec, const NetDims& d, int B, int T, WorkspaceT<S>& ws) {
+  auto L = decoder_layout(dec, d);
+  auto gL = decoder_layout(gdec, d);
+  const int K = d.Z + d.C;
+  const long TB = static_cast<long>(T) * B;
+  const S* Hs = ws.dec.h.data() + static_cast<long>(B) * d.H;  // h_1..h_T (T*B, H)
+  std::fill_n(ws.dH.data(), TB * d.H, S(0));
+  linear_backward<S>(ws.dH.data(), {gL.W_y, gL.b_y}, ws.dy.data(), Hs, {L.W_y, L.b_y, d.H, d.D}, TB);
+  std::fill_n(ws.dzc.data(), static_cast<long>(B) * K, S(0));
+  S* dh0 = ws.dh.data();
+  gru_backward<S>({gL.W_ih, gL.W_hh, gL.b_ih, gL.b_hh}, nullptr, ws.dzc.data(), dh0, ws.dH.data(), nullptr,
+                  ws.dec, nullptr, ws.zc.data(), {L.W_ih, L.W_hh, L.b_ih, L.b_hh, 0, K, d.H}, B, T, ws);
+  // Through h_0 = tanh(W_0 [z;c] + b_0); dh0 is reused in place as the pre-activation gradient.
+  MapR<S>(dh0, B, d.H).array() *= S(1) - CMapR<S>(ws.dec.h.data(), B, d.H).array().square();
+  linear_backward<S>(ws.dzc.data(), {gL.W_0, gL.b_0}, dh0, ws.zc.data(), {L.W_0, L.b_0, K, d.H}, B);
+  if (dz)
+    for (int b = 0; b < B; ++b)
+      std::copy_n(ws.dzc.data() + static_cast<long>(b) * K, d.Z, dz + static_cast<long>(b) * d.Z);
+}
+
+// ---- discriminator ------------------------------------------------------------
+
+// ws.dz_in (N,Z) -> ws.d_logit (N). Keeps ws.d_h1, ws.d_h2.
+template <class S>
+void disc_forward(const S* disc, const NetDims& d, int N, WorkspaceT<S>& ws) {
+  auto L = disc_layout(disc, d);
+  linear_forward<S>(ws.d_h1.data(), ws.dz_in.data(), {L.W1, L.b1, d.Z, d.W}, N);
+  leaky_relu_forward(ws.d_h1.data(), static_cast<long>(N) * d.W, S(leaky_slope));
+  linear_forward<S>(ws.d_h2.data(), ws.d_h1.data(), {L.W2, L.b2, d.W, d.W}, N);
+  leaky_relu_forward(ws.d_h2.data(), static_cast<long>(N) * d.W, S(leaky_slope));
+  linear_forward<S>(ws.d_logit.data(), ws.d_h2.data(), {L.W3, L.b3, d.W, 1}, N);
+}
+
+// ws.d_dl (N) -> adds dL/d(D parameters) into gdisc (when not null) and
+// writes dL/dz into ws.d_dz (N,Z) when want_dz.
+template <class S>
+void disc_backward(S* gdisc, bool want_dz, const S* disc, const NetDims& d, int N, WorkspaceT<S>& ws) {
+  auto L = disc_layout(disc, d);
+  DiscLayout<S*> gL{};
+  if (gdisc) gL = disc_layout(gdisc, d);
+  const long NW = static_cast<long>(N) * d.W;
+  std::fill_n(ws.d_dh2.data(), NW, S(0));
+  linear_backward<S>(ws.d_dh2.data(), {gL.W3, gL.b3}, ws.d_dl.data(), ws.d_h2.data(), {L.W3, L.b3, d.W, 1}, N);
+  leaky_relu_backward(ws.d_dh2.data(), ws.d_h2.data(), NW, S(leaky_slope));
+  std::fill_n(ws.d_dh1.data(), NW, S(0));
+  linear_backward<S>(ws.d_dh1.data(), {gL.W2, gL.b2}, ws.d_dh2.data(), ws.d_h1.data(), {L.W2, L.b2, d.W, d.W}, N);
+  leaky_relu_backward(ws.d_dh1.data(), ws.d_h1.data(), NW, S(leaky_slope));
+  if (want_dz) std::fill_n(ws.d_dz.data(), static_cast<long>(N) * d.Z, S(0));
+  linear_backward<S>(want_dz ? ws.d_dz.data() : nullptr, {gL.W1, gL.b1}, ws.d_dh1.data(), ws.dz_in.data(),
+                     {L.W1, L.b1, d.Z, d.W}, N);
+}
+
+// ---- losses -----------------------------------------------------------------
+
+// Stable softplus log(1 + e^x) and logistic sigmoid.
+template <class S>
+S softplus(S x) {
+  return std::max(x, S(0)) + std::log1p(std::exp(-std::abs(x)));
+}
+template <class S>
+S sigmoid(S x) {
+  return x >= 0 ? S(1) / (S(1) + std::exp(-x)) : std::exp(x) / (S(1) + std::exp(x));
+}
+
+// L_rec = mean over B,T,D of (y - x)^2 with y = Dec(Enc(x)). Writes dL/dy
+// into ws.dy (T,B,D) when want_grad. Needs ws.x_tm and ws.y_tm.
+template <class S>
+S rec_loss(const NetDims& d, int B, int T, bool want_grad, WorkspaceT<S>& ws) {
+  const long n = static_cast<long>(T) * B * d.D;
+  double sum = 0;
+  const S scale = S(2) / static_cast<S>(n);
+  for (long i = 0; i < n; ++i) {
+    const S e = ws.y_tm[i] - ws.x_tm[i];
+    sum += static_cast<double>(e) * e;
+    if (want_grad) ws.dy[i] = scale * e;
+  }
+  return static_cast<S>(sum / static_cast<double>(n));
+}
+
+// Phase 1: L_rec and its gradient w.r.t. encoder and decoder (genc, gdec are
+// overwritten). Leaves the encoder's output in ws.z.
+template <class S>
+S ae_loss_grad(S* genc, S* gdec, const S* enc, const S* dec, const NetDims& d, const S* x, const S* c, int B,
+               int T, WorkspaceT<S>& ws) {
+  encoder_forward(enc, d, x, c, B, T, ws);
+  decoder_forward(dec, d, ws.z.data(), c, B, T, ws);
+  const S loss = rec_loss(d, B, T, true, ws);
+  std::fill_n(genc, encoder_param_count(d), S(0));
+  std::fill_n(gdec, decoder_param_count(d), S(0));
+  decoder_backward(gdec, ws.dz.data(), dec, d, B, T, ws);
+  encoder_backward(genc, ws.dz.data(), enc, d, c, B, T, ws);
+  return loss;
+}
+
+// Phase 2: L_D = BCE(D(z_real), 1) + BCE(D(z_fake), 0), each a mean over B;
+// its gradient w.r.t. D into gdisc (overwritten). acc (if not null) gets the
+// fraction of real logits > 0 and fake logits < 0.
+template <class S>
+S disc_loss_grad(S* gdisc, const S* disc, const NetDims& d, const S* z_real, const S* z_fake, int B,
+                 WorkspaceT<S>& ws, S* acc) {
+  std::copy_n(z_real, static_cast<long>(B) * d.Z, ws.dz_in.data());
+  std::copy_n(z_fake, static_cast<long>(B) * d.Z, ws.dz_in.data() + static_cast<long>(B) * d.Z);
+  disc_forward(disc, d, 2 * B, ws);
+  double lr = 0, lf = 0;
+  int correct = 0;
+  for (int b = 0; b < B; ++b) {
+    const S l = ws.d_logit[b], f = ws.d_logit[B + b];
+    lr += softplus(-l);  // BCE(l, 1)
+    lf += softplus(f);   // BCE(f, 0)
+    ws.d_dl[b] = (sigmoid(l) - S(1)) / S(B);
+    ws.d_dl[B + b] = sigmoid(f) / S(B);
+    correct += (l > 0) + (f < 0);
+  }
+  if (acc) *acc = static_cast<S>(correct) / static_cast<S>(2 * B);
+  std::fill_n(gdisc, disc_param_count(d), S(0));
+  disc_backward(gdisc, false, disc, d, 2 * B, ws);
+  return static_cast<S>(lr / B + lf / B);
+}
+
+// Phase 3: L_G = BCE(D(z), 1) for z = ws.z from the last encoder_forward
+// (whose caches are still in ws); its gradient w.r.t. the encoder only into
+// genc (overwritten).
+template <class S>
+S gen_loss_grad_cached(S* genc, const S* enc, const S* disc, const NetDims& d, const S* c, int B, int T,
+                       WorkspaceT<S>& ws) {
+  std::copy_n(ws.z.data(), static_cast<long>(B) * d.Z, ws.dz_in.data());
+  disc_forward(disc, d, B, ws);
+  double loss = 0;
+  for (int b = 0; b < B; ++b) {
+    const S l = ws.d_logit[b];
+    loss += softplus(-l);
+    ws.d_dl[b] = (sigmoid(l) - S(1)) / S(B);
+  }
+  disc_backward<S>(nullptr, true, disc, d, B, ws);
+  std::fill_n(genc, encoder_param_count(d), S(0));
+  encoder_backward(genc, ws.d_dz.data(), enc, d, c, B, T, ws);
+  return static_cast<S>(loss / B);
+}
+
+}  // namespace saae
+
+// ---- workspace sizing -------------------------------------------------------
+
+namespace saae {
+
+inline NetDims net_dims(const ModelConfig& c) { return {c.D, c.H, c.Z, c.C(), c.disc_width}; }
+
+template <class S>
+void WorkspaceT<S>::reserve(const ModelConfig& config, int B, int T) {
+  const NetDims d = net_dims(config);
+  const std::array<int, 5> dims{d.D, d.H, d.Z, d.C, d.W};
+  if (dims != this->dims) {  // another model: start from scratch
+    *this = WorkspaceT<S>{};
+    this->dims = dims;
+  }
+  if (B <= cap_B && T <= cap_T) return;
+  B = std::max(B, cap_B);
+  T = std::max(T, cap_T);
+  const long b = B, tb = static_cast<long>(T) * B, G = 3L * d.H;
+  auto grow = [](std::vector<S>& v, long n) {
+    if (v.size() < static_cast<std::size_t>(n)) v.resize(static_cast<std::size_t>(n));
+  };
+  for (GruBuffers<S>* g : {&enc, &dec}) {
+    grow(g->h, tb * d.H + b * d.H);
+    grow(g->gates, tb * G);
+    grow(g->ghn, tb * d.H);
+    grow(g->gc, b * G);
+    grow(g->gh, b * G);
+  }
+  grow(enc.gi, tb * G);
+  grow(x_tm, tb * d.D);
+  grow(z, b * d.Z);
+  grow(zc, b * (d.Z + d.C));
+  grow(y_tm, tb * d.D);
+  grow(dgi, tb * G);
+  grow(dgh, tb * G);
+  grow(dh, b * d.H);
+  grow(dH, tb * d.H);
+  grow(dsum, b * G);
+  grow(dy, tb * d.D);
+  grow(dzc, b * (d.Z + d.C));
+  grow(dz, b * d.Z);
+  grow(dz_in, 2 * b * d.Z);
+  grow(d_h1, 2 * b * d.W);
+  grow(d_h2, 2 * b * d.W);
+  grow(d_logit, 2 * b);
+  grow(d_dl, 2 * b);
+  grow(d_dh1, 2 * b * d.W);
+  grow(d_dh2, 2 * b * d.W);
+  grow(d_dz, 2 * b * d.Z);
+  g_enc.assign(static_cast<std::size_t>(encoder_param_count(d)), S(0));
+  g_dec.assign(static_cast<std::size_t>(decoder_param_count(d)), S(0));
+  g_disc.assign(static_cast<std::size_t>(disc_param_count(d)), S(0));
+  cap_B = B;
+  cap_T = T;
+}
+
+}  // namespace saae
