@@ -568,6 +568,9 @@ BvhWriteResult write_bvh(const Motion& m, const BvhWriteOptions& options) {
     const Joint& jt = sk.joints[j];
     if (j > 0 && jt.parent < 0) throw Error("write_bvh: the skeleton has more than one root");
     if (jt.parent >= j) throw Error("write_bvh: joint '" + jt.name + "' comes before its parent");
+    if (jt.name.empty() || jt.name.find_first_of("\r\n{}") != std::string::npos ||
+        jt.name.front() == ' ' || jt.name.back() == ' ')
+      throw Error("write_bvh: joint " + std::to_string(j) + " has a name BVH cannot hold: '" + jt.name + "'");
     close_to(jt.parent);
     indent(open.size());
     out += jt.parent < 0 ? "ROOT " : "JOINT ";

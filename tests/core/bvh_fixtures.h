@@ -13,7 +13,7 @@
 namespace saae::test {
 
 struct DialectOptions {
-  std::string eol = "\n";       // "\n", "\r\n" or "mixed" (alternates LF, CRLF, CR+LF)
+  std::string eol = "\n";       // "\n", "\r\n" or "mixed" (cycles LF, CRLF, a lone CR, CRLF+LF)
   std::string sep = " ";        // separator between values ("\t" for tabs)
   bool trailing_spaces = false; // "   " before each line end
   bool final_newline = true;
@@ -40,7 +40,10 @@ inline std::string dialect_bvh(const DialectOptions& o) {
   std::string out;
   auto eol = [&]() {
     std::string e = o.eol;
-    if (o.eol == "mixed") e = (line % 3 == 0) ? "\n" : (line % 3 == 1 ? "\r\n" : "\r\n\n");
+    if (o.eol == "mixed") {
+      static constexpr const char* cycle[4] = {"\n", "\r\n", "\r", "\r\n\n"};
+      e = cycle[line % 4];
+    }
     ++line;
     return (o.trailing_spaces ? std::string("   \t") : std::string()) + e;
   };

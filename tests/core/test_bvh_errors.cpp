@@ -3,6 +3,8 @@
 // be read off them.
 #include <catch2/catch.hpp>
 
+#include <cstdint>
+
 #include "core/bvh.h"
 #include "core/bvh_fixtures.h"
 #include "core/error.h"
@@ -143,4 +145,41 @@ TEST_CASE("BVH errors: too many joints are refused", "[bvh]") {
 
 TEST_CASE("BVH errors: the message names the file given to load_bvh", "[bvh]") {
   CHECK_THROWS_WITH(saae::load_bvh("/nonexistent/walk.bvh"), Catch::Contains("/nonexistent/walk.bvh"));
+}
+
+TEST_CASE("BVH errors: every truncation and random damage parses or throws saae::Error", "[bvh]") {
+  // Nothing but a clean result or saae::Error may come out of damaged text:
+  // no crash, no other exception, no result whose arrays disagree in size.
+  saae::test::DialectOptions o;
+  o.frames = 3;
+  const std::string good = saae::test::dialect_bvh(o);
+  auto check = [](const std::string& text) {
+    try {
+      const auto r = saae::parse_bvh(text, "damaged.bvh");
+      const size_t n = static_cast<size_t>(r.motion.frames) * r.motion.joint_count();
+      CHECK(r.motion.rotations.size() == n);
+      CHECK(r.motion.translations.size() == n);
+    } catch (const saae::Error& e) {
+      CHECK_THAT(e.what(), Catch::StartsWith("damaged.bvh:"));
+    }
+  };
+  int refused = 0;
+  for (size_t len = 0; len < good.size(); ++len) {
+    try {
+      saae::parse_bvh(good.substr(0, len), "cut.bvh");
+    } catch (const saae::Error&) {
+      ++refused;
+    }
+    check(good.substr(0, len));
+  }
+  // Cuts inside the hierarchy or a frame line must be refused.
+  CHECK(refused > static_cast<int>(good.size()) * 9 / 10);
+  std::uint32_t seed = 12345;
+  auto next = [&seed]() { return seed = seed * 1664525u + 1013904223u; };
+  const char junk[] = {' ', '\n', '\r', '\t', '{', '}', '-', '.', 'e', '9', 'x', '\0'};
+  for (int i = 0; i < 400; ++i) {
+    std::string t = good;
+    for (int k = 0; k < 3; ++k) t[next() % t.size()] = junk[next() % sizeof junk];
+    check(t);
+  }
 }
