@@ -1,0 +1,166 @@
+// core/dataset.h: labelled clips as features, cut into windows for training.
+//
+// A dataset is a folder of BVH clips that share one skeleton (same joint
+// names and parents; bone lengths may differ), each labelled with an
+// activity and an emotion (or style). Three folder layouts are recognised,
+// tried in this order:
+//   labels.csv   `file,activity,emotion` header, one row per clip, paths
+//                relative to the folder;
+//   Bandai Namco `data/*.bvh`, a JSON `{"content": i, "style": j}` beside
+//                each, names in `cfg/content_label.txt` / `cfg/style_label.txt`
+//                (the `dataset-K_` prefix stripped); DIR may be the dataset
+//                folder or its `data/` folder;
+//   folders      `ACTIVITY/EMOTION/*.bvh`.
+// Label lists hold only the labels some clip uses, in the order of the cfg
+// files (Bandai), of first use (labels.csv) or sorted (folders).
+//
+// Clips keep their features, not their Motion (unless asked): Bandai
+// dataset-2 would otherwise hold every joint's quaternion twice over.
+// Windows are (clip, start) pairs whose frames are a contiguous block of the
+// clip's row-major feature matrix; the model reads them through fill_batch.
+// Splits are by clip, never by window, so no frame of a validation or test
+// clip is ever seen in training.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "core/features.h"
+
+namespace saae {
+
+struct Clip {
+  std::string name;  // file stem (or the demo corpus's generated name)
+  std::string path;  // the BVH file it came from; empty for the demo corpus
+  int activity = 0;  // index into Dataset::activities
+  int emotion = 0;   // index into Dataset::emotions
+  int frames = 0;
+  float frame_time = 1.0f / 30.0f;
+  FeatureMatrix features;                    // (frames, D)
+  TrajectoryStart start;                     // where the clip's trajectory begins
+  std::vector<Eigen::Vector3f> translations; // (J) this clip's constant local translations
+  std::optional<Motion> motion;              // only with DatasetOptions::keep_motions
+};
+
+struct Dataset {
+  std::string source;  // the folder, or "demo"
+  std::string layout;  // "labels.csv", "bandai", "folders" or "demo"
+  FeatureRig rig;      // skeleton, layout and translations of the first clip
+  std::vector<std::string> activities;
+  std::vector<std::string> emotions;
+  std::vector<Clip> clips;
+
+  const Skeleton& skeleton() const { return rig.skeleton; }
+  const FeatureLayout& layout_of_features() const { return rig.layout; }
+  int dim() const { return rig.layout.dim; }
+  int joints() const { return rig.layout.joints; }
+  long long total_frames() const;
+};
+
+struct DatasetOptions {
+  // Resample every clip to this rate at load (frames per second); 0 keeps
+  // each file's own rate.
+  float fps = 0.0f;
+  // Keep each clip's Motion beside its features (costs memory).
+  bool keep_motions = false;
+  // Threads used to read and convert clips; 0 lets OpenMP decide.
+  int threads = 0;
+};
+
+// A clip's motion with its labels, before features are computed.
+struct LabelledMotion {
+  std::string name;
+  std::string path;
+  int activity = 0;
+  int emotion = 0;
+  Motion motion;
+};
+
+// Load a dataset folder in any of the three layouts. Throws saae::Error
+// naming the folder, file (and line of labels.csv) on any problem, including
+// a clip whose skeleton differs from the first clip's.
+Dataset load_dataset(const std::string& dir, const DatasetOptions& options = {});
+
+// "demo" names the built-in procedural corpus (core/demo_corpus.h, seed 1);
+// anything else is a folder for load_dataset.
+Dataset load_dataset_or_demo(const std::string& path_or_demo, const DatasetOptions& options = {});
+
+// Turn motions into a dataset: checks that they share one skeleton, picks
+// the trajectory joint (the first joint whose translation varies in any
+// clip) and computes features. Motions are consumed. Label indices must be
+// valid for the given lists; unused labels are dropped and indices remapped.
+Dataset make_dataset(std::vector<LabelledMotion> motions, std::vector<std::string> activities,
+                     std::vector<std::string> emotions, const DatasetOptions& options = {});
+
+// The rig that rebuilds clip `clip` with its own bone lengths.
+FeatureRig clip_rig(const Dataset& dataset, int clip);
+
+// Number of clips per (activity, emotion): table[a][e].
+std::vector<std::vector<int>> label_table(const Dataset& dataset);
+
+// ---- splits -------------------------------------------------------------
+
+struct SplitFractions {
+  double train = 0.8, val = 0.1, test = 0.1;
+};
+
+struct Split {
+  std::vector<int> train, val, test;  // clip indices, ascending
+};
+
+// Deterministic split of the clips from a seed. Clips are grouped by
+// activity, shuffled within each group, and dealt out in turn to the split
+// that is furthest below its share, so that every activity is spread over
+// the splits. A split with a non-zero fraction gets at least one clip when
+// there are enough clips. Throws saae::Error on negative or all-zero fractions.
+Split split_by_clip(const Dataset& dataset, std::uint64_t seed, const SplitFractions& fractions = {});
+
+// ---- normalisation ------------------------------------------------------
+
+struct NormStats {
+  Eigen::VectorXf mean;  // (D)
+  Eigen::VectorXf std;   // (D), floored at kMinStd
+  static constexpr float kMinStd = 1e-4f;
+};
+
+// Per-feature mean and standard deviation over every frame of the given
+// clips (accumulated in double). Throws saae::Error if they hold no frame.
+NormStats compute_norm_stats(const Dataset& dataset, std::span<const int> clips);
+
+// In place: row = (row - mean) / std, and back.
+void normalise(FeatureMatrix& features, const NormStats& stats);
+void denormalise(FeatureMatrix& features, const NormStats& stats);
+
+// ---- windows ------------------------------------------------------------
+
+// Frames start .. start+frames-1 of clip `clip`.
+struct Window {
+  int clip = 0;
+  int start = 0;
+  int frames = 0;  // T
+};
+
+// Every window of T frames with the given stride in each listed clip
+// (starts 0, stride, 2*stride, ... while start + T <= frames); clips shorter
+// than T give none. Throws saae::Error if T or stride is not positive.
+std::vector<Window> make_windows(const Dataset& dataset, std::span<const int> clips, int T, int stride);
+
+// A view of a window's (T, D) features: no copy.
+using ConstFeatureMap = Eigen::Map<const FeatureMatrix>;
+// Throws saae::Error if the window does not lie inside its clip.
+ConstFeatureMap window_view(const Dataset& dataset, const Window& window);
+// The window's first float; frames * D floats follow contiguously.
+const float* window_data(const Dataset& dataset, const Window& window);
+
+// Fill a batch for the model: x is (B, T, D) row-major with B =
+// windows.size() and T their common length, each window normalised with
+// `stats`; activity and emotion are (B) label indices (either may be null).
+// Throws saae::Error if the windows differ in length or one runs past its
+// clip's end, before writing anything.
+void fill_batch(const Dataset& dataset, const NormStats& stats, std::span<const Window> windows,
+                float* x, int* activity, int* emotion);
+
+}  // namespace saae
