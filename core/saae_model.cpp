@@ -188,7 +188,7 @@ StepLosses train_step(SaaeModel& m, Optimizers& opt, const float* x, const float
   }
 
   // 3. Regularisation through the updated D: Adam on the encoder only.
-  out.L_G = gen_loss_grad_cached(genc.data(), m.enc.data(), m.disc.data(), d, c, B, T, ws);
+  out.L_G = gen_loss_grad_cached(genc.data(), m.enc.data(), m.disc.data(), d, B, T, ws);
   {
     const std::span<float> g[] = {genc};
     out.norm_g = clip_global_norm(g, clip_norm);

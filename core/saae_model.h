@@ -58,9 +58,9 @@ std::size_t discriminator_size(const ModelConfig&);
 
 struct SaaeModel {
   ModelConfig config;
-  std::vector<float> enc;   // enc.weight_ih_l0, enc.weight_hh_l0, enc.bias_ih_l0, enc.bias_hh_l0, enc_z.weight, enc_z.bias
-  std::vector<float> dec;   // dec_h0.weight, dec_h0.bias, dec.weight_ih_l0, dec.weight_hh_l0, dec.bias_ih_l0, dec.bias_hh_l0, dec_y.weight, dec_y.bias
-  std::vector<float> disc;  // disc.0.weight, disc.0.bias, disc.2.weight, disc.2.bias, disc.4.weight, disc.4.bias
+  AlignedVector<float> enc; // enc.weight_ih_l0, enc.weight_hh_l0, enc.bias_ih_l0, enc.bias_hh_l0, enc_z.weight, enc_z.bias
+  AlignedVector<float> dec; // dec_h0.weight, dec_h0.bias, dec.weight_ih_l0, dec.weight_hh_l0, dec.bias_ih_l0, dec.bias_hh_l0, dec_y.weight, dec_y.bias
+  AlignedVector<float> disc; // disc.0.weight, disc.0.bias, disc.2.weight, disc.2.bias, disc.4.weight, disc.4.bias
 };
 
 // PyTorch's default initialisation: GRU parameters U(-1/sqrt(H), 1/sqrt(H)),

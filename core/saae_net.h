@@ -107,15 +107,18 @@ void encoder_forward(const S* enc, const NetDims& d, const S* x, const S* c, int
     for (int t = 0; t < T; ++t)
       std::copy_n(x + (static_cast<long>(b) * T + t) * d.D, d.D,
                   ws.x_tm.data() + (static_cast<long>(t) * B + b) * d.D);
+  // The condition is copied too, so that every buffer the products read is
+  // aligned alike (core/aligned.h) and the step is reproducible.
+  if (d.C > 0) std::copy_n(c, static_cast<long>(B) * d.C, ws.c_in.data());
   std::fill_n(ws.enc.h.data(), static_cast<long>(B) * d.H, S(0));  // h_0 = 0
-  gru_forward<S>(ws.enc, ws.x_tm.data(), c, {L.W_ih, L.W_hh, L.b_ih, L.b_hh, d.D, d.C, d.H}, B, T);
+  gru_forward<S>(ws.enc, ws.x_tm.data(), ws.c_in.data(), {L.W_ih, L.W_hh, L.b_ih, L.b_hh, d.D, d.C, d.H}, B, T);
   linear_forward<S>(ws.z.data(), ws.enc.h.data() + static_cast<long>(T) * B * d.H, {L.W_z, L.b_z, d.H, d.Z}, B);
 }
 
 // dz (B,Z) -> adds dL/d(encoder parameters) into genc. Uses the caches of
 // the last encoder_forward.
 template <class S>
-void encoder_backward(S* genc, const S* dz, const S* enc, const NetDims& d, const S* c, int B, int T,
+void encoder_backward(S* genc, const S* dz, const S* enc, const NetDims& d, int B, int T,
                       WorkspaceT<S>& ws) {
   auto L = encoder_layout(enc, d);
   auto gL = encoder_layout(genc, d);
@@ -124,7 +127,7 @@ void encoder_backward(S* genc, const S* dz, const S* enc, const NetDims& d, cons
   linear_backward<S>(dhT, {gL.W_z, gL.b_z}, dz, ws.enc.h.data() + static_cast<long>(T) * B * d.H,
                      {L.W_z, L.b_z, d.H, d.Z}, B);
   gru_backward<S>({gL.W_ih, gL.W_hh, gL.b_ih, gL.b_hh}, nullptr, nullptr, nullptr, nullptr, dhT, ws.enc,
-                  ws.x_tm.data(), c, {L.W_ih, L.W_hh, L.b_ih, L.b_hh, d.D, d.C, d.H}, B, T, ws);
+                  ws.x_tm.data(), ws.c_in.data(), {L.W_ih, L.W_hh, L.b_ih, L.b_hh, d.D, d.C, d.H}, B, T, ws);
 }
 
 // ---- decoder ------------------------------------------------------------------
@@ -240,7 +243,7 @@ S ae_loss_grad(S* genc, S* gdec, const S* enc, const S* dec, const NetDims& d, c
   std::fill_n(genc, encoder_param_count(d), S(0));
   std::fill_n(gdec, decoder_param_count(d), S(0));
   decoder_backward(gdec, ws.dz.data(), dec, d, B, T, ws);
-  encoder_backward(genc, ws.dz.data(), enc, d, c, B, T, ws);
+  encoder_backward(genc, ws.dz.data(), enc, d, B, T, ws);
   return loss;
 }
 
@@ -273,7 +276,7 @@ S disc_loss_grad(S* gdisc, const S* disc, const NetDims& d, const S* z_real, con
 // (whose caches are still in ws); its gradient w.r.t. the encoder only into
 // genc (overwritten).
 template <class S>
-S gen_loss_grad_cached(S* genc, const S* enc, const S* disc, const NetDims& d, const S* c, int B, int T,
+S gen_loss_grad_cached(S* genc, const S* enc, const S* disc, const NetDims& d, int B, int T,
                        WorkspaceT<S>& ws) {
   std::copy_n(ws.z.data(), static_cast<long>(B) * d.Z, ws.dz_in.data());
   disc_forward(disc, d, B, ws);
@@ -285,7 +288,7 @@ S gen_loss_grad_cached(S* genc, const S* enc, const S* disc, const NetDims& d, c
   }
   disc_backward<S>(nullptr, true, disc, d, B, ws);
   std::fill_n(genc, encoder_param_count(d), S(0));
-  encoder_backward(genc, ws.d_dz.data(), enc, d, c, B, T, ws);
+  encoder_backward(genc, ws.d_dz.data(), enc, d, B, T, ws);
   return static_cast<S>(loss / B);
 }
 
@@ -309,7 +312,7 @@ void WorkspaceT<S>::reserve(const ModelConfig& config, int B, int T) {
   B = std::max(B, cap_B);
   T = std::max(T, cap_T);
   const long b = B, tb = static_cast<long>(T) * B, G = 3L * d.H;
-  auto grow = [](std::vector<S>& v, long n) {
+  auto grow = [](AlignedVector<S>& v, long n) {
     if (v.size() < static_cast<std::size_t>(n)) v.resize(static_cast<std::size_t>(n));
   };
   for (GruBuffers<S>* g : {&enc, &dec}) {
@@ -321,6 +324,7 @@ void WorkspaceT<S>::reserve(const ModelConfig& config, int B, int T) {
   }
   grow(enc.gi, tb * G);
   grow(x_tm, tb * d.D);
+  grow(c_in, b * d.C);
   grow(z, b * d.Z);
   grow(zc, b * (d.Z + d.C));
   grow(y_tm, tb * d.D);

@@ -14,18 +14,20 @@
 #include <cstddef>
 #include <vector>
 
+#include "core/aligned.h"
+
 namespace saae {
 
 struct ModelConfig;
 
 template <class S>
 struct GruBuffers {
-  std::vector<S> h;      // (T+1, B, H) h_0 .. h_T
-  std::vector<S> gates;  // (T, B, 3H) r, u, n after their nonlinearities
-  std::vector<S> ghn;    // (T, B, H) W_hn h_{t-1} + b_hn, needed by dr
-  std::vector<S> gi;     // (T, B, 3H) input projections of the per-step input, with b_ih
-  std::vector<S> gc;     // (B, 3H) projection of the constant input (with b_ih when there is no per-step input)
-  std::vector<S> gh;     // (B, 3H) per-step recurrent projection
+  AlignedVector<S> h;      // (T+1, B, H) h_0 .. h_T
+  AlignedVector<S> gates;  // (T, B, 3H) r, u, n after their nonlinearities
+  AlignedVector<S> ghn;    // (T, B, H) W_hn h_{t-1} + b_hn, needed by dr
+  AlignedVector<S> gi;     // (T, B, 3H) input projections of the per-step input, with b_ih
+  AlignedVector<S> gc;     // (B, 3H) projection of the constant input (with b_ih when there is no per-step input)
+  AlignedVector<S> gh;     // (B, 3H) per-step recurrent projection
 };
 
 template <class S>
@@ -33,33 +35,34 @@ struct WorkspaceT {
   int cap_B = 0, cap_T = 0;       // sizes the buffers were reserved for
   std::array<int, 5> dims{};       // D, H, Z, C, W of the model they were reserved for
   // Encoder.
-  std::vector<S> x_tm;  // (T, B, D) the input windows, time-major
+  AlignedVector<S> x_tm;  // (T, B, D) the input windows, time-major
+  AlignedVector<S> c_in;  // (B, C) the condition
   GruBuffers<S> enc;
-  std::vector<S> z;     // (B, Z) encoder output
+  AlignedVector<S> z;     // (B, Z) encoder output
   // Decoder.
-  std::vector<S> zc;    // (B, Z+C) [z ; c]
+  AlignedVector<S> zc;    // (B, Z+C) [z ; c]
   GruBuffers<S> dec;
-  std::vector<S> y_tm;  // (T, B, D) decoder output, time-major
+  AlignedVector<S> y_tm;  // (T, B, D) decoder output, time-major
   // Backward scratch shared by encoder and decoder (they run one after the other).
-  std::vector<S> dgi;   // (T, B, 3H) dL/d input pre-activations [dr; du; dn]
-  std::vector<S> dgh;   // (T, B, 3H) dL/d recurrent pre-activations [dr; du; r*dn]
-  std::vector<S> dh;    // (B, H) running dL/dh_t
-  std::vector<S> dH;    // (T, B, H) dL/d decoder outputs h_1..h_T
-  std::vector<S> dsum;  // (B, 3H) sum over t of dgi (the constant input's gradient)
-  std::vector<S> dy;    // (T, B, D) dL/dy
-  std::vector<S> dzc;   // (B, Z+C)
-  std::vector<S> dz;    // (B, Z)
+  AlignedVector<S> dgi;   // (T, B, 3H) dL/d input pre-activations [dr; du; dn]
+  AlignedVector<S> dgh;   // (T, B, 3H) dL/d recurrent pre-activations [dr; du; r*dn]
+  AlignedVector<S> dh;    // (B, H) running dL/dh_t
+  AlignedVector<S> dH;    // (T, B, H) dL/d decoder outputs h_1..h_T
+  AlignedVector<S> dsum;  // (B, 3H) sum over t of dgi (the constant input's gradient)
+  AlignedVector<S> dy;    // (T, B, D) dL/dy
+  AlignedVector<S> dzc;   // (B, Z+C)
+  AlignedVector<S> dz;    // (B, Z)
   // Discriminator over up to 2B codes (phase 2 stacks real over fake).
-  std::vector<S> dz_in;   // (2B, Z) its input
-  std::vector<S> d_h1;    // (2B, W) after the first LeakyReLU
-  std::vector<S> d_h2;    // (2B, W) after the second LeakyReLU
-  std::vector<S> d_logit; // (2B)
-  std::vector<S> d_dl;    // (2B) dL/dlogit
-  std::vector<S> d_dh1;   // (2B, W)
-  std::vector<S> d_dh2;   // (2B, W)
-  std::vector<S> d_dz;    // (2B, Z) dL/dz through D
+  AlignedVector<S> dz_in;   // (2B, Z) its input
+  AlignedVector<S> d_h1;    // (2B, W) after the first LeakyReLU
+  AlignedVector<S> d_h2;    // (2B, W) after the second LeakyReLU
+  AlignedVector<S> d_logit; // (2B)
+  AlignedVector<S> d_dl;    // (2B) dL/dlogit
+  AlignedVector<S> d_dh1;   // (2B, W)
+  AlignedVector<S> d_dh2;   // (2B, W)
+  AlignedVector<S> d_dz;    // (2B, Z) dL/dz through D
   // Gradients of the three flat parameter buffers.
-  std::vector<S> g_enc, g_dec, g_disc;
+  AlignedVector<S> g_enc, g_dec, g_disc;
 
   void reserve(const ModelConfig& config, int B, int T);
 };

@@ -103,7 +103,7 @@ TEST_CASE("parity", "[model][parity]") {
   {
     ws.reserve(cfg, cfg.B, cfg.T);
     const NetDims d = net_dims(cfg);
-    std::vector<float> genc(m.enc.size()), gdec(m.dec.size());
+    AlignedVector<float> genc(m.enc.size()), gdec(m.dec.size());
     const float L = ae_loss_grad(genc.data(), gdec.data(), m.enc.data(), m.dec.data(), d, x.data(), c.data(),
                                  cfg.B, cfg.T, ws);
     CHECK(L == Approx(f.manifest["losses"]["L_rec"].get<double>()).epsilon(2e-6));
