@@ -1,0 +1,184 @@
+#include "render/motion_scene.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <limits>
+
+#include "core/error.h"
+#include "core/kinematics.h"
+
+namespace saae {
+
+namespace {
+
+glm::vec3 to_glm(const Eigen::Vector3f& v) { return {v.x(), v.y(), v.z()}; }
+
+// World positions of the joints and of the End Sites (one per joint that has
+// one, in joint order) of one frame, shifted by `offset`.
+struct Pose {
+  std::vector<glm::vec3> joints;
+  std::vector<std::pair<int, glm::vec3>> end_sites;  // (joint, End Site position)
+};
+
+Pose pose_at(const Motion& m, int frame, const glm::vec3& offset) {
+  std::vector<Eigen::Vector3f> pos;
+  std::vector<Eigen::Quaternionf> rot;
+  forward_kinematics(m, std::clamp(frame, 0, m.frames - 1), pos, &rot);
+  Pose p;
+  p.joints.reserve(pos.size());
+  for (const auto& q : pos) p.joints.push_back(to_glm(q) + offset);
+  for (int j = 0; j < m.joint_count(); ++j)
+    if (m.skeleton.joints[j].has_end_site)
+      p.end_sites.emplace_back(j, to_glm(end_site_position(m, j, pos, rot)) + offset);
+  return p;
+}
+
+void extend(glm::vec3& lo, glm::vec3& hi, const Pose& p) {
+  for (const auto& q : p.joints) lo = glm::min(lo, q), hi = glm::max(hi, q);
+  for (const auto& e : p.end_sites) lo = glm::min(lo, e.second), hi = glm::max(hi, e.second);
+}
+
+glm::vec3 actor_offset(const Actor& a) { return {a.x_offset, 0.0f, 0.0f}; }
+
+}  // namespace
+
+glm::vec3 actor_color(int i) {
+  // Linear RGB; saturated enough to tell apart under the grey-blue ambient.
+  static constexpr std::array<std::array<float, 3>, 6> palette{{{0.90f, 0.38f, 0.10f},
+                                                                {0.12f, 0.38f, 0.85f},
+                                                                {0.20f, 0.62f, 0.22f},
+                                                                {0.55f, 0.22f, 0.75f},
+                                                                {0.85f, 0.72f, 0.10f},
+                                                                {0.80f, 0.18f, 0.30f}}};
+  const auto& c = palette[static_cast<size_t>(((i % 6) + 6) % 6)];
+  return {c[0], c[1], c[2]};
+}
+
+float nice_grid_spacing(float size) {
+  const float target = std::max(size, 1e-12f) / 4.0f;
+  const float decade = std::pow(10.0f, std::floor(std::log10(target)));
+  float best = decade;
+  for (float m : {1.0f, 2.0f, 5.0f, 10.0f})
+    if (std::abs(std::log(m * decade / target)) < std::abs(std::log(best / target))) best = m * decade;
+  return best;
+}
+
+Stage make_stage(std::span<const Actor> actors) {
+  if (actors.empty()) throw Error("render: nothing to draw (no clip)");
+  Stage s;
+  constexpr float kBig = std::numeric_limits<float>::max();
+  s.lo = glm::vec3(kBig);
+  s.hi = glm::vec3(-kBig);
+  s.size = 0.0f;
+  for (const Actor& a : actors) {
+    if (!a.motion || a.motion->frames <= 0 || a.motion->joint_count() == 0)
+      throw Error("render: a clip has no frames or no joints");
+    s.frames = std::max(s.frames, a.motion->frames);
+  }
+  for (int f = 0; f < s.frames; ++f) {
+    glm::vec3 flo(kBig), fhi(-kBig);
+    for (const Actor& a : actors) {
+      glm::vec3 alo(kBig), ahi(-kBig);
+      extend(alo, ahi, pose_at(*a.motion, f, actor_offset(a)));
+      s.size = std::max(s.size, glm::length(ahi - alo));
+      flo = glm::min(flo, alo), fhi = glm::max(fhi, ahi);
+    }
+    s.pose_extent = glm::max(s.pose_extent, fhi - flo);
+    s.lo = glm::min(s.lo, flo), s.hi = glm::max(s.hi, fhi);
+  }
+  // A skeleton collapsed to a point still gets a visible, finite size.
+  if (!(s.size > 0.0f)) s.size = 1.0f;
+  s.bone_radius = 0.022f * s.size;
+  s.grid_spacing = nice_grid_spacing(s.size);
+  s.ground_y = s.lo.y - 1.35f * s.bone_radius;
+  return s;
+}
+
+std::vector<int> foot_joints(const Motion& m) {
+  const int J = m.joint_count();
+  std::vector<bool> has_child(J, false);
+  for (const Joint& j : m.skeleton.joints)
+    if (j.parent >= 0) has_child[j.parent] = true;
+  std::vector<std::pair<float, int>> leaves;  // (mean height, joint)
+  glm::vec3 lo(std::numeric_limits<float>::max()), hi(std::numeric_limits<float>::lowest());
+  std::vector<float> mean(J, 0.0f);
+  const int step = std::max(1, m.frames / 32);
+  int n = 0;
+  for (int f = 0; f < m.frames; f += step, ++n) {
+    const Pose p = pose_at(m, f, glm::vec3(0.0f));
+    extend(lo, hi, p);
+    for (int j = 0; j < J; ++j) mean[j] += p.joints[j].y;
+  }
+  for (int j = 0; j < J; ++j)
+    if (!has_child[j] && j != 0) leaves.emplace_back(mean[j] / float(std::max(n, 1)), j);
+  std::sort(leaves.begin(), leaves.end());
+  std::vector<int> feet;
+  const float size = glm::length(hi - lo);
+  for (const auto& [h, j] : leaves)
+    if (feet.size() < 4 && h - leaves.front().first < 0.1f * size) feet.push_back(j);
+  std::sort(feet.begin(), feet.end());
+  return feet;
+}
+
+Scene make_scene(std::span<const Actor> actors, const Stage& stage, int frame, bool trails) {
+  Scene scene;
+  scene.bone_radius = stage.bone_radius;
+  scene.grid_spacing = stage.grid_spacing;
+  scene.ground_y = stage.ground_y;
+  const float min_bone = 1e-4f * stage.size;
+  for (const Actor& a : actors) {
+    const Motion& m = *a.motion;
+    const Pose p = pose_at(m, frame, actor_offset(a));
+    Figure fig;
+    fig.color = a.color;
+    fig.joints = p.joints;
+    for (int j = 0; j < m.joint_count(); ++j) {
+      const int parent = m.skeleton.joints[j].parent;
+      if (parent >= 0 && glm::length(p.joints[j] - p.joints[parent]) > min_bone)
+        fig.bones.push_back({p.joints[parent], p.joints[j]});
+    }
+    for (const auto& [j, e] : p.end_sites)
+      if (glm::length(e - p.joints[j]) > min_bone) fig.bones.push_back({p.joints[j], e});
+    scene.figures.push_back(std::move(fig));
+
+    if (trails) {
+      std::vector<int> tracked = foot_joints(m);
+      tracked.insert(tracked.begin(), 0);
+      std::vector<Trail> paths(tracked.size());
+      for (size_t i = 0; i < tracked.size(); ++i)
+        paths[i].color = i == 0 ? a.color * 0.45f : glm::mix(a.color, glm::vec3(0.05f), 0.3f);
+      for (int f = 0; f < m.frames; ++f) {
+        const Pose q = pose_at(m, f, actor_offset(a));
+        for (size_t i = 0; i < tracked.size(); ++i) paths[i].points.push_back(q.joints[tracked[i]]);
+      }
+      for (auto& t : paths) scene.trails.push_back(std::move(t));
+    }
+  }
+  return scene;
+}
+
+void frame_camera(Camera& cam, std::span<const Actor> actors, const Stage& stage, int frame,
+                  float aspect) {
+  constexpr float kBig = std::numeric_limits<float>::max();
+  glm::vec3 lo(kBig), hi(-kBig);
+  for (const Actor& a : actors) extend(lo, hi, pose_at(*a.motion, frame, actor_offset(a)));
+  const glm::vec3 c = 0.5f * (lo + hi);
+  // The box of the largest pose around this frame's centre, padded by the
+  // capsules' thickness and reaching down to the ground the feet stand on.
+  const glm::vec3 half = 0.5f * stage.pose_extent + glm::vec3(2.0f * stage.bone_radius);
+  glm::vec3 blo = c - half, bhi = c + half;
+  blo.y = std::min(blo.y, stage.ground_y);
+  frame_bounds(cam, blo, bhi, aspect);
+}
+
+std::vector<int> spread_frames(int frames, int count) {
+  std::vector<int> out;
+  if (frames <= 0 || count <= 0) return out;
+  if (count == 1) return {0};
+  for (int i = 0; i < count; ++i)
+    out.push_back(static_cast<int>(std::lround(double(i) * (frames - 1) / (count - 1))));
+  return out;
+}
+
+}  // namespace saae

@@ -1,0 +1,64 @@
+// render/motion_scene.h: from Motions to what the renderer draws.
+//
+// A Stage is computed once for a set of clips shown together (an original
+// beside its reconstruction, say): the size of the characters, and from it
+// the capsule radius, the grid spacing and the ground height, so a skeleton
+// in centimetres, metres or inches looks the same. A Scene is then built per
+// frame, and the camera framed on it.
+#pragma once
+
+#include <glm/glm.hpp>
+#include <span>
+#include <vector>
+
+#include "core/motion.h"
+#include "render/camera.h"
+#include "render/scene.h"
+
+namespace saae {
+
+// One clip on stage: its colour and a sideways offset (along X).
+struct Actor {
+  const Motion* motion = nullptr;
+  glm::vec3 color{0.85f, 0.45f, 0.18f};
+  float x_offset = 0.0f;
+};
+
+// The i-th colour of the character palette (orange, blue, green, violet, ...),
+// chosen to stay distinct from each other and from the grey ground.
+glm::vec3 actor_color(int i);
+
+struct Stage {
+  glm::vec3 lo{0.0f}, hi{0.0f};  // all actors over all frames (offsets included)
+  glm::vec3 pose_extent{0.0f};   // largest extent of one frame (all actors together)
+  float size = 1.0f;             // largest diagonal of one actor's pose on one frame
+  float bone_radius = 0.02f;
+  float grid_spacing = 0.5f;
+  float ground_y = 0.0f;  // under the lowest point any foot reaches
+  int frames = 0;         // the longest actor's frame count
+};
+
+// Throws saae::Error if there is no actor or an actor has no frames.
+Stage make_stage(std::span<const Actor> actors);
+
+// A "nice" grid spacing (1, 2 or 5 times a power of ten) near size / 4.
+float nice_grid_spacing(float size);
+
+// Frame `frame` of every actor (clamped to each one's last frame); with
+// `trails`, the paths of each actor's root and feet over the whole clip.
+Scene make_scene(std::span<const Actor> actors, const Stage& stage, int frame, bool trails);
+
+// The joints that act as feet: the leaves of the tree that stay lowest on
+// average (two for a biped, four for a quadruped), in joint order.
+std::vector<int> foot_joints(const Motion& motion);
+
+// Frames the camera on frame `frame` (yaw, pitch and fov are kept): centred on
+// the characters of that frame, at the distance that fits the stage's largest
+// pose, so the distance stays the same over the clip.
+void frame_camera(Camera& cam, std::span<const Actor> actors, const Stage& stage, int frame,
+                  float aspect);
+
+// `count` frame indices spread evenly over [0, frames - 1], first and last included.
+std::vector<int> spread_frames(int frames, int count);
+
+}  // namespace saae

@@ -1,0 +1,60 @@
+// render/renderer.h: the skeleton renderer, one interface for both context
+// backends. Draws a Scene seen by a Camera: a sky gradient, a gridded ground
+// with the key light's shadow (a shadow map) and soft contact shadows, the
+// figures as lit instanced capsules, and trails.
+//
+// It draws either into a framebuffer the caller owns (the window, or the
+// studio's viewport) or into its own offscreen target (MSAA, resolved into a
+// texture the UI can show and tests read back). All GL calls go through the
+// context's function table; the context must be current.
+#pragma once
+
+#include <memory>
+
+#include "render/camera.h"
+#include "render/gl_context.h"
+#include "render/image.h"
+#include "render/scene.h"
+
+namespace saae {
+
+struct Viewport {
+  GLuint framebuffer = 0;  // 0: the context's default framebuffer
+  int x = 0, y = 0, width = 0, height = 0;
+};
+
+struct RendererOptions {
+  int msaa_samples = 4;   // of the offscreen target; 0 or 1 disables MSAA
+  int shadow_map_size = 1024;
+};
+
+class Renderer {
+ public:
+  // Compiles the shaders and creates the meshes; throws saae::Error (with
+  // the shader's name and the driver's log) if the driver refuses them.
+  explicit Renderer(GlContext& context, const RendererOptions& options = {});
+  ~Renderer();
+  Renderer(const Renderer&) = delete;
+  Renderer& operator=(const Renderer&) = delete;
+
+  // Draws into `target` (its viewport only; the rest is left as it was).
+  void draw(const Scene& scene, const Camera& camera, const Viewport& target);
+
+  // Draws into the offscreen target of w x h (created or resized as needed)
+  // and resolves it; returns the GL texture holding the colour (RGBA8, rows
+  // bottom-up as GL stores them) for ImGui::Image or further use.
+  GLuint render_offscreen(const Scene& scene, const Camera& camera, int w, int h);
+  // The last offscreen render read back, top row first.
+  Image read_offscreen() const;
+  // render_offscreen then read_offscreen.
+  Image render_image(const Scene& scene, const Camera& camera, int w, int h);
+
+  GlContext& context() const { return context_; }
+
+ private:
+  struct Resources;
+  GlContext& context_;
+  std::unique_ptr<Resources> res_;
+};
+
+}  // namespace saae

@@ -1,0 +1,6 @@
+// line.vert.glsl: trails of the root and the feet, as line strips.
+layout(location = 0) in vec3 a_position;
+
+uniform mat4 u_view_proj;
+
+void main() { gl_Position = u_view_proj * vec4(a_position, 1.0); }

@@ -1,0 +1,2 @@
+// shadow.frag.glsl: the shadow pass writes depth only.
+void main() {}
