@@ -6,5 +6,9 @@ add_library(saae_core STATIC ${SAAE_CORE_SOURCES})
 target_include_directories(saae_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(saae_core PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX nlohmann_json::nlohmann_json)
 target_compile_definitions(saae_core PUBLIC EIGEN_MPL2_ONLY)
+# tinygltf is Debian's header (libtinygltf-dev), compiled once in
+# core/tinygltf_impl.cpp without its image codecs; it uses nlohmann-json.
+find_path(SAAE_TINYGLTF_INCLUDE_DIR tiny_gltf.h REQUIRED)
+target_include_directories(saae_core SYSTEM PRIVATE ${SAAE_TINYGLTF_INCLUDE_DIR})
 saae_warnings(saae_core)
 saae_optimise(saae_core)

@@ -1,0 +1,398 @@
+// Tests of core/gltf.h: export structure, import sampling, round trips, bad
+// input, and (when Node and tools/node are installed) the Khronos validator
+// and three.js's GLTFLoader on real exports.
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "core/atomic_file.h"
+#include "core/error.h"
+#include "core/gltf.h"
+#include "core/kinematics.h"
+#include "test_paths.h"
+
+using namespace saae;
+using nlohmann::json;
+
+namespace {
+
+const std::vector<Channel> kRootChannels{Channel::Xposition, Channel::Yposition, Channel::Zposition,
+                                         Channel::Zrotation, Channel::Xrotation, Channel::Yrotation};
+
+std::vector<Channel> rotations(const char* order) {
+  std::vector<Channel> c;
+  for (const char* p = order; *p; ++p) c.push_back(static_cast<Channel>(3 + (*p - 'X')));
+  return c;
+}
+
+// A small body in centimetres: a root, a spine, a head with an End Site, two
+// arms and a leg, with rotation orders ZXY, XYZ, YZX, ZYX, YXZ and XZY, a
+// moving root and one non-root joint whose translation moves (position
+// channels below the root, as some exporters write).
+Motion synthetic_motion(int frames = 24) {
+  Skeleton s;
+  s.joints.push_back({"Hips", -1, {0, 95, 0}, kRootChannels});
+  s.joints.push_back({"Spine", 0, {0, 12, -1}, rotations("XYZ")});
+  s.joints.push_back({"Head", 1, {0, 45, 2}, rotations("YZX"), true, {0, 18, 0}});
+  s.joints.push_back({"LeftArm", 1, {18, 38, 0}, rotations("ZYX")});
+  s.joints.push_back({"LeftHand", 3, {52, 0, 0}, rotations("YXZ"), true, {9, 0, 0}});
+  std::vector<Channel> slide{Channel::Xposition, Channel::Yposition, Channel::Zposition};
+  for (Channel c : rotations("XZY")) slide.push_back(c);
+  s.joints.push_back({"RightArm", 1, {-18, 38, 0}, slide});
+  s.joints.push_back({"RightLeg", 0, {-9, -4, 0}, rotations("ZXY")});
+  s.joints.push_back({"RightFoot", 6, {0, -88, 3}, rotations("ZXY"), true, {0, -4, 14}});
+  Motion m = make_rest_motion(s, frames, 1.0f / 30.0f);
+  for (int f = 0; f < frames; ++f) {
+    const float t = f / 30.0f;
+    m.translation(f, 0) = {40.0f * t, 95.0f + 3.0f * std::sin(6.0f * t), -20.0f * t};
+    m.translation(f, 5) = s.joints[5].offset + Eigen::Vector3f(0, 2.0f * std::sin(5.0f * t), 1.0f * t);
+    for (int j = 0; j < s.joint_count(); ++j) {
+      const float a = 35.0f * std::sin(2.0f * t + j), b = 50.0f * std::cos(3.0f * t + 0.5f * j),
+                  c = 170.0f * std::sin(1.3f * t + 0.2f * j);
+      m.rotation(f, j) = euler_to_quat({a, b, c}, s.rotation_order(j));
+    }
+  }
+  return m;
+}
+
+void check_positions_match(const Motion& source, float scale, const Motion& loaded, float tol) {
+  REQUIRE(loaded.frames == source.frames);
+  REQUIRE(loaded.joint_count() == source.joint_count());
+  const auto want = world_positions(source);
+  const auto got = world_positions(loaded);
+  float worst = 0;
+  for (size_t i = 0; i < want.size(); ++i) worst = std::max(worst, (want[i] * scale - got[i]).norm());
+  INFO("largest joint position error " << worst << " m");
+  CHECK(worst < tol);
+}
+
+std::string error_of(const std::function<void()>& fn) {
+  try {
+    fn();
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "(no error)";
+}
+
+void write_bytes(const std::filesystem::path& p, const std::string& bytes) {
+  std::ofstream(p, std::ios::binary) << bytes;
+}
+
+// Binary data for hand-written files: little-endian floats.
+struct Bin {
+  std::string bytes;
+  size_t add(const std::vector<float>& v) {
+    const size_t at = bytes.size();
+    bytes.append(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(float));
+    return at;
+  }
+};
+
+// Node on PATH and the npm packages in tools/node, or the reason they are not there.
+std::string node_tools_missing(const char* package) {
+  if (std::system("node --version > /dev/null 2>&1") != 0) return "Node is not installed";
+  const auto dir = std::filesystem::path(SAAE_SOURCE_DIR) / "tools/node/node_modules" / package;
+  if (!std::filesystem::exists(dir))
+    return std::string("the npm package ") + package + " is not in tools/node (npm install --prefix tools/node)";
+  return "";
+}
+
+std::string run_node(const std::string& script, const std::filesystem::path& file,
+                     const std::filesystem::path& out) {
+  const std::string cmd = "node '" + (std::filesystem::path(SAAE_SOURCE_DIR) / "tools/node" / script).string() +
+                          "' '" + file.string() + "' > '" + out.string() + "' 2>&1";
+  const int rc = std::system(cmd.c_str());
+  const std::string text = read_file(out.string());
+  INFO(cmd << "\n" << text);
+  REQUIRE(rc == 0);
+  return text;
+}
+
+}  // namespace
+
+TEST_CASE("glTF units come from the skeleton's size or the scale given", "[gltf]") {
+  const Motion m = synthetic_motion(2);
+  CHECK(skeleton_extent(m.skeleton) == Approx(45 + 18 + 12 + 4 + 88 + 4).margin(1e-3));
+  CHECK(detect_source_units(m.skeleton).name == "centimetres");
+  CHECK(detect_source_units(m.skeleton).scale == Approx(0.01f));
+  Skeleton metres = m.skeleton;
+  for (Joint& j : metres.joints) j.offset *= 0.01f, j.end_site *= 0.01f;
+  CHECK(detect_source_units(metres).name == "metres");
+  CHECK(units_for_scale(0.0254f).name == "inches");
+  CHECK(units_for_scale(0.5f).name == "custom");
+}
+
+TEST_CASE("glTF export has a skin, an animation and a skinned body as the spec requires", "[gltf]") {
+  const Motion m = synthetic_motion();
+  const auto dir = test::scratch_dir("gltf-structure");
+  const std::string path = (dir / "clip.gltf").string();
+  save_gltf(path, m);
+  const json g = json::parse(read_file(path));
+  const int J = m.joint_count();
+
+  CHECK(g["asset"]["version"] == "2.0");
+  CHECK(g["asset"]["extras"]["source_units"] == "centimetres");
+  CHECK(g["asset"]["extras"]["scale"].get<double>() == Approx(0.01));
+  const std::string uri = g["buffers"][0]["uri"];
+  CHECK(uri.rfind("data:application/octet-stream;base64,", 0) == 0);
+
+  // Joints are nodes 0..J-1 in the rest pose, in metres, with the BVH layout in extras.
+  REQUIRE(g["skins"].size() == 1);
+  CHECK(g["skins"][0]["joints"].size() == static_cast<size_t>(J));
+  CHECK(g["nodes"][4]["name"] == "LeftHand");
+  CHECK(g["nodes"][4]["translation"][0].get<double>() == Approx(0.52));
+  CHECK(g["nodes"][4]["extras"]["bvh"]["end_site"][0].get<double>() == Approx(0.09));
+  CHECK(g["nodes"][2]["extras"]["bvh"]["channels"][0] == "Yrotation");
+
+  // One animation: rotation on every joint, translation on the root and on
+  // RightArm (the one joint whose translation moves), times 0..(F-1)/30 s.
+  REQUIRE(g["animations"].size() == 1);
+  int rotations = 0;
+  std::vector<int> moved;
+  for (const auto& ch : g["animations"][0]["channels"]) {
+    if (ch["target"]["path"] == "rotation") ++rotations;
+    if (ch["target"]["path"] == "translation") moved.push_back(ch["target"]["node"]);
+  }
+  CHECK(rotations == J);
+  CHECK(moved == std::vector<int>{0, 5});
+  const auto& sampler = g["animations"][0]["samplers"][0];
+  CHECK(sampler["interpolation"] == "LINEAR");
+  const auto& times = g["accessors"][sampler["input"].get<int>()];
+  CHECK(times["count"] == m.frames);
+  CHECK(times["min"][0].get<double>() == 0.0);
+  CHECK(times["max"][0].get<double>() == Approx((m.frames - 1) / 30.0).epsilon(1e-6));
+
+  // The body mesh: a few hundred vertices with skinning attributes and bounds.
+  const auto& prim = g["meshes"][0]["primitives"][0];
+  for (const char* a : {"POSITION", "NORMAL", "JOINTS_0", "WEIGHTS_0"}) CHECK(prim["attributes"].contains(a));
+  const auto& position = g["accessors"][prim["attributes"]["POSITION"].get<int>()];
+  CHECK(position["count"].get<int>() > 100);
+  CHECK(position["count"].get<int>() < 1000);
+  // The rest pose spans the foot End Site (-1 cm) to the head End Site (1.70 m).
+  CHECK(position["min"][1].get<double>() == Approx(-0.01).margin(1e-6));
+  CHECK(position["max"][1].get<double>() == Approx(1.70).margin(1e-6));
+  CHECK(g["nodes"][J]["skin"] == 0);
+  CHECK(g["nodes"][J]["mesh"] == 0);
+}
+
+TEST_CASE("glTF export then import keeps every joint's world position, as GLB and as JSON", "[gltf]") {
+  const Motion m = synthetic_motion();
+  const auto dir = test::scratch_dir("gltf-roundtrip");
+  for (const char* name : {"clip.glb", "clip.gltf"}) {
+    INFO(name);
+    const std::string path = (dir / name).string();
+    save_gltf(path, m);
+    const Motion back = load_gltf(path);
+    check_positions_match(m, 0.01f, back, 1e-5f);
+    CHECK(back.frame_time == Approx(m.frame_time).epsilon(1e-6));
+    // The BVH layout, names and End Sites come back (in metres).
+    for (int j = 0; j < m.joint_count(); ++j) {
+      CHECK(back.skeleton.joints[j].name == m.skeleton.joints[j].name);
+      CHECK(back.skeleton.joints[j].parent == m.skeleton.joints[j].parent);
+      CHECK(back.skeleton.joints[j].channels == m.skeleton.joints[j].channels);
+      CHECK(back.skeleton.joints[j].has_end_site == m.skeleton.joints[j].has_end_site);
+      CHECK((back.skeleton.joints[j].end_site - 0.01f * m.skeleton.joints[j].end_site).norm() < 1e-6f);
+    }
+  }
+  // An explicit scale wins over detection, and is stated in the file.
+  const std::string inches = (dir / "inches.glb").string();
+  save_gltf(inches, m, {.scale = 0.0254f});
+  check_positions_match(m, 0.0254f, load_gltf(inches), 1e-5f);
+  CHECK(inspect_gltf(inches).source_units == "inches");
+}
+
+TEST_CASE("glTF import samples LINEAR, STEP and CUBICSPLINE tracks and bakes an Armature node", "[gltf]") {
+  // A Blender-like file written by hand: an "Armature" node (moved, turned 90
+  // degrees about X, scaled to centimetres) above a hip -> knee -> foot skin.
+  const auto dir = test::scratch_dir("gltf-sampling");
+  Bin bin;
+  std::vector<float> t11, hip_t;
+  for (int k = 0; k <= 10; ++k) {
+    t11.push_back(k * 0.1f);
+    hip_t.insert(hip_t.end(), {10.0f * k * 0.1f, 100.0f, 0.0f});
+  }
+  const float h = std::sqrt(0.5f);
+  const size_t o_t11 = bin.add(t11), o_hip_t = bin.add(hip_t);
+  const size_t o_t2 = bin.add({0.0f, 0.5f}), o_hip_r = bin.add({0, 0, 0, 1, 0, h, 0, h});
+  const size_t o_t01 = bin.add({0.0f, 1.0f});
+  // CUBICSPLINE keys: (in-tangent, value, out-tangent) each; zero tangents.
+  const size_t o_knee_r = bin.add({0, 0, 0, 0, 0, 0, 0, 1, 0, 0, 0, 0, 0, 0, 0, 0, h, 0, 0, h, 0, 0, 0, 0});
+  write_bytes(dir / "anim.bin", bin.bytes);
+  auto view = [](size_t offset, size_t bytes) { return json{{"buffer", 0}, {"byteOffset", offset}, {"byteLength", bytes}}; };
+  auto acc = [](int v, int count, const char* type, double last_time = -1) {
+    json a{{"bufferView", v}, {"componentType", 5126}, {"count", count}, {"type", type}};
+    if (last_time >= 0) a["min"] = {0.0}, a["max"] = {last_time};  // key times need bounds
+    return a;
+  };
+  json g = {
+      {"asset", {{"version", "2.0"}}},
+      {"scene", 0},
+      {"scenes", {{{"nodes", {0}}}}},
+      {"nodes",
+       {{{"name", "Armature"}, {"translation", {1, 0, 0}}, {"rotation", {h, 0, 0, h}}, {"scale", {0.01, 0.01, 0.01}},
+         {"children", {1}}},
+        {{"name", "hip"}, {"translation", {0, 100, 0}}, {"children", {2}}},
+        {{"name", "knee"}, {"translation", {0, -50, 0}}, {"children", {3}}},
+        {{"name", "foot"}, {"translation", {0, 0, 20}}}}},
+      {"skins", {{{"joints", {1, 2, 3}}}}},
+      {"buffers", {{{"uri", "anim.bin"}, {"byteLength", bin.bytes.size()}}}},
+      {"bufferViews",
+       {view(o_t11, 44), view(o_hip_t, 132), view(o_t2, 8), view(o_hip_r, 32), view(o_t01, 8), view(o_knee_r, 96)}},
+      {"accessors",
+       {acc(0, 11, "SCALAR", 1.0), acc(1, 11, "VEC3"), acc(2, 2, "SCALAR", 0.5), acc(3, 2, "VEC4"), acc(4, 2, "SCALAR", 1.0),
+        acc(5, 6, "VEC4")}},
+      {"animations",
+       {{{"channels",
+          {{{"sampler", 0}, {"target", {{"node", 1}, {"path", "translation"}}}},
+           {{"sampler", 1}, {"target", {{"node", 1}, {"path", "rotation"}}}},
+           {{"sampler", 2}, {"target", {{"node", 2}, {"path", "rotation"}}}}}},
+         {"samplers",
+          {{{"input", 0}, {"output", 1}, {"interpolation", "LINEAR"}},
+           {{"input", 2}, {"output", 3}, {"interpolation", "STEP"}},
+           {{"input", 4}, {"output", 5}, {"interpolation", "CUBICSPLINE"}}}}}}}};
+  write_bytes(dir / "walk.gltf", g.dump());
+  const Motion m = load_gltf((dir / "walk.gltf").string());
+
+  REQUIRE(m.joint_count() == 3);
+  CHECK(m.skeleton.joints[0].name == "hip");
+  CHECK(m.skeleton.joints[2].parent == 1);
+  CHECK(m.frames == 11);  // keys every 0.1 s over 1 s -> 10 fps
+  CHECK(m.fps() == Approx(10.0f));
+  const Eigen::Quaterniond arm(Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitX()));
+  std::vector<Eigen::Vector3f> pos;
+  for (int f = 0; f < m.frames; ++f) {
+    const double t = f * 0.1;
+    const Eigen::Vector3d hip_local(10.0 * t, 100, 0);
+    const Eigen::Quaterniond hip_rot = t >= 0.5 ? Eigen::Quaterniond(Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitY()))
+                                                 : Eigen::Quaterniond::Identity();
+    // Hermite with zero tangents: weight 3u^2 - 2u^3 on the second key, then normalised.
+    const double w = 3 * t * t - 2 * t * t * t;
+    Eigen::Quaterniond knee_rot(1 - w + w * h, w * h, 0, 0);
+    knee_rot.normalize();
+    const Eigen::Vector3d knee = hip_local + hip_rot * Eigen::Vector3d(0, -50, 0);
+    const Eigen::Vector3d foot = knee + hip_rot * (knee_rot * Eigen::Vector3d(0, 0, 20));
+    auto world = [&](const Eigen::Vector3d& p) -> Eigen::Vector3d { return Eigen::Vector3d(1, 0, 0) + 0.01 * (arm * p); };
+    forward_kinematics(m, f, pos);
+    INFO("frame " << f);
+    CHECK((pos[0].cast<double>() - world(hip_local)).norm() < 1e-5);
+    CHECK((pos[1].cast<double>() - world(knee)).norm() < 1e-5);
+    CHECK((pos[2].cast<double>() - world(foot)).norm() < 1e-5);
+  }
+  // A given rate resamples the same curves.
+  const Motion m40 = load_gltf((dir / "walk.gltf").string(), {.fps = 40});
+  CHECK(m40.frames == 41);
+  forward_kinematics(m40, 4, pos);  // t = 0.1 s, hip at x = 1 cm before the Armature
+  CHECK((pos[0].cast<double>() - (Eigen::Vector3d(1, 0, 0) + 0.01 * (arm * Eigen::Vector3d(1, 100, 0)))).norm() < 1e-5);
+}
+
+TEST_CASE("glTF import refuses bad files with a message naming the file", "[gltf]") {
+  const auto dir = test::scratch_dir("gltf-bad");
+  const std::string good = (dir / "good.glb").string();
+  save_gltf(good, synthetic_motion(4));
+  const std::string bytes = read_file(good);
+  auto refused = [&](const std::string& name, const std::string& content, const std::string& says) {
+    const std::string path = (dir / name).string();
+    write_bytes(path, content);
+    const std::string e = error_of([&] { load_gltf(path); });
+    INFO(e);
+    CHECK(e.find(path) != std::string::npos);
+    CHECK(e.find(says) != std::string::npos);
+  };
+  refused("truncated.glb", bytes.substr(0, bytes.size() / 2), "truncated GLB");
+  refused("stub.glb", bytes.substr(0, 10), "truncated GLB");
+  refused("magic.glb", "glTX" + bytes.substr(4), "magic");
+  refused("json.gltf", "{\"asset\": {\"version\": \"2.0\"}, \"nodes\": [", "not a readable glTF file");
+  refused("empty.gltf", "", "empty");
+  // GLB with a BIN chunk shorter than the buffer it declares.
+  std::string short_bin = bytes;
+  const std::uint32_t json_len = static_cast<unsigned char>(bytes[12]) | (static_cast<unsigned char>(bytes[13]) << 8) |
+                                 (static_cast<unsigned char>(bytes[14]) << 16);
+  short_bin.resize(20 + json_len);  // drop the BIN chunk entirely
+  const std::uint32_t total = static_cast<std::uint32_t>(short_bin.size());
+  for (int k = 0; k < 4; ++k) short_bin[8 + k] = static_cast<char>((total >> (8 * k)) & 0xff);
+  refused("nobin.glb", short_bin, "not a readable glTF file");
+
+  const json asset = {{"version", "2.0"}};
+  const json nodes = {{{"name", "a"}, {"children", {1}}}, {{"name", "b"}, {"translation", {0, 1, 0}}}};
+  refused("missing-buffer.gltf",
+          json{{"asset", asset}, {"buffers", {{{"uri", "nowhere.bin"}, {"byteLength", 64}}}}}.dump(),
+          "not a readable glTF file");
+  refused("static.gltf", json{{"asset", asset}, {"nodes", nodes}}.dump(), "no skin");
+  refused("no-anim.gltf", json{{"asset", asset}, {"nodes", nodes}, {"skins", {{{"joints", {0, 1}}}}}}.dump(),
+          "no animation");
+  // An accessor that claims more keys than its bufferView holds.
+  Bin bin;
+  bin.add({0.0f, 1.0f});
+  bin.add({0, 0, 0, 1, 0, 0, 0, 1});
+  write_bytes(dir / "short.bin", bin.bytes);
+  const json anim = {{"channels", {{{"sampler", 0}, {"target", {{"node", 1}, {"path", "rotation"}}}}}},
+                     {"samplers", {{{"input", 0}, {"output", 1}}}}};
+  refused("overrun.gltf",
+          json{{"asset", asset},
+               {"nodes", nodes},
+               {"skins", {{{"joints", {0, 1}}}}},
+               {"buffers", {{{"uri", "short.bin"}, {"byteLength", 40}}}},
+               {"bufferViews", {{{"buffer", 0}, {"byteLength", 8}}, {{"buffer", 0}, {"byteOffset", 8}, {"byteLength", 32}}}},
+               {"accessors",
+                {{{"bufferView", 0}, {"componentType", 5126}, {"count", 2}, {"type", "SCALAR"}, {"min", {0}}, {"max", {1}}},
+                 {{"bufferView", 1}, {"componentType", 5126}, {"count", 3}, {"type", "VEC4"}}}},
+               {"animations", {anim}}}
+              .dump(),
+          "runs past the end");
+}
+
+TEST_CASE("glTF export refuses what it cannot write and leaves the old file intact", "[gltf]") {
+  const auto dir = test::scratch_dir("gltf-export-bad");
+  const std::string path = (dir / "clip.glb").string();
+  save_gltf(path, synthetic_motion(3));
+  const std::string before = read_file(path);
+  Motion empty = synthetic_motion(3);
+  empty.frames = 0;
+  empty.rotations.clear();
+  empty.translations.clear();
+  CHECK(error_of([&] { save_gltf(path, empty); }).find("no frames") != std::string::npos);
+  CHECK(error_of([&] { save_gltf((dir / "clip.fbx").string(), synthetic_motion(3)); }).find(".glb or .gltf") !=
+        std::string::npos);
+  CHECK(read_file(path) == before);
+  CHECK(std::distance(std::filesystem::directory_iterator(dir), std::filesystem::directory_iterator()) == 1);
+}
+
+TEST_CASE("glTF exports pass the Khronos glTF validator with no errors or warnings", "[gltf][node]") {
+  const std::string missing = node_tools_missing("gltf-validator");
+  if (!missing.empty()) SAAE_SKIP(missing);
+  const auto dir = test::scratch_dir("gltf-validator");
+  const Motion m = synthetic_motion();
+  for (const char* name : {"clip.glb", "clip.gltf"}) {
+    const auto path = dir / name;
+    save_gltf(path.string(), m);
+    const json report = json::parse(run_node("validate.mjs", path, dir / (std::string(name) + ".json")));
+    INFO(name << ": " << report["issues"].dump(2));
+    CHECK(report["issues"]["numErrors"] == 0);
+    CHECK(report["issues"]["numWarnings"] == 0);
+    CHECK(report["info"]["animationCount"] == 1);
+    CHECK(report["info"]["hasSkins"] == true);
+  }
+}
+
+TEST_CASE("three.js GLTFLoader reads an export with every bone and the whole clip", "[gltf][node]") {
+  const std::string missing = node_tools_missing("three");
+  if (!missing.empty()) SAAE_SKIP(missing);
+  const auto dir = test::scratch_dir("gltf-three");
+  const Motion m = synthetic_motion();
+  const auto path = dir / "clip.glb";
+  save_gltf(path.string(), m);
+  const json r = json::parse(run_node("three-check.mjs", path, dir / "three.json"));
+  CHECK(r["bones"] == m.joint_count());
+  CHECK(r["bone_names"][4] == "LeftHand");
+  CHECK(r["clips"] == 1);
+  CHECK(r["duration"].get<double>() == Approx((m.frames - 1) * m.frame_time).epsilon(1e-5));
+  CHECK(r["tracks"] == m.joint_count() + 2);  // a rotation per joint, two translations
+  CHECK(r["keys"] == m.frames);
+  CHECK(r["vertices"].get<int>() > 100);
+}
