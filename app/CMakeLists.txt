@@ -13,3 +13,19 @@ saae_optimise(saae_cli)
 add_executable(saae saae_main.cpp)
 target_link_libraries(saae PRIVATE saae_cli)
 saae_warnings(saae)
+
+# saae-studio: the desktop studio. Its App lives in a library so that the
+# test_ui binary can drive it headless.
+if(SAAE_BUILD_STUDIO)
+  find_package(glfw3 3.3 REQUIRED)
+  find_package(OpenGL REQUIRED)
+  add_library(saae_studio_app STATIC studio_app.cpp studio_settings.cpp gl_window.cpp)
+  target_link_libraries(saae_studio_app PUBLIC saae_ui saae_core nlohmann_json::nlohmann_json
+                                        PRIVATE glfw OpenGL::GL ${CMAKE_DL_LIBS})
+  saae_warnings(saae_studio_app)
+  saae_optimise(saae_studio_app)
+
+  add_executable(saae-studio studio_main.cpp)
+  target_link_libraries(saae-studio PRIVATE saae_studio_app CLI11::CLI11)
+  saae_warnings(saae-studio)
+endif()

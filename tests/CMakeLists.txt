@@ -23,3 +23,6 @@ endfunction()
 
 saae_test_binary(test_core core saae_core)
 saae_test_binary(test_app app saae_cli)
+if(SAAE_BUILD_STUDIO)
+  saae_test_binary(test_ui ui saae_ui saae_studio_app)
+endif()

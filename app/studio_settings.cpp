@@ -1,0 +1,119 @@
+#include "app/studio_settings.h"
+
+#include <algorithm>
+#include <cstdlib>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+
+#include "core/atomic_file.h"
+#include "core/error.h"
+
+namespace saae::app {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+std::string config_dir(const std::string& flag) {
+  if (!flag.empty()) return flag;
+  if (const char* d = std::getenv("SAAE_STUDIO_CONFIG_DIR"); d && *d) return d;
+  if (const char* x = std::getenv("XDG_CONFIG_HOME"); x && *x) return (fs::path(x) / "saae-studio").string();
+  if (const char* h = std::getenv("HOME"); h && *h) return (fs::path(h) / ".config" / "saae-studio").string();
+  return (fs::current_path() / ".saae-studio").string();
+}
+
+namespace {
+
+template <class T>
+void read(const json& j, const char* key, T& value) {
+  if (auto it = j.find(key); it != j.end() && !it->is_null()) value = it->get<T>();
+}
+
+}  // namespace
+
+StudioSettings load_settings(const std::string& dir, std::string& warning) {
+  StudioSettings s;
+  warning.clear();
+  const std::string path = (fs::path(dir) / "settings.json").string();
+  if (!fs::exists(path)) return s;
+  try {
+    const json j = json::parse(read_file(path));
+    read(j, "recent", s.recent);
+    read(j, "last_data", s.last_data);
+    ui::UiState& u = s.ui;
+    read(j, "data_path", u.data_path);
+    read(j, "model_path", u.model_path);
+    read(j, "export_path", u.export_path);
+    read(j, "export_fps", u.export_fps);
+    read(j, "log_scale", u.log_scale);
+    read(j, "show_validation", u.show_validation);
+    read(j, "side_by_side", u.side_by_side);
+    read(j, "seed", u.seed);
+    int mode = static_cast<int>(u.slider_mode), by = static_cast<int>(u.colour_by);
+    read(j, "slider_mode", mode);
+    read(j, "colour_by", by);
+    u.slider_mode = mode == 1 ? ui::SliderMode::Raw : ui::SliderMode::Principal;
+    u.colour_by = by == 0 ? ui::ColourBy::Activity : ui::ColourBy::Emotion;
+    if (auto t = j.find("train"); t != j.end() && t->is_object()) {
+      int kind = static_cast<int>(u.train.kind);
+      read(*t, "kind", kind);
+      u.train.kind = static_cast<ui::ModelKind>(std::clamp(kind, 0, 2));
+      read(*t, "epochs", u.train.epochs);
+      read(*t, "batch", u.train.batch);
+      read(*t, "window", u.train.window);
+      read(*t, "hidden", u.train.hidden);
+      read(*t, "latent", u.train.latent);
+      read(*t, "lr", u.train.lr);
+      read(*t, "seed", u.train.seed);
+    }
+    if (auto c = j.find("camera"); c != j.end() && c->is_object()) {
+      read(*c, "yaw", u.camera.yaw);
+      read(*c, "pitch", u.camera.pitch);
+      read(*c, "distance", u.camera.distance);
+      read(*c, "follow", u.camera.follow);
+    }
+  } catch (const std::exception& e) {
+    warning = path + ": ignored (" + e.what() + ")";
+    return StudioSettings{};
+  }
+  return s;
+}
+
+void save_settings(const std::string& dir, const StudioSettings& s) {
+  const ui::UiState& u = s.ui;
+  json j = {{"recent", s.recent},
+            {"last_data", s.last_data},
+            {"data_path", u.data_path},
+            {"model_path", u.model_path},
+            {"export_path", u.export_path},
+            {"export_fps", u.export_fps},
+            {"log_scale", u.log_scale},
+            {"show_validation", u.show_validation},
+            {"side_by_side", u.side_by_side},
+            {"seed", u.seed},
+            {"slider_mode", static_cast<int>(u.slider_mode)},
+            {"colour_by", static_cast<int>(u.colour_by)},
+            {"train",
+             {{"kind", static_cast<int>(u.train.kind)},
+              {"epochs", u.train.epochs},
+              {"batch", u.train.batch},
+              {"window", u.train.window},
+              {"hidden", u.train.hidden},
+              {"latent", u.train.latent},
+              {"lr", u.train.lr},
+              {"seed", u.train.seed}}},
+            {"camera",
+             {{"yaw", u.camera.yaw}, {"pitch", u.camera.pitch}, {"distance", u.camera.distance}, {"follow", u.camera.follow}}}};
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec) throw Error(dir + ": cannot create the settings folder: " + ec.message());
+  write_file_atomic((fs::path(dir) / "settings.json").string(), j.dump(2) + "\n");
+}
+
+void remember_recent(std::vector<std::string>& recent, const std::string& path) {
+  if (path.empty()) return;
+  recent.erase(std::remove(recent.begin(), recent.end(), path), recent.end());
+  recent.insert(recent.begin(), path);
+  if (recent.size() > 8) recent.resize(8);
+}
+
+}  // namespace saae::app

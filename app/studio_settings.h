@@ -1,0 +1,36 @@
+// app/studio_settings.h: what the studio remembers between runs.
+//
+// The settings file is settings.json in the studio's configuration folder,
+// beside ImGui's imgui.ini (window layout). The folder is, in order: the
+// --config-dir flag, $SAAE_STUDIO_CONFIG_DIR (tests point it at a scratch
+// folder), $XDG_CONFIG_HOME/saae-studio, ~/.config/saae-studio. A missing
+// file gives the defaults; a damaged one is reported and ignored, never fatal,
+// so a bad settings file cannot keep the studio from starting.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "ui/studio_state.h"
+
+namespace saae::app {
+
+struct StudioSettings {
+  std::vector<std::string> recent;  // dataset folders (and "demo"), most recent first
+  std::string last_data;            // opened at start when no --data is given
+  ui::UiState ui;                   // the persistent part: paths, hyperparameters, toggles, camera
+};
+
+// The configuration folder for a --config-dir value (empty: the environment's).
+std::string config_dir(const std::string& flag);
+
+// Reads settings.json from `dir`; returns the defaults if absent. A damaged
+// file yields the defaults and a message in `warning`.
+StudioSettings load_settings(const std::string& dir, std::string& warning);
+// Writes settings.json atomically, creating the folder. Throws saae::Error.
+void save_settings(const std::string& dir, const StudioSettings& settings);
+
+// Puts `path` first in `recent`, without duplicates, at most 8 entries.
+void remember_recent(std::vector<std::string>& recent, const std::string& path);
+
+}  // namespace saae::app

@@ -1,0 +1,184 @@
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <variant>
+
+#include "ui/latent_math.h"
+#include "ui/loss_plot.h"
+#include "ui/panels.h"
+#include "ui_harness.h"
+
+using namespace saae;
+
+namespace {
+
+// A model view with a 4-D latent space whose first two principal axes are
+// the unit vectors along z0 and z1 (and a third along z2), codes spread on a
+// grid so the map has a known box.
+ui::StudioView latent_view() {
+  ui::StudioView v;
+  v.data.loaded = true;
+  v.data.activities = {"walk", "run"};
+  v.data.emotions = {"happy", "sad"};
+  v.data.clips = {{"walk_happy", 0, 0, 60}, {"run_sad", 1, 1, 60}};
+  v.model.loaded = true;
+  v.model.latent = 4;
+  v.model.activities = v.data.activities;
+  v.model.emotions = v.data.emotions;
+  v.model.pc_mean = {0, 0, 0, 0};
+  v.model.pc_axes = {{1, 0, 0, 0}, {0, 1, 0, 0}, {0, 0, 1, 0}};
+  v.model.pc_sd = {1, 1, 1};
+  for (int i = 0; i < 9; ++i) v.model.map.push_back({float(i % 3) - 1, float(i / 3) - 1, i % 2, (i / 2) % 2, i % 2});
+  v.gen.z = {0, 0, 0.5f, -0.25f};
+  return v;
+}
+
+template <class T>
+const T* last_of(const std::vector<ui::Command>& cmds) {
+  for (auto it = cmds.rbegin(); it != cmds.rend(); ++it)
+    if (const T* c = std::get_if<T>(&*it)) return c;
+  return nullptr;
+}
+
+}  // namespace
+
+TEST_CASE("dragging the latent map point moves z along the two map axes only", "[ui]") {
+  test::ImGuiHarness h;
+  ui::StudioView v = latent_view();
+  ui::UiState u;
+  std::vector<ui::Command> cmds;
+  auto panel = [&] { ui::latent_map_panel(v, u, cmds); };
+  // The map fills the window below the colour toggle; its centre is z=(0,0).
+  // Hover, press, then drag 60 pixels right and 40 up with the button held.
+  const float cx = 165, cy = 230;
+  h.mouse(cx, cy, false);
+  h.frame(panel);
+  h.mouse(cx, cy, true);
+  h.frame(panel);
+  cmds.clear();
+  h.mouse(cx + 60, cy - 40, true);
+  h.frame(panel);
+  const auto* set = last_of<ui::cmd::SetZ>(cmds);
+  REQUIRE(set != nullptr);
+  REQUIRE(set->z.size() == 4);
+  // Right is +axis 0 and up is +axis 1 on the map, so both grew from where the
+  // press put them; z2 and z3, off the map, are untouched.
+  const auto before = ui::project_on_axes(v.gen.z, v.model.pc_mean, {v.model.pc_axes[0], v.model.pc_axes[1]});
+  v.gen.z = set->z;  // what the App does with the command
+  const auto after = ui::project_on_axes(v.gen.z, v.model.pc_mean, {v.model.pc_axes[0], v.model.pc_axes[1]});
+  CHECK(after[0] > before[0] + 0.1f);
+  CHECK(after[1] > before[1] + 0.1f);
+  CHECK(set->z[2] == Approx(0.5f));
+  CHECK(set->z[3] == Approx(-0.25f));
+  // Releasing the button ends the drag: no more codes.
+  cmds.clear();
+  h.mouse(cx + 90, cy - 40, false);
+  h.frame(panel);
+  CHECK(last_of<ui::cmd::SetZ>(cmds) == nullptr);
+}
+
+TEST_CASE("shortcut keys emit play, step, randomise, save and export commands", "[ui]") {
+  test::ImGuiHarness h;
+  ui::StudioView v = latent_view();
+  v.play.has_motion = true;
+  v.play.playing = true;
+  v.play.frames = 10;
+  ui::UiState u;
+  u.seed = 7;
+  std::vector<ui::Command> cmds;
+  auto press = [&](int code, bool ctrl) {
+    cmds.clear();
+    ImGui::GetIO().KeyCtrl = ctrl;
+    h.key(code, true);
+    h.raw_frame([&] { ui::shortcuts(v, u, cmds); });
+    h.key(code, false);
+    h.raw_frame([&] {});
+    ImGui::GetIO().KeyCtrl = false;
+  };
+  press(ui::key::Space, false);
+  REQUIRE(last_of<ui::cmd::Play>(cmds));
+  CHECK(last_of<ui::cmd::Play>(cmds)->playing == false);
+  press(ui::key::Left, false);
+  REQUIRE(last_of<ui::cmd::StepFrames>(cmds));
+  CHECK(last_of<ui::cmd::StepFrames>(cmds)->delta == -1);
+  press(ui::key::R, false);
+  REQUIRE(last_of<ui::cmd::Randomise>(cmds));
+  CHECK(last_of<ui::cmd::Randomise>(cmds)->seed == 7);
+  CHECK(u.seed == 8);  // the next R samples something else
+  press(ui::key::S, true);
+  REQUIRE(last_of<ui::cmd::SaveModel>(cmds));
+  CHECK(last_of<ui::cmd::SaveModel>(cmds)->path == u.model_path);
+  CHECK(last_of<ui::cmd::Randomise>(cmds) == nullptr);
+  press(ui::key::E, true);
+  REQUIRE(last_of<ui::cmd::ExportBvh>(cmds));
+  CHECK(last_of<ui::cmd::ExportBvh>(cmds)->path == u.export_path);
+}
+
+TEST_CASE("the whole studio frame runs headless at several sizes without emitting commands", "[ui]") {
+  for (ImVec2 size : {ImVec2(1280, 800), ImVec2(800, 600), ImVec2(1920, 1080)}) {
+    test::ImGuiHarness h(size.x, size.y);
+    ui::StudioView v = latent_view();
+    v.play.has_motion = true;
+    v.play.frames = 30;
+    v.training.train_curves = {{"reconstruction", {1, 2, 3}, {1.0f, 0.5f, 0.25f}}};
+    ui::UiState u;
+    std::vector<ui::Command> cmds;
+    h.mouse(-1, -1, false);
+    for (int i = 0; i < 3; ++i) h.raw_frame([&] { ui::studio_frame(v, u, cmds); });
+    CHECK(cmds.empty());
+    // Every panel window exists and lies inside the display.
+    for (const char* name : {"Data", "Training", "Generate", "Latent map", "Export", "Timeline"}) {
+      ImGui::NewFrame();
+      const bool found = ImGui::Begin(name);
+      const ImVec2 p = ImGui::GetWindowPos(), s = ImGui::GetWindowSize();
+      ImGui::End();
+      ImGui::EndFrame();
+      CHECK(found);
+      CHECK(p.x >= 0);
+      CHECK(p.y >= 0);
+      CHECK(p.x + s.x <= size.x + 0.5f);
+      CHECK(p.y + s.y <= size.y + 0.5f);
+    }
+  }
+}
+
+TEST_CASE("the loss plot's range skips non-positive values on a log scale", "[ui]") {
+  ui::LossSeries a{"rec", {0, 10, 20}, {1.0f, 0.0f, 0.01f}};
+  ui::LossSeries b{"disc", {5, 15}, {100.0f, NAN}};
+  const auto lin = ui::plot_range({&a, &b}, false);
+  CHECK_FALSE(lin.empty);
+  CHECK(lin.x0 == 0);
+  CHECK(lin.x1 == 20);
+  CHECK(lin.y0 < 0.0f);   // 0 is plotted, with a margin
+  CHECK(lin.y1 > 100.0f);
+  const auto lg = ui::plot_range({&a, &b}, true);
+  CHECK(lg.y0 < -2.0f);  // log10(0.01), with a margin
+  CHECK(lg.y0 > -2.5f);
+  CHECK(lg.y1 > 2.0f);
+  CHECK(lg.y1 < 2.5f);
+  float y = 0;
+  CHECK(ui::value_at(a, 12, y));
+  CHECK(y == 0.0f);
+  CHECK(ui::value_at(a, 25, y));
+  CHECK(y == Approx(0.01f));
+  CHECK_FALSE(ui::value_at(b, 2, y));
+  CHECK(ui::plot_range({}, true).empty);
+}
+
+TEST_CASE("moving z to an axis coordinate changes only that coordinate", "[ui]") {
+  const std::vector<float> mean{1, 2, 0};
+  const float s = std::sqrt(0.5f);
+  const std::vector<std::vector<float>> axes{{s, s, 0}, {-s, s, 0}, {0, 0, 1}};
+  const std::vector<float> z{0.5f, -1, 3};
+  const auto before = ui::project_on_axes(z, mean, axes);
+  const auto moved = ui::set_axis_coordinate(z, mean, axes, 1, 2.5f);
+  const auto after = ui::project_on_axes(moved, mean, axes);
+  CHECK(after[1] == Approx(2.5f));
+  CHECK(after[0] == Approx(before[0]).margin(1e-5));
+  CHECK(after[2] == Approx(before[2]).margin(1e-5));
+  CHECK(ui::set_axis_coordinate(z, mean, axes, 5, 1.0f) == z);
+  const auto box = ui::bounding_box({1, 3}, {2, 2}, 0.1f);
+  CHECK(box.x0 < 1);
+  CHECK(box.x1 > 3);
+  CHECK(box.y1 - box.y0 > 0.1f);  // a flat set still gets a box
+}

@@ -1,0 +1,155 @@
+// The Generate panel: labels (activity, an emotion, optionally blended with a
+// second one), the latent code (sliders along the principal axes of the
+// training codes, or raw z), Randomise / Reset / seed, encoding the selected
+// clip, restyling it to another emotion, and interpolating two stored codes.
+// Every change emits a command at once; the App re-decodes in the same frame.
+#include <imgui.h>
+
+#include <algorithm>
+#include <cstdio>
+
+#include "ui/latent_math.h"
+#include "ui/panels.h"
+
+namespace saae::ui {
+
+namespace {
+
+bool label_combo(const char* label, const std::vector<std::string>& names, int& index) {
+  if (names.empty()) return false;
+  index = std::clamp(index, 0, static_cast<int>(names.size()) - 1);
+  bool changed = false;
+  if (ImGui::BeginCombo(label, names[index].c_str())) {
+    for (int i = 0; i < static_cast<int>(names.size()); ++i)
+      if (ImGui::Selectable(names[i].c_str(), i == index)) {
+        index = i;
+        changed = true;
+      }
+    ImGui::EndCombo();
+  }
+  return changed;
+}
+
+void labels(const StudioView& view, std::vector<Command>& out) {
+  const ModelView& m = view.model;
+  const GenerateView& g = view.gen;
+  if (m.activities.empty() && m.emotions.empty()) {
+    ImGui::TextDisabled("This model has no labels (unconditional): shape motion with z alone.");
+    return;
+  }
+  cmd::SetLabels next{g.activity, g.emotion_a, g.emotion_b, g.emotion_mix};
+  bool changed = false;
+  ImGui::SetNextItemWidth(150);
+  changed |= label_combo("activity", m.activities, next.activity);
+  ImGui::SetNextItemWidth(150);
+  changed |= label_combo("emotion", m.emotions, next.emotion_a);
+  ImGui::SetNextItemWidth(150);
+  changed |= label_combo("blend with", m.emotions, next.emotion_b);
+  ImGui::SetNextItemWidth(150);
+  changed |= ImGui::SliderFloat("blend", &next.mix, 0.0f, 1.0f, "%.2f");
+  if (ImGui::IsItemHovered()) ImGui::SetTooltip("0: all the first emotion, 1: all the second (a fractional one-hot mix).");
+  if (changed) out.push_back(next);
+}
+
+void latent_sliders(const StudioView& view, UiState& ui, std::vector<Command>& out) {
+  const ModelView& m = view.model;
+  const std::vector<float>& z = view.gen.z;
+  int mode = static_cast<int>(ui.slider_mode);
+  ImGui::RadioButton("principal axes", &mode, 0);
+  ImGui::SameLine();
+  ImGui::RadioButton("raw z", &mode, 1);
+  ui.slider_mode = static_cast<SliderMode>(mode);
+  const bool have_axes = !m.pc_axes.empty();
+  if (ui.slider_mode == SliderMode::Principal && !have_axes) {
+    ImGui::TextDisabled("Principal axes appear once the model has codes of training clips.");
+    return;
+  }
+  const float h = std::min(ImGui::GetContentRegionAvail().y - 6 * ImGui::GetFrameHeightWithSpacing(),
+                           ImGui::GetFrameHeightWithSpacing() * 8.5f);
+  if (!ImGui::BeginChild("sliders", ImVec2(0, std::max(h, 60.0f)), true)) {
+    ImGui::EndChild();
+    return;
+  }
+  if (ui.slider_mode == SliderMode::Principal) {
+    const std::vector<float> coords = project_on_axes(z, m.pc_mean, m.pc_axes);
+    for (int k = 0; k < static_cast<int>(m.pc_axes.size()); ++k) {
+      const float sd = k < static_cast<int>(m.pc_sd.size()) && m.pc_sd[k] > 1e-6f ? m.pc_sd[k] : 1.0f;
+      float v = coords[k] / sd;  // in standard deviations of the training codes
+      char label[16];
+      std::snprintf(label, sizeof label, "PC %d", k + 1);
+      ImGui::SetNextItemWidth(-60);
+      if (ImGui::SliderFloat(label, &v, -3.0f, 3.0f, "%+.2f sd"))
+        out.push_back(cmd::SetZ{set_axis_coordinate(z, m.pc_mean, m.pc_axes, k, v * sd)});
+    }
+  } else {
+    for (int i = 0; i < static_cast<int>(z.size()); ++i) {
+      float v = z[i];
+      char label[16];
+      std::snprintf(label, sizeof label, "z %d", i);
+      ImGui::SetNextItemWidth(-60);
+      if (ImGui::SliderFloat(label, &v, -3.0f, 3.0f, "%+.2f")) {
+        std::vector<float> next = z;
+        next[i] = v;
+        out.push_back(cmd::SetZ{std::move(next)});
+      }
+    }
+  }
+  ImGui::EndChild();
+}
+
+}  // namespace
+
+void generate_panel(const StudioView& view, UiState& ui, std::vector<Command>& out) {
+  const ModelView& m = view.model;
+  const GenerateView& g = view.gen;
+  if (!m.loaded) {
+    ImGui::TextWrapped("No model yet. Start training in the Training panel (or load a model file); "
+                       "you can generate as soon as the first snapshot arrives.");
+    return;
+  }
+  ImGui::Text("%s, latent %d", model_kind_name(m.kind), m.latent);
+  labels(view, out);
+
+  if (ImGui::Button("Randomise (R)")) {
+    out.push_back(cmd::Randomise{ui.seed});
+    ++ui.seed;
+  }
+  if (ImGui::IsItemHovered()) ImGui::SetTooltip("Sample z from the prior with this seed (then the seed moves on).");
+  ImGui::SameLine();
+  if (ImGui::Button("Reset")) out.push_back(cmd::ResetZ{});
+  ImGui::SameLine();
+  ImGui::SetNextItemWidth(-40);
+  ImGui::InputScalar("seed", ImGuiDataType_U64, &ui.seed);
+  latent_sliders(view, ui, out);
+
+  // The selected clip: encode it, or restyle it to another emotion.
+  const int clip = view.data.selected_clip;
+  const bool have_clip = clip >= 0 && clip < static_cast<int>(view.data.clips.size());
+  ImGui::BeginDisabled(!have_clip);
+  if (ImGui::Button("Encode clip")) out.push_back(cmd::EncodeClip{clip});
+  if (ImGui::IsItemHovered()) ImGui::SetTooltip("Set z to the code of the clip selected in the Data panel.");
+  if (!m.emotions.empty()) {
+    ImGui::SameLine();
+    if (ImGui::Button("Restyle as")) out.push_back(cmd::Restyle{clip, ui.restyle_emotion});
+    ImGui::SameLine();
+    ImGui::SetNextItemWidth(-1);
+    label_combo("##restyle", m.emotions, ui.restyle_emotion);
+  }
+  ImGui::EndDisabled();
+  if (!have_clip) ImGui::TextDisabled("Select a clip in the Data panel to encode or restyle it.");
+
+  // Interpolation between two stored codes.
+  if (ImGui::Button("Store as A")) out.push_back(cmd::StoreCode{0});
+  ImGui::SameLine();
+  if (ImGui::Button("Store as B")) out.push_back(cmd::StoreCode{1});
+  ImGui::SameLine();
+  const bool both = !g.stored[0].empty() && !g.stored[1].empty();
+  ImGui::BeginDisabled(!both);
+  ImGui::SetNextItemWidth(-1);
+  if (ImGui::SliderFloat("##interp", &ui.interpolate_t, 0.0f, 1.0f, "A %.2f B")) out.push_back(cmd::Interpolate{ui.interpolate_t});
+  ImGui::EndDisabled();
+  if (!g.origin.empty()) ImGui::TextDisabled("showing: %s", g.origin.c_str());
+  if (!g.error.empty()) ImGui::TextColored(ImVec4(1, 0.4f, 0.35f, 1), "%s", g.error.c_str());
+}
+
+}  // namespace saae::ui

@@ -1,0 +1,45 @@
+// ui/panels.h: the studio's panels, each a free function that draws one
+// ImGui window from a StudioView, edits the UiState it owns and appends
+// Commands for the App to apply after the frame.
+//
+// Panels never block, never read files and never touch the model: that is
+// what lets the tests run them headless (font atlas built, DisplaySize set,
+// synthetic mouse and keys) and check the commands they emit. The layout is
+// fixed (no docking): studio_frame() places the windows from the display
+// size on first use, after which imgui.ini remembers where the user put them.
+#pragma once
+
+#include <vector>
+
+#include "ui/studio_state.h"
+
+struct ImVec2;
+
+namespace saae::ui {
+
+// Window rectangles of the default layout for a display of w x h pixels.
+struct Rect {
+  float x = 0, y = 0, w = 0, h = 0;
+};
+struct Layout {
+  Rect data, training, generate, latent_map, timeline, exporting, viewport;
+};
+Layout default_layout(float display_w, float display_h);
+
+void data_panel(const StudioView& view, UiState& ui, std::vector<Command>& out);
+void training_panel(const StudioView& view, UiState& ui, std::vector<Command>& out);
+void generate_panel(const StudioView& view, UiState& ui, std::vector<Command>& out);
+void latent_map_panel(const StudioView& view, UiState& ui, std::vector<Command>& out);
+void timeline_panel(const StudioView& view, UiState& ui, std::vector<Command>& out);
+void export_panel(const StudioView& view, UiState& ui, std::vector<Command>& out);
+// Keyboard shortcuts (space, arrows, R, Ctrl+S, Ctrl+E), ignored while a
+// text field has the keyboard.
+void shortcuts(const StudioView& view, UiState& ui, std::vector<Command>& out);
+// Orbit (left drag), pan (middle or shift+left drag) and zoom (wheel) of the
+// camera from the mouse over the viewport, i.e. where no window is.
+void viewport_input(UiState& ui);
+
+// One whole studio frame of panels, between ImGui::NewFrame and Render.
+void studio_frame(const StudioView& view, UiState& ui, std::vector<Command>& out);
+
+}  // namespace saae::ui

@@ -1,0 +1,91 @@
+// The fixed layout and one whole frame of the studio's panels.
+#include <imgui.h>
+
+#include <algorithm>
+
+#include "ui/panels.h"
+
+namespace saae::ui {
+
+Layout default_layout(float w, float h) {
+  const float top = 20;  // the main menu bar
+  const float left = std::clamp(w * 0.27f, 300.0f, 420.0f);
+  const float right = std::clamp(w * 0.29f, 320.0f, 440.0f);
+  const float timeline = 64;
+  const float body = h - top;
+  Layout l;
+  l.data = {0, top, left, body * 0.44f};
+  l.training = {0, top + body * 0.44f, left, body * 0.56f};
+  l.generate = {w - right, top, right, body * 0.47f};
+  l.latent_map = {w - right, top + body * 0.47f, right, body * 0.35f};
+  l.exporting = {w - right, top + body * 0.82f, right, body * 0.18f};
+  l.timeline = {left, h - timeline, w - left - right, timeline};
+  l.viewport = {left, top, w - left - right, body - timeline};
+  return l;
+}
+
+namespace {
+
+template <class Panel>
+void window(const char* title, const Rect& r, bool reset, Panel&& panel) {
+  const ImGuiCond cond = reset ? ImGuiCond_Always : ImGuiCond_FirstUseEver;
+  ImGui::SetNextWindowPos(ImVec2(r.x, r.y), cond);
+  ImGui::SetNextWindowSize(ImVec2(r.w, r.h), cond);
+  if (ImGui::Begin(title, nullptr, ImGuiWindowFlags_NoCollapse)) panel();
+  ImGui::End();
+}
+
+void menu_bar(const StudioView& view, UiState& ui) {
+  if (!ImGui::BeginMainMenuBar()) return;
+  if (ImGui::BeginMenu("View")) {
+    if (ImGui::MenuItem("Reset layout")) ui.reset_layout = true;
+    ImGui::MenuItem("Follow the character", nullptr, &ui.camera.follow);
+    ImGui::EndMenu();
+  }
+  if (ImGui::BeginMenu("Help")) {
+    ImGui::TextUnformatted("1. Data: press \"Demo corpus\" (loaded at first start) or open a folder.");
+    ImGui::TextUnformatted("2. Training: press Start and watch the loss curves fall.");
+    ImGui::TextUnformatted("3. Generate: pick an activity and emotion, drag the sliders or the map.");
+    ImGui::TextUnformatted("4. Export: write the motion as BVH (Ctrl+E).");
+    ImGui::Separator();
+    ImGui::TextUnformatted("Viewport: left drag orbits, middle or shift drag pans, the wheel zooms.");
+    ImGui::TextUnformatted("Keys: space play/pause, arrows step, R randomise, Ctrl+S save model.");
+    ImGui::EndMenu();
+  }
+  ImGui::Separator();
+  const TrainingView& t = view.training;
+  if (t.state == TrainState::Running || t.state == TrainState::Paused)
+    ImGui::Text("%s: epoch %d/%d", train_state_name(t.state), t.epoch, t.epochs);
+  else
+    ImGui::TextDisabled("%s", view.data.loaded ? view.data.source.c_str() : "no dataset");
+  const float right = ImGui::GetWindowWidth() - 120;
+  ImGui::SameLine(std::max(right, ImGui::GetCursorPosX() + 10));
+  ImGui::TextDisabled("%.1f ms/frame", view.frame_ms);
+  ImGui::EndMainMenuBar();
+}
+
+}  // namespace
+
+void studio_frame(const StudioView& view, UiState& ui, std::vector<Command>& out) {
+  const ImGuiIO& io = ImGui::GetIO();
+  const Layout l = default_layout(io.DisplaySize.x, io.DisplaySize.y);
+  const bool reset = ui.reset_layout;
+  ui.reset_layout = false;
+  menu_bar(view, ui);
+  window("Data", l.data, reset, [&] { data_panel(view, ui, out); });
+  window("Training", l.training, reset, [&] { training_panel(view, ui, out); });
+  window("Generate", l.generate, reset, [&] { generate_panel(view, ui, out); });
+  window("Latent map", l.latent_map, reset, [&] { latent_map_panel(view, ui, out); });
+  window("Export", l.exporting, reset, [&] { export_panel(view, ui, out); });
+  window("Timeline", l.timeline, reset, [&] { timeline_panel(view, ui, out); });
+  // A caption in the viewport says what is playing, or what to do first.
+  ImDrawList* bg = ImGui::GetBackgroundDrawList();
+  const char* caption = view.play.has_motion ? view.play.title.c_str()
+                        : view.data.loaded   ? "Pick a clip in the Data panel, or train a model and press Randomise."
+                                             : "Open a dataset in the Data panel to begin.";
+  bg->AddText(ImVec2(l.viewport.x + 12, l.viewport.y + 10), IM_COL32(230, 230, 235, 255), caption);
+  shortcuts(view, ui, out);
+  viewport_input(ui);
+}
+
+}  // namespace saae::ui

@@ -1,0 +1,224 @@
+// ui/studio_state.h: what the studio's panels read (StudioView), what they
+// keep between frames (UiState) and what they ask for (Command).
+//
+// Panels never touch the dataset, the model or the trainer: the App copies
+// what they need into a StudioView once per frame, a panel draws it and
+// appends Commands, and the App applies the commands after the frame. That
+// keeps every panel a free function that runs headless in tests, and keeps
+// the trainer thread's data out of the UI's reach. This header may include
+// std only (no ImGui), so the App and the tests can fill it freely.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <string>
+#include <variant>
+#include <vector>
+
+namespace saae::ui {
+
+// ---------------------------------------------------------------- views
+
+enum class ModelKind : int { Seq2Seq = 0, Saae = 1, ConditionalSaae = 2 };
+const char* model_kind_name(ModelKind kind);
+
+struct ClipInfo {
+  std::string name;
+  int activity = -1;  // index into DataView::activities
+  int emotion = -1;   // index into DataView::emotions
+  int frames = 0;
+};
+
+struct FolderEntry {
+  std::string name;
+  bool is_folder = false;  // otherwise a .bvh file
+};
+
+struct DataView {
+  std::string source;  // "demo" or the folder it was read from; empty when none
+  bool loaded = false;
+  std::vector<ClipInfo> clips;
+  std::vector<std::string> activities;
+  std::vector<std::string> emotions;
+  int joints = 0;
+  int total_frames = 0;
+  float fps = 0;
+  std::string error;  // the last failure to open a dataset, shown in the panel
+  int selected_clip = -1;
+  // The file browser's folder and its listing (folders and .bvh files).
+  std::string browse_dir;
+  std::vector<FolderEntry> browse_entries;
+  std::vector<std::string> recent;  // most recent first
+};
+
+// One loss curve: x (training step) and y values, same length.
+struct LossSeries {
+  std::string name;
+  std::vector<float> x;
+  std::vector<float> y;
+};
+
+enum class TrainState : int { Idle, Running, Paused, Finished, Failed };
+const char* train_state_name(TrainState state);
+
+struct TrainSettings {
+  ModelKind kind = ModelKind::ConditionalSaae;
+  int epochs = 30;
+  int batch = 16;
+  int window = 32;
+  int hidden = 64;
+  int latent = 8;
+  float lr = 1e-3f;
+  std::uint64_t seed = 1;
+};
+
+struct TrainingView {
+  TrainState state = TrainState::Idle;
+  int epoch = 0;
+  int epochs = 0;
+  long long step = 0;
+  long long total_steps = 0;
+  double steps_per_s = 0;
+  double eta_s = 0;
+  std::vector<LossSeries> train_curves;  // reconstruction, discriminator, generator
+  std::vector<LossSeries> val_curves;    // the same on the validation split
+  std::string error;                     // NaN, a failed save or load, ...
+  std::string status;                    // last success message ("saved model.safetensors")
+  std::string model_path;                // the file the model was last saved to / loaded from
+};
+
+// A training code projected on the first two principal axes.
+struct MapPoint {
+  float x = 0, y = 0;
+  int activity = -1;
+  int emotion = -1;
+  int clip = -1;
+};
+
+struct ModelView {
+  bool loaded = false;
+  ModelKind kind = ModelKind::Saae;
+  int latent = 0;
+  std::vector<std::string> activities;  // empty for an unconditional model
+  std::vector<std::string> emotions;
+  // Principal axes of the training codes: mean, unit axes (latent each,
+  // largest variance first) and the standard deviation along each.
+  std::vector<float> pc_mean;
+  std::vector<std::vector<float>> pc_axes;
+  std::vector<float> pc_sd;
+  std::vector<MapPoint> map;
+};
+
+struct GenerateView {
+  std::vector<float> z;                 // the current code (ModelView::latent)
+  int activity = 0;                     // current labels
+  int emotion_a = 0;
+  int emotion_b = 0;
+  float emotion_mix = 0;                // 0: all emotion_a, 1: all emotion_b
+  std::array<std::vector<float>, 2> stored;  // codes kept for interpolation (empty: none)
+  std::string origin;                   // "prior sample", "encoded walk_01", ...
+  std::string error;
+};
+
+struct PlaybackView {
+  bool has_motion = false;
+  int frame = 0;
+  int frames = 0;
+  float fps = 30;
+  bool playing = true;
+  bool loop = true;
+  float speed = 1;
+  bool has_reference = false;  // an original shown beside the generated motion
+  std::string title;           // what is playing
+};
+
+struct ExportView {
+  std::string last_path;  // last file written
+  std::string error;
+  bool gltf_available = false;
+};
+
+struct StudioView {
+  DataView data;
+  TrainingView training;
+  ModelView model;
+  GenerateView gen;
+  PlaybackView play;
+  ExportView exporting;
+  double frame_ms = 0;  // for the status line
+};
+
+// ---------------------------------------------------------------- UI state
+
+enum class SliderMode : int { Principal = 0, Raw = 1 };
+enum class ColourBy : int { Activity = 0, Emotion = 1 };
+
+struct CameraState {
+  float yaw = 0.6f;     // radians around +Y
+  float pitch = 0.35f;  // radians above the ground
+  float distance = 4.5f;
+  std::array<float, 3> target{0, 1, 0};
+  bool follow = true;
+};
+
+// What panels keep between frames: text fields, toggles, the camera.
+// The App persists part of it in the settings file.
+struct UiState {
+  std::string data_path;
+  std::string model_path = "model.safetensors";
+  std::string export_path = "generated.bvh";
+  int export_frames = 0;  // 0: all frames
+  float export_fps = 30;
+  bool browser_open = false;
+  TrainSettings train;
+  bool log_scale = true;
+  bool show_validation = true;
+  SliderMode slider_mode = SliderMode::Principal;
+  ColourBy colour_by = ColourBy::Emotion;
+  std::uint64_t seed = 1;
+  float interpolate_t = 0;
+  int restyle_emotion = 0;
+  CameraState camera;
+  bool side_by_side = true;
+  bool reset_layout = false;  // re-apply the default window layout next frame
+  int heat_activity = -1;     // heat-map cell whose clips are listed
+  int heat_emotion = -1;
+};
+
+// ---------------------------------------------------------------- commands
+
+namespace cmd {
+struct OpenDataset { std::string path; };  // a folder, or "demo"
+struct Browse { std::string dir; };
+struct SelectClip { int clip = -1; };
+struct StartTraining { TrainSettings settings; };
+struct PauseTraining {};
+struct ResumeTraining {};
+struct StopTraining {};
+struct SaveModel { std::string path; };
+struct LoadModel { std::string path; };
+struct SetLabels { int activity = 0; int emotion_a = 0; int emotion_b = 0; float mix = 0; };
+struct SetZ { std::vector<float> z; };
+struct Randomise { std::uint64_t seed = 0; };
+struct ResetZ {};
+struct EncodeClip { int clip = -1; };
+struct Restyle { int clip = -1; int emotion = 0; };
+struct StoreCode { int slot = 0; };
+struct Interpolate { float t = 0; };
+struct Play { bool playing = true; };
+struct StepFrames { int delta = 0; };
+struct Seek { int frame = 0; };
+struct SetSpeed { float speed = 1; };
+struct SetLoop { bool loop = true; };
+struct ExportBvh { std::string path; int frames = 0; float fps = 30; };
+struct ExportGltf { std::string path; int frames = 0; float fps = 30; };
+}  // namespace cmd
+
+using Command =
+    std::variant<cmd::OpenDataset, cmd::Browse, cmd::SelectClip, cmd::StartTraining, cmd::PauseTraining,
+                 cmd::ResumeTraining, cmd::StopTraining, cmd::SaveModel, cmd::LoadModel, cmd::SetLabels,
+                 cmd::SetZ, cmd::Randomise, cmd::ResetZ, cmd::EncodeClip, cmd::Restyle, cmd::StoreCode,
+                 cmd::Interpolate, cmd::Play, cmd::StepFrames, cmd::Seek, cmd::SetSpeed, cmd::SetLoop,
+                 cmd::ExportBvh, cmd::ExportGltf>;
+
+}  // namespace saae::ui

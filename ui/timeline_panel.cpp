@@ -1,0 +1,131 @@
+// The Timeline and Export panels, the keyboard shortcuts and the viewport's
+// mouse camera: the controls of what is playing.
+#include <imgui.h>
+#include <imgui_stdlib.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "ui/keys.h"
+#include "ui/panels.h"
+
+namespace saae::ui {
+
+void key::install_key_map(ImGuiIO& io) {
+  io.KeyMap[ImGuiKey_Tab] = 258;
+  io.KeyMap[ImGuiKey_LeftArrow] = Left;
+  io.KeyMap[ImGuiKey_RightArrow] = Right;
+  io.KeyMap[ImGuiKey_UpArrow] = Up;
+  io.KeyMap[ImGuiKey_DownArrow] = Down;
+  io.KeyMap[ImGuiKey_Backspace] = 259;
+  io.KeyMap[ImGuiKey_Delete] = 261;
+  io.KeyMap[ImGuiKey_Enter] = 257;
+  io.KeyMap[ImGuiKey_Escape] = 256;
+  io.KeyMap[ImGuiKey_Space] = Space;
+  io.KeyMap[ImGuiKey_A] = 'A';
+  io.KeyMap[ImGuiKey_C] = 'C';
+  io.KeyMap[ImGuiKey_V] = 'V';
+  io.KeyMap[ImGuiKey_X] = 'X';
+  io.KeyMap[ImGuiKey_Y] = 'Y';
+  io.KeyMap[ImGuiKey_Z] = 'Z';
+}
+
+void timeline_panel(const StudioView& view, UiState& ui, std::vector<Command>& out) {
+  const PlaybackView& p = view.play;
+  if (!p.has_motion) {
+    ImGui::TextDisabled("Nothing to play yet: pick a clip in the Data panel, or generate one.");
+    return;
+  }
+  if (ImGui::Button(p.playing ? "Pause" : "Play", ImVec2(60, 0))) out.push_back(cmd::Play{!p.playing});
+  ImGui::SameLine();
+  if (ImGui::ArrowButton("back", ImGuiDir_Left)) out.push_back(cmd::StepFrames{-1});
+  ImGui::SameLine();
+  if (ImGui::ArrowButton("fwd", ImGuiDir_Right)) out.push_back(cmd::StepFrames{+1});
+  ImGui::SameLine();
+  bool loop = p.loop;
+  if (ImGui::Checkbox("loop", &loop)) out.push_back(cmd::SetLoop{loop});
+  ImGui::SameLine();
+  float speed = p.speed;
+  ImGui::SetNextItemWidth(110);
+  if (ImGui::SliderFloat("speed", &speed, 0.1f, 4.0f, "%.2fx", ImGuiSliderFlags_Logarithmic))
+    out.push_back(cmd::SetSpeed{std::clamp(speed, 0.1f, 4.0f)});
+  ImGui::SameLine();
+  ImGui::Checkbox("follow", &ui.camera.follow);
+  if (p.has_reference) {
+    ImGui::SameLine();
+    ImGui::Checkbox("original beside it", &ui.side_by_side);
+  }
+  ImGui::SameLine();
+  ImGui::Text("frame %d / %d  (%.2f s / %.2f s)", p.frame + 1, p.frames, p.frame / std::max(p.fps, 1.0f),
+              p.frames / std::max(p.fps, 1.0f));
+  int frame = p.frame;
+  ImGui::SetNextItemWidth(-1);
+  if (ImGui::SliderInt("##scrub", &frame, 0, std::max(p.frames - 1, 0), p.title.c_str())) out.push_back(cmd::Seek{frame});
+}
+
+void export_panel(const StudioView& view, UiState& ui, std::vector<Command>& out) {
+  const ExportView& e = view.exporting;
+  if (!view.play.has_motion) {
+    ImGui::TextDisabled("Generate or pick a clip to export it.");
+    return;
+  }
+  ImGui::SetNextItemWidth(-70);
+  ImGui::InputText("file", &ui.export_path);
+  ImGui::SetNextItemWidth(80);
+  ImGui::InputInt("frames", &ui.export_frames, 0);
+  if (ImGui::IsItemHovered()) ImGui::SetTooltip("0 exports every frame of the clip.");
+  ui.export_frames = std::clamp(ui.export_frames, 0, 1000000);
+  ImGui::SameLine();
+  ImGui::SetNextItemWidth(60);
+  ImGui::InputFloat("fps", &ui.export_fps, 0, 0, "%.0f");
+  if (!(ui.export_fps >= 1 && ui.export_fps <= 1000)) ui.export_fps = view.play.fps > 0 ? view.play.fps : 30;
+  if (ImGui::Button("Export BVH (Ctrl+E)")) out.push_back(cmd::ExportBvh{ui.export_path, ui.export_frames, ui.export_fps});
+  ImGui::SameLine();
+  ImGui::BeginDisabled(!e.gltf_available);
+  if (ImGui::Button("Export glTF")) out.push_back(cmd::ExportGltf{ui.export_path, ui.export_frames, ui.export_fps});
+  ImGui::EndDisabled();
+  if (!e.error.empty())
+    ImGui::TextColored(ImVec4(1, 0.4f, 0.35f, 1), "%s", e.error.c_str());
+  else if (!e.last_path.empty())
+    ImGui::TextColored(ImVec4(0.55f, 0.85f, 0.55f, 1), "wrote %s", e.last_path.c_str());
+}
+
+void shortcuts(const StudioView& view, UiState& ui, std::vector<Command>& out) {
+  const ImGuiIO& io = ImGui::GetIO();
+  if (io.WantTextInput) return;
+  if (ImGui::IsKeyPressed(io.KeyMap[ImGuiKey_Space], false) && view.play.has_motion)
+    out.push_back(cmd::Play{!view.play.playing});
+  if (ImGui::IsKeyPressed(io.KeyMap[ImGuiKey_LeftArrow])) out.push_back(cmd::StepFrames{-1});
+  if (ImGui::IsKeyPressed(io.KeyMap[ImGuiKey_RightArrow])) out.push_back(cmd::StepFrames{+1});
+  if (io.KeyCtrl && ImGui::IsKeyPressed(key::S, false)) {
+    if (view.model.loaded) out.push_back(cmd::SaveModel{ui.model_path});
+  } else if (io.KeyCtrl && ImGui::IsKeyPressed(key::E, false)) {
+    if (view.play.has_motion) out.push_back(cmd::ExportBvh{ui.export_path, ui.export_frames, ui.export_fps});
+  } else if (!io.KeyCtrl && ImGui::IsKeyPressed(key::R, false) && view.model.loaded) {
+    out.push_back(cmd::Randomise{ui.seed});
+    ++ui.seed;
+  }
+}
+
+void viewport_input(UiState& ui) {
+  const ImGuiIO& io = ImGui::GetIO();
+  if (io.WantCaptureMouse) return;
+  CameraState& c = ui.camera;
+  const bool pan = ImGui::IsMouseDown(ImGuiMouseButton_Middle) || (ImGui::IsMouseDown(ImGuiMouseButton_Left) && io.KeyShift);
+  if (pan) {
+    // Pan in the camera's own right/up plane, scaled with the distance so the
+    // ground moves with the mouse at any zoom.
+    const float s = c.distance * 0.0015f;
+    const float rx = std::cos(c.yaw), rz = -std::sin(c.yaw);
+    c.target[0] -= (io.MouseDelta.x * rx) * s;
+    c.target[2] -= (io.MouseDelta.x * rz) * s;
+    c.target[1] += io.MouseDelta.y * s;
+    c.follow = false;
+  } else if (ImGui::IsMouseDown(ImGuiMouseButton_Left)) {
+    c.yaw -= io.MouseDelta.x * 0.008f;
+    c.pitch = std::clamp(c.pitch + io.MouseDelta.y * 0.006f, -0.2f, 1.5f);
+  }
+  if (io.MouseWheel != 0) c.distance = std::clamp(c.distance * std::pow(0.88f, io.MouseWheel), 0.5f, 200.0f);
+}
+
+}  // namespace saae::ui
