@@ -513,6 +513,11 @@ BvhWriteResult write_bvh(const Motion& m, const BvhWriteOptions& options) {
   const Skeleton& sk = m.skeleton;
   const int J = sk.joint_count();
   if (J == 0) throw Error("write_bvh: the motion has no joints");
+  const size_t n = static_cast<size_t>(std::max(m.frames, 0)) * J;
+  if (m.frames < 0 || m.rotations.size() != n || m.translations.size() != n)
+    throw Error("write_bvh: the motion's arrays do not match its " + std::to_string(m.frames) +
+                " frames of " + std::to_string(J) + " joints");
+  if (!(m.frame_time > 0)) throw Error("write_bvh: the frame time must be positive");
   // OFFSET per joint: the root's is zero because its position channels
   // carry the whole translation (readers that add channels to OFFSET and
   // readers that replace it then agree); other joints get their constant
