@@ -52,7 +52,7 @@ TEST_CASE("resample: in-between frames are slerp and lerp of their neighbours", 
   CHECK(a > 1e-3f);
 }
 
-TEST_CASE("resample: 30 -> 24 fps keeps the duration; bad rates are refused", "[resample]") {
+TEST_CASE("resample: 30 -> 24 fps keeps the duration, and bad rates are refused", "[resample]") {
   const saae::Motion src = clip_30fps(30);
   const saae::Motion r = saae::resample(src, 24);
   CHECK(r.frames == 24);
