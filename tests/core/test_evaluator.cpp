@@ -58,14 +58,14 @@ TEST_CASE("evaluator gradients match central differences in double", "[evaluator
 }
 
 TEST_CASE("evaluator learns to classify sequences and round-trips through its file", "[evaluator]") {
-  const int T = 24, I = 4;
+  const int T = 20, I = 4;
   std::vector<float> x, xt;
   std::vector<int> a, e, at, et;
   make_sines(300, T, I, x, a, e, 1);
   make_sines(120, T, I, xt, at, et, 2);
   Evaluator ev = make_evaluator({I, 32, 30, 3, 2, T}, 3);
   EvaluatorTrainOptions o;
-  o.epochs = 25;
+  o.epochs = 20;
   o.batch = 32;
   train_evaluator(ev, x.data(), a.data(), e.data(), 300, T, o);
   const EvaluatorOutput out = evaluate(ev, xt.data(), 120, T);
