@@ -1,23 +1,26 @@
-// saae info FILE.bvh: what a BVH file holds (joint tree, frames, rate,
-// channels), as text for a person or as JSON for scripts.
+// saae info FILE.bvh|FILE.glb|FILE.gltf: what a BVH or glTF file holds (joint
+// tree, frames, rate, channels; for glTF also its units, meshes and
+// animations), as text for a person or as JSON for scripts.
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 
 #include "app/commands.h"
 #include "core/bvh.h"
 #include "core/error.h"
+#include "core/gltf.h"
 
 namespace saae::app {
 
 int cmd_info(int argc, char** argv) {
-  CLI::App cli{"Describe a BVH file: joint tree, frames, frame rate, channels."};
+  CLI::App cli{"Describe a BVH or glTF (.glb, .gltf) file: joint tree, frames, frame rate, channels."};
   cli.name("saae info");
   std::string path;
   bool json = false;
   BvhReadOptions options;
-  cli.add_option("FILE", path, "BVH file")->required();
+  cli.add_option("FILE", path, "BVH or glTF file (by extension: .glb and .gltf are glTF)")->required();
   cli.add_flag("--json", json, "Print JSON (joints, frames, frame_time, channels, root, rotation_orders)");
   cli.add_flag("--lenient", options.lenient, "Keep the complete frames of a truncated file");
   try {
@@ -26,8 +29,14 @@ int cmd_info(int argc, char** argv) {
     return cli.exit(e) == 0 ? 0 : 2;
   }
   BvhReadResult r;
+  std::optional<GltfInfo> gltf;
   try {
-    r = load_bvh(path, options);
+    if (is_gltf_path(path)) {
+      gltf = inspect_gltf(path);
+      r.motion = std::move(gltf->motion);
+    } else {
+      r = load_bvh(path, options);
+    }
   } catch (const Error& e) {
     std::fprintf(stderr, "saae info: error: %s\n", e.what());
     return 1;
@@ -49,6 +58,17 @@ int cmd_info(int argc, char** argv) {
     for (int i = 0; i < sk.joint_count(); ++i) orders.push_back(sk.rotation_order_name(i));
     j["rotation_orders"] = orders;
     j["warnings"] = r.warnings;
+    if (gltf) {
+      j["format"] = "glTF";
+      j["generator"] = gltf->generator;
+      j["source_units"] = gltf->source_units;
+      j["source_scale"] = gltf->source_scale;
+      j["animations"] = gltf->animations;
+      j["animation_channels"] = gltf->channels;
+      j["interpolation"] = gltf->interpolation;
+      j["meshes"] = gltf->meshes;
+      j["vertices"] = gltf->vertices;
+    }
     std::printf("%s\n", j.dump(2).c_str());
     return 0;
   }
@@ -65,6 +85,14 @@ int cmd_info(int argc, char** argv) {
   std::printf("joints: %d, channels: %d\n", sk.joint_count(), sk.channel_count());
   std::printf("frames: %d, frame time: %g s (%.3f fps), duration: %.3f s\n", m.frames, m.frame_time,
               m.fps(), m.duration());
+  if (gltf) {
+    std::printf("glTF: %s; %d animation(s), first has %d channels (%s); %d mesh(es), %d vertices\n",
+                gltf->generator.empty() ? "unknown generator" : gltf->generator.c_str(), gltf->animations,
+                gltf->channels, gltf->interpolation.c_str(), gltf->meshes, gltf->vertices);
+    if (!gltf->source_units.empty())
+      std::printf("source units: %s (scale %g to metres); joint positions are in metres\n",
+                  gltf->source_units.c_str(), gltf->source_scale);
+  }
   std::printf("warnings: %zu\n", r.warnings.size());
   for (const auto& w : r.warnings) std::printf("  %s\n", w.c_str());
   return 0;

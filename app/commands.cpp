@@ -8,8 +8,8 @@ namespace saae::app {
 // initialisers, so the order here is the order `saae --help` lists.
 std::span<const Command> commands() {
   static constexpr std::array<Command, 3> table{{
-      {"info", "Describe a BVH file (joints, frames, rate; --json)", cmd_info},
-      {"convert", "Convert a BVH file to the conventional layout (--fps resamples)", cmd_convert},
+      {"info", "Describe a BVH or glTF file (joints, frames, rate; --json)", cmd_info},
+      {"convert", "Convert BVH <-> glTF (.glb/.gltf) or BVH to the conventional layout (--fps)", cmd_convert},
       {"bench", "Benchmarks (saae bench --help lists them)", cmd_bench},
   }};
   return table;

@@ -11,6 +11,8 @@
 #include <string>
 
 #include "core/atomic_file.h"
+#include "core/bvh.h"
+#include "core/bvh_fixtures.h"
 #include "core/error.h"
 #include "core/gltf.h"
 #include "core/kinematics.h"
@@ -69,6 +71,32 @@ void check_positions_match(const Motion& source, float scale, const Motion& load
   for (size_t i = 0; i < want.size(); ++i) worst = std::max(worst, (want[i] * scale - got[i]).norm());
   INFO("largest joint position error " << worst << " m");
   CHECK(worst < tol);
+}
+
+// BVH text -> glTF -> BVH text, through files, with the lossless BVH layout
+// (the conventional one flattens varying non-root translations on purpose).
+Motion bvh_gltf_bvh(const Motion& src, const std::filesystem::path& dir, const std::string& stem) {
+  const std::string glb = (dir / (stem + ".glb")).string();
+  save_gltf(glb, src);
+  BvhWriteOptions keep;
+  keep.keep_varying_positions = true;
+  const std::string bvh = (dir / (stem + "-back.bvh")).string();
+  save_bvh(bvh, load_gltf(glb), keep);
+  return load_bvh(bvh).motion;
+}
+
+float end_site_error(const Motion& src, float scale, const Motion& back) {
+  float worst = 0;
+  std::vector<Eigen::Vector3f> p1, p2;
+  std::vector<Eigen::Quaternionf> r1, r2;
+  for (int f = 0; f < src.frames; ++f) {
+    forward_kinematics(src, f, p1, &r1);
+    forward_kinematics(back, f, p2, &r2);
+    for (int j = 0; j < src.joint_count(); ++j)
+      if (src.skeleton.joints[j].has_end_site)
+        worst = std::max(worst, (end_site_position(src, j, p1, r1) * scale - end_site_position(back, j, p2, r2)).norm());
+  }
+  return worst;
 }
 
 std::string error_of(const std::function<void()>& fn) {
@@ -223,6 +251,10 @@ TEST_CASE("glTF import samples LINEAR, STEP and CUBICSPLINE tracks and bakes an 
   const size_t o_t01 = bin.add({0.0f, 1.0f});
   // CUBICSPLINE keys: (in-tangent, value, out-tangent) each; zero tangents.
   const size_t o_knee_r = bin.add({0, 0, 0, 0, 0, 0, 0, 1, 0, 0, 0, 0, 0, 0, 0, 0, h, 0, 0, h, 0, 0, 0, 0});
+  // A CUBICSPLINE translation over 2 s with non-zero tangents (scaled by the
+  // key interval, per the spec).
+  const size_t o_t02 = bin.add({0.0f, 2.0f});
+  const size_t o_knee_t = bin.add({0, 0, 0, 0, -50, 0, 10, 0, 0, 0, 0, -20, 0, -50, 0, 0, 0, 0});
   write_bytes(dir / "anim.bin", bin.bytes);
   auto view = [](size_t offset, size_t bytes) { return json{{"buffer", 0}, {"byteOffset", offset}, {"byteLength", bytes}}; };
   auto acc = [](int v, int count, const char* type, double last_time = -1) {
@@ -243,39 +275,47 @@ TEST_CASE("glTF import samples LINEAR, STEP and CUBICSPLINE tracks and bakes an 
       {"skins", {{{"joints", {1, 2, 3}}}}},
       {"buffers", {{{"uri", "anim.bin"}, {"byteLength", bin.bytes.size()}}}},
       {"bufferViews",
-       {view(o_t11, 44), view(o_hip_t, 132), view(o_t2, 8), view(o_hip_r, 32), view(o_t01, 8), view(o_knee_r, 96)}},
+       {view(o_t11, 44), view(o_hip_t, 132), view(o_t2, 8), view(o_hip_r, 32), view(o_t01, 8), view(o_knee_r, 96),
+        view(o_t02, 8), view(o_knee_t, 72)}},
       {"accessors",
        {acc(0, 11, "SCALAR", 1.0), acc(1, 11, "VEC3"), acc(2, 2, "SCALAR", 0.5), acc(3, 2, "VEC4"), acc(4, 2, "SCALAR", 1.0),
-        acc(5, 6, "VEC4")}},
+        acc(5, 6, "VEC4"), acc(6, 2, "SCALAR", 2.0), acc(7, 6, "VEC3")}},
       {"animations",
        {{{"channels",
           {{{"sampler", 0}, {"target", {{"node", 1}, {"path", "translation"}}}},
            {{"sampler", 1}, {"target", {{"node", 1}, {"path", "rotation"}}}},
-           {{"sampler", 2}, {"target", {{"node", 2}, {"path", "rotation"}}}}}},
+           {{"sampler", 2}, {"target", {{"node", 2}, {"path", "rotation"}}}},
+           {{"sampler", 3}, {"target", {{"node", 2}, {"path", "translation"}}}}}},
          {"samplers",
           {{{"input", 0}, {"output", 1}, {"interpolation", "LINEAR"}},
            {{"input", 2}, {"output", 3}, {"interpolation", "STEP"}},
-           {{"input", 4}, {"output", 5}, {"interpolation", "CUBICSPLINE"}}}}}}}};
+           {{"input", 4}, {"output", 5}, {"interpolation", "CUBICSPLINE"}},
+           {{"input", 6}, {"output", 7}, {"interpolation", "CUBICSPLINE"}}}}}}}};
   write_bytes(dir / "walk.gltf", g.dump());
   const Motion m = load_gltf((dir / "walk.gltf").string());
 
   REQUIRE(m.joint_count() == 3);
   CHECK(m.skeleton.joints[0].name == "hip");
   CHECK(m.skeleton.joints[2].parent == 1);
-  CHECK(m.frames == 11);  // keys every 0.1 s over 1 s -> 10 fps
+  CHECK(m.frames == 21);  // keys every 0.1 s -> 10 fps, over 2 s
   CHECK(m.fps() == Approx(10.0f));
   const Eigen::Quaterniond arm(Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitX()));
   std::vector<Eigen::Vector3f> pos;
   for (int f = 0; f < m.frames; ++f) {
     const double t = f * 0.1;
-    const Eigen::Vector3d hip_local(10.0 * t, 100, 0);
+    const Eigen::Vector3d hip_local(10.0 * std::min(t, 1.0), 100, 0);  // held after its last key
+    // Hermite basis on u = t / 2 with tangents times the 2 s interval.
+    const double u = t / 2;
+    const Eigen::Vector3d knee_local = Eigen::Vector3d(0, -50, 0) + (u * u * u - 2 * u * u + u) * 2 * Eigen::Vector3d(10, 0, 0) +
+                                       (u * u * u - u * u) * 2 * Eigen::Vector3d(0, 0, -20);
     const Eigen::Quaterniond hip_rot = t >= 0.5 ? Eigen::Quaterniond(Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitY()))
                                                  : Eigen::Quaterniond::Identity();
     // Hermite with zero tangents: weight 3u^2 - 2u^3 on the second key, then normalised.
-    const double w = 3 * t * t - 2 * t * t * t;
+    const double tc = std::min(t, 1.0);
+    const double w = 3 * tc * tc - 2 * tc * tc * tc;
     Eigen::Quaterniond knee_rot(1 - w + w * h, w * h, 0, 0);
     knee_rot.normalize();
-    const Eigen::Vector3d knee = hip_local + hip_rot * Eigen::Vector3d(0, -50, 0);
+    const Eigen::Vector3d knee = hip_local + hip_rot * knee_local;
     const Eigen::Vector3d foot = knee + hip_rot * (knee_rot * Eigen::Vector3d(0, 0, 20));
     auto world = [&](const Eigen::Vector3d& p) -> Eigen::Vector3d { return Eigen::Vector3d(1, 0, 0) + 0.01 * (arm * p); };
     forward_kinematics(m, f, pos);
@@ -286,7 +326,7 @@ TEST_CASE("glTF import samples LINEAR, STEP and CUBICSPLINE tracks and bakes an 
   }
   // A given rate resamples the same curves.
   const Motion m40 = load_gltf((dir / "walk.gltf").string(), {.fps = 40});
-  CHECK(m40.frames == 41);
+  CHECK(m40.frames == 81);
   forward_kinematics(m40, 4, pos);  // t = 0.1 s, hip at x = 1 cm before the Armature
   CHECK((pos[0].cast<double>() - (Eigen::Vector3d(1, 0, 0) + 0.01 * (arm * Eigen::Vector3d(1, 100, 0)))).norm() < 1e-5);
 }
@@ -395,4 +435,49 @@ TEST_CASE("three.js GLTFLoader reads an export with every bone and the whole cli
   CHECK(r["tracks"] == m.joint_count() + 2);  // a rotation per joint, two translations
   CHECK(r["keys"] == m.frames);
   CHECK(r["vertices"].get<int>() > 100);
+}
+
+TEST_CASE("BVH -> glTF -> BVH keeps world positions in metres for every rotation order and dialect", "[gltf][bvh]") {
+  const auto dir = test::scratch_dir("gltf-bvh-roundtrip");
+  std::vector<test::DialectOptions> variants(3);
+  variants[1].root_positions = false;
+  variants[1].end_sites = false;
+  variants[2].frame_time = ".0083333";
+  variants[2].frames = 9;
+  for (size_t i = 0; i < variants.size(); ++i) {
+    INFO("dialect variant " << i);
+    const Motion src = parse_bvh(test::dialect_bvh(variants[i]), "dialect.bvh").motion;
+    const float scale = detect_source_units(src.skeleton).scale;
+    const Motion back = bvh_gltf_bvh(src, dir, "dialect" + std::to_string(i));
+    check_positions_match(src, scale, back, 1e-3f);
+    CHECK(end_site_error(src, scale, back) < 1e-3f);
+    CHECK(back.frame_time == Approx(src.frame_time).epsilon(1e-6));
+    for (int j = 0; j < src.joint_count(); ++j)
+      CHECK(back.skeleton.rotation_order(j) == src.skeleton.rotation_order(j));
+  }
+  // The centimetre body with six rotation orders, written as BVH first.
+  BvhWriteOptions keep;
+  keep.keep_varying_positions = true;
+  const Motion body = parse_bvh(write_bvh(synthetic_motion(), keep).text, "body.bvh").motion;
+  const Motion back = bvh_gltf_bvh(body, dir, "body");
+  check_positions_match(body, 0.01f, back, 1e-3f);
+  CHECK(end_site_error(body, 0.01f, back) < 1e-3f);
+}
+
+TEST_CASE("BVH -> glTF -> BVH on real Bandai-Namco clips keeps positions within a millimetre", "[gltf][bvh][shared]") {
+  if (!test::have_bandai()) SAAE_SKIP("../shared/data/bandai-namco is absent");
+  std::vector<std::filesystem::path> files;
+  for (const auto& e : std::filesystem::directory_iterator(test::bandai_dir(1) / "data"))
+    if (e.path().extension() == ".bvh") files.push_back(e.path());
+  std::sort(files.begin(), files.end());
+  REQUIRE(files.size() >= 2);
+  const auto dir = test::scratch_dir("gltf-bandai");
+  for (size_t i : {size_t(0), files.size() - 1}) {
+    INFO(files[i].string());
+    const Motion src = load_bvh(files[i].string()).motion;
+    CHECK(detect_source_units(src.skeleton).name == "centimetres");
+    const Motion back = bvh_gltf_bvh(src, dir, "clip" + std::to_string(i));
+    check_positions_match(src, 0.01f, back, 1e-3f);
+    CHECK(back.frame_time == src.frame_time);
+  }
 }
