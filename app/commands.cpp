@@ -16,8 +16,9 @@ std::span<const Command> commands() {
 }
 
 std::span<const Command> benchmarks() {
-  static constexpr std::array<Command, 1> table{{
+  static constexpr std::array<Command, 2> table{{
       {"io", "BVH parse speed over a folder (--data DIR)", cmd_bench_io},
+      {"gltf", "glTF export and import speed, in memory (--data DIR or a synthetic clip)", cmd_bench_gltf},
   }};
   return table;
 }

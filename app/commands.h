@@ -31,5 +31,6 @@ int cmd_info(int argc, char** argv);
 int cmd_convert(int argc, char** argv);
 // Benchmarks (rows of benchmarks()).
 int cmd_bench_io(int argc, char** argv);
+int cmd_bench_gltf(int argc, char** argv);
 
 }  // namespace saae::app

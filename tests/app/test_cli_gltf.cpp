@@ -128,3 +128,16 @@ TEST_CASE("saae convert and info refuse a broken glTF with exit 1 and leave OUT 
   CHECK(r.code == 1);
   CHECK_THAT(r.err, Catch::Contains(bad));
 }
+
+TEST_CASE("saae bench gltf round-trips its clips and reports figures", "[cli][gltf]") {
+  const auto dir = saae::test::scratch_dir("cli_gltf_bench");
+  centimetre_bvh(dir);
+  const Run r = run(saae::app::cmd_bench_gltf, {"gltf", "--data", dir.string(), "--repeat", "1", "--json"}, dir);
+  INFO(r.err);
+  REQUIRE(r.code == 0);
+  const auto j = nlohmann::json::parse(r.out);
+  CHECK(j["clips"] == 1);
+  CHECK(j["frames"] == 12);
+  CHECK(j["glb_bytes"].get<int>() > 1000);
+  CHECK(run(saae::app::cmd_bench_gltf, {"gltf", "--data", (dir / "none").string()}, dir).code == 1);
+}
