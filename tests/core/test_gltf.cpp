@@ -11,6 +11,7 @@
 #include <string>
 
 #include "core/atomic_file.h"
+#include "core/bone_mesh.h"
 #include "core/bvh.h"
 #include "core/bvh_fixtures.h"
 #include "core/error.h"
@@ -132,9 +133,9 @@ std::string node_tools_missing(const char* package) {
 }
 
 std::string run_node(const std::string& script, const std::filesystem::path& file,
-                     const std::filesystem::path& out) {
+                     const std::filesystem::path& out, const std::string& extra = "") {
   const std::string cmd = "node '" + (std::filesystem::path(SAAE_SOURCE_DIR) / "tools/node" / script).string() +
-                          "' '" + file.string() + "' > '" + out.string() + "' 2>&1";
+                          "' '" + file.string() + "' " + extra + " > '" + out.string() + "' 2>&1";
   const int rc = std::system(cmd.c_str());
   const std::string text = read_file(out.string());
   INFO(cmd << "\n" << text);
@@ -420,14 +421,39 @@ TEST_CASE("glTF exports pass the Khronos glTF validator with no errors or warnin
   }
 }
 
-TEST_CASE("three.js GLTFLoader reads an export with every bone and the whole clip", "[gltf][node]") {
+TEST_CASE("three.js GLTFLoader reads an export with every bone, the whole clip and the right pose", "[gltf][node]") {
   const std::string missing = node_tools_missing("three");
   if (!missing.empty()) SAAE_SKIP(missing);
   const auto dir = test::scratch_dir("gltf-three");
   const Motion m = synthetic_motion();
   const auto path = dir / "clip.glb";
   save_gltf(path.string(), m);
-  const json r = json::parse(run_node("three-check.mjs", path, dir / "three.json"));
+  // Played to frame 15 (0.5 s), three.js must pose the bones where our
+  // forward kinematics puts the joints, and skin every vertex rigidly with
+  // its bone: this checks the inverse bind matrices and weights as an engine
+  // reads them, which the validator does not.
+  const int frame = 15;
+  const json r = json::parse(run_node("three-check.mjs", path, dir / "three.json", "0.5"));
+  std::vector<Eigen::Vector3f> pos;
+  std::vector<Eigen::Quaternionf> rot;
+  forward_kinematics(m, frame, pos, &rot);
+  REQUIRE(r["bones_world"].size() == static_cast<size_t>(m.joint_count()));
+  for (int j = 0; j < m.joint_count(); ++j) {
+    const auto& b = r["bones_world"][j];
+    INFO("bone " << j);
+    CHECK((Eigen::Vector3f(b[0].get<float>(), b[1].get<float>(), b[2].get<float>()) - 0.01f * pos[j]).norm() < 1e-5f);
+  }
+  const BoneMesh mesh = make_bone_mesh(m.skeleton, 0.01f, skeleton_extent(m.skeleton));
+  const auto rest = rest_world_positions(m.skeleton, 0.01f);
+  REQUIRE(r["skinned"].size() == mesh.positions.size());
+  float worst = 0;
+  for (size_t i = 0; i < mesh.positions.size(); ++i) {
+    const int j = mesh.joints[i][0];
+    const Eigen::Vector3f want = rot[j] * (mesh.positions[i] - rest[j]) + 0.01f * pos[j];
+    const auto& v = r["skinned"][i];
+    worst = std::max(worst, (Eigen::Vector3f(v[0].get<float>(), v[1].get<float>(), v[2].get<float>()) - want).norm());
+  }
+  CHECK(worst < 1e-5f);
   CHECK(r["bones"] == m.joint_count());
   CHECK(r["bone_names"][4] == "LeftHand");
   CHECK(r["clips"] == 1);
