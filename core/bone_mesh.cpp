@@ -61,11 +61,14 @@ void add_bone(BoneMesh& mesh, const Eigen::Vector3f& head, const Eigen::Vector3f
 BoneMesh make_bone_mesh(const Skeleton& skeleton, float scale, float extent) {
   BoneMesh mesh;
   const std::vector<Eigen::Vector3f> rest = rest_world_positions(skeleton, scale);
-  const float shortest = 1e-3f * extent * scale;
+  const float shortest = 1e-3f * extent * scale, longest_from_root = 0.5f * extent * scale;
   for (int j = 0; j < skeleton.joint_count(); ++j) {
     const Joint& jt = skeleton.joints[j];
-    if (jt.parent >= 0 && (rest[j] - rest[jt.parent]).norm() > shortest)
-      add_bone(mesh, rest[jt.parent], rest[j], jt.parent);
+    if (jt.parent >= 0) {
+      const float length = (rest[j] - rest[jt.parent]).norm();
+      const bool far_root = skeleton.joints[jt.parent].parent < 0 && length > longest_from_root;
+      if (length > shortest && !far_root) add_bone(mesh, rest[jt.parent], rest[j], jt.parent);
+    }
     if (jt.has_end_site && jt.end_site.norm() * scale > shortest)
       add_bone(mesh, rest[j], rest[j] + jt.end_site * scale, j);
   }

@@ -30,8 +30,11 @@ struct BoneMesh {
 // Rest world positions of every joint (identity rotations, offsets), times `scale`.
 std::vector<Eigen::Vector3f> rest_world_positions(const Skeleton& skeleton, float scale);
 
-// The mesh in the rest pose scaled by `scale`. Bones shorter than a
-// thousandth of `extent` (coincident joints, zero End Sites) are left out.
+// The mesh in the rest pose scaled by `scale`; `extent` is the body's size
+// in source units (skeleton_extent). Bones shorter than a thousandth of it
+// (coincident joints, zero End Sites) are left out, and so is a bone from
+// the root longer than half of it: that is a BVH root left on the ground far
+// from the hips (the Bandai-Namco clips' joint_Root), no part of the body.
 BoneMesh make_bone_mesh(const Skeleton& skeleton, float scale, float extent);
 
 }  // namespace saae

@@ -507,3 +507,36 @@ TEST_CASE("BVH -> glTF -> BVH on real Bandai-Namco clips keeps positions within 
     CHECK(back.frame_time == src.frame_time);
   }
 }
+
+TEST_CASE("bone mesh: an outward-facing octahedron per bone, rigidly weighted, no giant root bone", "[gltf]") {
+  Skeleton s;
+  s.joints.push_back({"ground", -1, {0, 0, 0}, kRootChannels});
+  s.joints.push_back({"Hips", 0, {0, 94, -452}, kRootChannels});  // a root far from the body, as in Bandai-Namco
+  s.joints.push_back({"Spine", 1, {0, 40, 0}, rotations("ZXY")});
+  s.joints.push_back({"Head", 2, {0, 30, 0}, rotations("ZXY"), true, {0, 20, 0}});
+  s.joints.push_back({"Leg", 1, {10, -90, 0}, rotations("ZXY"), true, {0, 0, 0}});  // zero End Site
+  const BoneMesh mesh = make_bone_mesh(s, 0.01f, skeleton_extent(s));
+  // Hips->Spine, Spine->Head, Hips->Leg and Head's End Site; not ground->Hips.
+  REQUIRE(mesh.positions.size() == 4 * 24);
+  CHECK(mesh.indices.size() == mesh.positions.size());
+  const auto rest = rest_world_positions(s, 0.01f);
+  CHECK(rest[3].y() == Approx(1.64f));
+  for (size_t i = 0; i < mesh.positions.size(); ++i) {
+    CHECK(mesh.weights[i] == std::array<float, 4>{1, 0, 0, 0});
+    CHECK(mesh.joints[i][0] >= 1);  // every bone hangs from Hips or below
+    CHECK(std::abs(mesh.normals[i].norm() - 1.0f) < 1e-5f);
+  }
+  // Counter-clockwise winding seen from outside: the geometric normal of
+  // every triangle agrees with its stored normal and leaves the bone's axis.
+  for (size_t t = 0; t < mesh.indices.size(); t += 3) {
+    const Eigen::Vector3f& a = mesh.positions[mesh.indices[t]];
+    const Eigen::Vector3f& b = mesh.positions[mesh.indices[t + 1]];
+    const Eigen::Vector3f& c = mesh.positions[mesh.indices[t + 2]];
+    const Eigen::Vector3f n = (b - a).cross(c - a).normalized();
+    CHECK(n.dot(mesh.normals[mesh.indices[t]]) > 0.999f);
+    // Each bone is 24 vertices in a row; their mean lies inside the convex bone.
+    Eigen::Vector3f inside = Eigen::Vector3f::Zero();
+    for (size_t k = t / 24 * 24; k < t / 24 * 24 + 24; ++k) inside += mesh.positions[k] / 24.0f;
+    CHECK(n.dot((a + b + c) / 3.0f - inside) > 0);
+  }
+}
