@@ -540,3 +540,43 @@ TEST_CASE("bone mesh: an outward-facing octahedron per bone, rigidly weighted, n
     CHECK(n.dot((a + b + c) / 3.0f - inside) > 0);
   }
 }
+
+TEST_CASE("glTF import takes the nodes between skin joints, in parent-first order, and decomposes matrices", "[gltf]") {
+  // The skin lists the foot before the hip and leaves out the knee between
+  // them; the hip's rest transform is a matrix (90 degrees about Z, moved).
+  const auto dir = test::scratch_dir("gltf-closure");
+  Bin bin;
+  bin.add({0.0f, 1.0f});
+  bin.add({0, 0, 0, 1, 0, 0, 0, 1});
+  write_bytes(dir / "pose.bin", bin.bytes);
+  const json hip_matrix = {0, 1, 0, 0, -1, 0, 0, 0, 0, 0, 1, 0, 0.5, 1.0, 0, 1};  // column-major
+  const json g = {
+      {"asset", {{"version", "2.0"}}},
+      {"nodes",
+       {{{"name", "hip"}, {"matrix", hip_matrix}, {"children", {1}}},
+        {{"name", "knee"}, {"translation", {0.4, 0, 0}}, {"children", {2}}},
+        {{"name", "foot"}, {"translation", {0.4, 0, 0}}},
+        {{"name", "body"}, {"children", {0}}}}},
+      {"skins", {{{"joints", {2, 0}}}}},
+      {"buffers", {{{"uri", "pose.bin"}, {"byteLength", 40}}}},
+      {"bufferViews", {{{"buffer", 0}, {"byteLength", 8}}, {{"buffer", 0}, {"byteOffset", 8}, {"byteLength", 32}}}},
+      {"accessors",
+       {{{"bufferView", 0}, {"componentType", 5126}, {"count", 2}, {"type", "SCALAR"}, {"min", {0}}, {"max", {1}}},
+        {{"bufferView", 1}, {"componentType", 5126}, {"count", 2}, {"type", "VEC4"}}}},
+      {"animations",
+       {{{"channels", {{{"sampler", 0}, {"target", {{"node", 2}, {"path", "rotation"}}}}}},
+         {"samplers", {{{"input", 0}, {"output", 1}}}}}}}};
+  write_bytes(dir / "legs.gltf", g.dump());
+  const Motion m = load_gltf((dir / "legs.gltf").string());
+  REQUIRE(m.joint_count() == 3);
+  CHECK(m.skeleton.joints[0].name == "hip");
+  CHECK(m.skeleton.joints[1].name == "knee");
+  CHECK(m.skeleton.joints[2].name == "foot");
+  CHECK(m.skeleton.joints[2].parent == 1);
+  std::vector<Eigen::Vector3f> pos;
+  forward_kinematics(m, m.frames - 1, pos);
+  // The hip's +X points along world +Y: the knee is 0.4 m above it.
+  CHECK((pos[0] - Eigen::Vector3f(0.5f, 1.0f, 0)).norm() < 1e-6f);
+  CHECK((pos[1] - Eigen::Vector3f(0.5f, 1.4f, 0)).norm() < 1e-6f);
+  CHECK((pos[2] - Eigen::Vector3f(0.5f, 1.8f, 0)).norm() < 1e-6f);
+}
