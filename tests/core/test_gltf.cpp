@@ -11,6 +11,9 @@
 #include <string>
 
 #include "core/atomic_file.h"
+#include "core/bone_mesh.h"
+#include "core/bvh.h"
+#include "core/bvh_fixtures.h"
 #include "core/error.h"
 #include "core/gltf.h"
 #include "core/kinematics.h"
@@ -71,6 +74,32 @@ void check_positions_match(const Motion& source, float scale, const Motion& load
   CHECK(worst < tol);
 }
 
+// BVH text -> glTF -> BVH text, through files, with the lossless BVH layout
+// (the conventional one flattens varying non-root translations on purpose).
+Motion bvh_gltf_bvh(const Motion& src, const std::filesystem::path& dir, const std::string& stem) {
+  const std::string glb = (dir / (stem + ".glb")).string();
+  save_gltf(glb, src);
+  BvhWriteOptions keep;
+  keep.keep_varying_positions = true;
+  const std::string bvh = (dir / (stem + "-back.bvh")).string();
+  save_bvh(bvh, load_gltf(glb), keep);
+  return load_bvh(bvh).motion;
+}
+
+float end_site_error(const Motion& src, float scale, const Motion& back) {
+  float worst = 0;
+  std::vector<Eigen::Vector3f> p1, p2;
+  std::vector<Eigen::Quaternionf> r1, r2;
+  for (int f = 0; f < src.frames; ++f) {
+    forward_kinematics(src, f, p1, &r1);
+    forward_kinematics(back, f, p2, &r2);
+    for (int j = 0; j < src.joint_count(); ++j)
+      if (src.skeleton.joints[j].has_end_site)
+        worst = std::max(worst, (end_site_position(src, j, p1, r1) * scale - end_site_position(back, j, p2, r2)).norm());
+  }
+  return worst;
+}
+
 std::string error_of(const std::function<void()>& fn) {
   try {
     fn();
@@ -104,9 +133,9 @@ std::string node_tools_missing(const char* package) {
 }
 
 std::string run_node(const std::string& script, const std::filesystem::path& file,
-                     const std::filesystem::path& out) {
+                     const std::filesystem::path& out, const std::string& extra = "") {
   const std::string cmd = "node '" + (std::filesystem::path(SAAE_SOURCE_DIR) / "tools/node" / script).string() +
-                          "' '" + file.string() + "' > '" + out.string() + "' 2>&1";
+                          "' '" + file.string() + "' " + extra + " > '" + out.string() + "' 2>&1";
   const int rc = std::system(cmd.c_str());
   const std::string text = read_file(out.string());
   INFO(cmd << "\n" << text);
@@ -223,6 +252,10 @@ TEST_CASE("glTF import samples LINEAR, STEP and CUBICSPLINE tracks and bakes an 
   const size_t o_t01 = bin.add({0.0f, 1.0f});
   // CUBICSPLINE keys: (in-tangent, value, out-tangent) each; zero tangents.
   const size_t o_knee_r = bin.add({0, 0, 0, 0, 0, 0, 0, 1, 0, 0, 0, 0, 0, 0, 0, 0, h, 0, 0, h, 0, 0, 0, 0});
+  // A CUBICSPLINE translation over 2 s with non-zero tangents (scaled by the
+  // key interval, per the spec).
+  const size_t o_t02 = bin.add({0.0f, 2.0f});
+  const size_t o_knee_t = bin.add({0, 0, 0, 0, -50, 0, 10, 0, 0, 0, 0, -20, 0, -50, 0, 0, 0, 0});
   write_bytes(dir / "anim.bin", bin.bytes);
   auto view = [](size_t offset, size_t bytes) { return json{{"buffer", 0}, {"byteOffset", offset}, {"byteLength", bytes}}; };
   auto acc = [](int v, int count, const char* type, double last_time = -1) {
@@ -243,39 +276,47 @@ TEST_CASE("glTF import samples LINEAR, STEP and CUBICSPLINE tracks and bakes an 
       {"skins", {{{"joints", {1, 2, 3}}}}},
       {"buffers", {{{"uri", "anim.bin"}, {"byteLength", bin.bytes.size()}}}},
       {"bufferViews",
-       {view(o_t11, 44), view(o_hip_t, 132), view(o_t2, 8), view(o_hip_r, 32), view(o_t01, 8), view(o_knee_r, 96)}},
+       {view(o_t11, 44), view(o_hip_t, 132), view(o_t2, 8), view(o_hip_r, 32), view(o_t01, 8), view(o_knee_r, 96),
+        view(o_t02, 8), view(o_knee_t, 72)}},
       {"accessors",
        {acc(0, 11, "SCALAR", 1.0), acc(1, 11, "VEC3"), acc(2, 2, "SCALAR", 0.5), acc(3, 2, "VEC4"), acc(4, 2, "SCALAR", 1.0),
-        acc(5, 6, "VEC4")}},
+        acc(5, 6, "VEC4"), acc(6, 2, "SCALAR", 2.0), acc(7, 6, "VEC3")}},
       {"animations",
        {{{"channels",
           {{{"sampler", 0}, {"target", {{"node", 1}, {"path", "translation"}}}},
            {{"sampler", 1}, {"target", {{"node", 1}, {"path", "rotation"}}}},
-           {{"sampler", 2}, {"target", {{"node", 2}, {"path", "rotation"}}}}}},
+           {{"sampler", 2}, {"target", {{"node", 2}, {"path", "rotation"}}}},
+           {{"sampler", 3}, {"target", {{"node", 2}, {"path", "translation"}}}}}},
          {"samplers",
           {{{"input", 0}, {"output", 1}, {"interpolation", "LINEAR"}},
            {{"input", 2}, {"output", 3}, {"interpolation", "STEP"}},
-           {{"input", 4}, {"output", 5}, {"interpolation", "CUBICSPLINE"}}}}}}}};
+           {{"input", 4}, {"output", 5}, {"interpolation", "CUBICSPLINE"}},
+           {{"input", 6}, {"output", 7}, {"interpolation", "CUBICSPLINE"}}}}}}}};
   write_bytes(dir / "walk.gltf", g.dump());
   const Motion m = load_gltf((dir / "walk.gltf").string());
 
   REQUIRE(m.joint_count() == 3);
   CHECK(m.skeleton.joints[0].name == "hip");
   CHECK(m.skeleton.joints[2].parent == 1);
-  CHECK(m.frames == 11);  // keys every 0.1 s over 1 s -> 10 fps
+  CHECK(m.frames == 21);  // keys every 0.1 s -> 10 fps, over 2 s
   CHECK(m.fps() == Approx(10.0f));
   const Eigen::Quaterniond arm(Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitX()));
   std::vector<Eigen::Vector3f> pos;
   for (int f = 0; f < m.frames; ++f) {
     const double t = f * 0.1;
-    const Eigen::Vector3d hip_local(10.0 * t, 100, 0);
+    const Eigen::Vector3d hip_local(10.0 * std::min(t, 1.0), 100, 0);  // held after its last key
+    // Hermite basis on u = t / 2 with tangents times the 2 s interval.
+    const double u = t / 2;
+    const Eigen::Vector3d knee_local = Eigen::Vector3d(0, -50, 0) + (u * u * u - 2 * u * u + u) * 2 * Eigen::Vector3d(10, 0, 0) +
+                                       (u * u * u - u * u) * 2 * Eigen::Vector3d(0, 0, -20);
     const Eigen::Quaterniond hip_rot = t >= 0.5 ? Eigen::Quaterniond(Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitY()))
                                                  : Eigen::Quaterniond::Identity();
     // Hermite with zero tangents: weight 3u^2 - 2u^3 on the second key, then normalised.
-    const double w = 3 * t * t - 2 * t * t * t;
+    const double tc = std::min(t, 1.0);
+    const double w = 3 * tc * tc - 2 * tc * tc * tc;
     Eigen::Quaterniond knee_rot(1 - w + w * h, w * h, 0, 0);
     knee_rot.normalize();
-    const Eigen::Vector3d knee = hip_local + hip_rot * Eigen::Vector3d(0, -50, 0);
+    const Eigen::Vector3d knee = hip_local + hip_rot * knee_local;
     const Eigen::Vector3d foot = knee + hip_rot * (knee_rot * Eigen::Vector3d(0, 0, 20));
     auto world = [&](const Eigen::Vector3d& p) -> Eigen::Vector3d { return Eigen::Vector3d(1, 0, 0) + 0.01 * (arm * p); };
     forward_kinematics(m, f, pos);
@@ -286,7 +327,7 @@ TEST_CASE("glTF import samples LINEAR, STEP and CUBICSPLINE tracks and bakes an 
   }
   // A given rate resamples the same curves.
   const Motion m40 = load_gltf((dir / "walk.gltf").string(), {.fps = 40});
-  CHECK(m40.frames == 41);
+  CHECK(m40.frames == 81);
   forward_kinematics(m40, 4, pos);  // t = 0.1 s, hip at x = 1 cm before the Armature
   CHECK((pos[0].cast<double>() - (Eigen::Vector3d(1, 0, 0) + 0.01 * (arm * Eigen::Vector3d(1, 100, 0)))).norm() < 1e-5);
 }
@@ -380,14 +421,39 @@ TEST_CASE("glTF exports pass the Khronos glTF validator with no errors or warnin
   }
 }
 
-TEST_CASE("three.js GLTFLoader reads an export with every bone and the whole clip", "[gltf][node]") {
+TEST_CASE("three.js GLTFLoader reads an export with every bone, the whole clip and the right pose", "[gltf][node]") {
   const std::string missing = node_tools_missing("three");
   if (!missing.empty()) SAAE_SKIP(missing);
   const auto dir = test::scratch_dir("gltf-three");
   const Motion m = synthetic_motion();
   const auto path = dir / "clip.glb";
   save_gltf(path.string(), m);
-  const json r = json::parse(run_node("three-check.mjs", path, dir / "three.json"));
+  // Played to frame 15 (0.5 s), three.js must pose the bones where our
+  // forward kinematics puts the joints, and skin every vertex rigidly with
+  // its bone: this checks the inverse bind matrices and weights as an engine
+  // reads them, which the validator does not.
+  const int frame = 15;
+  const json r = json::parse(run_node("three-check.mjs", path, dir / "three.json", "0.5"));
+  std::vector<Eigen::Vector3f> pos;
+  std::vector<Eigen::Quaternionf> rot;
+  forward_kinematics(m, frame, pos, &rot);
+  REQUIRE(r["bones_world"].size() == static_cast<size_t>(m.joint_count()));
+  for (int j = 0; j < m.joint_count(); ++j) {
+    const auto& b = r["bones_world"][j];
+    INFO("bone " << j);
+    CHECK((Eigen::Vector3f(b[0].get<float>(), b[1].get<float>(), b[2].get<float>()) - 0.01f * pos[j]).norm() < 1e-5f);
+  }
+  const BoneMesh mesh = make_bone_mesh(m.skeleton, 0.01f, skeleton_extent(m.skeleton));
+  const auto rest = rest_world_positions(m.skeleton, 0.01f);
+  REQUIRE(r["skinned"].size() == mesh.positions.size());
+  float worst = 0;
+  for (size_t i = 0; i < mesh.positions.size(); ++i) {
+    const int j = mesh.joints[i][0];
+    const Eigen::Vector3f want = rot[j] * (mesh.positions[i] - rest[j]) + 0.01f * pos[j];
+    const auto& v = r["skinned"][i];
+    worst = std::max(worst, (Eigen::Vector3f(v[0].get<float>(), v[1].get<float>(), v[2].get<float>()) - want).norm());
+  }
+  CHECK(worst < 1e-5f);
   CHECK(r["bones"] == m.joint_count());
   CHECK(r["bone_names"][4] == "LeftHand");
   CHECK(r["clips"] == 1);
@@ -395,4 +461,122 @@ TEST_CASE("three.js GLTFLoader reads an export with every bone and the whole cli
   CHECK(r["tracks"] == m.joint_count() + 2);  // a rotation per joint, two translations
   CHECK(r["keys"] == m.frames);
   CHECK(r["vertices"].get<int>() > 100);
+}
+
+TEST_CASE("BVH -> glTF -> BVH keeps world positions in metres for every rotation order and dialect", "[gltf][bvh]") {
+  const auto dir = test::scratch_dir("gltf-bvh-roundtrip");
+  std::vector<test::DialectOptions> variants(3);
+  variants[1].root_positions = false;
+  variants[1].end_sites = false;
+  variants[2].frame_time = ".0083333";
+  variants[2].frames = 9;
+  for (size_t i = 0; i < variants.size(); ++i) {
+    INFO("dialect variant " << i);
+    const Motion src = parse_bvh(test::dialect_bvh(variants[i]), "dialect.bvh").motion;
+    const float scale = detect_source_units(src.skeleton).scale;
+    const Motion back = bvh_gltf_bvh(src, dir, "dialect" + std::to_string(i));
+    check_positions_match(src, scale, back, 1e-3f);
+    CHECK(end_site_error(src, scale, back) < 1e-3f);
+    CHECK(back.frame_time == Approx(src.frame_time).epsilon(1e-6));
+    for (int j = 0; j < src.joint_count(); ++j)
+      CHECK(back.skeleton.rotation_order(j) == src.skeleton.rotation_order(j));
+  }
+  // The centimetre body with six rotation orders, written as BVH first.
+  BvhWriteOptions keep;
+  keep.keep_varying_positions = true;
+  const Motion body = parse_bvh(write_bvh(synthetic_motion(), keep).text, "body.bvh").motion;
+  const Motion back = bvh_gltf_bvh(body, dir, "body");
+  check_positions_match(body, 0.01f, back, 1e-3f);
+  CHECK(end_site_error(body, 0.01f, back) < 1e-3f);
+}
+
+TEST_CASE("BVH -> glTF -> BVH on real Bandai-Namco clips keeps positions within a millimetre", "[gltf][bvh][shared]") {
+  if (!test::have_bandai()) SAAE_SKIP("../shared/data/bandai-namco is absent");
+  std::vector<std::filesystem::path> files;
+  for (const auto& e : std::filesystem::directory_iterator(test::bandai_dir(1) / "data"))
+    if (e.path().extension() == ".bvh") files.push_back(e.path());
+  std::sort(files.begin(), files.end());
+  REQUIRE(files.size() >= 2);
+  const auto dir = test::scratch_dir("gltf-bandai");
+  for (size_t i : {size_t(0), files.size() - 1}) {
+    INFO(files[i].string());
+    const Motion src = load_bvh(files[i].string()).motion;
+    CHECK(detect_source_units(src.skeleton).name == "centimetres");
+    const Motion back = bvh_gltf_bvh(src, dir, "clip" + std::to_string(i));
+    check_positions_match(src, 0.01f, back, 1e-3f);
+    CHECK(back.frame_time == src.frame_time);
+  }
+}
+
+TEST_CASE("bone mesh: an outward-facing octahedron per bone, rigidly weighted, no giant root bone", "[gltf]") {
+  Skeleton s;
+  s.joints.push_back({"ground", -1, {0, 0, 0}, kRootChannels});
+  s.joints.push_back({"Hips", 0, {0, 94, -452}, kRootChannels});  // a root far from the body, as in Bandai-Namco
+  s.joints.push_back({"Spine", 1, {0, 40, 0}, rotations("ZXY")});
+  s.joints.push_back({"Head", 2, {0, 30, 0}, rotations("ZXY"), true, {0, 20, 0}});
+  s.joints.push_back({"Leg", 1, {10, -90, 0}, rotations("ZXY"), true, {0, 0, 0}});  // zero End Site
+  const BoneMesh mesh = make_bone_mesh(s, 0.01f, skeleton_extent(s));
+  // Hips->Spine, Spine->Head, Hips->Leg and Head's End Site; not ground->Hips.
+  REQUIRE(mesh.positions.size() == 4 * 24);
+  CHECK(mesh.indices.size() == mesh.positions.size());
+  const auto rest = rest_world_positions(s, 0.01f);
+  CHECK(rest[3].y() == Approx(1.64f));
+  for (size_t i = 0; i < mesh.positions.size(); ++i) {
+    CHECK(mesh.weights[i] == std::array<float, 4>{1, 0, 0, 0});
+    CHECK(mesh.joints[i][0] >= 1);  // every bone hangs from Hips or below
+    CHECK(std::abs(mesh.normals[i].norm() - 1.0f) < 1e-5f);
+  }
+  // Counter-clockwise winding seen from outside: the geometric normal of
+  // every triangle agrees with its stored normal and leaves the bone's axis.
+  for (size_t t = 0; t < mesh.indices.size(); t += 3) {
+    const Eigen::Vector3f& a = mesh.positions[mesh.indices[t]];
+    const Eigen::Vector3f& b = mesh.positions[mesh.indices[t + 1]];
+    const Eigen::Vector3f& c = mesh.positions[mesh.indices[t + 2]];
+    const Eigen::Vector3f n = (b - a).cross(c - a).normalized();
+    CHECK(n.dot(mesh.normals[mesh.indices[t]]) > 0.999f);
+    // Each bone is 24 vertices in a row; their mean lies inside the convex bone.
+    Eigen::Vector3f inside = Eigen::Vector3f::Zero();
+    for (size_t k = t / 24 * 24; k < t / 24 * 24 + 24; ++k) inside += mesh.positions[k] / 24.0f;
+    CHECK(n.dot((a + b + c) / 3.0f - inside) > 0);
+  }
+}
+
+TEST_CASE("glTF import takes the nodes between skin joints, in parent-first order, and decomposes matrices", "[gltf]") {
+  // The skin lists the foot before the hip and leaves out the knee between
+  // them; the hip's rest transform is a matrix (90 degrees about Z, moved).
+  const auto dir = test::scratch_dir("gltf-closure");
+  Bin bin;
+  bin.add({0.0f, 1.0f});
+  bin.add({0, 0, 0, 1, 0, 0, 0, 1});
+  write_bytes(dir / "pose.bin", bin.bytes);
+  const json hip_matrix = {0, 1, 0, 0, -1, 0, 0, 0, 0, 0, 1, 0, 0.5, 1.0, 0, 1};  // column-major
+  const json g = {
+      {"asset", {{"version", "2.0"}}},
+      {"nodes",
+       {{{"name", "hip"}, {"matrix", hip_matrix}, {"children", {1}}},
+        {{"name", "knee"}, {"translation", {0.4, 0, 0}}, {"children", {2}}},
+        {{"name", "foot"}, {"translation", {0.4, 0, 0}}},
+        {{"name", "body"}, {"children", {0}}}}},
+      {"skins", {{{"joints", {2, 0}}}}},
+      {"buffers", {{{"uri", "pose.bin"}, {"byteLength", 40}}}},
+      {"bufferViews", {{{"buffer", 0}, {"byteLength", 8}}, {{"buffer", 0}, {"byteOffset", 8}, {"byteLength", 32}}}},
+      {"accessors",
+       {{{"bufferView", 0}, {"componentType", 5126}, {"count", 2}, {"type", "SCALAR"}, {"min", {0}}, {"max", {1}}},
+        {{"bufferView", 1}, {"componentType", 5126}, {"count", 2}, {"type", "VEC4"}}}},
+      {"animations",
+       {{{"channels", {{{"sampler", 0}, {"target", {{"node", 2}, {"path", "rotation"}}}}}},
+         {"samplers", {{{"input", 0}, {"output", 1}}}}}}}};
+  write_bytes(dir / "legs.gltf", g.dump());
+  const Motion m = load_gltf((dir / "legs.gltf").string());
+  REQUIRE(m.joint_count() == 3);
+  CHECK(m.skeleton.joints[0].name == "hip");
+  CHECK(m.skeleton.joints[1].name == "knee");
+  CHECK(m.skeleton.joints[2].name == "foot");
+  CHECK(m.skeleton.joints[2].parent == 1);
+  std::vector<Eigen::Vector3f> pos;
+  forward_kinematics(m, m.frames - 1, pos);
+  // The hip's +X points along world +Y: the knee is 0.4 m above it.
+  CHECK((pos[0] - Eigen::Vector3f(0.5f, 1.0f, 0)).norm() < 1e-6f);
+  CHECK((pos[1] - Eigen::Vector3f(0.5f, 1.4f, 0)).norm() < 1e-6f);
+  CHECK((pos[2] - Eigen::Vector3f(0.5f, 1.8f, 0)).norm() < 1e-6f);
 }
