@@ -9,10 +9,12 @@
 
 #include <algorithm>
 #include <array>
+#include <cmath>
 #include <random>
 
 #include "core/error.h"
 #include "core/parallel_for.h"
+#include "core/resample.h"
 
 namespace saae {
 
@@ -67,6 +69,14 @@ Dataset make_dataset(std::vector<LabelledMotion> motions, std::vector<std::strin
                      std::vector<std::string> emotions, const DatasetOptions& options) {
   if (motions.empty()) throw Error("a dataset needs at least one clip");
   const int n = static_cast<int>(motions.size());
+  if (options.fps < 0.0f || !std::isfinite(options.fps))
+    throw Error("the frame rate to resample to must be positive (got " + std::to_string(options.fps) + ")");
+  if (options.fps > 0.0f)
+    parallel_for(n, options.threads, [&](int i) {
+      Motion& m = motions[i].motion;
+      // Clips already at the target rate are kept bit for bit.
+      if (std::abs(m.frame_time * options.fps - 1.0f) > 1e-5f) m = resample(m, options.fps);
+    });
   for (const LabelledMotion& m : motions) {
     check_same_skeleton(motions[0], m);
     if (m.activity < 0 || m.activity >= static_cast<int>(activities.size()) || m.emotion < 0 ||
@@ -75,18 +85,20 @@ Dataset make_dataset(std::vector<LabelledMotion> motions, std::vector<std::strin
     if (m.motion.frames < 1) throw Error(clip_where(m) + ": no frames");
   }
 
-  // One trajectory joint for all clips: the first joint that moves in any
-  // of them, so that every clip's features mean the same thing.
+  // One trajectory joint for all clips, so that every clip's features mean
+  // the same thing: the joint whose translation varies in the most clips,
+  // the first such joint on a tie. Bandai's joint_Root drifts with the hips
+  // in a handful of clips, but only the Hips move in all of them.
   const int J = motions[0].motion.joint_count();
   std::vector<std::vector<bool>> varies(n);
   parallel_for(n, options.threads, [&](int i) { varies[i] = varying_translations(motions[i].motion); });
-  int trajectory = 0;
+  int trajectory = 0, best = 0;
   for (int j = 0; j < J; ++j) {
-    bool any = false;
-    for (int i = 0; i < n && !any; ++i) any = varies[i][j];
-    if (any) {
+    int count = 0;
+    for (int i = 0; i < n; ++i) count += varies[i][j] ? 1 : 0;
+    if (count > best) {
+      best = count;
       trajectory = j;
-      break;
     }
   }
 

@@ -89,8 +89,10 @@ Dataset load_dataset(const std::string& dir, const DatasetOptions& options = {})
 Dataset load_dataset_or_demo(const std::string& path_or_demo, const DatasetOptions& options = {});
 
 // Turn motions into a dataset: checks that they share one skeleton, picks
-// the trajectory joint (the first joint whose translation varies in any
-// clip) and computes features. Motions are consumed. Label indices must be
+// one trajectory joint for all clips (the joint whose translation varies in
+// the most clips, the first on a tie; a clip's ancestors of it that move as
+// well still place it correctly, but come back at their first frame's place
+// from features_to_motion) and computes features. Motions are consumed. Label indices must be
 // valid for the given lists; unused labels are dropped and indices remapped.
 Dataset make_dataset(std::vector<LabelledMotion> motions, std::vector<std::string> activities,
                      std::vector<std::string> emotions, const DatasetOptions& options = {});

@@ -11,8 +11,11 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <filesystem>
 #include <random>
 
+#include "core/atomic_file.h"
+#include "core/bvh.h"
 #include "core/error.h"
 #include "core/kinematics.h"
 
@@ -33,8 +36,6 @@ enum JointId : int {
 
 float rad(float degrees) { return degrees * static_cast<float>(M_PI) / 180.0f; }
 float pos(float x) { return x > 0.0f ? x : 0.0f; }
-// A smooth bump of period 2 pi peaking at x = 0; higher powers are narrower.
-float bump(float x, float power) { return std::pow(pos(std::cos(x)), power); }
 float smooth01(float s) {
   s = std::clamp(s, 0.0f, 1.0f);
   return s * s * (3.0f - 2.0f * s);
@@ -310,6 +311,51 @@ PoseAngles standing(const Take& take, float t) {
 
 // ---- 4. activities: time -> pose angles -----------------------------------
 
+// A closed curve through (cycle fraction, value) keys, ascending in [0, 1):
+// Catmull-Rom between keys, wrapping from the last key to the first.
+struct Key {
+  float at, value;
+};
+template <size_t N>
+float periodic_curve(const Key (&keys)[N], float c) {
+  c -= std::floor(c);
+  const int n = static_cast<int>(N);
+  int i = n - 1;
+  for (int k = 0; k < n; ++k)
+    if (keys[k].at <= c) i = k;
+  auto key = [&](int k, float& at) {
+    const int w = ((k % n) + n) % n;
+    at = keys[w].at + static_cast<float>((k - w) / n);
+    return keys[w].value;
+  };
+  float t0, t1, t2, t3;
+  const float p0 = key(i - 1, t0), p1 = key(i, t1), p2 = key(i + 1, t2), p3 = key(i + 2, t3);
+  if (c < t1) c += 1.0f;  // c lies after the last key: measured from it
+  const float u = (c - t1) / (t2 - t1);
+  // Tangents from the neighbours, scaled to the segment's length (uneven keys).
+  const float m1 = (p2 - p0) / (t2 - t0) * (t2 - t1);
+  const float m2 = (p3 - p1) / (t3 - t1) * (t2 - t1);
+  const float u2 = u * u, u3 = u2 * u;
+  return (2 * u3 - 3 * u2 + 1) * p1 + (u3 - 2 * u2 + u) * m1 + (-2 * u3 + 3 * u2) * p2 + (u3 - u2) * m2;
+}
+
+// Pitch of the foot (toes up +, degrees) over a leg's gait cycle c in
+// [0, 1) from heel strike; `push` scales push-off, `drag` lowers the toes.
+float foot_pitch(float c, bool run, float push, float drag) {
+  const float strike = run ? 5.0f : 15.0f * (1.0f - 0.6f * drag);
+  const float swing = 10.0f * (1.0f - drag);
+  const float off = -35.0f * push;
+  const float t_flat = run ? 0.06f : 0.12f;    // foot flat
+  const float t_heel = run ? 0.2f : 0.45f;     // heel starts to rise
+  const float t_off = run ? 0.38f : 0.62f;     // toe-off
+  const float t_swing = run ? 0.6f : 0.85f;    // toes up again
+  if (c < t_flat) return strike * (1.0f - smooth01(c / t_flat));
+  if (c < t_heel) return 0.0f;
+  if (c < t_off) return off * smooth01((c - t_heel) / (t_off - t_heel));
+  if (c < t_swing) return off + (swing - off) * smooth01((c - t_off) / (t_swing - t_off));
+  return swing + (strike - swing) * smooth01((c - t_swing) / (1.0f - t_swing));
+}
+
 // Gait for walking (run = false) and running. The phase psi of a leg is 0
 // at heel strike minus a quarter cycle: hip flexion peaks (heel strike) at
 // psi = pi/2; knee and ankle peaks sit where clinical gait curves put them
@@ -327,21 +373,32 @@ PoseAngles gait(const Style& st, const Take& take, float t, bool run) {
     const float ph = psi + (side == 0 ? 0.0f : static_cast<float>(M_PI));
     Leg& l = p.leg[side];
     l.hip_abd = 2.0f;
+    // Fraction of this leg's gait cycle since heel strike, in [0, 1).
+    const float c = std::fmod(std::fmod((ph - 0.5f * static_cast<float>(M_PI)) / two_pi, 1.0f) + 1.0f, 1.0f);
+    // Angry gaits hurry through parts of the cycle: an uneven time warp.
+    const float cw = c + 0.035f * st.jerk * std::sin(4.0f * static_cast<float>(M_PI) * c);
     if (!run) {
-      // Hip flexion peaks late in swing (85-90% of the cycle), not at heel
-      // strike: the curve leads the leg's phase by 0.5 rad.
-      l.hip_flex = 10.0f * A + 20.0f * A * shaped_sin(ph + 0.5f, st.jerk);
-      l.knee = 4.0f + 14.0f * st.bounce * bump(ph - 2.51f, 6) + 55.0f * Ak * bump(ph + 0.12f, 3);
-      l.ankle = 10.0f * A * bump(ph - 4.40f, 4) - 18.0f * A * st.bounce * bump(ph - 5.47f, 8) +
-                6.0f * (1.0f - st.drag) * bump(ph - 0.63f, 4) - 4.0f * bump(ph - 2.0f, 8);
-      l.toes = 25.0f * A * bump(ph - 5.3f, 8);
+      // Thigh pitch from vertical (clinical hip flexion minus the pelvis's
+      // usual forward tilt) and knee flexion, keyed at % of the cycle.
+      const Key hip[] = {{0.0f, 20}, {0.15f, 15}, {0.3f, 3}, {0.5f, -13}, {0.6f, -8}, {0.75f, 10}, {0.88f, 22}};
+      const float lr = 12.0f * st.bounce;  // loading-response flexion
+      const Key knee[] = {{0.0f, 4},       {0.15f, 4 + lr},      {0.4f, 5},           {0.52f, 18 * Ak},
+                          {0.62f, 38 * Ak}, {0.72f, 4 + 54 * Ak}, {0.87f, 4 + 24 * Ak}};
+      l.hip_flex = A * periodic_curve(hip, cw);
+      l.knee = periodic_curve(knee, cw);
     } else {
-      l.hip_flex = 15.0f * A + 26.0f * A * shaped_sin(ph + 0.3f, st.jerk);
-      l.knee = 12.0f + 28.0f * st.bounce * bump(ph - 2.8f, 4) + 100.0f * Ak * bump(ph + 0.3f, 2);
-      l.ankle = 15.0f * bump(ph - 2.8f, 4) - 25.0f * A * st.bounce * bump(ph - 4.2f, 6) +
-                5.0f * (1.0f - st.drag) * bump(ph - 0.6f, 4);
-      l.toes = 20.0f * A * bump(ph - 4.0f, 8);
+      const Key hip[] = {{0.0f, 28}, {0.2f, 8}, {0.38f, -14}, {0.5f, -8}, {0.7f, 18}, {0.85f, 34}};
+      const Key knee[] = {{0.0f, 20},        {0.15f, 20 + 20 * st.bounce}, {0.38f, 15},
+                          {0.55f, 70 * Ak}, {0.7f, 15 + 95 * Ak},         {0.88f, 20 + 30 * Ak}};
+      l.hip_flex = A * periodic_curve(hip, cw);
+      l.knee = periodic_curve(knee, cw);
     }
+    // The ankle holds the foot at a pitch that follows the stance: toes up
+    // at heel strike, flat while the body passes over it, heel rising to
+    // push off, toes back up through swing (less so when shuffling).
+    const float pitch = foot_pitch(cw, run, A * std::sqrt(st.bounce), st.drag);
+    l.ankle = l.knee - l.hip_flex + pitch;
+    l.toes = 0.8f * pos(-pitch);
     // The arm of this side swings with the opposite leg.
     Arm& a = p.arm[side];
     const float swing = -shaped_sin(ph, st.jerk);
@@ -538,8 +595,10 @@ PoseAngles activity_pose(int activity, const Style& st, const Take& take, float 
 // ---- 5. placing the root from the feet, assembling a clip -----------------
 
 struct FootPoints {
-  std::array<Eigen::Vector3f, 2> centre;  // per foot, midway between heel and ball
-  std::array<float, 2> low;               // lowest point of each foot
+  // Per foot: heel, ball (the Toes joint) and toe tip.
+  std::array<std::array<Eigen::Vector3f, 3>, 2> point;
+  std::array<float, 2> low;  // lowest height of each foot
+  std::array<int, 2> lowest; // which of its points is lowest
 };
 
 FootPoints foot_points(const Motion& m, int f, const Skeleton& sk) {
@@ -551,11 +610,14 @@ FootPoints foot_points(const Motion& m, int f, const Skeleton& sk) {
     const int foot = side == 0 ? kFootL : kFootR;
     const int toes = foot + 1;
     const float ankle_height = -sk.joints[toes].offset.y();
-    const Eigen::Vector3f heel = wp[foot] + wr[foot] * Eigen::Vector3f(0, -ankle_height, -0.35f * ankle_height);
-    const Eigen::Vector3f ball = wp[toes];
-    const Eigen::Vector3f tip = wp[toes] + wr[toes] * sk.joints[toes].end_site;
-    out.centre[side] = 0.5f * (heel + ball);
-    out.low[side] = std::min({heel.y(), ball.y(), tip.y()});
+    auto& p = out.point[side];
+    p[0] = wp[foot] + wr[foot] * Eigen::Vector3f(0, -ankle_height, -0.35f * ankle_height);
+    p[1] = wp[toes];
+    p[2] = wp[toes] + wr[toes] * sk.joints[toes].end_site;
+    out.lowest[side] = 0;
+    for (int k = 1; k < 3; ++k)
+      if (p[k].y() < p[out.lowest[side]].y()) out.lowest[side] = k;
+    out.low[side] = p[out.lowest[side]].y();
   }
   return out;
 }
@@ -577,16 +639,28 @@ Motion make_clip(int activity, int emotion, const Take& take, float fps) {
     lift[f] = p.lift;
     feet[f] = foot_points(m, f, sk);
   }
-  // Pass 2: the ground path. Walking advances by the stance foot's backward
-  // travel, so that foot stays put; running, whose stance foot changes
-  // during flight, moves at that travel's mean speed; on-the-spot activities
-  // keep the midpoint of the feet fixed (plus a jump's forward hop).
+  // Pass 2: the ground path. Walking advances by the backward travel of
+  // the stance foot's pivot (its lowest point: the heel after heel strike,
+  // the ball after heel-off), so that point stays put; running, whose stance
+  // foot changes during flight, moves at that travel's mean speed;
+  // on-the-spot activities keep the midpoint of the feet fixed (plus a
+  // jump's forward hop).
   const bool locomotion = activity <= 1;
   std::vector<Eigen::Vector2f> step(frames, Eigen::Vector2f::Zero());  // body-frame (x, z) per frame
   for (int f = 1; f < frames && locomotion; ++f) {
-    const int stance = feet[f].low[0] <= feet[f].low[1] ? 0 : 1;
-    const Eigen::Vector3f d = feet[f - 1].centre[stance] - feet[f].centre[stance];
-    step[f] = Eigen::Vector2f(d.x(), std::max(0.0f, d.z()));
+    // The stance foot is the lower of the feet that travel backwards: a
+    // swing foot moves forwards, even when a shuffling gait keeps it low.
+    int stance = -1;
+    Eigen::Vector3f d = Eigen::Vector3f::Zero();
+    for (int side = 0; side < 2; ++side) {
+      const int k = feet[f].lowest[side];
+      const Eigen::Vector3f back = feet[f - 1].point[side][k] - feet[f].point[side][k];
+      if (back.z() > 0.0f && (stance < 0 || feet[f].low[side] < feet[f].low[stance])) {
+        stance = side;
+        d = back;
+      }
+    }
+    step[f] = Eigen::Vector2f(d.x(), d.z());
   }
   if (activity == 1) {
     Eigen::Vector2f mean = Eigen::Vector2f::Zero();
@@ -606,7 +680,10 @@ Motion make_clip(int activity, int emotion, const Take& take, float fps) {
     }
     Eigen::Vector3f root(ground.x(), 0.0f, ground.y());
     if (!locomotion) {
-      const Eigen::Vector3f mid = 0.5f * (feet[f].centre[0] + feet[f].centre[1]) - Eigen::Vector3f(0, 0, forward[f]);
+      // Midway between the two feet's heel-ball midpoints.
+      const Eigen::Vector3f mid = 0.25f * (feet[f].point[0][0] + feet[f].point[0][1] + feet[f].point[1][0] +
+                                           feet[f].point[1][1]) -
+                                  Eigen::Vector3f(0, 0, forward[f]);
       const Eigen::Vector3f w = yaw * mid;
       root.x() -= w.x();
       root.z() -= w.z();
@@ -647,6 +724,23 @@ Dataset make_demo_corpus(const DemoCorpusOptions& options, const DatasetOptions&
   d.source = "demo";
   d.layout = "demo";
   return d;
+}
+
+int save_demo_corpus(const std::string& dir, const DemoCorpusOptions& options) {
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec) throw Error("cannot create " + dir + ": " + ec.message());
+  const std::vector<LabelledMotion> motions = demo_motions(options);
+  const std::vector<std::string> acts = demo_activities();
+  const std::vector<std::string> emos = demo_emotions();
+  std::string csv = "file,activity,emotion\n";
+  for (const LabelledMotion& m : motions) {
+    const std::string file = m.name + ".bvh";
+    save_bvh((std::filesystem::path(dir) / file).string(), m.motion);
+    csv += file + "," + acts[m.activity] + "," + emos[m.emotion] + "\n";
+  }
+  write_file_atomic((std::filesystem::path(dir) / "labels.csv").string(), csv);
+  return static_cast<int>(motions.size());
 }
 
 }  // namespace saae

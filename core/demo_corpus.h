@@ -55,4 +55,10 @@ std::vector<LabelledMotion> demo_motions(const DemoCorpusOptions& options = {});
 // The corpus as a Dataset (source and layout "demo").
 Dataset make_demo_corpus(const DemoCorpusOptions& options = {}, const DatasetOptions& dataset_options = {});
 
+// Write the corpus into `dir` (created if needed) as NAME.bvh files and a
+// labels.csv, which is written last so that a folder with a labels.csv is a
+// complete corpus. Every file is written atomically. Returns the clip count;
+// throws saae::Error naming the file that could not be written.
+int save_demo_corpus(const std::string& dir, const DemoCorpusOptions& options = {});
+
 }  // namespace saae
