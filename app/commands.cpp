@@ -7,17 +7,20 @@ namespace saae::app {
 // Function-local constant tables: no registration through static
 // initialisers, so the order here is the order `saae --help` lists.
 std::span<const Command> commands() {
-  static constexpr std::array<Command, 3> table{{
+  static constexpr std::array<Command, 5> table{{
       {"info", "Describe a BVH file (joints, frames, rate; --json)", cmd_info},
       {"convert", "Convert a BVH file to the conventional layout (--fps resamples)", cmd_convert},
+      {"dataset", "Describe a dataset folder or the demo corpus (clips, labels, table; --json)", cmd_dataset},
+      {"demo-corpus", "Write the built-in demo corpus as BVH + labels.csv", cmd_demo_corpus},
       {"bench", "Benchmarks (saae bench --help lists them)", cmd_bench},
   }};
   return table;
 }
 
 std::span<const Command> benchmarks() {
-  static constexpr std::array<Command, 1> table{{
+  static constexpr std::array<Command, 2> table{{
       {"io", "BVH parse speed over a folder (--data DIR)", cmd_bench_io},
+      {"dataset", "Dataset load time and peak memory (--data DIR|demo)", cmd_bench_dataset},
   }};
   return table;
 }

@@ -8,6 +8,7 @@
 #include "core/bvh.h"
 #include "core/dataset.h"
 #include "core/error.h"
+#include "core/kinematics.h"
 #include "core/demo_corpus.h"
 #include "core/resample.h"
 #include "test_paths.h"
@@ -304,4 +305,31 @@ TEST_CASE("load_dataset_or_demo: \"demo\" names the built-in corpus", "[dataset]
   const Dataset fast = load_dataset_or_demo("demo", {.fps = 15.0f});
   CHECK(fast.clips[0].frame_time == Approx(1.0 / 15));
   CHECK(fast.total_frames() < d.total_frames() / 2 + 108);
+}
+
+TEST_CASE("every Bandai Namco dataset-1 clip round-trips through its features", "[dataset][bandai]") {
+  if (!test::have_bandai()) SAAE_SKIP("../shared/data/bandai-namco is absent");
+  const Dataset d = load_dataset(test::bandai_dir(1).string(), {.keep_motions = true});
+  const int tj = d.rig.layout.trajectory_joint;
+  // Joints from the trajectory joint down; an ancestor (joint_Root) that
+  // drifts in a few clips comes back at its first frame's place by design.
+  std::vector<bool> below(d.joints(), false);
+  for (int j = 0; j < d.joints(); ++j) {
+    const int p = d.skeleton().joints[j].parent;
+    below[j] = j == tj || (p >= 0 && below[p]);
+  }
+  float worst = 0;
+  std::string worst_clip;
+  for (int c = 0; c < static_cast<int>(d.clips.size()); ++c) {
+    const Clip& clip = d.clips[c];
+    const Motion back = features_to_motion(clip.features, clip_rig(d, c), clip.start);
+    const auto a = world_positions(*clip.motion), b = world_positions(back);
+    for (size_t i = 0; i < a.size(); ++i)
+      if (below[i % d.joints()] && (a[i] - b[i]).norm() > worst) {
+        worst = (a[i] - b[i]).norm();
+        worst_clip = clip.name;
+      }
+  }
+  INFO("largest joint error " << worst << " cm in " << worst_clip);
+  CHECK(worst < 0.017f);  // 1e-4 of a 170 cm actor
 }
