@@ -7,6 +7,8 @@ if(SAAE_BUILD_STUDIO)
   target_link_libraries(saae_cli PUBLIC saae_render)
   target_compile_definitions(saae_cli PUBLIC SAAE_HAVE_RENDER=1)
 endif()
+# `saae bench train --peer` finds the PyTorch peer in the shared folder.
+target_compile_definitions(saae_cli PRIVATE SAAE_SHARED_DIR="${SAAE_SHARED_DIR}")
 saae_warnings(saae_cli)
 saae_optimise(saae_cli)
 

@@ -16,8 +16,10 @@ std::span<const Command> commands() {
 }
 
 std::span<const Command> benchmarks() {
-  static constexpr std::array<Command, 1> table{{
+  static constexpr std::array<Command, 3> table{{
       {"io", "BVH parse speed over a folder (--data DIR)", cmd_bench_io},
+      {"train", "SAAE training step speed, optionally against the PyTorch peer (--peer)", cmd_bench_train},
+      {"decode", "SAAE decoding speed for one clip and a batch (--peer)", cmd_bench_decode},
   }};
   return table;
 }

@@ -31,5 +31,7 @@ int cmd_info(int argc, char** argv);
 int cmd_convert(int argc, char** argv);
 // Benchmarks (rows of benchmarks()).
 int cmd_bench_io(int argc, char** argv);
+int cmd_bench_train(int argc, char** argv);   // app/cmd_bench_model.cpp
+int cmd_bench_decode(int argc, char** argv);  // app/cmd_bench_model.cpp
 
 }  // namespace saae::app
