@@ -57,17 +57,22 @@ void gru_forward(GruBuffers<S>& cache, const S* xs, const S* xc, const GruParams
   GC.rowwise() = CMapRowV<S>(p.b_ih, G);
   if (p.Ic > 0)
     GC.noalias() += CMapR<S>(xc, B, p.Ic) * CMapRS<S>(p.W_ih + p.Is, G, p.Ic, Eigen::OuterStride<>(I)).transpose();
-  // The per-step input's projection for all T*B rows at once (T, B, 3H).
+  // The per-step input's projection for all T*B rows at once (T, B, 3H),
+  // plus the constant part.
   if (p.Is > 0) {
-    MapR<S> GI(cache.gi.data(), static_cast<long>(T) * B, G);
-    GI.noalias() = CMapR<S>(xs, static_cast<long>(T) * B, p.Is) *
-                   CMapRS<S>(p.W_ih, G, p.Is, Eigen::OuterStride<>(I)).transpose();
-    for (int t = 0; t < T; ++t) MapR<S>(cache.gi.data() + static_cast<long>(t) * B * G, B, G) += GC;
+    const long TB = static_cast<long>(T) * B;
+    MapR<S> GI(cache.gi.data(), TB, G);
+    CMapR<S> X(xs, TB, p.Is);
+    CMapRS<S> Ws(p.W_ih, G, p.Is, Eigen::OuterStride<>(I));
+    for_row_blocks(TB, gemm_min_rows, [&](long r0, long r1) {
+      GI.middleRows(r0, r1 - r0).noalias() = X.middleRows(r0, r1 - r0) * Ws.transpose();
+      for (long r = r0; r < r1; ++r) GI.row(r) += GC.row(r % B);
+    });
   }
   CMapR<S> Whh(p.W_hh, G, H);
   CMapRowV<S> bhh(p.b_hh, G);
-  for_row_blocks(B, gru_min_rows_per_thread, [&](int b0, int b1) {
-    const int nb = b1 - b0;
+  for_row_blocks(B, gru_min_rows_per_thread, [&](long b0, long b1) {
+    const long nb = b1 - b0;
     MapR<S> GH(cache.gh.data() + static_cast<long>(b0) * G, nb, G);  // (nb, 3H) this thread's rows
     for (int t = 0; t < T; ++t) {
       const long slab = static_cast<long>(t) * B;
@@ -101,8 +106,8 @@ void gru_backward(const GruGrads<S>& g, S* dxs, S* dxc, S* dh0, const S* dH, con
   const int H = p.H, G = 3 * H, I = p.I();
   const long TB = static_cast<long>(T) * B;
   CMapR<S> Whh(p.W_hh, G, H);
-  for_row_blocks(B, gru_min_rows_per_thread, [&](int b0, int b1) {
-    const int nb = b1 - b0;
+  for_row_blocks(B, gru_min_rows_per_thread, [&](long b0, long b1) {
+    const long nb = b1 - b0;
     MapR<S> dh(ws.dh.data() + static_cast<long>(b0) * H, nb, H);  // running dL/dh_t, this thread's rows
     const long last = static_cast<long>(T - 1) * B + b0;
     if (dH)
@@ -132,17 +137,25 @@ void gru_backward(const GruGrads<S>& g, S* dxs, S* dxc, S* dh0, const S* dH, con
     }
   });
   if (dh0) MapR<S>(dh0, B, H) = CMapR<S>(ws.dh.data(), B, H);
-  // Weight gradients as single products over the stacked T*B rows.
+  // Weight gradients as single products over the stacked T*B rows, split
+  // over the rows of the result (the gate units).
   CMapR<S> dGI(ws.dgi.data(), TB, G), dGH(ws.dgh.data(), TB, G);
-  MapR<S>(g.W_hh, G, H).noalias() += dGH.transpose() * CMapR<S>(cache.h.data(), TB, H);
-  MapRowV<S>(g.b_hh, G) += dGH.colwise().sum();
-  MapRowV<S>(g.b_ih, G) += dGI.colwise().sum();
-  if (p.Is > 0) {
-    MapRS<S>(g.W_ih, G, p.Is, Eigen::OuterStride<>(I)).noalias() +=
-        dGI.transpose() * CMapR<S>(xs, TB, p.Is);
-    if (dxs)
-      MapR<S>(dxs, TB, p.Is).noalias() +=
-          dGI * CMapRS<S>(p.W_ih, G, p.Is, Eigen::OuterStride<>(I));
+  CMapR<S> Hprev(cache.h.data(), TB, H);
+  MapR<S> gWhh(g.W_hh, G, H);
+  MapRS<S> gWs(g.W_ih, G, p.Is, Eigen::OuterStride<>(I));
+  for_row_blocks(G, gemm_min_rows, [&](long r0, long r1) {
+    const long n = r1 - r0;
+    gWhh.middleRows(r0, n).noalias() += dGH.middleCols(r0, n).transpose() * Hprev;
+    MapRowV<S>(g.b_hh, G).segment(r0, n) += dGH.middleCols(r0, n).colwise().sum();
+    MapRowV<S>(g.b_ih, G).segment(r0, n) += dGI.middleCols(r0, n).colwise().sum();
+    if (p.Is > 0) gWs.middleRows(r0, n).noalias() += dGI.middleCols(r0, n).transpose() * CMapR<S>(xs, TB, p.Is);
+  });
+  if (p.Is > 0 && dxs) {
+    MapR<S> dX(dxs, TB, p.Is);
+    CMapRS<S> Ws(p.W_ih, G, p.Is, Eigen::OuterStride<>(I));
+    for_row_blocks(TB, gemm_min_rows, [&](long r0, long r1) {
+      dX.middleRows(r0, r1 - r0).noalias() += dGI.middleRows(r0, r1 - r0) * Ws;
+    });
   }
   if (p.Ic > 0) {
     MapR<S> dS(ws.dsum.data(), B, G);  // sum_t dgi_t: the constant input sees every step

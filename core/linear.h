@@ -9,6 +9,8 @@
 
 #include <Eigen/Core>
 
+#include "core/parallel.h"
+
 namespace saae {
 
 template <class S>
@@ -41,22 +43,35 @@ struct LinearGrads {
 
 // y (N,out) = x (N,in) W^T + b
 template <class S>
-void linear_forward(S* y, const S* x, const LinearParams<S>& p, int N) {
+void linear_forward(S* y, const S* x, const LinearParams<S>& p, long N) {
   MapR<S> Y(y, N, p.out);
-  Y.noalias() = CMapR<S>(x, N, p.in) * CMapR<S>(p.W, p.out, p.in).transpose();
-  Y.rowwise() += CMapRowV<S>(p.b, p.out);
+  CMapR<S> X(x, N, p.in), W(p.W, p.out, p.in);
+  for_row_blocks(N, gemm_min_rows, [&](long r0, long r1) {
+    Y.middleRows(r0, r1 - r0).noalias() = X.middleRows(r0, r1 - r0) * W.transpose();
+    Y.middleRows(r0, r1 - r0).rowwise() += CMapRowV<S>(p.b, p.out);
+  });
 }
 
 // dx (N,in) += dy W (when dx is not null); dW += dy^T x; db += colsum(dy)
 // (when g.W is not null). The cache of a linear layer is its input x.
 template <class S>
 void linear_backward(S* dx, const LinearGrads<S>& g, const S* dy, const S* x,
-                     const LinearParams<S>& p, int N) {
-  CMapR<S> dY(dy, N, p.out);
-  if (dx) MapR<S>(dx, N, p.in).noalias() += dY * CMapR<S>(p.W, p.out, p.in);
+                     const LinearParams<S>& p, long N) {
+  CMapR<S> dY(dy, N, p.out), W(p.W, p.out, p.in), X(x, N, p.in);
+  if (dx) {
+    MapR<S> dX(dx, N, p.in);
+    for_row_blocks(N, gemm_min_rows, [&](long r0, long r1) {
+      dX.middleRows(r0, r1 - r0).noalias() += dY.middleRows(r0, r1 - r0) * W;
+    });
+  }
   if (g.W) {
-    MapR<S>(g.W, p.out, p.in).noalias() += dY.transpose() * CMapR<S>(x, N, p.in);
-    MapRowV<S>(g.b, p.out) += dY.colwise().sum();
+    MapR<S> dW(g.W, p.out, p.in);
+    MapRowV<S> db(g.b, p.out);
+    // Split over the output features: rows of dW, columns of dY.
+    for_row_blocks(p.out, 8, [&](long r0, long r1) {
+      dW.middleRows(r0, r1 - r0).noalias() += dY.middleCols(r0, r1 - r0).transpose() * X;
+      db.segment(r0, r1 - r0) += dY.middleCols(r0, r1 - r0).colwise().sum();
+    });
   }
 }
 

@@ -1,26 +1,31 @@
 // core/parallel.h: the model's thread count and its one parallel pattern.
 //
-// Two kinds of parallelism serve the model. Large products (the batched input
-// projections and weight gradients over all T*B rows) use Eigen's own OpenMP
-// GEMM. The recurrences cannot be split over time, but the rows of a batch are
-// independent, so each thread runs the whole recurrence for a contiguous
-// block of rows (`for_row_blocks`); its small per-step products then stay in
-// its own core's cache instead of being split, and synchronised, 64 times.
+// All the model's parallelism is one pattern: split independent rows into one
+// contiguous block per thread and let each thread run serial Eigen code on its
+// block. The recurrences cannot be split over time, but the rows of a batch
+// are, so each thread runs the whole recurrence for its rows and its small
+// per-step products stay in its own core's cache; a large product is split
+// over the rows of its result. Eigen's own GEMM threads are left off
+// (set_threads keeps Eigen at 1): they synchronise by spinning inside every
+// product, which on a shared, oversubscribed 2-core machine made a step 4x
+// slower instead of 2x faster. With static blocks, the only synchronisation
+// is the join at the end of each block loop, and a run is reproducible for a
+// given thread count.
 #pragma once
 
 #include <omp.h>
 
-#include <Eigen/Core>
 #include <algorithm>
 
 namespace saae {
 
-// Runs f(b0, b1) on contiguous row blocks covering [0, B), one per thread,
-// with at least `min_rows` rows per block. Eigen does not start threads of
-// its own inside an OpenMP parallel region, so products in f run serially.
+// Runs f(b0, b1) on contiguous row blocks covering [0, B), one per thread
+// (omp_get_max_threads(), set by set_threads), with at least `min_rows` rows
+// per block; serially when already inside a parallel region.
 template <class F>
-void for_row_blocks(int B, int min_rows, F&& f) {
-  int nt = std::min(Eigen::nbThreads(), B / std::max(1, min_rows));
+void for_row_blocks(long B, long min_rows, F&& f) {
+  int nt = static_cast<int>(std::min<long>(omp_get_max_threads(), B / std::max(1L, min_rows)));
+  if (omp_in_parallel()) nt = 1;
   if (nt <= 1) {
     f(0, B);
     return;
@@ -28,8 +33,15 @@ void for_row_blocks(int B, int min_rows, F&& f) {
 #pragma omp parallel num_threads(nt)
   {
     const int k = omp_get_thread_num();
-    f(static_cast<int>(static_cast<long>(B) * k / nt), static_cast<int>(static_cast<long>(B) * (k + 1) / nt));
+    f(B * k / nt, B * (k + 1) / nt);
   }
 }
+
+}  // namespace saae
+
+namespace saae {
+
+// Rows of a product's result per thread below which splitting it does not pay.
+inline constexpr long gemm_min_rows = 32;
 
 }  // namespace saae

@@ -279,9 +279,10 @@ void sample(const LatentGaussian& g, std::mt19937_64& rng, int B, float* z) {
 // ---- threads and FLOPs ------------------------------------------------------------
 
 void set_threads(int n) {
-  n = std::max(1, n);
-  Eigen::setNbThreads(n);
-  omp_set_num_threads(n);
+  // The model parallelises by itself over row blocks (core/parallel.h);
+  // Eigen's own GEMM threads stay off.
+  Eigen::setNbThreads(1);
+  omp_set_num_threads(std::max(1, n));
 }
 
 int default_threads() {
@@ -289,7 +290,7 @@ int default_threads() {
   return std::max(1, hw - 1);
 }
 
-int get_threads() { return Eigen::nbThreads(); }
+int get_threads() { return omp_get_max_threads(); }
 
 double flops_per_step(const ModelConfig& c) {
   const double B = c.B, T = c.T, D = c.D, H = c.H, Z = c.Z, C = c.A + c.E, W = c.disc_width;
