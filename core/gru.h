@@ -122,16 +122,30 @@ void gru_backward(const GruGrads<S>& g, S* dxs, S* dxc, S* dh0, const S* dH, con
       CMapR<S> GHN(cache.ghn.data() + row * H, nb, H);
       MapR<S> dGI(ws.dgi.data() + row * G, nb, G);
       MapR<S> dGH(ws.dgh.data() + row * G, nb, G);
-      auto r = Gt.leftCols(H).array();
-      auto u = Gt.middleCols(H, H).array();
-      auto n = Gt.rightCols(H).array();
-      // dn_pre = dh (1-u) (1-n^2); du_pre = dh (h-n) u (1-u); dr_pre = dn_pre ghn r (1-r)
-      dGI.rightCols(H).array() = dh.array() * (S(1) - u) * (S(1) - n * n);
-      dGI.middleCols(H, H).array() = dh.array() * (Hp.array() - n) * u * (S(1) - u);
-      dGI.leftCols(H).array() = dGI.rightCols(H).array() * GHN.array() * r * (S(1) - r);
-      dGH.leftCols(2 * H) = dGI.leftCols(2 * H);
-      dGH.rightCols(H).array() = dGI.rightCols(H).array() * r;
-      dh.array() *= u;
+      // One fused pass per row (plain arithmetic, which the compiler vectorises):
+      // dn_pre = dh (1-u) (1-n^2); du_pre = dh (h-n) u (1-u); dr_pre = dn_pre ghn r (1-r);
+      // dgi = [dr; du; dn], dgh = [dr; du; r dn], and dh <- dh u before the recurrent product.
+      for (long i = 0; i < nb; ++i) {
+        const S* gt = Gt.data() + i * G;
+        const S* hp = Hp.data() + i * H;
+        const S* ghn = GHN.data() + i * H;
+        S* di = dGI.data() + i * G;
+        S* dg = dGH.data() + i * G;
+        S* d = dh.data() + i * H;
+        for (int j = 0; j < H; ++j) {
+          const S r = gt[j], u = gt[H + j], n = gt[2 * H + j], dj = d[j];
+          const S dn = dj * (S(1) - u) * (S(1) - n * n);
+          const S du = dj * (hp[j] - n) * u * (S(1) - u);
+          const S dr = dn * ghn[j] * r * (S(1) - r);
+          di[j] = dr;
+          di[H + j] = du;
+          di[2 * H + j] = dn;
+          dg[j] = dr;
+          dg[H + j] = du;
+          dg[2 * H + j] = dn * r;
+          d[j] = dj * u;
+        }
+      }
       dh.noalias() += dGH * Whh;
       if (t > 0 && dH) dh += CMapR<S>(dH + (row - B) * H, nb, H);
     }
