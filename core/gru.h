@@ -126,12 +126,14 @@ void gru_backward(const GruGrads<S>& g, S* dxs, S* dxc, S* dh0, const S* dH, con
       // dn_pre = dh (1-u) (1-n^2); du_pre = dh (h-n) u (1-u); dr_pre = dn_pre ghn r (1-r);
       // dgi = [dr; du; dn], dgh = [dr; du; r dn], and dh <- dh u before the recurrent product.
       for (long i = 0; i < nb; ++i) {
-        const S* gt = Gt.data() + i * G;
-        const S* hp = Hp.data() + i * H;
-        const S* ghn = GHN.data() + i * H;
-        S* di = dGI.data() + i * G;
-        S* dg = dGH.data() + i * G;
-        S* d = dh.data() + i * H;
+        // The buffers never overlap; saying so lets the loop vectorise.
+        const S* __restrict gt = Gt.data() + i * G;
+        const S* __restrict hp = Hp.data() + i * H;
+        const S* __restrict ghn = GHN.data() + i * H;
+        S* __restrict di = dGI.data() + i * G;
+        S* __restrict dg = dGH.data() + i * G;
+        S* __restrict d = dh.data() + i * H;
+#pragma omp simd
         for (int j = 0; j < H; ++j) {
           const S r = gt[j], u = gt[H + j], n = gt[2 * H + j], dj = d[j];
           const S dn = dj * (S(1) - u) * (S(1) - n * n);
@@ -160,8 +162,8 @@ void gru_backward(const GruGrads<S>& g, S* dxs, S* dxc, S* dh0, const S* dH, con
   for_row_blocks(G, gemm_min_rows, [&](long r0, long r1) {
     const long n = r1 - r0;
     gWhh.middleRows(r0, n).noalias() += dGH.middleCols(r0, n).transpose() * Hprev;
-    MapRowV<S>(g.b_hh, G).segment(r0, n) += dGH.middleCols(r0, n).colwise().sum();
-    MapRowV<S>(g.b_ih, G).segment(r0, n) += dGI.middleCols(r0, n).colwise().sum();
+    add_column_sums(g.b_hh, ws.dgh.data(), TB, G, r0, r1);
+    add_column_sums(g.b_ih, ws.dgi.data(), TB, G, r0, r1);
     if (p.Is > 0) gWs.middleRows(r0, n).noalias() += dGI.middleCols(r0, n).transpose() * CMapR<S>(xs, TB, p.Is);
   });
   if (p.Is > 0 && dxs) {

@@ -29,6 +29,17 @@ using MapRowV = Eigen::Map<Eigen::Matrix<S, 1, Eigen::Dynamic>>;
 template <class S>
 using CMapRowV = Eigen::Map<const Eigen::Matrix<S, 1, Eigen::Dynamic>>;
 
+// out[c] += sum over rows of M[r, c] for columns [c0, c1) of a row-major
+// (rows, ld) matrix. Walks rows, so the inner loop is contiguous and
+// vectorises (Eigen's colwise().sum() on a row-major block strides instead).
+template <class S>
+void add_column_sums(S* out, const S* M, long rows, long ld, long c0, long c1) {
+  for (long r = 0; r < rows; ++r) {
+    const S* row = M + r * ld;
+    for (long c = c0; c < c1; ++c) out[c] += row[c];
+  }
+}
+
 template <class S>
 struct LinearParams {
   const S* W;  // (out, in)
@@ -66,11 +77,10 @@ void linear_backward(S* dx, const LinearGrads<S>& g, const S* dy, const S* x,
   }
   if (g.W) {
     MapR<S> dW(g.W, p.out, p.in);
-    MapRowV<S> db(g.b, p.out);
     // Split over the output features: rows of dW, columns of dY.
     for_row_blocks(p.out, 8, [&](long r0, long r1) {
       dW.middleRows(r0, r1 - r0).noalias() += dY.middleCols(r0, r1 - r0).transpose() * X;
-      db.segment(r0, r1 - r0) += dY.middleCols(r0, r1 - r0).colwise().sum();
+      add_column_sums(g.b, dy, N, p.out, r0, r1);
     });
   }
 }
