@@ -22,6 +22,8 @@ std::span<const Command> benchmarks() {
       {"io", "BVH parse speed over a folder (--data DIR)", cmd_bench_io},
       {"gltf", "glTF export and import speed, in memory (--data DIR or a synthetic clip)", cmd_bench_gltf},
       {"dataset", "Dataset load time and peak memory (--data DIR|demo)", cmd_bench_dataset},
+      {"train", "SAAE training step speed, optionally against the PyTorch peer (--peer)", cmd_bench_train},
+      {"decode", "SAAE decoding speed for one clip and a batch (--peer)", cmd_bench_decode},
   };
   return table;
 }

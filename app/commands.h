@@ -35,5 +35,7 @@ int cmd_demo_corpus(int argc, char** argv);
 int cmd_bench_io(int argc, char** argv);
 int cmd_bench_gltf(int argc, char** argv);
 int cmd_bench_dataset(int argc, char** argv);
+int cmd_bench_train(int argc, char** argv);   // app/cmd_bench_model.cpp
+int cmd_bench_decode(int argc, char** argv);  // app/cmd_bench_model.cpp
 
 }  // namespace saae::app
