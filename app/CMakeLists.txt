@@ -1,6 +1,10 @@
 # app: the `saae` command line (always) and `saae-studio` (with SAAE_BUILD_STUDIO).
 # The commands live in a library so that tests can call them in-process.
 file(GLOB SAAE_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cmd_*.cpp)
+# Commands that draw need the renderer; without it commands.cpp says so.
+if(NOT SAAE_BUILD_STUDIO)
+  list(FILTER SAAE_CLI_SOURCES EXCLUDE REGEX "/cmd_render\\.cpp$")
+endif()
 add_library(saae_cli STATIC ${SAAE_CLI_SOURCES} commands.cpp)
 target_link_libraries(saae_cli PUBLIC saae_core CLI11::CLI11)
 if(SAAE_BUILD_STUDIO)

@@ -17,6 +17,7 @@ glm::vec3 to_glm(const Eigen::Vector3f& v) { return {v.x(), v.y(), v.z()}; }
 // World positions of the joints and of the End Sites (one per joint that has
 // one, in joint order) of one frame, shifted by `offset`.
 struct Pose {
+  int first = 0;  // 1 when joint 0 is a reference root, which is not drawn
   std::vector<glm::vec3> joints;
   std::vector<std::pair<int, glm::vec3>> end_sites;  // (joint, End Site position)
 };
@@ -26,6 +27,7 @@ Pose pose_at(const Motion& m, int frame, const glm::vec3& offset) {
   std::vector<Eigen::Quaternionf> rot;
   forward_kinematics(m, std::clamp(frame, 0, m.frames - 1), pos, &rot);
   Pose p;
+  p.first = body_root(m);
   p.joints.reserve(pos.size());
   for (const auto& q : pos) p.joints.push_back(to_glm(q) + offset);
   for (int j = 0; j < m.joint_count(); ++j)
@@ -35,7 +37,8 @@ Pose pose_at(const Motion& m, int frame, const glm::vec3& offset) {
 }
 
 void extend(glm::vec3& lo, glm::vec3& hi, const Pose& p) {
-  for (const auto& q : p.joints) lo = glm::min(lo, q), hi = glm::max(hi, q);
+  for (size_t j = p.first; j < p.joints.size(); ++j)
+    lo = glm::min(lo, p.joints[j]), hi = glm::max(hi, p.joints[j]);
   for (const auto& e : p.end_sites) lo = glm::min(lo, e.second), hi = glm::max(hi, e.second);
 }
 
@@ -91,8 +94,16 @@ Stage make_stage(std::span<const Actor> actors) {
   if (!(s.size > 0.0f)) s.size = 1.0f;
   s.bone_radius = 0.022f * s.size;
   s.grid_spacing = nice_grid_spacing(s.size);
-  s.ground_y = s.lo.y - 1.35f * s.bone_radius;
+  s.ground_y = s.lo.y - Scene{}.joint_radius_scale * s.bone_radius;
   return s;
+}
+
+int body_root(const Motion& m) {
+  const Skeleton& s = m.skeleton;
+  int children = 0, child = -1;
+  for (int j = 1; j < s.joint_count(); ++j)
+    if (s.joints[j].parent == 0) ++children, child = j;
+  return children == 1 && s.has_position_channels(child) ? child : 0;
 }
 
 std::vector<int> foot_joints(const Motion& m) {
@@ -110,8 +121,8 @@ std::vector<int> foot_joints(const Motion& m) {
     extend(lo, hi, p);
     for (int j = 0; j < J; ++j) mean[j] += p.joints[j].y;
   }
-  for (int j = 0; j < J; ++j)
-    if (!has_child[j] && j != 0) leaves.emplace_back(mean[j] / float(std::max(n, 1)), j);
+  for (int j = body_root(m) + 1; j < J; ++j)
+    if (!has_child[j]) leaves.emplace_back(mean[j] / float(std::max(n, 1)), j);
   std::sort(leaves.begin(), leaves.end());
   std::vector<int> feet;
   const float size = glm::length(hi - lo);
@@ -132,10 +143,10 @@ Scene make_scene(std::span<const Actor> actors, const Stage& stage, int frame, b
     const Pose p = pose_at(m, frame, actor_offset(a));
     Figure fig;
     fig.color = a.color;
-    fig.joints = p.joints;
-    for (int j = 0; j < m.joint_count(); ++j) {
+    fig.joints.assign(p.joints.begin() + p.first, p.joints.end());
+    for (int j = p.first + 1; j < m.joint_count(); ++j) {
       const int parent = m.skeleton.joints[j].parent;
-      if (parent >= 0 && glm::length(p.joints[j] - p.joints[parent]) > min_bone)
+      if (parent >= p.first && glm::length(p.joints[j] - p.joints[parent]) > min_bone)
         fig.bones.push_back({p.joints[parent], p.joints[j]});
     }
     for (const auto& [j, e] : p.end_sites)
@@ -144,7 +155,7 @@ Scene make_scene(std::span<const Actor> actors, const Stage& stage, int frame, b
 
     if (trails) {
       std::vector<int> tracked = foot_joints(m);
-      tracked.insert(tracked.begin(), 0);
+      tracked.insert(tracked.begin(), body_root(m));
       std::vector<Trail> paths(tracked.size());
       for (size_t i = 0; i < tracked.size(); ++i)
         paths[i].color = i == 0 ? a.color * 0.45f : glm::mix(a.color, glm::vec3(0.05f), 0.3f);

@@ -48,6 +48,12 @@ float nice_grid_spacing(float size);
 // `trails`, the paths of each actor's root and feet over the whole clip.
 Scene make_scene(std::span<const Actor> actors, const Stage& stage, int frame, bool trails);
 
+// The joint the body hangs from: 0, except when joint 0 is a reference root
+// (an exporter's fixed "joint_Root" whose only child carries the position
+// channels and moves about). Such a root is neither drawn nor framed: a bone
+// from the world origin to the hips is no part of the character.
+int body_root(const Motion& motion);
+
 // The joints that act as feet: the leaves of the tree that stay lowest on
 // average (two for a biped, four for a quadruped), in joint order.
 std::vector<int> foot_joints(const Motion& motion);

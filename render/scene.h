@@ -28,7 +28,7 @@ struct Scene {
   std::vector<Figure> figures;
   std::vector<Trail> trails;
   float bone_radius = 0.03f;         // in the clip's units
-  float joint_radius_scale = 1.35f;  // joint spheres are this much wider than bones
+  float joint_radius_scale = 1.25f;  // joint spheres are this much wider than bones
   float ground_y = 0.0f;
   float grid_spacing = 0.5f;
   bool ground = true;

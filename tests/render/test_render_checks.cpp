@@ -238,3 +238,40 @@ TEST_CASE("context backends are chosen by name; an unknown one is refused", "[re
   CHECK(ctx->framebuffer_width() == 32);
   CHECK(ctx->native_window() == nullptr);
 }
+
+TEST_CASE("a reference root at the origin is neither drawn nor framed", "[render][framing]") {
+  // Exporters such as the Bandai-Namco set put a fixed "joint_Root" at the
+  // origin above the moving hips; a bone from there is no part of the body.
+  const Motion walk = test::humanoid_walk(100.0f, 30);
+  Motion ref;
+  ref.frame_time = walk.frame_time;
+  ref.frames = walk.frames;
+  Joint root;
+  root.name = "joint_Root";
+  root.channels = walk.skeleton.joints[0].channels;
+  ref.skeleton.joints.push_back(root);
+  for (Joint j : walk.skeleton.joints) {
+    j.parent += 1;
+    ref.skeleton.joints.push_back(j);
+  }
+  for (int f = 0; f < walk.frames; ++f) {
+    ref.rotations.push_back(Eigen::Quaternionf::Identity());
+    ref.translations.push_back(Eigen::Vector3f::Zero());
+    for (int j = 0; j < walk.joint_count(); ++j) {
+      ref.rotations.push_back(walk.rotation(f, j));
+      // Walk far from the origin, so a drawn root bone would be long.
+      ref.translations.push_back(walk.translation(f, j) + (j == 0 ? Eigen::Vector3f(300, 0, 500) : Eigen::Vector3f::Zero()));
+    }
+  }
+  CHECK(body_root(ref) == 1);
+  CHECK(body_root(walk) == 0);
+  const std::vector<Actor> a{{&walk, actor_color(0), 0.0f}}, b{{&ref, actor_color(0), 0.0f}};
+  const Stage sa = make_stage(a), sb = make_stage(b);
+  CHECK(sb.size == Approx(sa.size));
+  CHECK(sb.lo.x == Approx(sa.lo.x + 300.0f));
+  const Scene scene = make_scene(b, sb, 5, true);
+  CHECK(scene.figures[0].joints.size() == walk.skeleton.joints.size());
+  CHECK(scene.figures[0].bones.size() == make_scene(a, sa, 5, false).figures[0].bones.size());
+  for (const Bone& bone : scene.figures[0].bones) CHECK(glm::length(bone.start) > 100.0f);
+  CHECK(foot_joints(ref) == std::vector<int>{ref.skeleton.find("LeftToe"), ref.skeleton.find("RightToe")});
+}

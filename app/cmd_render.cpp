@@ -1,0 +1,242 @@
+// saae render IN.bvh [IN2.bvh ...] -o OUT.png: one frame, or a contact sheet
+// of the whole clip, rendered headless (OSMesa by default, so it works with
+// no display). Several inputs stand side by side, each in its own colour.
+// Also `saae bench render`: milliseconds per frame of the renderer.
+#include <CLI/CLI.hpp>
+#include <chrono>
+#include <cstdio>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "app/commands.h"
+#include "core/bvh.h"
+#include "core/error.h"
+#include "render/contact_sheet.h"
+#include "render/gl_context.h"
+#include "render/motion_scene.h"
+#include "render/renderer.h"
+
+namespace saae::app {
+
+namespace {
+
+struct Size {
+  int w = 0, h = 0;
+};
+
+// "512x384" -> {512, 384}; throws saae::Error on anything else.
+Size parse_size(const std::string& s) {
+  Size out;
+  char x = 0;
+  char rest = 0;
+  if (std::sscanf(s.c_str(), "%d%c%d%c", &out.w, &x, &out.h, &rest) != 3 || (x != 'x' && x != 'X') ||
+      out.w < 16 || out.h < 16 || out.w > 8192 || out.h > 8192)
+    throw Error("--size '" + s + "': expected WIDTHxHEIGHT, each 16..8192 (e.g. 512x512)");
+  return out;
+}
+
+struct CameraArg {
+  float yaw = 30.0f, pitch = 12.0f, distance = 0.0f;  // distance 0: framed automatically
+};
+
+// "yaw,pitch" or "yaw,pitch,distance" (degrees, degrees, the clip's units).
+CameraArg parse_camera(const std::string& s) {
+  CameraArg c;
+  char rest = 0;
+  const int n = std::sscanf(s.c_str(), "%f,%f,%f%c", &c.yaw, &c.pitch, &c.distance, &rest);
+  if ((n != 2 && n != 3) || c.pitch < -89.0f || c.pitch > 89.0f || c.distance < 0.0f)
+    throw Error("--camera '" + s +
+                "': expected YAW,PITCH[,DISTANCE] in degrees (pitch -89..89) and the clip's units");
+  return c;
+}
+
+// Loads every input, refusing what this command cannot draw.
+std::vector<Motion> load_inputs(const std::vector<std::string>& paths, const char* who) {
+  std::vector<Motion> motions;
+  for (const std::string& p : paths) {
+    if (p.size() > 12 && p.compare(p.size() - 12, 12, ".safetensors") == 0)
+      throw Error(p + ": rendering a model's generated clip is not available in saae render yet; "
+                      "generate a BVH first and render that");
+    BvhReadResult r = load_bvh(p);
+    for (const auto& w : r.warnings) std::fprintf(stderr, "%s: warning: %s\n", who, w.c_str());
+    motions.push_back(std::move(r.motion));
+  }
+  return motions;
+}
+
+// Side by side along X, centred, each in its palette colour.
+std::vector<Actor> place_actors(const std::vector<Motion>& motions) {
+  std::vector<Actor> actors;
+  for (size_t i = 0; i < motions.size(); ++i) actors.push_back({&motions[i], actor_color(int(i)), 0.0f});
+  if (actors.size() > 1) {
+    // Space them by the widest character's largest pose, plus a little air.
+    float spacing = 0.0f;
+    for (const Actor& a : actors) {
+      const Stage s = make_stage(std::span<const Actor>(&a, 1));
+      spacing = std::max(spacing, std::max(s.pose_extent.x, 0.35f * s.size) * 1.25f);
+    }
+    for (size_t i = 0; i < actors.size(); ++i)
+      actors[i].x_offset = (float(i) - 0.5f * float(actors.size() - 1)) * spacing;
+  }
+  return actors;
+}
+
+}  // namespace
+
+int cmd_render(int argc, char** argv) {
+  CLI::App cli{
+      "Render one frame of a BVH clip, or a contact sheet of N frames spread over it, to a PNG.\n"
+      "Several inputs are drawn side by side, each in its own colour. Headless (OSMesa) by default."};
+  cli.name("saae render");
+  std::vector<std::string> inputs;
+  std::string out, size_arg, camera_arg, backend(default_headless_backend());
+  int frame = 0, sheet = 0, columns = 0;
+  bool trails = false;
+  cli.add_option("INPUT", inputs, "BVH file(s); more than one are drawn side by side")->required();
+  cli.add_option("-o,--output", out, "PNG file to write")->required();
+  auto* frame_opt = cli.add_option("--frame", frame, "Frame to render (default 0)")->check(CLI::NonNegativeNumber);
+  auto* sheet_opt = cli.add_option("--sheet", sheet, "Contact sheet of N frames spread over the clip")
+                        ->check(CLI::Range(1, 256));
+  frame_opt->excludes(sheet_opt);
+  cli.add_option("--columns", columns, "Tiles per row of the contact sheet (default: about square)")
+      ->check(CLI::Range(1, 256));
+  cli.add_option("--size", size_arg,
+                 "WIDTHxHEIGHT of the image, or of each tile with --sheet (default 512x512, 256x256 tiles)");
+  cli.add_option("--camera", camera_arg,
+                 "YAW,PITCH[,DISTANCE]: degrees about the up axis and above the horizon; the distance "
+                 "in the clip's units (default 30,12 and framed on the clip)");
+  cli.add_flag("--trails", trails, "Draw the paths of the root and the feet over the clip");
+  cli.add_option("--backend", backend, "GL context backend: osmesa (headless) or glfw")
+      ->check(CLI::IsMember({"osmesa", "glfw"}));
+  try {
+    cli.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return cli.exit(e) == 0 ? 0 : 2;
+  }
+  try {
+    const Size size = parse_size(size_arg.empty() ? (sheet > 0 ? "256x256" : "512x512") : size_arg);
+    const CameraArg cam_arg = camera_arg.empty() ? CameraArg{} : parse_camera(camera_arg);
+    const std::vector<Motion> motions = load_inputs(inputs, "saae render");
+    const std::vector<Actor> actors = place_actors(motions);
+    const Stage stage = make_stage(actors);
+    if (frame >= stage.frames)
+      throw Error("--frame " + std::to_string(frame) + ": the clip has " + std::to_string(stage.frames) +
+                  " frames (0.." + std::to_string(stage.frames - 1) + ")");
+    auto context = make_context(backend, 16, 16, false);
+    Renderer renderer(*context);
+    Camera cam;
+    cam.yaw_deg = cam_arg.yaw;
+    cam.pitch_deg = cam_arg.pitch;
+    Image img;
+    if (sheet > 0) {
+      SheetOptions opt;
+      opt.frames = sheet;
+      opt.tile_width = size.w;
+      opt.tile_height = size.h;
+      opt.columns = columns;
+      opt.trails = trails;
+      if (cam_arg.distance > 0) {
+        // A fixed distance: still centred on each frame, but not re-fitted.
+        opt.auto_frame = false;
+        frame_camera(cam, actors, stage, 0, float(size.w) / float(size.h));
+        cam.distance = cam_arg.distance;
+      }
+      img = render_contact_sheet(renderer, actors, stage, cam, opt);
+    } else {
+      frame_camera(cam, actors, stage, frame, float(size.w) / float(size.h));
+      if (cam_arg.distance > 0) cam.distance = cam_arg.distance;
+      img = renderer.render_image(make_scene(actors, stage, frame, trails), cam, size.w, size.h);
+    }
+    write_png(out, img);
+    std::printf("%s: %dx%d, %s\n", out.c_str(), img.width, img.height,
+                sheet > 0 ? (std::to_string(sheet) + " frames").c_str()
+                          : ("frame " + std::to_string(frame)).c_str());
+  } catch (const Error& e) {
+    std::fprintf(stderr, "saae render: error: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}
+
+int cmd_bench_render(int argc, char** argv) {
+  CLI::App cli{"Time the renderer headless: milliseconds per frame (draw, MSAA resolve, readback)."};
+  cli.name("saae bench render");
+  std::vector<std::string> inputs;
+  std::string size_arg = "512x512", backend(default_headless_backend());
+  int frames = 60, samples = 4;
+  bool json = false;
+  cli.add_option("INPUT", inputs, "BVH file(s) to draw (several: side by side)")->required();
+  cli.add_option("--size", size_arg, "WIDTHxHEIGHT (default 512x512)");
+  cli.add_option("--frames", frames, "Frames to time (default 60)")->check(CLI::Range(1, 100000));
+  cli.add_option("--msaa", samples, "MSAA samples of the offscreen target (default 4; 1 = off)")
+      ->check(CLI::Range(1, 16));
+  cli.add_option("--backend", backend, "GL context backend: osmesa (headless) or glfw")
+      ->check(CLI::IsMember({"osmesa", "glfw"}));
+  cli.add_flag("--json", json, "Print the figures as JSON");
+  try {
+    cli.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return cli.exit(e) == 0 ? 0 : 2;
+  }
+  using clock = std::chrono::steady_clock;
+  try {
+    const Size size = parse_size(size_arg);
+    const std::vector<Motion> motions = load_inputs(inputs, "saae bench render");
+    const std::vector<Actor> actors = place_actors(motions);
+    const Stage stage = make_stage(actors);
+    auto context = make_context(backend, 16, 16, false);
+    Renderer renderer(*context, RendererOptions{samples, 1024});
+    Camera cam;
+    const float aspect = float(size.w) / float(size.h);
+    // One untimed frame compiles llvmpipe's shader variants.
+    frame_camera(cam, actors, stage, 0, aspect);
+    renderer.render_image(make_scene(actors, stage, 0, false), cam, size.w, size.h);
+    double scene_s = 0, render_s = 0;
+    long long checksum = 0;
+    for (int i = 0; i < frames; ++i) {
+      const int f = i % stage.frames;
+      const auto t0 = clock::now();
+      frame_camera(cam, actors, stage, f, aspect);
+      const Scene scene = make_scene(actors, stage, f, false);
+      const auto t1 = clock::now();
+      const Image img = renderer.render_image(scene, cam, size.w, size.h);
+      const auto t2 = clock::now();
+      checksum += img.rgba[img.rgba.size() / 2];
+      scene_s += std::chrono::duration<double>(t1 - t0).count();
+      render_s += std::chrono::duration<double>(t2 - t1).count();
+    }
+    const double ms_per_frame = 1000.0 * (scene_s + render_s) / frames;
+    const double ms_render = 1000.0 * render_s / frames;
+    const char* threads = std::getenv("LP_NUM_THREADS");
+    const std::string driver = gl_driver_description(context->gl());
+    if (json) {
+      nlohmann::json j;
+      j["benchmark"] = "render";
+      j["width"] = size.w;
+      j["height"] = size.h;
+      j["frames"] = frames;
+      j["msaa"] = samples;
+      j["joints"] = motions[0].joint_count();
+      j["characters"] = motions.size();
+      j["ms_per_frame"] = ms_per_frame;
+      j["ms_render_readback"] = ms_render;
+      j["ms_scene_build"] = 1000.0 * scene_s / frames;
+      j["backend"] = backend;
+      j["driver"] = driver;
+      j["lp_num_threads"] = threads ? threads : "";
+      j["checksum"] = checksum;
+      std::printf("%s\n", j.dump(2).c_str());
+    } else {
+      std::printf("render %dx%d, %d frames, msaa %d, %s\n", size.w, size.h, frames, samples, driver.c_str());
+      std::printf("  %.2f ms/frame (render + readback %.2f ms, scene %.2f ms), LP_NUM_THREADS=%s\n",
+                  ms_per_frame, ms_render, 1000.0 * scene_s / frames, threads ? threads : "(default)");
+    }
+  } catch (const Error& e) {
+    std::fprintf(stderr, "saae bench render: error: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}
+
+}  // namespace saae::app
