@@ -4,6 +4,8 @@
 // Also `saae bench render`: milliseconds per frame of the renderer.
 #include <CLI/CLI.hpp>
 #include <chrono>
+#include <cstdlib>
+#include <ctime>
 #include <cstdio>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -165,8 +167,10 @@ int cmd_bench_render(int argc, char** argv) {
   std::vector<std::string> inputs;
   std::string size_arg = "512x512", backend(default_headless_backend());
   int frames = 60, samples = 4;
-  bool json = false;
+  bool json = false, no_shadows = false, no_ground = false;
   cli.add_option("INPUT", inputs, "BVH file(s) to draw (several: side by side)")->required();
+  cli.add_flag("--no-shadows", no_shadows, "Without the shadow map and contact shadows");
+  cli.add_flag("--no-ground", no_ground, "Without the ground (sky and characters only)");
   cli.add_option("--size", size_arg, "WIDTHxHEIGHT (default 512x512)");
   cli.add_option("--frames", frames, "Frames to time (default 60)")->check(CLI::Range(1, 100000));
   cli.add_option("--msaa", samples, "MSAA samples of the offscreen target (default 4; 1 = off)")
@@ -194,11 +198,16 @@ int cmd_bench_render(int argc, char** argv) {
     renderer.render_image(make_scene(actors, stage, 0, false), cam, size.w, size.h);
     double scene_s = 0, render_s = 0;
     long long checksum = 0;
+    // Process CPU time (all of llvmpipe's threads) beside the wall clock: on
+    // a shared machine the wall clock mostly measures the other processes.
+    const std::clock_t cpu0 = std::clock();
     for (int i = 0; i < frames; ++i) {
       const int f = i % stage.frames;
       const auto t0 = clock::now();
       frame_camera(cam, actors, stage, f, aspect);
-      const Scene scene = make_scene(actors, stage, f, false);
+      Scene scene = make_scene(actors, stage, f, false);
+      scene.shadows = !no_shadows;
+      scene.ground = !no_ground;
       const auto t1 = clock::now();
       const Image img = renderer.render_image(scene, cam, size.w, size.h);
       const auto t2 = clock::now();
@@ -206,6 +215,7 @@ int cmd_bench_render(int argc, char** argv) {
       scene_s += std::chrono::duration<double>(t1 - t0).count();
       render_s += std::chrono::duration<double>(t2 - t1).count();
     }
+    const double cpu_ms_per_frame = 1000.0 * double(std::clock() - cpu0) / CLOCKS_PER_SEC / frames;
     const double ms_per_frame = 1000.0 * (scene_s + render_s) / frames;
     const double ms_render = 1000.0 * render_s / frames;
     const char* threads = std::getenv("LP_NUM_THREADS");
@@ -217,10 +227,13 @@ int cmd_bench_render(int argc, char** argv) {
       j["height"] = size.h;
       j["frames"] = frames;
       j["msaa"] = samples;
+      j["shadows"] = !no_shadows;
+      j["ground"] = !no_ground;
       j["joints"] = motions[0].joint_count();
       j["characters"] = motions.size();
       j["ms_per_frame"] = ms_per_frame;
       j["ms_render_readback"] = ms_render;
+      j["cpu_ms_per_frame"] = cpu_ms_per_frame;
       j["ms_scene_build"] = 1000.0 * scene_s / frames;
       j["backend"] = backend;
       j["driver"] = driver;
@@ -229,8 +242,10 @@ int cmd_bench_render(int argc, char** argv) {
       std::printf("%s\n", j.dump(2).c_str());
     } else {
       std::printf("render %dx%d, %d frames, msaa %d, %s\n", size.w, size.h, frames, samples, driver.c_str());
-      std::printf("  %.2f ms/frame (render + readback %.2f ms, scene %.2f ms), LP_NUM_THREADS=%s\n",
-                  ms_per_frame, ms_render, 1000.0 * scene_s / frames, threads ? threads : "(default)");
+      std::printf("  %.2f ms/frame (render + readback %.2f ms, scene %.2f ms), %.2f ms CPU/frame, "
+                  "LP_NUM_THREADS=%s\n",
+                  ms_per_frame, ms_render, 1000.0 * scene_s / frames, cpu_ms_per_frame,
+                  threads ? threads : "(default)");
     }
   } catch (const Error& e) {
     std::fprintf(stderr, "saae bench render: error: %s\n", e.what());

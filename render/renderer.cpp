@@ -3,8 +3,8 @@
 //   1. instances: every bone and joint of every figure -> one capsule each
 //   2. shadow pass: capsules into the key light's depth map (orthographic,
 //      fitted around the figures of this frame)
-//   3. main pass: sky gradient, ground (grid, shadow, contact shadows),
-//      capsules, trails
+//   3. main pass, front to back so hidden pixels are not shaded: capsules,
+//      ground (grid, shadow, contact shadows), trails, then the sky gradient
 //   4. offscreen only: MSAA resolve into the colour texture
 #include "render/renderer.h"
 
@@ -303,17 +303,20 @@ void Renderer::draw(const Scene& scene, const Camera& camera, const Viewport& ta
   gl.ActiveTexture(GL_TEXTURE0);
   gl.BindTexture(GL_TEXTURE_2D, r.shadow_tex);
 
-  // Sky: behind everything, so no depth.
-  gl.Disable(GL_DEPTH_TEST);
-  gl.DepthMask(GL_FALSE);
-  gl.UseProgram(r.sky_prog);
-  const glm::mat4 inv_view_proj = glm::inverse(view_proj);
-  gl.UniformMatrix4fv(r.loc(r.sky_prog, "u_inv_view_proj"), 1, GL_FALSE, glm::value_ptr(inv_view_proj));
-  gl.Uniform3f(r.loc(r.sky_prog, "u_eye"), eye.x, eye.y, eye.z);
-  gl.BindVertexArray(r.empty_vao);
-  gl.DrawArrays(GL_TRIANGLES, 0, 3);
-  gl.Enable(GL_DEPTH_TEST);
-  gl.DepthMask(GL_TRUE);
+  if (instance_count > 0) {
+    const GLuint p = r.capsule_prog;
+    gl.UseProgram(p);
+    gl.UniformMatrix4fv(r.loc(p, "u_view_proj"), 1, GL_FALSE, glm::value_ptr(view_proj));
+    gl.Uniform3f(r.loc(p, "u_eye"), eye.x, eye.y, eye.z);
+    gl.Uniform3f(r.loc(p, "u_key_dir"), key_dir.x, key_dir.y, key_dir.z);
+    gl.UniformMatrix4fv(r.loc(p, "u_light_view_proj"), 1, GL_FALSE, glm::value_ptr(light_vp));
+    gl.Uniform1i(r.loc(p, "u_shadow_map"), 0);
+    gl.Uniform1f(r.loc(p, "u_shadow_bias"), shadow_bias);
+    gl.Uniform1f(r.loc(p, "u_normal_offset"), 0.4f * radius);
+    gl.Uniform1f(r.loc(p, "u_shadows"), shadows ? 1.0f : 0.0f);
+    gl.BindVertexArray(r.capsule_vao);
+    gl.DrawElementsInstanced(GL_TRIANGLES, r.mesh_index_count, GL_UNSIGNED_SHORT, nullptr, instance_count);
+  }
 
   if (scene.ground) {
     // Contact shadows from the joints nearest the floor, lowest first.
@@ -345,21 +348,6 @@ void Renderer::draw(const Scene& scene, const Camera& camera, const Viewport& ta
     gl.DrawArrays(GL_TRIANGLE_STRIP, 0, 4);
   }
 
-  if (instance_count > 0) {
-    const GLuint p = r.capsule_prog;
-    gl.UseProgram(p);
-    gl.UniformMatrix4fv(r.loc(p, "u_view_proj"), 1, GL_FALSE, glm::value_ptr(view_proj));
-    gl.Uniform3f(r.loc(p, "u_eye"), eye.x, eye.y, eye.z);
-    gl.Uniform3f(r.loc(p, "u_key_dir"), key_dir.x, key_dir.y, key_dir.z);
-    gl.UniformMatrix4fv(r.loc(p, "u_light_view_proj"), 1, GL_FALSE, glm::value_ptr(light_vp));
-    gl.Uniform1i(r.loc(p, "u_shadow_map"), 0);
-    gl.Uniform1f(r.loc(p, "u_shadow_bias"), shadow_bias);
-    gl.Uniform1f(r.loc(p, "u_normal_offset"), 0.4f * radius);
-    gl.Uniform1f(r.loc(p, "u_shadows"), shadows ? 1.0f : 0.0f);
-    gl.BindVertexArray(r.capsule_vao);
-    gl.DrawElementsInstanced(GL_TRIANGLES, r.mesh_index_count, GL_UNSIGNED_SHORT, nullptr, instance_count);
-  }
-
   if (!scene.trails.empty()) {
     r.line_points.clear();
     for (const Trail& t : scene.trails)
@@ -378,6 +366,18 @@ void Renderer::draw(const Scene& scene, const Camera& camera, const Viewport& ta
       first += n;
     }
   }
+
+  // Sky last, on the far plane: only the uncovered pixels run its shader.
+  gl.DepthFunc(GL_LEQUAL);
+  gl.DepthMask(GL_FALSE);
+  gl.UseProgram(r.sky_prog);
+  const glm::mat4 inv_view_proj = glm::inverse(view_proj);
+  gl.UniformMatrix4fv(r.loc(r.sky_prog, "u_inv_view_proj"), 1, GL_FALSE, glm::value_ptr(inv_view_proj));
+  gl.Uniform3f(r.loc(r.sky_prog, "u_eye"), eye.x, eye.y, eye.z);
+  gl.BindVertexArray(r.empty_vao);
+  gl.DrawArrays(GL_TRIANGLES, 0, 3);
+  gl.DepthMask(GL_TRUE);
+  gl.DepthFunc(GL_LESS);
 
   gl.BindVertexArray(0);
   gl.UseProgram(0);

@@ -14,8 +14,8 @@
 namespace saae {
 
 // Constants shared by C++ and GLSL.
-inline constexpr int kMaxContactSpheres = 32;
-inline constexpr float kShadowSoftness = 1.4f;  // PCF tap spacing in shadow-map texels
+inline constexpr int kMaxContactSpheres = 12;
+inline constexpr float kShadowSoftness = 1.5f;  // PCF tap spacing in shadow-map texels
 
 // The text prepended to every stage.
 std::string shader_prelude();

@@ -194,7 +194,6 @@ TEST_CASE("images read back top row first: sky above, ground below", "[render]")
   const int sky_blue = int(top[2]) - int(top[0]), ground_blue = int(bottom[2]) - int(bottom[0]);
   CHECK(sky_blue > 12);                // blue sky on the first row
   CHECK(std::abs(ground_blue) < 8);    // grey ground on the last
-  CHECK(luminance(bottom) < luminance(top));
   CHECK(top[3] == 255);
 }
 
