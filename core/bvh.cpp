@@ -513,6 +513,11 @@ BvhWriteResult write_bvh(const Motion& m, const BvhWriteOptions& options) {
   const Skeleton& sk = m.skeleton;
   const int J = sk.joint_count();
   if (J == 0) throw Error("write_bvh: the motion has no joints");
+  const size_t n = static_cast<size_t>(std::max(m.frames, 0)) * J;
+  if (m.frames < 0 || m.rotations.size() != n || m.translations.size() != n)
+    throw Error("write_bvh: the motion's arrays do not match its " + std::to_string(m.frames) +
+                " frames of " + std::to_string(J) + " joints");
+  if (!(m.frame_time > 0)) throw Error("write_bvh: the frame time must be positive");
   // OFFSET per joint: the root's is zero because its position channels
   // carry the whole translation (readers that add channels to OFFSET and
   // readers that replace it then agree); other joints get their constant
@@ -568,6 +573,9 @@ BvhWriteResult write_bvh(const Motion& m, const BvhWriteOptions& options) {
     const Joint& jt = sk.joints[j];
     if (j > 0 && jt.parent < 0) throw Error("write_bvh: the skeleton has more than one root");
     if (jt.parent >= j) throw Error("write_bvh: joint '" + jt.name + "' comes before its parent");
+    if (jt.name.empty() || jt.name.find_first_of("\r\n{}") != std::string::npos ||
+        jt.name.front() == ' ' || jt.name.back() == ' ')
+      throw Error("write_bvh: joint " + std::to_string(j) + " has a name BVH cannot hold: '" + jt.name + "'");
     close_to(jt.parent);
     indent(open.size());
     out += jt.parent < 0 ? "ROOT " : "JOINT ";
