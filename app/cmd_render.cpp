@@ -1,8 +1,11 @@
-// saae render IN.bvh [IN2.bvh ...] -o OUT.png: one frame, or a contact sheet
-// of the whole clip, rendered headless (OSMesa by default, so it works with
-// no display). Several inputs stand side by side, each in its own colour.
+// saae render IN.bvh [IN2.bvh ...] -o OUT.png (or --data demo --clip NAME):
+// one frame, or a contact sheet of the whole clip, rendered headless (OSMesa
+// by default, so it works with no display). Several inputs stand side by
+// side, each in its own colour. A model's generated clip (MODEL.safetensors
+// with --activity/--emotion/--seed) is not an input yet.
 // Also `saae bench render`: milliseconds per frame of the renderer.
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <chrono>
 #include <cstdlib>
 #include <ctime>
@@ -13,6 +16,7 @@
 
 #include "app/commands.h"
 #include "core/bvh.h"
+#include "core/demo_corpus.h"
 #include "core/error.h"
 #include "render/contact_sheet.h"
 #include "render/gl_context.h"
@@ -53,9 +57,26 @@ CameraArg parse_camera(const std::string& s) {
   return c;
 }
 
-// Loads every input, refusing what this command cannot draw.
-std::vector<Motion> load_inputs(const std::vector<std::string>& paths, const char* who) {
+// Loads every input, refusing what this command cannot draw: BVH files, and
+// clips of the built-in demo corpus (`--data demo --clip NAME`, repeatable).
+std::vector<Motion> load_inputs(const std::vector<std::string>& paths, const std::string& data,
+                                const std::vector<std::string>& clips, const char* who) {
   std::vector<Motion> motions;
+  if (!data.empty() && data != "demo")
+    throw Error("--data '" + data + "': only the built-in corpus 'demo' is supported here; "
+                "give a dataset's BVH file directly");
+  if (!clips.empty() && data.empty()) throw Error("--clip needs --data demo");
+  if (data == "demo") {
+    std::vector<LabelledMotion> corpus = demo_motions();
+    for (const std::string& name : clips) {
+      auto it = std::find_if(corpus.begin(), corpus.end(),
+                             [&](const LabelledMotion& m) { return m.name == name; });
+      if (it == corpus.end())
+        throw Error("--clip '" + name + "': no such clip in the demo corpus (e.g. " + corpus.front().name +
+                    ", " + corpus[corpus.size() / 2].name + ", " + corpus.back().name + ")");
+      motions.push_back(it->motion);
+    }
+  }
   for (const std::string& p : paths) {
     if (p.size() > 12 && p.compare(p.size() - 12, 12, ".safetensors") == 0)
       throw Error(p + ": rendering a model's generated clip is not available in saae render yet; "
@@ -93,9 +114,13 @@ int cmd_render(int argc, char** argv) {
   cli.name("saae render");
   std::vector<std::string> inputs;
   std::string out, size_arg, camera_arg, backend(default_headless_backend());
+  std::string data;
+  std::vector<std::string> clips;
   int frame = 0, sheet = 0, columns = 0;
   bool trails = false;
-  cli.add_option("INPUT", inputs, "BVH file(s); more than one are drawn side by side")->required();
+  cli.add_option("INPUT", inputs, "BVH file(s); more than one are drawn side by side");
+  cli.add_option("--data", data, "'demo': draw clips of the built-in demo corpus (with --clip)");
+  cli.add_option("--clip", clips, "Demo corpus clip, e.g. walk_happy_1 (repeat for side by side)");
   cli.add_option("-o,--output", out, "PNG file to write")->required();
   auto* frame_opt = cli.add_option("--frame", frame, "Frame to render (default 0)")->check(CLI::NonNegativeNumber);
   auto* sheet_opt = cli.add_option("--sheet", sheet, "Contact sheet of N frames spread over the clip")
@@ -119,7 +144,11 @@ int cmd_render(int argc, char** argv) {
   try {
     const Size size = parse_size(size_arg.empty() ? (sheet > 0 ? "256x256" : "512x512") : size_arg);
     const CameraArg cam_arg = camera_arg.empty() ? CameraArg{} : parse_camera(camera_arg);
-    const std::vector<Motion> motions = load_inputs(inputs, "saae render");
+    if (inputs.empty() && clips.empty()) {
+      std::fprintf(stderr, "saae render: give a BVH file or --data demo --clip NAME (see --help)\n");
+      return 2;
+    }
+    const std::vector<Motion> motions = load_inputs(inputs, data, clips, "saae render");
     const std::vector<Actor> actors = place_actors(motions);
     const Stage stage = make_stage(actors);
     if (frame >= stage.frames)
@@ -168,7 +197,11 @@ int cmd_bench_render(int argc, char** argv) {
   std::string size_arg = "512x512", backend(default_headless_backend());
   int frames = 60, samples = 4;
   bool json = false, no_shadows = false, no_ground = false;
-  cli.add_option("INPUT", inputs, "BVH file(s) to draw (several: side by side)")->required();
+  std::vector<std::string> clips;
+  std::string data;
+  cli.add_option("INPUT", inputs, "BVH file(s) to draw (several: side by side); default: the demo walk");
+  cli.add_option("--data", data, "'demo': draw clips of the built-in demo corpus (with --clip)");
+  cli.add_option("--clip", clips, "Demo corpus clip (default walk_neutral_1)");
   cli.add_flag("--no-shadows", no_shadows, "Without the shadow map and contact shadows");
   cli.add_flag("--no-ground", no_ground, "Without the ground (sky and characters only)");
   cli.add_option("--size", size_arg, "WIDTHxHEIGHT (default 512x512)");
@@ -186,7 +219,11 @@ int cmd_bench_render(int argc, char** argv) {
   using clock = std::chrono::steady_clock;
   try {
     const Size size = parse_size(size_arg);
-    const std::vector<Motion> motions = load_inputs(inputs, "saae bench render");
+    if (inputs.empty() && clips.empty()) {
+      data = "demo";
+      clips.push_back("walk_neutral_1");
+    }
+    const std::vector<Motion> motions = load_inputs(inputs, data, clips, "saae bench render");
     const std::vector<Actor> actors = place_actors(motions);
     const Stage stage = make_stage(actors);
     auto context = make_context(backend, 16, 16, false);

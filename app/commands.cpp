@@ -33,7 +33,7 @@ std::span<const Command> commands() {
 std::span<const Command> benchmarks() {
   static constexpr std::array<Command, 2> table{{
       {"io", "BVH parse speed over a folder (--data DIR)", cmd_bench_io},
-      {"render", "Renderer ms per frame, headless (IN.bvh --size 512x512 --frames N)", cmd_bench_render},
+      {"render", "Renderer ms per frame, headless (demo walk or IN.bvh; --size 512x512 --frames N)", cmd_bench_render},
   }};
   return table;
 }

@@ -53,6 +53,20 @@ TEST_CASE("saae render writes one frame and a contact sheet of a BVH clip", "[cl
   CHECK(saae::read_png(two).width == 120);
 }
 
+TEST_CASE("saae render draws clips of the demo corpus by name", "[cli][render]") {
+  const auto dir = saae::test::scratch_dir("cli-render-demo");
+  const std::string out = (dir / "demo.png").string();
+  REQUIRE(run(saae::app::cmd_render, {"render", "--data", "demo", "--clip", "walk_happy_1", "--clip",
+                                      "walk_sad_1", "-o", out, "--size", "160x100"}) == 0);
+  CHECK(saae::read_png(out).height == 100);
+  const std::string bad = (dir / "bad.png").string();
+  CHECK(run(saae::app::cmd_render, {"render", "--data", "demo", "--clip", "moonwalk_1", "-o", bad}) == 1);
+  CHECK(run(saae::app::cmd_render, {"render", "--data", "/no/such/folder", "--clip", "x", "-o", bad}) == 1);
+  CHECK(run(saae::app::cmd_render, {"render", "--clip", "walk_happy_1", "-o", bad}) == 1);
+  CHECK(run(saae::app::cmd_render, {"render", "-o", bad}) == 2);
+  CHECK_FALSE(std::filesystem::exists(bad));
+}
+
 TEST_CASE("saae render refuses bad input and writes nothing", "[cli][render]") {
   const auto dir = saae::test::scratch_dir("cli-render-bad");
   const std::string bvh = write_walk(dir, 1.0f);

@@ -2,6 +2,9 @@
 // fixed sizes, fixed clips and fixed cameras.
 #include <catch2/catch.hpp>
 
+#include <algorithm>
+
+#include "core/demo_corpus.h"
 #include "golden.h"
 #include "render/contact_sheet.h"
 #include "render/motion_scene.h"
@@ -81,4 +84,44 @@ TEST_CASE("golden: a walk in centimetres", "[golden]") {
   const Motion walk = test::humanoid_walk(100.0f, 60);
   const std::vector<Actor> actors{{&walk, actor_color(0), 0.0f}};
   check_golden(render_actors(h.renderer, actors, 30, 256, 256), "walk_centimetres");
+}
+
+namespace {
+Motion demo_clip(const std::string& name) {
+  DemoCorpusOptions opt;
+  opt.takes = 1;
+  for (LabelledMotion& m : demo_motions(opt))
+    if (m.name == name) return std::move(m.motion);
+  FAIL("no demo clip " << name);
+  return {};
+}
+}  // namespace
+
+TEST_CASE("golden: a demo-corpus walk frame", "[golden]") {
+  test::Headless h;
+  const Motion walk = demo_clip("walk_neutral_1");
+  const std::vector<Actor> actors{{&walk, actor_color(0), 0.0f}};
+  check_golden(render_actors(h.renderer, actors, 40, 256, 256, 50.0f, 12.0f, true), "demo_walk");
+}
+
+TEST_CASE("golden: contact sheet of a demo-corpus jump", "[golden]") {
+  test::Headless h;
+  const Motion jump = demo_clip("jump_happy_1");
+  const std::vector<Actor> actors{{&jump, actor_color(3), 0.0f}};
+  const Stage stage = make_stage(actors);
+  Camera cam;
+  cam.yaw_deg = 70.0f;
+  SheetOptions opt;
+  opt.frames = 6;
+  opt.tile_width = 96;
+  opt.tile_height = 128;
+  opt.columns = 6;
+  check_golden(render_contact_sheet(h.renderer, actors, stage, cam, opt), "demo_jump_sheet");
+}
+
+TEST_CASE("golden: a demo walk beside its restyled version", "[golden]") {
+  test::Headless h;
+  const Motion a = demo_clip("walk_neutral_1"), b = demo_clip("walk_sad_1");
+  const std::vector<Actor> actors{{&a, actor_color(0), -50.0f}, {&b, actor_color(1), 50.0f}};
+  check_golden(render_actors(h.renderer, actors, 30, 320, 240, 25.0f, 12.0f), "demo_two_styles");
 }
