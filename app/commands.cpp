@@ -1,8 +1,22 @@
 #include "app/commands.h"
 
 #include <array>
+#include <cstdio>
 
 namespace saae::app {
+
+#if !SAAE_HAVE_RENDER
+// Built with SAAE_BUILD_STUDIO=OFF: the commands that draw exist (so --help
+// lists them) but explain why they cannot run.
+int cmd_render(int, char**) {
+  std::fprintf(stderr, "saae render: this saae was built without the renderer (SAAE_BUILD_STUDIO=OFF)\n");
+  return 1;
+}
+int cmd_bench_render(int, char**) {
+  std::fprintf(stderr, "saae bench render: this saae was built without the renderer (SAAE_BUILD_STUDIO=OFF)\n");
+  return 1;
+}
+#endif
 
 // Function-local constant tables: no registration through static
 // initialisers, so the order here is the order `saae --help` lists.
@@ -12,6 +26,7 @@ std::span<const Command> commands() {
       {"convert", "Convert BVH <-> glTF (.glb/.gltf) or BVH to the conventional layout (--fps)", cmd_convert},
       {"dataset", "Describe a dataset folder or the demo corpus (clips, labels, table; --json)", cmd_dataset},
       {"demo-corpus", "Write the built-in demo corpus as BVH + labels.csv", cmd_demo_corpus},
+      {"render", "Render a BVH frame or a contact sheet of the clip to PNG (headless)", cmd_render},
       {"bench", "Benchmarks (saae bench --help lists them)", cmd_bench},
   };
   return table;
@@ -25,6 +40,7 @@ std::span<const Command> benchmarks() {
       {"train", "SAAE training step speed, optionally against the PyTorch peer (--peer)", cmd_bench_train},
       {"decode", "SAAE decoding speed for one clip and a batch (--peer)", cmd_bench_decode},
   };
+      {"render", "Renderer ms per frame, headless (demo walk or IN.bvh; --size 512x512 --frames N)", cmd_bench_render},
   return table;
 }
 

@@ -37,5 +37,7 @@ int cmd_bench_gltf(int argc, char** argv);
 int cmd_bench_dataset(int argc, char** argv);
 int cmd_bench_train(int argc, char** argv);   // app/cmd_bench_model.cpp
 int cmd_bench_decode(int argc, char** argv);  // app/cmd_bench_model.cpp
+int cmd_render(int argc, char** argv);
+int cmd_bench_render(int argc, char** argv);
 
 }  // namespace saae::app
