@@ -1,0 +1,344 @@
+#include "core/model_file.h"
+
+#include <cmath>
+#include <cstring>
+#include <nlohmann/json.hpp>
+#include <set>
+
+#include "core/atomic_file.h"
+#include "core/error.h"
+#include "core/safetensors.h"
+
+namespace saae {
+
+namespace {
+
+using nlohmann::json;
+
+FloatTensor vec_tensor(const float* p, std::size_t n) {
+  FloatTensor t;
+  t.shape = {static_cast<std::int64_t>(n)};
+  t.data.assign(p, p + n);
+  return t;
+}
+
+// Eigen matrices are column-major; the file is row-major like PyTorch.
+FloatTensor mat_tensor(const Eigen::MatrixXf& m) {
+  FloatTensor t;
+  t.shape = {m.rows(), m.cols()};
+  t.data.resize(static_cast<std::size_t>(m.size()));
+  for (Eigen::Index r = 0; r < m.rows(); ++r)
+    for (Eigen::Index c = 0; c < m.cols(); ++c) t.data[r * m.cols() + c] = m(r, c);
+  return t;
+}
+
+json config_to_json(const ModelConfig& c) {
+  return {{"kind", std::string(model_kind_name(c.kind))},
+          {"B", c.B}, {"T", c.T}, {"D", c.D}, {"H", c.H}, {"Z", c.Z}, {"A", c.A}, {"E", c.E},
+          {"disc_width", c.disc_width},
+          {"prior", c.prior == PriorKind::mixture ? "mixture" : "gaussian"}};
+}
+
+ModelConfig config_from_json(const json& j, const std::string& name) {
+  ModelConfig c;
+  auto get_int = [&](const char* key) {
+    if (!j.contains(key) || !j[key].is_number_integer())
+      throw Error(name + ": not a usable SAAE model: config has no integer '" + key + "'");
+    const long v = j[key].get<long>();
+    // Sizes beyond these would not fit the file anyway; refusing them here
+    // keeps a damaged config from asking for absurd allocations.
+    if (v < 0 || v > (1 << 20))
+      throw Error(name + ": not a usable SAAE model: config value " + key + " = " +
+                  std::to_string(v) + " is out of range");
+    return static_cast<int>(v);
+  };
+  if (!j.contains("kind") || !j["kind"].is_string())
+    throw Error(name + ": not a usable SAAE model: config has no kind");
+  try {
+    c.kind = parse_model_kind(j["kind"].get<std::string>());
+  } catch (const Error& e) {
+    throw Error(name + ": not a usable SAAE model: " + e.what());
+  }
+  c.B = get_int("B");
+  c.T = get_int("T");
+  c.D = get_int("D");
+  c.H = get_int("H");
+  c.Z = get_int("Z");
+  c.A = get_int("A");
+  c.E = get_int("E");
+  c.disc_width = get_int("disc_width");
+  const std::string prior = j.value("prior", "gaussian");
+  if (prior == "mixture") c.prior = PriorKind::mixture;
+  else if (prior == "gaussian") c.prior = PriorKind::gaussian;
+  else throw Error(name + ": not a usable SAAE model: unknown prior '" + prior + "'");
+  if (c.D < 1 || c.H < 1 || c.Z < 1 || c.T < 1 || c.B < 1 || c.disc_width < 1)
+    throw Error(name + ": not a usable SAAE model: config has a zero size");
+  return c;
+}
+
+json training_to_json(const TrainingSummary& t) {
+  return {{"epochs", t.epochs}, {"steps", t.steps},   {"L_rec", t.L_rec},
+          {"L_D", t.L_D},       {"L_G", t.L_G},       {"disc_acc", t.disc_acc},
+          {"val_L_rec", t.val_L_rec}, {"lr", t.lr}, {"seconds", t.seconds}};
+}
+
+TrainingSummary training_from_json(const json& j) {
+  TrainingSummary t;
+  t.epochs = j.value("epochs", 0);
+  t.steps = j.value("steps", 0L);
+  t.L_rec = j.value("L_rec", 0.0f);
+  t.L_D = j.value("L_D", 0.0f);
+  t.L_G = j.value("L_G", 0.0f);
+  t.disc_acc = j.value("disc_acc", 0.0f);
+  t.val_L_rec = j.value("val_L_rec", 0.0f);
+  t.lr = j.value("lr", 0.0f);
+  t.seconds = j.value("seconds", 0.0);
+  return t;
+}
+
+json parse_json_metadata(const std::map<std::string, std::string>& meta, const std::string& key,
+                         const std::string& name) {
+  try {
+    return json::parse(meta.at(key));
+  } catch (const json::exception& e) {
+    throw Error(name + ": not a usable SAAE model: metadata " + key + " is not valid JSON (" +
+                e.what() + ")");
+  }
+}
+
+std::vector<std::string> names_from_json(const json& j, const std::string& key,
+                                         const std::string& name) {
+  if (!j.is_array()) throw Error(name + ": not a usable SAAE model: " + key + " is not a list");
+  std::vector<std::string> out;
+  for (const auto& v : j) {
+    if (!v.is_string())
+      throw Error(name + ": not a usable SAAE model: " + key + " holds a non-string");
+    out.push_back(v.get<std::string>());
+  }
+  return out;
+}
+
+Channel channel_from_name(const std::string& s, const std::string& name) {
+  for (int c = 0; c < 6; ++c)
+    if (s == channel_name(static_cast<Channel>(c))) return static_cast<Channel>(c);
+  throw Error(name + ": skeleton has an unknown channel '" + s + "'");
+}
+
+}  // namespace
+
+std::string skeleton_to_json(const Skeleton& skeleton) {
+  json joints = json::array();
+  for (const auto& jt : skeleton.joints) {
+    json channels = json::array();
+    for (auto c : jt.channels) channels.push_back(channel_name(c));
+    json o = {{"name", jt.name},
+              {"parent", jt.parent},
+              {"offset", {jt.offset.x(), jt.offset.y(), jt.offset.z()}},
+              {"channels", channels}};
+    if (jt.has_end_site) o["end_site"] = {jt.end_site.x(), jt.end_site.y(), jt.end_site.z()};
+    joints.push_back(o);
+  }
+  return joints.dump();
+}
+
+Skeleton skeleton_from_json(const std::string& text, const std::string& name) {
+  Skeleton s;
+  try {
+    const json j = json::parse(text);
+    if (!j.is_array()) throw Error(name + ": skeleton is not a list of joints");
+    for (const auto& o : j) {
+      Joint jt;
+      jt.name = o.at("name").get<std::string>();
+      jt.parent = o.at("parent").get<int>();
+      const auto off = o.at("offset").get<std::vector<float>>();
+      if (off.size() != 3) throw Error(name + ": skeleton joint " + jt.name + " has a bad offset");
+      jt.offset = {off[0], off[1], off[2]};
+      for (const auto& c : o.at("channels")) jt.channels.push_back(channel_from_name(c.get<std::string>(), name));
+      if (o.contains("end_site")) {
+        const auto e = o["end_site"].get<std::vector<float>>();
+        if (e.size() != 3) throw Error(name + ": skeleton joint " + jt.name + " has a bad end site");
+        jt.has_end_site = true;
+        jt.end_site = {e[0], e[1], e[2]};
+      }
+      // Parents come before children (core/skeleton.h), which also rules out cycles.
+      if (jt.parent < -1 || jt.parent >= s.joint_count() || (jt.parent == -1) != s.joints.empty())
+        throw Error(name + ": skeleton joint " + jt.name + " has an invalid parent");
+      s.joints.push_back(std::move(jt));
+    }
+  } catch (const json::exception& e) {
+    throw Error(name + ": skeleton metadata is malformed (" + e.what() + ")");
+  }
+  return s;
+}
+
+std::string model_file_bytes(const ModelBundle& b) {
+  const ModelConfig& cfg = b.model.config;
+  const auto D = static_cast<std::size_t>(cfg.D);
+  const auto Z = static_cast<Eigen::Index>(cfg.Z);
+  if (b.norm_mean.size() != D || b.norm_std.size() != D)
+    throw Error("model file: normalisation statistics have " + std::to_string(b.norm_mean.size()) +
+                " values, the model has D = " + std::to_string(D));
+  if (b.model.enc.size() != encoder_size(cfg) || b.model.dec.size() != decoder_size(cfg) ||
+      b.model.disc.size() != discriminator_size(cfg))
+    throw Error("model file: the weights do not match the configuration");
+
+  SafetensorsData st;
+  SaaeModel copy = b.model;  // named_tensors gives mutable views
+  for (const NamedTensor& t : named_tensors(copy)) {
+    FloatTensor ft;
+    ft.shape.assign(t.shape.begin(), t.shape.end());
+    ft.data.assign(t.data, t.data + t.size());
+    st.tensors[t.name] = std::move(ft);
+  }
+  st.tensors["norm.mean"] = vec_tensor(b.norm_mean.data(), D);
+  st.tensors["norm.std"] = vec_tensor(b.norm_std.data(), D);
+  if (b.gaussian) {
+    if (b.gaussian->mean.size() != Z || b.gaussian->chol.rows() != Z || b.gaussian->chol.cols() != Z)
+      throw Error("model file: the latent Gaussian does not match Z");
+    st.tensors["latent.gauss_mean"] = vec_tensor(b.gaussian->mean.data(), cfg.Z);
+    st.tensors["latent.gauss_chol"] = mat_tensor(b.gaussian->chol);
+  }
+  if (b.pca) {
+    if (b.pca->mean.size() != Z || b.pca->axes.cols() != Z || b.pca->var.size() != b.pca->axes.rows())
+      throw Error("model file: the latent PCA does not match Z");
+    st.tensors["latent.pca_mean"] = vec_tensor(b.pca->mean.data(), cfg.Z);
+    st.tensors["latent.pca_axes"] = mat_tensor(b.pca->axes);
+    st.tensors["latent.pca_var"] = vec_tensor(b.pca->var.data(), b.pca->var.size());
+  }
+  auto& m = st.metadata;
+  m["format"] = "saae-model";
+  m["format_version"] = std::to_string(kModelFileVersion);
+  m["model_kind"] = std::string(model_kind_name(cfg.kind));
+  m["config"] = config_to_json(cfg).dump();
+  m["activities"] = json(b.activities).dump();
+  m["emotions"] = json(b.emotions).dump();
+  m["skeleton"] = skeleton_to_json(b.skeleton);
+  m["frame_time"] = json(b.frame_time).dump();
+  m["feature_layout"] = b.feature_layout.empty() ? "{}" : b.feature_layout;
+  m["training"] = training_to_json(b.training).dump();
+  return safetensors_to_bytes(st);
+}
+
+void save_model_file(const std::string& path, const ModelBundle& bundle) {
+  write_file_atomic(path, model_file_bytes(bundle));
+}
+
+ModelBundle parse_model_file(std::string_view bytes, const std::string& name) {
+  SafetensorsData st = parse_safetensors(bytes, name, /*require_checksum=*/false);
+  const auto& meta = st.metadata;
+  // The format key first: a safetensors file from another tool is "not a
+  // SAAE model", which says more than "no checksum".
+  for (const char* key : {"format", "format_version", "model_kind", "config", "activities",
+                          "emotions", "skeleton", "frame_time", "feature_layout", "training",
+                          kSafetensorsChecksumKey}) {
+    if (!meta.count(key)) throw Error(name + ": not a SAAE model: missing metadata key " + key);
+  }
+  if (meta.at("format") != "saae-model")
+    throw Error(name + ": not a SAAE model: format is '" + meta.at("format") + "'");
+  if (meta.at("format_version") != std::to_string(kModelFileVersion))
+    throw Error(name + ": unsupported SAAE model format version " + meta.at("format_version") +
+                " (this build reads version " + std::to_string(kModelFileVersion) + ")");
+
+  ModelBundle b;
+  const ModelConfig cfg = config_from_json(parse_json_metadata(meta, "config", name), name);
+  if (meta.at("model_kind") != model_kind_name(cfg.kind))
+    throw Error(name + ": not a usable SAAE model: model_kind " + meta.at("model_kind") +
+                " disagrees with the config");
+  // Shapes are checked against the configuration before anything is copied;
+  // sizes are bounded by the tensors actually present in the file.
+  std::set<std::string> used;
+  b.model.config = cfg;
+  std::size_t want = 0;
+  for (auto* f : {&encoder_size, &decoder_size, &discriminator_size}) want += f(cfg);
+  std::size_t have = 0;
+  for (const auto& [k, t] : st.tensors) have += t.data.size();
+  if (want > have)
+    throw Error(name + ": not a usable SAAE model: the config needs " + std::to_string(want) +
+                " weights, the file holds " + std::to_string(have) + " values");
+  b.model.enc.assign(encoder_size(cfg), 0.0f);
+  b.model.dec.assign(decoder_size(cfg), 0.0f);
+  b.model.disc.assign(discriminator_size(cfg), 0.0f);
+  for (const NamedTensor& t : named_tensors(b.model)) {
+    const auto it = st.tensors.find(t.name);
+    if (it == st.tensors.end())
+      throw Error(name + ": not a usable SAAE model: missing tensor " + t.name);
+    const std::vector<std::int64_t> shape(t.shape.begin(), t.shape.end());
+    if (it->second.shape != shape)
+      throw Error(name + ": not a usable SAAE model: tensor " + t.name +
+                  " has the wrong shape for the stored config");
+    std::memcpy(t.data, it->second.data.data(), t.size() * sizeof(float));
+    used.insert(t.name);
+  }
+  auto take_vec = [&](const std::string& key, std::size_t n, bool required) -> const FloatTensor* {
+    const auto it = st.tensors.find(key);
+    if (it == st.tensors.end()) {
+      if (required) throw Error(name + ": not a usable SAAE model: missing tensor " + key);
+      return nullptr;
+    }
+    if (n != 0 && (it->second.shape.size() != 1 || it->second.data.size() != n))
+      throw Error(name + ": not a usable SAAE model: tensor " + key + " should have " +
+                  std::to_string(n) + " values");
+    used.insert(key);
+    return &it->second;
+  };
+  auto take_mat = [&](const std::string& key, long rows, long cols) {
+    const FloatTensor* t = take_vec(key, 0, true);
+    if (t->shape.size() != 2 || (rows >= 0 && t->shape[0] != rows) || t->shape[1] != cols)
+      throw Error(name + ": not a usable SAAE model: tensor " + key + " has the wrong shape");
+    Eigen::MatrixXf m(t->shape[0], t->shape[1]);
+    for (Eigen::Index r = 0; r < m.rows(); ++r)
+      for (Eigen::Index c = 0; c < m.cols(); ++c) m(r, c) = t->data[r * m.cols() + c];
+    return m;
+  };
+  const FloatTensor* mean = take_vec("norm.mean", cfg.D, true);
+  const FloatTensor* sd = take_vec("norm.std", cfg.D, true);
+  b.norm_mean = mean->data;
+  b.norm_std = sd->data;
+  for (float s : b.norm_std)
+    if (!(s > 0) || !std::isfinite(s))
+      throw Error(name + ": not a usable SAAE model: norm.std has a non-positive value");
+  if (const FloatTensor* gm = take_vec("latent.gauss_mean", cfg.Z, false)) {
+    LatentGaussian g;
+    g.mean = Eigen::Map<const Eigen::VectorXf>(gm->data.data(), cfg.Z);
+    g.chol = take_mat("latent.gauss_chol", cfg.Z, cfg.Z);
+    b.gaussian = std::move(g);
+  }
+  if (const FloatTensor* pm = take_vec("latent.pca_mean", cfg.Z, false)) {
+    LatentPca p;
+    p.mean = Eigen::Map<const Eigen::VectorXf>(pm->data.data(), cfg.Z);
+    p.axes = take_mat("latent.pca_axes", -1, cfg.Z);
+    const FloatTensor* var = take_vec("latent.pca_var", static_cast<std::size_t>(p.axes.rows()), true);
+    p.var = Eigen::Map<const Eigen::VectorXf>(var->data.data(), p.axes.rows());
+    b.pca = std::move(p);
+  }
+  for (const auto& [k, t] : st.tensors)
+    if (!used.count(k)) throw Error(name + ": not a usable SAAE model: unknown tensor " + k);
+
+  b.activities = names_from_json(parse_json_metadata(meta, "activities", name), "activities", name);
+  b.emotions = names_from_json(parse_json_metadata(meta, "emotions", name), "emotions", name);
+  if (cfg.kind == ModelKind::csaae &&
+      (static_cast<int>(b.activities.size()) != cfg.A || static_cast<int>(b.emotions.size()) != cfg.E))
+    throw Error(name + ": not a usable SAAE model: " + std::to_string(b.activities.size()) +
+                " activity and " + std::to_string(b.emotions.size()) +
+                " emotion names for a model of A = " + std::to_string(cfg.A) +
+                ", E = " + std::to_string(cfg.E));
+  b.skeleton = skeleton_from_json(meta.at("skeleton"), name);
+  const json ft = parse_json_metadata(meta, "frame_time", name);
+  if (!ft.is_number() || !(ft.get<double>() > 0))
+    throw Error(name + ": not a usable SAAE model: frame_time is not a positive number");
+  b.frame_time = ft.get<float>();
+  b.feature_layout = meta.at("feature_layout");
+  parse_json_metadata(meta, "feature_layout", name);  // must at least be JSON
+  try {
+    b.training = training_from_json(parse_json_metadata(meta, "training", name));
+  } catch (const json::exception& e) {
+    throw Error(name + ": not a usable SAAE model: metadata training is malformed (" + e.what() + ")");
+  }
+  return b;
+}
+
+ModelBundle load_model_file(const std::string& path) {
+  return parse_model_file(read_file(path), path);
+}
+
+}  // namespace saae

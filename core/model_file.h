@@ -1,0 +1,77 @@
+// core/model_file.h: a trained model and everything needed to use it, as one
+// safetensors file.
+//
+// A model file is what `saae train` writes and what generate, restyle, encode
+// and the studio read. It is a plain safetensors file (core/safetensors.h), so
+// PyTorch users can load the weights by the peer's parameter names
+// (enc.weight_ih_l0, dec_y.bias, disc.4.weight, ...; shapes as in PyTorch).
+// Besides the weights it holds:
+//   tensors  norm.mean, norm.std (D)        the feature z-scoring of the training set
+//            latent.gauss_mean (Z), latent.gauss_chol (Z,Z)   Seq2Seq sampling Gaussian
+//            latent.pca_mean (Z), latent.pca_axes (K,Z), latent.pca_var (K)
+//                                            principal axes of the training codes
+//   metadata format = "saae-model", format_version, model_kind, config (JSON),
+//            activities, emotions (JSON arrays), skeleton (JSON joint tree),
+//            frame_time, feature_layout (JSON from the feature code), training
+//            (JSON summary: epochs, steps, final losses), saae.checksum.
+// Loading refuses a damaged, truncated or foreign file with a message naming
+// the file and what is wrong, and checks every tensor's shape against the
+// stored configuration, so a loaded bundle is always usable.
+#pragma once
+
+#include <Eigen/Core>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/saae_model.h"
+#include "core/skeleton.h"
+
+namespace saae {
+
+inline constexpr int kModelFileVersion = 1;
+
+// Final figures of the training run that produced the model.
+struct TrainingSummary {
+  int epochs = 0;
+  long steps = 0;
+  float L_rec = 0, L_D = 0, L_G = 0, disc_acc = 0;
+  float val_L_rec = 0;  // validation reconstruction loss of the last epoch (0 if none)
+  float lr = 0;         // learning-rate scale at the end (1 unless NaN recovery halved it)
+  double seconds = 0;   // wall time of training
+};
+
+// Principal axes of the training codes, for the studio's latent sliders and
+// latent map: axes are rows, sorted by decreasing variance.
+struct LatentPca {
+  Eigen::VectorXf mean;  // (Z)
+  Eigen::MatrixXf axes;  // (K, Z) orthonormal rows
+  Eigen::VectorXf var;   // (K) variance of the codes along each axis
+};
+
+struct ModelBundle {
+  SaaeModel model;
+  std::vector<float> norm_mean, norm_std;  // (D) features are (x - mean) / std
+  std::optional<LatentGaussian> gaussian;  // fitted after training (Seq2Seq sampling)
+  std::optional<LatentPca> pca;
+  std::vector<std::string> activities, emotions;  // label names, index = label id
+  Skeleton skeleton;                               // of the training clips
+  float frame_time = 1.0f / 30.0f;
+  std::string feature_layout = "{}";  // JSON text describing the features
+  TrainingSummary training;
+};
+
+// Serialise to safetensors bytes / write atomically. Throws saae::Error if
+// the bundle is inconsistent (e.g. norm vectors not of size D).
+std::string model_file_bytes(const ModelBundle& bundle);
+void save_model_file(const std::string& path, const ModelBundle& bundle);
+
+// Parse and validate; throws saae::Error naming `name` (the path) on damage.
+ModelBundle parse_model_file(std::string_view bytes, const std::string& name);
+ModelBundle load_model_file(const std::string& path);
+
+// The skeleton as JSON text and back (used in the metadata; exposed for tests).
+std::string skeleton_to_json(const Skeleton& skeleton);
+Skeleton skeleton_from_json(const std::string& text, const std::string& name);
+
+}  // namespace saae

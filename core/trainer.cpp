@@ -1,0 +1,485 @@
+#include "core/trainer.h"
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <random>
+
+#include "core/error.h"
+
+namespace saae {
+
+namespace {
+
+// The spec's learning rates: 1e-3 for the autoencoder, 1e-4 for the
+// discriminator and the regulariser. A changed lr keeps that ratio.
+constexpr float kAdversarialLrRatio = 0.1f;
+
+void apply_lr(Optimizers& opt, float lr) {
+  opt.ae.lr = lr;
+  opt.d.lr = lr * kAdversarialLrRatio;
+  opt.g.lr = lr * kAdversarialLrRatio;
+}
+
+// One-hot conditions for windows idx[0..B) into c (B, A+E).
+void fill_conditions(const ModelConfig& cfg, const WindowSet& w, const int* idx, int B,
+                     std::vector<float>& c) {
+  const int C = cfg.C();
+  c.assign(static_cast<std::size_t>(B) * C, 0.0f);
+  if (C == 0) return;
+  for (int b = 0; b < B; ++b) {
+    c[static_cast<std::size_t>(b) * C + w.activity[idx[b]]] = 1.0f;
+    c[static_cast<std::size_t>(b) * C + cfg.A + w.emotion[idx[b]]] = 1.0f;
+  }
+}
+
+void fill_windows(const WindowSet& w, const int* idx, int B, std::vector<float>& x) {
+  const std::size_t n = static_cast<std::size_t>(w.T) * w.D;
+  x.resize(static_cast<std::size_t>(B) * n);
+  for (int b = 0; b < B; ++b)
+    std::copy_n(w.x.data() + static_cast<std::size_t>(idx[b]) * n, n, x.data() + b * n);
+}
+
+void check_windows(const WindowSet& w, const ModelConfig& cfg, const char* what) {
+  if (w.count() == 0) return;
+  if (w.T != cfg.T || w.D != cfg.D)
+    throw Error(std::string("trainer: ") + what + " windows are " + std::to_string(w.T) + "x" +
+                std::to_string(w.D) + " frames x features, the model wants " +
+                std::to_string(cfg.T) + "x" + std::to_string(cfg.D));
+  if (w.x.size() != static_cast<std::size_t>(w.count()) * w.T * w.D ||
+      w.emotion.size() != w.activity.size())
+    throw Error(std::string("trainer: ") + what + " windows have inconsistent sizes");
+  const bool labelled = cfg.C() > 0 || cfg.prior == PriorKind::mixture;
+  for (int i = 0; i < w.count() && labelled; ++i)
+    if (w.activity[i] < 0 || w.activity[i] >= std::max(cfg.A, 1) || w.emotion[i] < 0 ||
+        w.emotion[i] >= std::max(cfg.E, 1))
+      throw Error(std::string("trainer: ") + what + " window " + std::to_string(i) +
+                  " has a label outside the model's classes");
+}
+
+// A step is good when its losses and gradient norms are finite and the
+// updated weights are too (a finite loss with an infinite gradient would
+// otherwise poison the "good" copy).
+bool finite(const StepLosses& l, const SaaeModel& m) {
+  auto all = [](const std::vector<float>& v) {
+    return Eigen::Map<const Eigen::ArrayXf>(v.data(), static_cast<Eigen::Index>(v.size())).allFinite();
+  };
+  return std::isfinite(l.L_rec) && std::isfinite(l.L_D) && std::isfinite(l.L_G) &&
+         std::isfinite(l.norm_ae) && std::isfinite(l.norm_d) && std::isfinite(l.norm_g) &&
+         all(m.enc) && all(m.dec) && all(m.disc);
+}
+
+}  // namespace
+
+const char* trainer_state_name(TrainerState s) {
+  switch (s) {
+    case TrainerState::idle: return "idle";
+    case TrainerState::running: return "running";
+    case TrainerState::paused: return "paused";
+    case TrainerState::finished: return "finished";
+    case TrainerState::stopped: return "stopped";
+    case TrainerState::failed: return "failed";
+  }
+  return "?";
+}
+
+// Everything the thread owns while it runs.
+struct Trainer::Run {
+  SaaeModel model;
+  Optimizers opt;
+  SaaeModel good_model;  // the last weights known finite
+  Optimizers good_opt;
+  Workspace ws;
+  LossHistory history;
+  float lr = 0;
+  int nan_recoveries = 0, save_failures = 0;
+  bool saved = false;
+  std::vector<std::string> events;
+  long step = 0;
+  int epoch = 0;
+  long steps_per_epoch = 0;
+  double steps_per_second = 0;
+};
+
+Trainer::Trainer(SaaeModel model, WindowSet train, WindowSet val, TrainerOptions options)
+    : initial_model_(std::move(model)),
+      train_(std::move(train)),
+      val_(std::move(val)),
+      options_(std::move(options)) {
+  const ModelConfig& cfg = initial_model_.config;
+  if (train_.count() == 0) throw Error("trainer: there are no training windows");
+  check_windows(train_, cfg, "training");
+  check_windows(val_, cfg, "validation");
+  if (cfg.kind == ModelKind::seq2seq && train_.count() < 2)
+    throw Error("trainer: a Seq2Seq model needs at least 2 training windows to fit its Gaussian");
+  if (options_.epochs < 1) throw Error("trainer: epochs must be at least 1");
+  if (!(options_.lr > 0) || !std::isfinite(options_.lr))
+    throw Error("trainer: the learning rate must be positive");
+  if (options_.snapshot_every < 1) options_.snapshot_every = 1;
+  auto first = std::make_shared<TrainerSnapshot>();
+  first->model = initial_model_;
+  first->epochs_total = options_.epochs;
+  first->lr = options_.lr;
+  snapshot_ = std::move(first);
+}
+
+Trainer::~Trainer() {
+  stop();
+  join();
+}
+
+void Trainer::start() {
+  if (thread_.joinable() || have_result_) return;
+  state_ = TrainerState::running;
+  thread_ = std::thread([this] { run(); });
+}
+
+void Trainer::pause() {
+  std::lock_guard lock(queue_mutex_);
+  queue_.push_back({Command::pause});
+  queue_cv_.notify_all();
+}
+void Trainer::resume() {
+  std::lock_guard lock(queue_mutex_);
+  queue_.push_back({Command::resume});
+  queue_cv_.notify_all();
+}
+void Trainer::stop() {
+  std::lock_guard lock(queue_mutex_);
+  queue_.push_back({Command::stop});
+  queue_cv_.notify_all();
+}
+void Trainer::set_lr(float lr) {
+  if (!(lr > 0) || !std::isfinite(lr)) throw Error("trainer: the learning rate must be positive");
+  std::lock_guard lock(queue_mutex_);
+  queue_.push_back({Command::set_lr, lr});
+  queue_cv_.notify_all();
+}
+
+void Trainer::join() {
+  if (thread_.joinable()) thread_.join();
+}
+
+std::shared_ptr<const TrainerSnapshot> Trainer::latest() const {
+  std::lock_guard lock(snapshot_mutex_);
+  return snapshot_;
+}
+
+ModelBundle Trainer::result() const {
+  if (thread_.joinable() || !have_result_) throw Error("trainer: no result before training ends");
+  return result_;
+}
+
+void Trainer::publish(Run& r, TrainerState s, const std::string& message) {
+  // Built outside the lock; the lock only guards the pointer swap.
+  auto snap = std::make_shared<TrainerSnapshot>();
+  snap->state = s;
+  snap->step = r.step;
+  snap->epoch = r.epoch;
+  snap->epochs_total = options_.epochs;
+  snap->steps_per_epoch = r.steps_per_epoch;
+  snap->steps_per_second = r.steps_per_second;
+  snap->lr = r.lr;
+  snap->nan_recoveries = r.nan_recoveries;
+  snap->save_failures = r.save_failures;
+  snap->saved = r.saved;
+  snap->history = r.history;
+  snap->model = r.model;
+  snap->message = message;
+  snap->events = r.events;
+  std::shared_ptr<const TrainerSnapshot> done = std::move(snap);
+  std::lock_guard lock(snapshot_mutex_);
+  snapshot_.swap(done);
+  // The old snapshot (now in `done`) is freed after the lock is released,
+  // possibly here if no reader holds it.
+}
+
+bool Trainer::drain_commands(Run& r) {
+  std::unique_lock lock(queue_mutex_);
+  bool paused = false;
+  for (;;) {
+    while (!queue_.empty()) {
+      const Queued q = queue_.front();
+      queue_.pop_front();
+      switch (q.command) {
+        case Command::stop: return false;
+        case Command::pause: paused = true; break;
+        case Command::resume: paused = false; break;
+        case Command::set_lr:
+          r.lr = q.value;
+          apply_lr(r.opt, r.lr);
+          r.events.push_back("learning rate set to " + std::to_string(r.lr));
+          break;
+      }
+    }
+    if (!paused) {
+      if (state_ == TrainerState::paused) {
+        state_ = TrainerState::running;
+        lock.unlock();
+        publish(r, TrainerState::running, "resumed");
+        lock.lock();
+        continue;  // a command may have arrived meanwhile
+      }
+      return true;
+    }
+    if (state_ != TrainerState::paused) {
+      state_ = TrainerState::paused;
+      lock.unlock();
+      publish(r, TrainerState::paused, "paused at step " + std::to_string(r.step));
+      lock.lock();
+      continue;
+    }
+    queue_cv_.wait(lock, [this] { return !queue_.empty(); });
+  }
+}
+
+void Trainer::run() {
+  Run r;
+  try {
+    if (options_.threads > 0) set_threads(options_.threads);
+    else set_threads(default_threads());
+    const ModelConfig& cfg = initial_model_.config;
+    r.model = initial_model_;
+    r.opt = make_optimizers(r.model);
+    r.lr = options_.lr;
+    apply_lr(r.opt, r.lr);
+    r.good_model = r.model;
+    r.good_opt = r.opt;
+    const int B = cfg.B;
+    const int N = train_.count();
+    r.steps_per_epoch = std::max(1, N / B);
+    // Two generators so that the prior samples do not depend on how many
+    // numbers the shuffles drew (and vice versa).
+    std::mt19937_64 batch_rng(options_.seed);
+    std::mt19937_64 prior_rng(options_.seed ^ 0x9e3779b97f4a7c15ull);
+    std::vector<int> order(static_cast<std::size_t>(N));
+    std::vector<int> idx(static_cast<std::size_t>(B));
+    std::vector<int> act(static_cast<std::size_t>(B)), emo(static_cast<std::size_t>(B));
+    std::vector<float> x, c, z_real(static_cast<std::size_t>(B) * cfg.Z);
+    const auto t0 = std::chrono::steady_clock::now();
+    auto rate_t = t0;
+    long rate_step = 0;
+    publish(r, TrainerState::running, "training started");
+    bool stopped = false;
+    for (int e = 0; e < options_.epochs && !stopped; ++e) {
+      for (int i = 0; i < N; ++i) order[i] = i;
+      // Fisher-Yates with our own index draw: std::shuffle's use of the
+      // generator differs between standard libraries.
+      for (int i = N - 1; i > 0; --i)
+        std::swap(order[i], order[static_cast<int>(batch_rng() % static_cast<std::uint64_t>(i + 1))]);
+      double sum_rec = 0, sum_d = 0, sum_g = 0, sum_acc = 0;
+      int counted = 0;
+      for (long s = 0; s < r.steps_per_epoch; ++s) {
+        if (!drain_commands(r)) {
+          stopped = true;
+          break;
+        }
+        for (int b = 0; b < B; ++b) idx[b] = order[(s * B + b) % N];
+        fill_windows(train_, idx.data(), B, x);
+        fill_conditions(cfg, train_, idx.data(), B, c);
+        for (int b = 0; b < B; ++b) {
+          act[b] = train_.activity[idx[b]];
+          emo[b] = train_.emotion[idx[b]];
+        }
+        sample_prior(cfg, prior_rng, act.data(), emo.data(), B, z_real.data());
+        if (options_.batch_hook) options_.batch_hook(r.step, x);
+        const StepLosses l = train_step(r.model, r.opt, x.data(), c.empty() ? nullptr : c.data(),
+                                        z_real.data(), r.ws);
+        if (!finite(l, r.model)) {
+          // Discard the step: weights and moments back to the last good ones,
+          // learning rates halved (the current lr survives the restore).
+          r.model = r.good_model;
+          r.opt = r.good_opt;
+          r.lr *= 0.5f;
+          apply_lr(r.opt, r.lr);
+          ++r.nan_recoveries;
+          char msg[200];
+          std::snprintf(msg, sizeof msg,
+                        "non-finite loss at step %ld (L_rec %g, L_D %g, L_G %g): step discarded, "
+                        "weights restored, learning rate halved to %g",
+                        r.step + 1, l.L_rec, l.L_D, l.L_G, r.lr);
+          r.events.push_back(msg);
+          publish(r, TrainerState::running, msg);
+          continue;
+        }
+        r.good_model = r.model;
+        r.good_opt = r.opt;
+        ++r.step;
+        r.history.steps.push_back({r.step, e + 1, l.L_rec, l.L_D, l.L_G, l.disc_acc});
+        sum_rec += l.L_rec;
+        sum_d += l.L_D;
+        sum_g += l.L_G;
+        sum_acc += l.disc_acc;
+        ++counted;
+        const auto now = std::chrono::steady_clock::now();
+        const double dt = std::chrono::duration<double>(now - rate_t).count();
+        if (dt >= 0.5 || r.step - rate_step >= 100 || r.steps_per_second == 0) {
+          if (dt > 0) r.steps_per_second = static_cast<double>(r.step - rate_step) / dt;
+          rate_t = now;
+          rate_step = r.step;
+          steps_per_second_ = r.steps_per_second;
+        }
+        step_ = r.step;
+        if (r.step % options_.snapshot_every == 0) publish(r, TrainerState::running, "");
+      }
+      if (stopped) break;
+      r.epoch = e + 1;
+      epoch_ = r.epoch;
+      EpochRecord er;
+      er.epoch = r.epoch;
+      er.step = r.step;
+      if (counted > 0) {
+        er.L_rec = static_cast<float>(sum_rec / counted);
+        er.L_D = static_cast<float>(sum_d / counted);
+        er.L_G = static_cast<float>(sum_g / counted);
+        er.disc_acc = static_cast<float>(sum_acc / counted);
+      }
+      if (val_.count() > 0) {
+        // Validation L_rec over the whole split, batch by batch, weighted by
+        // batch size so the last partial batch counts as much as it holds.
+        double total = 0;
+        std::vector<int> vidx;
+        for (int first = 0; first < val_.count(); first += B) {
+          const int nb = std::min(B, val_.count() - first);
+          vidx.resize(static_cast<std::size_t>(nb));
+          for (int b = 0; b < nb; ++b) vidx[b] = first + b;
+          fill_windows(val_, vidx.data(), nb, x);
+          fill_conditions(cfg, val_, vidx.data(), nb, c);
+          total += static_cast<double>(reconstruction_loss(
+                       r.model, x.data(), c.empty() ? nullptr : c.data(), nb, cfg.T, r.ws)) * nb;
+        }
+        er.val_L_rec = static_cast<float>(total / val_.count());
+      }
+      r.history.epochs.push_back(er);
+      std::string msg = "epoch " + std::to_string(r.epoch) + " done";
+      const bool last = r.epoch == options_.epochs;
+      if (!options_.save_path.empty() && options_.save_every > 0 && !last &&
+          r.epoch % options_.save_every == 0) {
+        try {
+          ModelBundle b = options_.file_template;
+          b.model = r.model;
+          b.training = {r.epoch, r.step, er.L_rec, er.L_D, er.L_G, er.disc_acc,
+                        std::max(er.val_L_rec, 0.0f), r.lr,
+                        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()};
+          save_model_file(options_.save_path, b);
+          msg += "; saved " + options_.save_path;
+        } catch (const Error& err) {
+          ++r.save_failures;
+          msg += std::string("; save failed, training goes on: ") + err.what();
+        }
+        r.events.push_back(msg);
+      }
+      publish(r, TrainerState::running, msg);
+    }
+
+    // The finished bundle: weights, codes' Gaussian (Seq2Seq) and PCA.
+    ModelBundle b = options_.file_template;
+    b.model = r.model;
+    const std::vector<float> codes = encode_windows(r.model, train_);
+    if (cfg.kind == ModelKind::seq2seq) b.gaussian = fit_gaussian(codes.data(), N, cfg.Z);
+    b.pca = fit_latent_pca(codes.data(), N, cfg.Z);
+    const EpochRecord last_epoch = r.history.epochs.empty() ? EpochRecord{} : r.history.epochs.back();
+    const StepRecord last_step = r.history.steps.empty() ? StepRecord{} : r.history.steps.back();
+    b.training = {r.epoch, r.step, last_step.L_rec, last_step.L_D, last_step.L_G,
+                  last_step.disc_acc, std::max(last_epoch.val_L_rec, 0.0f), r.lr,
+                  std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()};
+    std::string msg = stopped ? "stopped at step " + std::to_string(r.step) : "training finished";
+    if (!options_.save_path.empty()) {
+      try {
+        save_model_file(options_.save_path, b);
+        r.saved = true;
+        msg += "; saved " + options_.save_path;
+      } catch (const Error& err) {
+        ++r.save_failures;
+        msg += std::string("; save failed: ") + err.what();
+      }
+      r.events.push_back(msg);
+    }
+    result_ = std::move(b);
+    have_result_ = true;
+    const TrainerState end = stopped ? TrainerState::stopped : TrainerState::finished;
+    publish(r, end, msg);
+    state_ = end;
+  } catch (const std::exception& err) {
+    r.events.push_back(std::string("training failed: ") + err.what());
+    publish(r, TrainerState::failed, r.events.back());
+    state_ = TrainerState::failed;
+  }
+}
+
+std::vector<float> encode_windows(const SaaeModel& model, const WindowSet& w) {
+  const ModelConfig& cfg = model.config;
+  const int N = w.count();
+  std::vector<float> codes(static_cast<std::size_t>(N) * cfg.Z);
+  Workspace ws;
+  std::vector<float> x, c;
+  std::vector<int> idx;
+  const int B = std::max(1, cfg.B);
+  for (int first = 0; first < N; first += B) {
+    const int nb = std::min(B, N - first);
+    idx.resize(static_cast<std::size_t>(nb));
+    for (int b = 0; b < nb; ++b) idx[b] = first + b;
+    fill_windows(w, idx.data(), nb, x);
+    fill_conditions(cfg, w, idx.data(), nb, c);
+    encode(model, x.data(), c.empty() ? nullptr : c.data(), nb, w.T, codes.data() + static_cast<std::size_t>(first) * cfg.Z, ws);
+  }
+  return codes;
+}
+
+LatentPca fit_latent_pca(const float* codes, int N, int Z) {
+  if (N < 1 || Z < 1) throw Error("latent PCA: no codes");
+  // Covariance in double: N can be large and the codes' scale varies.
+  const Eigen::Map<const Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>> X(
+      codes, N, Z);
+  const Eigen::MatrixXd Xd = X.cast<double>();
+  const Eigen::RowVectorXd mean = Xd.colwise().mean();
+  const Eigen::MatrixXd centred = Xd.rowwise() - mean;
+  const Eigen::MatrixXd cov = (centred.transpose() * centred) / std::max(1, N - 1);
+  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(cov);
+  LatentPca p;
+  p.mean = mean.transpose().cast<float>();
+  p.axes.resize(Z, Z);
+  p.var.resize(Z);
+  // Eigen sorts eigenvalues ascending; the studio wants the largest first.
+  for (int k = 0; k < Z; ++k) {
+    const int src = Z - 1 - k;
+    Eigen::VectorXd v = eig.eigenvectors().col(src);
+    // A fixed sign (largest component positive) so that slider directions do
+    // not flip between runs.
+    Eigen::Index imax = 0;
+    v.cwiseAbs().maxCoeff(&imax);
+    if (v(imax) < 0) v = -v;
+    p.axes.row(k) = v.transpose().cast<float>();
+    p.var(k) = static_cast<float>(std::max(0.0, eig.eigenvalues()(src)));
+  }
+  return p;
+}
+
+std::string loss_history_csv(const LossHistory& h) {
+  std::string out = "kind,epoch,step,L_rec,L_D,L_G,disc_acc,val_L_rec\n";
+  char line[256];
+  std::size_t next_epoch = 0;
+  for (const StepRecord& s : h.steps) {
+    // Epoch rows follow the last step of their epoch.
+    while (next_epoch < h.epochs.size() && h.epochs[next_epoch].step < s.step) {
+      const EpochRecord& e = h.epochs[next_epoch++];
+      std::snprintf(line, sizeof line, "epoch,%d,%ld,%.9g,%.9g,%.9g,%.9g,%.9g\n", e.epoch, e.step,
+                    e.L_rec, e.L_D, e.L_G, e.disc_acc, e.val_L_rec);
+      out += line;
+    }
+    std::snprintf(line, sizeof line, "step,%d,%ld,%.9g,%.9g,%.9g,%.9g,\n", s.epoch, s.step, s.L_rec,
+                  s.L_D, s.L_G, s.disc_acc);
+    out += line;
+  }
+  for (; next_epoch < h.epochs.size(); ++next_epoch) {
+    const EpochRecord& e = h.epochs[next_epoch];
+    std::snprintf(line, sizeof line, "epoch,%d,%ld,%.9g,%.9g,%.9g,%.9g,%.9g\n", e.epoch, e.step,
+                  e.L_rec, e.L_D, e.L_G, e.disc_acc, e.val_L_rec);
+    out += line;
+  }
+  return out;
+}
+
+}  // namespace saae

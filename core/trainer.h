@@ -1,0 +1,167 @@
+// core/trainer.h: trains a model in a background thread and publishes its
+// progress without ever blocking on its readers.
+//
+// The trainer thread owns the model, the optimisers and the data (Tracy's
+// worker style). Others talk to it in three ways:
+//   - commands (pause, resume, stop, learning rate) go into a small
+//     mutex-protected queue that the thread drains between steps;
+//   - progress (state, epoch, step, steps/s) lives in atomics;
+//   - every `snapshot_every` steps, at each epoch end and at every change of
+//     state it publishes an immutable shared_ptr<const TrainerSnapshot>
+//     (losses, a copy of the weights, ...) under a mutex held only for the
+//     pointer swap, so `latest()` is cheap from any thread.
+// Training is deterministic given the seed and one thread: the batch order
+// and the prior samples come from seeded generators owned by the thread.
+// A step whose losses are not finite is discarded: the last good weights and
+// optimiser moments are restored, the learning rates halved, and the event
+// reported; a poisoned model is never published or written. Periodic saves
+// (`save_every` epochs) are atomic; a failed save is reported and training
+// goes on, leaving the previous file intact. After the last epoch the trainer
+// encodes the training windows, fits the Seq2Seq sampling Gaussian and the
+// principal axes of the codes (for the studio's latent sliders).
+#pragma once
+
+#include <atomic>
+#include <condition_variable>
+#include <deque>
+#include <functional>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "core/model_file.h"
+#include "core/saae_model.h"
+
+namespace saae {
+
+// Windows of normalised features, materialised: (N, T, D) row-major with one
+// activity and emotion label per window.
+struct WindowSet {
+  int T = 0, D = 0;
+  std::vector<float> x;
+  std::vector<int> activity, emotion;
+  int count() const { return static_cast<int>(activity.size()); }
+};
+
+struct TrainerOptions {
+  int epochs = 1;
+  std::uint64_t seed = 1;
+  int threads = 0;            // Eigen/OpenMP threads; 0 = default_threads() (leaves a core for the UI)
+  float lr = 1e-3f;           // autoencoder lr; discriminator and regulariser get lr/10 (the spec's ratio)
+  int snapshot_every = 10;    // steps between published snapshots
+  int save_every = 0;         // epochs between saves to save_path; 0 = only at the end
+  std::string save_path;      // empty: never save (the caller saves result())
+  // Everything the model file needs besides weights and training summary
+  // (normalisation, labels, skeleton, ...); `model` and `training` are ignored.
+  ModelBundle file_template;
+  // Test hook: called on each batch before the step, may modify x (B,T,D).
+  std::function<void(long step, std::vector<float>& x)> batch_hook;
+};
+
+enum class TrainerState { idle, running, paused, finished, stopped, failed };
+const char* trainer_state_name(TrainerState);
+
+struct StepRecord {
+  long step = 0;
+  int epoch = 0;
+  float L_rec = 0, L_D = 0, L_G = 0, disc_acc = 0;
+};
+
+struct EpochRecord {
+  int epoch = 0;  // 1-based: the epoch just completed
+  long step = 0;  // steps done at its end
+  float L_rec = 0, L_D = 0, L_G = 0, disc_acc = 0;  // means over the epoch's steps
+  float val_L_rec = -1;                               // -1 when there is no validation split
+};
+
+struct LossHistory {
+  std::vector<StepRecord> steps;
+  std::vector<EpochRecord> epochs;
+};
+
+struct TrainerSnapshot {
+  TrainerState state = TrainerState::idle;
+  long step = 0;
+  int epoch = 0;              // epochs completed
+  int epochs_total = 0;
+  long steps_per_epoch = 0;
+  double steps_per_second = 0;
+  float lr = 0;               // current autoencoder learning rate
+  int nan_recoveries = 0;
+  int save_failures = 0;
+  bool saved = false;         // the final model was written to save_path
+  LossHistory history;
+  SaaeModel model;            // a copy of the weights at `step`
+  std::string message;        // the latest event ("NaN at step 12: ...", "saved ...", errors)
+  std::vector<std::string> events;  // every event in order
+};
+
+class Trainer {
+ public:
+  // Throws saae::Error if the data does not fit the model (T, D, labels).
+  Trainer(SaaeModel model, WindowSet train, WindowSet val, TrainerOptions options);
+  ~Trainer();  // stops and joins
+  Trainer(const Trainer&) = delete;
+  Trainer& operator=(const Trainer&) = delete;
+
+  void start();
+  void pause();
+  void resume();
+  void stop();
+  void set_lr(float lr);
+  // Waits for the thread to end (after the last epoch or a stop).
+  void join();
+
+  std::shared_ptr<const TrainerSnapshot> latest() const;
+  TrainerState state() const { return state_.load(); }
+  long step() const { return step_.load(); }
+  int epoch() const { return epoch_.load(); }
+  double steps_per_second() const { return steps_per_second_.load(); }
+
+  // The finished model file (weights, Gaussian, PCA, summary). Only valid
+  // after join(); throws saae::Error before.
+  ModelBundle result() const;
+
+ private:
+  enum class Command { pause, resume, stop, set_lr };
+  struct Queued {
+    Command command;
+    float value = 0;
+  };
+  struct Run;  // the thread's own state (model, optimisers, buffers)
+
+  void run();
+  void publish(Run& r, TrainerState s, const std::string& message);
+  bool drain_commands(Run& r);  // false when a stop was asked
+
+  SaaeModel initial_model_;
+  WindowSet train_, val_;
+  TrainerOptions options_;
+
+  std::thread thread_;
+  mutable std::mutex queue_mutex_;
+  std::condition_variable queue_cv_;
+  std::deque<Queued> queue_;
+
+  mutable std::mutex snapshot_mutex_;
+  std::shared_ptr<const TrainerSnapshot> snapshot_;
+
+  std::atomic<TrainerState> state_{TrainerState::idle};
+  std::atomic<long> step_{0};
+  std::atomic<int> epoch_{0};
+  std::atomic<double> steps_per_second_{0};
+
+  ModelBundle result_;  // written by the thread before it ends, read after join
+  bool have_result_ = false;
+};
+
+// Encodes windows in batches into codes (N, Z) row-major.
+std::vector<float> encode_windows(const SaaeModel& model, const WindowSet& windows);
+// Principal axes of codes (N, Z), N >= 1; all Z axes.
+LatentPca fit_latent_pca(const float* codes, int N, int Z);
+// The loss history as CSV (one row per step, epoch rows with val_L_rec).
+std::string loss_history_csv(const LossHistory& history);
+
+}  // namespace saae

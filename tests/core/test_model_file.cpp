@@ -1,0 +1,192 @@
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <string>
+
+#include "core/atomic_file.h"
+#include "core/error.h"
+#include "core/model_file.h"
+#include "core/safetensors.h"
+#include "test_paths.h"
+
+using namespace saae;
+
+namespace {
+
+Skeleton two_joints() {
+  Skeleton s;
+  s.joints.push_back({"Hips", -1, {0, 90, 0}, {Channel::Xposition, Channel::Yposition,
+                                              Channel::Zposition, Channel::Zrotation,
+                                              Channel::Xrotation, Channel::Yrotation}});
+  Joint spine{"Spine", 0, {0, 10, 0}, {Channel::Zrotation, Channel::Xrotation, Channel::Yrotation}};
+  spine.has_end_site = true;
+  spine.end_site = {0, 5, 1};
+  s.joints.push_back(spine);
+  return s;
+}
+
+ModelBundle tiny_bundle(ModelKind kind) {
+  ModelBundle b;
+  b.model = make_model(model_preset("tiny", kind, 12, 3, 2), 11);
+  for (int d = 0; d < 12; ++d) {
+    b.norm_mean.push_back(0.1f * d);
+    b.norm_std.push_back(1.0f + 0.5f * d);
+  }
+  const int Z = b.model.config.Z;
+  LatentGaussian g;
+  g.mean = Eigen::VectorXf::LinSpaced(Z, -1, 1);
+  g.chol = Eigen::MatrixXf::Identity(Z, Z) * 0.5f;
+  g.chol(3, 1) = 0.25f;  // off-diagonal: catches a transposed write
+  b.gaussian = g;
+  LatentPca p;
+  p.mean = Eigen::VectorXf::Constant(Z, 0.5f);
+  p.axes = Eigen::MatrixXf::Identity(Z, Z).topRows(3);
+  p.axes(0, 1) = 0.5f;
+  p.var = Eigen::Vector3f(3, 2, 1);
+  b.pca = p;
+  b.activities = {"walk", "run", "dance"};
+  b.emotions = {"happy", "sad"};
+  b.skeleton = two_joints();
+  b.frame_time = 1.0f / 60.0f;
+  b.feature_layout = R"({"rotation":"6d","root":4})";
+  b.training.epochs = 3;
+  b.training.steps = 42;
+  b.training.L_rec = 0.25f;
+  return b;
+}
+
+std::string load_error(const std::string& bytes) {
+  try {
+    parse_model_file(bytes, "m.safetensors");
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+}  // namespace
+
+TEST_CASE("model file round trip restores weights, statistics, labels and skeleton",
+          "[model_file]") {
+  const ModelBundle b = tiny_bundle(ModelKind::csaae);
+  const auto dir = test::scratch_dir("model_file_round_trip");
+  const std::string path = (dir / "m.safetensors").string();
+  save_model_file(path, b);
+  const ModelBundle r = load_model_file(path);
+  CHECK(r.model.config.kind == ModelKind::csaae);
+  CHECK(r.model.config.H == b.model.config.H);
+  CHECK(r.model.enc == b.model.enc);
+  CHECK(r.model.dec == b.model.dec);
+  CHECK(r.model.disc == b.model.disc);
+  CHECK(r.norm_mean == b.norm_mean);
+  CHECK(r.norm_std == b.norm_std);
+  REQUIRE(r.gaussian);
+  CHECK(r.gaussian->mean == b.gaussian->mean);
+  CHECK(r.gaussian->chol == b.gaussian->chol);
+  REQUIRE(r.pca);
+  CHECK(r.pca->axes == b.pca->axes);
+  CHECK(r.pca->var == b.pca->var);
+  CHECK(r.activities == b.activities);
+  CHECK(r.emotions == b.emotions);
+  REQUIRE(r.skeleton.joint_count() == 2);
+  CHECK(r.skeleton.joints[1].name == "Spine");
+  CHECK(r.skeleton.joints[1].parent == 0);
+  CHECK(r.skeleton.joints[1].has_end_site);
+  CHECK(r.skeleton.joints[1].end_site.z() == 1.0f);
+  CHECK(r.skeleton.rotation_order_name(0) == "ZXY");
+  CHECK(r.frame_time == b.frame_time);
+  CHECK(r.feature_layout == b.feature_layout);
+  CHECK(r.training.steps == 42);
+  CHECK(r.training.L_rec == 0.25f);
+
+  // The loaded model computes exactly what the saved one did.
+  const ModelConfig& cfg = b.model.config;
+  std::vector<float> z(static_cast<std::size_t>(2) * cfg.Z), c(2 * cfg.C(), 0.0f);
+  for (std::size_t i = 0; i < z.size(); ++i) z[i] = std::sin(0.7f * static_cast<float>(i));
+  c[0] = c[cfg.A] = c[cfg.C() + 1] = c[cfg.C() + cfg.A + 1] = 1;
+  std::vector<float> y1(static_cast<std::size_t>(2) * cfg.T * cfg.D), y2(y1.size());
+  Workspace ws;
+  decode(b.model, z.data(), c.data(), 2, cfg.T, y1.data(), ws);
+  decode(r.model, z.data(), c.data(), 2, cfg.T, y2.data(), ws);
+  CHECK(y1 == y2);
+}
+
+TEST_CASE("model file tensors carry the PyTorch peer's names and shapes", "[model_file]") {
+  const ModelBundle b = tiny_bundle(ModelKind::csaae);
+  const SafetensorsData st = parse_safetensors(model_file_bytes(b), "m", true);
+  const ModelConfig& cfg = b.model.config;
+  REQUIRE(st.tensors.count("enc.weight_ih_l0"));
+  CHECK(st.tensors.at("enc.weight_ih_l0").shape ==
+        std::vector<std::int64_t>{3 * cfg.H, cfg.D + cfg.C()});
+  CHECK(st.tensors.at("dec_y.bias").shape == std::vector<std::int64_t>{cfg.D});
+  CHECK(st.tensors.at("disc.4.weight").shape == std::vector<std::int64_t>{1, cfg.disc_width});
+  CHECK(st.tensors.at("norm.std").data == b.norm_std);
+  CHECK(st.metadata.at("model_kind") == "csaae");
+  CHECK(st.metadata.at("format") == "saae-model");
+}
+
+TEST_CASE("model file loading refuses truncated and bit-flipped files", "[model_file][damage]") {
+  const std::string bytes = model_file_bytes(tiny_bundle(ModelKind::saae));
+  std::uint64_t n = 0;
+  for (int i = 0; i < 8; ++i) n |= static_cast<std::uint64_t>(static_cast<unsigned char>(bytes[i])) << (8 * i);
+  const std::size_t data_start = 8 + n;
+  // Every cut in the first 64 bytes and around the header's end, and 64 cuts
+  // spread over the rest (each parse reads the whole file, so not every byte).
+  std::vector<std::size_t> cuts;
+  for (std::size_t len = 0; len < 64; ++len) cuts.push_back(len);
+  for (std::size_t len = data_start - 16; len < data_start + 16; ++len) cuts.push_back(len);
+  for (std::size_t k = 1; k <= 64; ++k) cuts.push_back(bytes.size() - 1 - (k - 1) * (bytes.size() / 64));
+  for (std::size_t len : cuts) {
+    INFO("truncated to " << len);
+    CHECK_THAT(load_error(bytes.substr(0, len)), Catch::Contains("m.safetensors"));
+  }
+  // Flips in the header (every 5th byte) and at 64 places in the data.
+  std::vector<std::size_t> flips;
+  for (std::size_t i = 0; i < data_start; i += 5) flips.push_back(i);
+  for (std::size_t k = 0; k < 64; ++k) flips.push_back(data_start + k * ((bytes.size() - data_start) / 64));
+  for (std::size_t i : flips) {
+    std::string damaged = bytes;
+    damaged[i] = static_cast<char>(damaged[i] ^ 0x10);
+    INFO("flip at byte " << i);
+    CHECK_THAT(load_error(damaged), Catch::Contains("m.safetensors"));
+  }
+  CHECK(load_error(bytes).empty());
+}
+
+TEST_CASE("model file loading refuses foreign and inconsistent safetensors", "[model_file][damage]") {
+  SafetensorsData foreign;
+  foreign.tensors["weight"] = {{2}, {1.0f, 2.0f}};
+  CHECK_THAT(load_error(safetensors_to_bytes(foreign)),
+             Catch::Contains("not a SAAE model: missing metadata key format"));
+
+  SafetensorsData st = parse_safetensors(model_file_bytes(tiny_bundle(ModelKind::saae)), "m");
+  SafetensorsData no_kind = st;
+  no_kind.metadata.erase("model_kind");
+  CHECK_THAT(load_error(safetensors_to_bytes(no_kind)),
+             Catch::Contains("not a SAAE model: missing metadata key model_kind"));
+
+  // A config that disagrees with the weights (H doubled) is caught by shape.
+  SafetensorsData wrong_h = st;
+  ModelConfig cfg = tiny_bundle(ModelKind::saae).model.config;
+  std::string config = wrong_h.metadata["config"];
+  const std::string h = "\"H\":" + std::to_string(cfg.H);
+  REQUIRE(config.find(h) != std::string::npos);
+  config.replace(config.find(h), h.size(), "\"H\":" + std::to_string(2 * cfg.H));
+  wrong_h.metadata["config"] = config;
+  CHECK(!load_error(safetensors_to_bytes(wrong_h)).empty());
+
+  SafetensorsData extra = st;
+  extra.tensors["mystery"] = {{1}, {0.0f}};
+  CHECK_THAT(load_error(safetensors_to_bytes(extra)), Catch::Contains("unknown tensor mystery"));
+
+  SafetensorsData bad_std = st;
+  bad_std.tensors["norm.std"].data[3] = 0.0f;
+  CHECK_THAT(load_error(safetensors_to_bytes(bad_std)), Catch::Contains("norm.std"));
+
+  SafetensorsData v2 = st;
+  v2.metadata["format_version"] = "2";
+  CHECK_THAT(load_error(safetensors_to_bytes(v2)), Catch::Contains("format version 2"));
+
+  CHECK_THROWS_WITH(load_model_file("/nonexistent/model.safetensors"),
+                    Catch::Contains("/nonexistent/model.safetensors"));
+}

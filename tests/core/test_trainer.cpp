@@ -1,0 +1,285 @@
+#include <catch2/catch.hpp>
+
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <limits>
+#include <thread>
+#include <unistd.h>
+
+#include "core/atomic_file.h"
+#include "core/error.h"
+#include "core/model_file.h"
+#include "core/trainer.h"
+#include "test_paths.h"
+
+using namespace saae;
+using namespace std::chrono_literals;
+
+namespace {
+
+// N windows of smooth sinusoids whose frequency depends on the labels, so the
+// autoencoder has something learnable.
+WindowSet synthetic_windows(int N, int T, int D, int A, int E, int seed) {
+  WindowSet w;
+  w.T = T;
+  w.D = D;
+  for (int i = 0; i < N; ++i) {
+    const int a = (i + seed) % A, e = (i / A + seed) % E;
+    w.activity.push_back(a);
+    w.emotion.push_back(e);
+    for (int t = 0; t < T; ++t)
+      for (int d = 0; d < D; ++d)
+        w.x.push_back(std::sin(0.2f * (a + 1) * t + 0.5f * d + 0.3f * e + 0.1f * i));
+  }
+  return w;
+}
+
+struct Setup {
+  SaaeModel model;
+  WindowSet train, val;
+};
+
+Setup tiny_setup(ModelKind kind, int N = 40) {
+  const ModelConfig cfg = model_preset("tiny", kind, 12, 3, 2);
+  return {make_model(cfg, 5), synthetic_windows(N, cfg.T, 12, 3, 2, 0),
+          synthetic_windows(12, cfg.T, 12, 3, 2, 1)};
+}
+
+TrainerOptions tiny_options(int epochs) {
+  TrainerOptions o;
+  o.epochs = epochs;
+  o.seed = 3;
+  o.threads = 1;
+  o.snapshot_every = 2;
+  o.file_template.norm_mean.assign(12, 0.0f);
+  o.file_template.norm_std.assign(12, 1.0f);
+  o.file_template.activities = {"a0", "a1", "a2"};
+  o.file_template.emotions = {"e0", "e1"};
+  return o;
+}
+
+template <class F>
+bool wait_until(F done, std::chrono::milliseconds limit = 20s) {
+  const auto end = std::chrono::steady_clock::now() + limit;
+  while (!done()) {
+    if (std::chrono::steady_clock::now() > end) return false;
+    std::this_thread::sleep_for(1ms);
+  }
+  return true;
+}
+
+bool all_finite(const SaaeModel& m) {
+  for (const auto* v : {&m.enc, &m.dec, &m.disc})
+    for (float f : *v)
+      if (!std::isfinite(f)) return false;
+  return true;
+}
+
+}  // namespace
+
+TEST_CASE("trainer start, pause, resume and stop leave a consistent trainer", "[trainer]") {
+  Setup s = tiny_setup(ModelKind::saae);
+  Trainer t(s.model, s.train, s.val, tiny_options(100000));
+  CHECK(t.state() == TrainerState::idle);
+  t.start();
+  REQUIRE(wait_until([&] { return t.step() >= 5; }));
+  t.pause();
+  REQUIRE(wait_until([&] { return t.state() == TrainerState::paused; }));
+  const long paused_at = t.step();
+  std::this_thread::sleep_for(50ms);
+  CHECK(t.step() == paused_at);  // no step while paused
+  auto snap = t.latest();
+  CHECK(snap->state == TrainerState::paused);
+  CHECK(snap->step == paused_at);
+  CHECK(static_cast<long>(snap->history.steps.size()) == paused_at);
+
+  t.set_lr(5e-4f);
+  t.resume();
+  REQUIRE(wait_until([&] { return t.step() >= paused_at + 5; }));
+  t.stop();
+  t.join();
+  CHECK(t.state() == TrainerState::stopped);
+  snap = t.latest();
+  CHECK(snap->state == TrainerState::stopped);
+  CHECK(snap->step == t.step());
+  CHECK(static_cast<long>(snap->history.steps.size()) == snap->step);
+  for (std::size_t i = 0; i < snap->history.steps.size(); ++i)
+    CHECK(snap->history.steps[i].step == static_cast<long>(i) + 1);
+  CHECK(snap->lr == 5e-4f);
+  CHECK(snap->model.enc.size() == encoder_size(s.model.config));
+  // The weights moved from their initial values, and the result holds them.
+  CHECK(snap->model.enc != s.model.enc);
+  const ModelBundle b = t.result();
+  CHECK(b.model.enc == snap->model.enc);
+  CHECK(b.training.steps == snap->step);
+  REQUIRE(b.pca);
+  CHECK(b.pca->axes.rows() == s.model.config.Z);
+}
+
+TEST_CASE("trainer snapshots are readable concurrently while it trains", "[trainer]") {
+  Setup s = tiny_setup(ModelKind::csaae);
+  Trainer t(s.model, s.train, s.val, tiny_options(30));
+  std::atomic<bool> done{false};
+  std::atomic<int> reads{0}, bad{0};
+  // Two readers hammer latest() as a UI would, each checking that what it
+  // sees is internally consistent and never goes backwards.
+  auto reader = [&] {
+    long last = -1;
+    while (!done) {
+      auto snap = t.latest();
+      if (static_cast<long>(snap->history.steps.size()) != snap->step) ++bad;
+      if (snap->step < last) ++bad;
+      if (snap->model.dec.size() != decoder_size(s.model.config)) ++bad;
+      if (!snap->history.epochs.empty() && snap->history.epochs.back().step > snap->step) ++bad;
+      last = snap->step;
+      ++reads;
+    }
+  };
+  std::thread r1(reader), r2(reader);
+  t.start();
+  t.join();
+  done = true;
+  r1.join();
+  r2.join();
+  CHECK(bad == 0);
+  CHECK(reads > 10);
+  auto snap = t.latest();
+  CHECK(snap->state == TrainerState::finished);
+  CHECK(snap->epoch == 30);
+  CHECK(snap->step == 30 * (40 / s.model.config.B));
+  CHECK(snap->history.epochs.size() == 30);
+  CHECK(snap->history.epochs.back().val_L_rec > 0);
+  // Training on a learnable signal lowers the reconstruction loss.
+  CHECK(snap->history.epochs.back().L_rec < snap->history.epochs.front().L_rec);
+}
+
+TEST_CASE("trainer discards a NaN step, restores the weights and halves the lr", "[trainer]") {
+  Setup s = tiny_setup(ModelKind::saae);
+  TrainerOptions o = tiny_options(4);
+  bool injected = false;
+  o.batch_hook = [&](long step, std::vector<float>& x) {
+    if (step == 7 && !injected) {
+      injected = true;
+      x[5] = std::numeric_limits<float>::quiet_NaN();
+    }
+  };
+  // The clean run with the same seed gives the reference for the steps
+  // before the injection.
+  TrainerOptions clean_o = tiny_options(4);
+  Trainer clean(s.model, s.train, s.val, clean_o);
+  clean.start();
+  clean.join();
+  Trainer t(s.model, s.train, s.val, o);
+  t.start();
+  t.join();
+  auto snap = t.latest();
+  CHECK(injected);
+  CHECK(snap->state == TrainerState::finished);
+  CHECK(snap->nan_recoveries == 1);
+  CHECK(snap->lr == Approx(0.5e-3f));
+  CHECK_THAT(snap->events.front(), Catch::Contains("non-finite loss at step 8"));
+  CHECK_THAT(snap->events.front(), Catch::Contains("halved"));
+  // One step of the 4 epochs was discarded.
+  const long per_epoch = 40 / s.model.config.B;
+  CHECK(snap->step == 4 * per_epoch - 1);
+  CHECK(all_finite(snap->model));
+  const auto& h = snap->history.steps;
+  const auto& ref = clean.latest()->history.steps;
+  for (int i = 0; i < 7; ++i) CHECK(h[i].L_rec == ref[i].L_rec);
+  for (const auto& rec : h) CHECK(std::isfinite(rec.L_rec));
+  CHECK(all_finite(t.result().model));
+}
+
+TEST_CASE("trainer reports a failed save, keeps training and leaves the old file intact",
+          "[trainer]") {
+  Setup s = tiny_setup(ModelKind::seq2seq);
+  const auto dir = test::scratch_dir("trainer_save_failure");
+  const std::string path = (dir / "model.safetensors").string();
+  TrainerOptions o = tiny_options(2);
+  o.save_path = path;
+  {
+    Trainer first(s.model, s.train, s.val, o);
+    first.start();
+    first.join();
+    REQUIRE(first.latest()->save_failures == 0);
+    REQUIRE(first.latest()->saved);
+  }
+  const std::string previous = read_file(path);
+  REQUIRE(load_model_file(path).gaussian);  // Seq2Seq files carry their Gaussian
+
+  // A read-only folder. Root ignores permissions, so the temporary file that
+  // write_file_atomic would create is also blocked by a directory of its name.
+  std::filesystem::permissions(dir, std::filesystem::perms::owner_read |
+                                        std::filesystem::perms::owner_exec);
+  std::error_code ec;
+  std::filesystem::create_directory(path + ".tmp." + std::to_string(::getpid()), ec);
+  o.epochs = 3;
+  o.save_every = 1;
+  Trainer second(s.model, s.train, s.val, o);
+  second.start();
+  second.join();
+  auto snap = second.latest();
+  std::filesystem::permissions(dir, std::filesystem::perms::owner_all);
+  CHECK(snap->state == TrainerState::finished);
+  CHECK(snap->epoch == 3);              // training went on after the failures
+  CHECK(snap->save_failures == 3);      // epochs 1 and 2, and the final save
+  CHECK(!snap->saved);
+  CHECK_THAT(snap->message, Catch::Contains("save failed"));
+  CHECK_THAT(snap->message, Catch::Contains(path));
+  CHECK(read_file(path) == previous);   // the previous model is intact
+}
+
+TEST_CASE("trainer fits the Seq2Seq Gaussian and ordered PCA axes of the codes", "[trainer]") {
+  Setup s = tiny_setup(ModelKind::seq2seq);
+  Trainer t(s.model, s.train, s.val, tiny_options(2));
+  t.start();
+  t.join();
+  const ModelBundle b = t.result();
+  REQUIRE(b.gaussian);
+  REQUIRE(b.pca);
+  const std::vector<float> codes = encode_windows(b.model, s.train);
+  const int Z = b.model.config.Z, N = s.train.count();
+  Eigen::VectorXf mean = Eigen::VectorXf::Zero(Z);
+  for (int i = 0; i < N; ++i) mean += Eigen::Map<const Eigen::VectorXf>(codes.data() + i * Z, Z);
+  mean /= static_cast<float>(N);
+  CHECK((b.gaussian->mean - mean).norm() < 1e-4f);
+  CHECK((b.pca->mean - mean).norm() < 1e-4f);
+  const Eigen::MatrixXf gram = b.pca->axes * b.pca->axes.transpose();
+  CHECK((gram - Eigen::MatrixXf::Identity(Z, Z)).norm() < 1e-4f);
+  for (int k = 1; k < Z; ++k) CHECK(b.pca->var(k - 1) >= b.pca->var(k));
+  // The variance along the first axis is the variance of the projections.
+  double v = 0;
+  for (int i = 0; i < N; ++i) {
+    const float p = b.pca->axes.row(0).dot(Eigen::Map<const Eigen::VectorXf>(codes.data() + i * Z, Z) - mean);
+    v += p * p;
+  }
+  CHECK(v / (N - 1) == Approx(b.pca->var(0)).epsilon(1e-3));
+}
+
+TEST_CASE("trainer refuses data that does not fit the model", "[trainer]") {
+  Setup s = tiny_setup(ModelKind::csaae);
+  WindowSet wrong = synthetic_windows(10, s.model.config.T, 11, 3, 2, 0);
+  CHECK_THROWS_WITH(Trainer(s.model, wrong, s.val, tiny_options(1)), Catch::Contains("the model wants"));
+  WindowSet bad_label = s.train;
+  bad_label.emotion[4] = 7;
+  CHECK_THROWS_WITH(Trainer(s.model, bad_label, s.val, tiny_options(1)),
+                    Catch::Contains("outside the model's classes"));
+  CHECK_THROWS_WITH(Trainer(s.model, WindowSet{}, s.val, tiny_options(1)),
+                    Catch::Contains("no training windows"));
+}
+
+TEST_CASE("loss history CSV has one row per step and per epoch", "[trainer]") {
+  LossHistory h;
+  h.steps = {{1, 1, 0.5f, 1.0f, 0.7f, 0.5f}, {2, 1, 0.25f, 1.1f, 0.6f, 0.75f},
+             {3, 2, 0.125f, 1.2f, 0.5f, 1.0f}};
+  h.epochs = {{1, 2, 0.375f, 1.05f, 0.65f, 0.625f, 0.4f}, {2, 3, 0.125f, 1.2f, 0.5f, 1.0f, 0.3f}};
+  CHECK(loss_history_csv(h) ==
+        "kind,epoch,step,L_rec,L_D,L_G,disc_acc,val_L_rec\n"
+        "step,1,1,0.5,1,0.699999988,0.5,\n"
+        "step,1,2,0.25,1.10000002,0.600000024,0.75,\n"
+        "epoch,1,2,0.375,1.04999995,0.649999976,0.625,0.400000006\n"
+        "step,2,3,0.125,1.20000005,0.5,1,\n"
+        "epoch,2,3,0.125,1.20000005,0.5,1,0.300000012\n");
+}
