@@ -7,9 +7,13 @@ namespace saae::app {
 // Function-local constant tables: no registration through static
 // initialisers, so the order here is the order `saae --help` lists.
 std::span<const Command> commands() {
-  static constexpr std::array<Command, 3> table{{
+  static constexpr std::array<Command, 7> table{{
       {"info", "Describe a BVH file (joints, frames, rate; --json)", cmd_info},
       {"convert", "Convert a BVH file to the conventional layout (--fps resamples)", cmd_convert},
+      {"train", "Train a model on a dataset folder or the demo corpus (--out MODEL.safetensors)", cmd_train},
+      {"generate", "Generate a BVH clip for an activity and emotion from a model", cmd_generate},
+      {"restyle", "Restyle a BVH clip to another emotion or activity with a model", cmd_restyle},
+      {"encode", "Print the latent codes of a BVH clip (one per window; --json)", cmd_encode},
       {"bench", "Benchmarks (saae bench --help lists them)", cmd_bench},
   }};
   return table;

@@ -29,6 +29,10 @@ std::span<const Command> benchmarks();
 int cmd_bench(int argc, char** argv);
 int cmd_info(int argc, char** argv);
 int cmd_convert(int argc, char** argv);
+int cmd_train(int argc, char** argv);
+int cmd_generate(int argc, char** argv);
+int cmd_restyle(int argc, char** argv);
+int cmd_encode(int argc, char** argv);
 // Benchmarks (rows of benchmarks()).
 int cmd_bench_io(int argc, char** argv);
 

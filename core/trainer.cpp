@@ -63,7 +63,7 @@ void check_windows(const WindowSet& w, const ModelConfig& cfg, const char* what)
 // updated weights are too (a finite loss with an infinite gradient would
 // otherwise poison the "good" copy).
 bool finite(const StepLosses& l, const SaaeModel& m) {
-  auto all = [](const std::vector<float>& v) {
+  auto all = [](const auto& v) {
     return Eigen::Map<const Eigen::ArrayXf>(v.data(), static_cast<Eigen::Index>(v.size())).allFinite();
   };
   return std::isfinite(l.L_rec) && std::isfinite(l.L_D) && std::isfinite(l.L_G) &&

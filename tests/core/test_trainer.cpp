@@ -155,6 +155,30 @@ TEST_CASE("trainer snapshots are readable concurrently while it trains", "[train
   CHECK(snap->history.epochs.back().L_rec < snap->history.epochs.front().L_rec);
 }
 
+TEST_CASE("trainer runs are deterministic given a seed and one thread", "[trainer]") {
+  auto run = [](std::uint64_t seed) {
+    Setup s = tiny_setup(ModelKind::saae);
+    TrainerOptions o = tiny_options(3);
+    o.seed = seed;
+    Trainer t(s.model, s.train, s.val, o);
+    t.start();
+    t.join();
+    return t.latest()->history;
+  };
+  const LossHistory a = run(9), b = run(9), c = run(10);
+  REQUIRE(a.steps.size() == b.steps.size());
+  REQUIRE(a.steps.size() == c.steps.size());
+  bool differs = false;
+  for (std::size_t i = 0; i < a.steps.size(); ++i) {
+    CHECK(a.steps[i].L_rec == b.steps[i].L_rec);
+    CHECK(a.steps[i].L_D == b.steps[i].L_D);
+    CHECK(a.steps[i].L_G == b.steps[i].L_G);
+    differs = differs || a.steps[i].L_rec != c.steps[i].L_rec || a.steps[i].L_D != c.steps[i].L_D;
+  }
+  CHECK(a.epochs.back().val_L_rec == b.epochs.back().val_L_rec);
+  CHECK(differs);  // another seed shuffles and samples differently
+}
+
 TEST_CASE("trainer discards a NaN step, restores the weights and halves the lr", "[trainer]") {
   Setup s = tiny_setup(ModelKind::saae);
   TrainerOptions o = tiny_options(4);

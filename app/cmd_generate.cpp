@@ -1,0 +1,91 @@
+// saae generate MODEL: synthesises a BVH clip of any length for a label pair,
+// from a seed or from a given latent code.
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <random>
+#include <sstream>
+#include <string>
+
+#include "app/commands.h"
+#include "app/model_args.h"
+#include "core/bvh.h"
+#include "core/error.h"
+#include "core/synthesis.h"
+#include "core/training_data.h"
+
+namespace saae::app {
+
+namespace {
+
+std::vector<float> parse_code(const std::string& text, int Z) {
+  std::vector<float> z;
+  std::stringstream ss(text);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    std::size_t used = 0;
+    float v = 0;
+    try {
+      v = std::stof(item, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used == 0 || used != item.size() || !std::isfinite(v))
+      throw Error("--z: '" + item + "' is not a number");
+    z.push_back(v);
+  }
+  if (static_cast<int>(z.size()) != Z)
+    throw Error("--z has " + std::to_string(z.size()) + " values; the model's codes have Z = " +
+                std::to_string(Z));
+  return z;
+}
+
+}  // namespace
+
+int cmd_generate(int argc, char** argv) {
+  CLI::App cli{"Generate a BVH clip from a trained model. Clips longer than the model's window "
+               "are stitched from overlapping windows with cross-fades."};
+  cli.name("saae generate");
+  std::string model_path, activity, emotion, z_text, out;
+  std::uint64_t seed = 1;
+  int frames = 0;
+  cli.add_option("MODEL", model_path, "Model file (.safetensors)")->required();
+  cli.add_option("--activity", activity, "Activity label (conditional models)");
+  cli.add_option("--emotion", emotion, "Emotion / style label (conditional models)");
+  auto* seed_opt = cli.add_option("--seed", seed, "Seed of the latent path");
+  cli.add_option("--z", z_text, "A latent code v1,v2,...,vZ used for every window")->excludes(seed_opt);
+  cli.add_option("--frames", frames, "Frames to generate (default: the model's window)")
+      ->check(CLI::PositiveNumber);
+  cli.add_option("-o,--out", out, "BVH file to write")->required();
+  try {
+    cli.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return cli.exit(e) == 0 ? 0 : 2;
+  }
+  const auto bundle = load_model_or_report("generate", model_path);
+  if (!bundle) return 1;
+  try {
+    const ModelConfig& cfg = bundle->model.config;
+    const int a = label_index("generate", *bundle, activity, true, true);
+    const int e = label_index("generate", *bundle, emotion, false, true);
+    if (frames == 0) frames = cfg.T;
+    std::vector<float> codes;
+    if (!z_text.empty()) {
+      codes = parse_code(z_text, cfg.Z);
+    } else {
+      std::mt19937_64 rng(seed);
+      codes = latent_path(*bundle, rng, a, e, window_count(*bundle, frames));
+    }
+    const FeatureMatrix x = decode_frames(*bundle, codes, a, e, frames);
+    const Motion m = features_to_clip(*bundle, x, model_rig(*bundle, model_path));
+    for (const auto& w : save_bvh(out, m))
+      std::fprintf(stderr, "saae generate: warning: %s\n", w.c_str());
+    std::fprintf(stderr, "saae generate: wrote %s (%d frames at %.3g fps)\n", out.c_str(), m.frames,
+                 m.fps());
+    return 0;
+  } catch (const Error& err) {
+    std::fprintf(stderr, "saae generate: error: %s\n", err.what());
+    return 1;
+  }
+}
+
+}  // namespace saae::app

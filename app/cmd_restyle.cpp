@@ -1,0 +1,74 @@
+// saae restyle MODEL IN.bvh: re-synthesises a real clip with other labels
+// (e.g. the same walk, sad instead of happy): encode its windows with the
+// source labels, decode them with the target labels, stitch.
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <string>
+
+#include "app/commands.h"
+#include "app/model_args.h"
+#include "core/bvh.h"
+#include "core/error.h"
+#include "core/synthesis.h"
+#include "core/training_data.h"
+
+namespace saae::app {
+
+int cmd_restyle(int argc, char** argv) {
+  CLI::App cli{"Restyle a BVH clip with a trained model: encode it with its own labels "
+               "(--from-activity, --from-emotion) and decode it with new ones."};
+  cli.name("saae restyle");
+  std::string model_path, in, out, activity, emotion, from_activity, from_emotion;
+  cli.add_option("MODEL", model_path, "Model file (.safetensors)")->required();
+  cli.add_option("IN", in, "BVH clip with the model's skeleton")->required();
+  cli.add_option("--emotion", emotion, "Target emotion / style")->required();
+  cli.add_option("--activity", activity, "Target activity (default: the clip's own)");
+  cli.add_option("--from-emotion", from_emotion, "The clip's emotion (required)")->required();
+  cli.add_option("--from-activity", from_activity, "The clip's activity (required)")->required();
+  cli.add_option("-o,--out", out, "BVH file to write")->required();
+  try {
+    cli.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return cli.exit(e) == 0 ? 0 : 2;
+  }
+  const auto bundle = load_model_or_report("restyle", model_path);
+  if (!bundle) return 1;
+  try {
+    const ModelConfig& cfg = bundle->model.config;
+    if (cfg.kind != ModelKind::csaae && cfg.prior != PriorKind::mixture)
+      throw Error(model_path + ": a " + std::string(model_kind_name(cfg.kind)) +
+                  " model with a Gaussian prior does not know labels; restyle needs a csaae model "
+                  "or one trained with --prior mixture");
+    const int fa = find_label(bundle->activities, from_activity, "activity");
+    const int fe = find_label(bundle->emotions, from_emotion, "emotion");
+    const int ta = activity.empty() ? fa : find_label(bundle->activities, activity, "activity");
+    const int te = find_label(bundle->emotions, emotion, "emotion");
+    const BvhReadResult clip = load_bvh(in);
+    for (const auto& w : clip.warnings) std::fprintf(stderr, "saae restyle: warning: %s\n", w.c_str());
+    if (std::abs(clip.motion.frame_time - bundle->frame_time) > 1e-4f * bundle->frame_time)
+      std::fprintf(stderr,
+                   "saae restyle: note: %s runs at %.3g fps, the model was trained at %.3g fps "
+                   "(resample it with saae convert --fps for best results)\n",
+                   in.c_str(), clip.motion.fps(), 1.0f / bundle->frame_time);
+    const FeatureMatrix x = clip_features(*bundle, clip.motion, in, true);
+    const FeatureMatrix y = restyle_frames(*bundle, x, fa, fe, ta, te);
+    // The clip's own bone lengths, start position and heading.
+    const FeatureRig base = model_rig(*bundle, model_path);
+    FeatureRig rig = make_feature_rig(clip.motion, base.layout.trajectory_joint);
+    rig.frame_time = clip.motion.frame_time;
+    Motion m = features_to_clip(*bundle, y, rig,
+                                trajectory_start(clip.motion, base.layout.trajectory_joint));
+    m.frame_time = clip.motion.frame_time;
+    for (const auto& w : save_bvh(out, m))
+      std::fprintf(stderr, "saae restyle: warning: %s\n", w.c_str());
+    std::fprintf(stderr, "saae restyle: wrote %s (%d frames, %s/%s -> %s/%s)\n", out.c_str(),
+                 m.frames, bundle->activities[fa].c_str(), bundle->emotions[fe].c_str(),
+                 bundle->activities[ta].c_str(), bundle->emotions[te].c_str());
+    return 0;
+  } catch (const Error& err) {
+    std::fprintf(stderr, "saae restyle: error: %s\n", err.what());
+    return 1;
+  }
+}
+
+}  // namespace saae::app

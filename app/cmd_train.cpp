@@ -1,0 +1,151 @@
+// saae train: trains a model on a dataset folder or the demo corpus in the
+// background trainer, shows progress on stderr, and writes the model file
+// and its loss history (MODEL.csv) beside it.
+#include <CLI/CLI.hpp>
+#include <chrono>
+#include <cstdio>
+#include <string>
+#include <thread>
+#include <unistd.h>
+
+#include "app/commands.h"
+#include "app/model_args.h"
+#include "core/atomic_file.h"
+#include "core/dataset.h"
+#include "core/error.h"
+#include "core/trainer.h"
+#include "core/training_data.h"
+
+namespace saae::app {
+
+namespace {
+
+std::string clock_text(double seconds) {
+  if (!(seconds >= 0) || seconds > 1e7) return "--:--";
+  const long s = static_cast<long>(seconds + 0.5);
+  char buf[32];
+  if (s >= 3600) std::snprintf(buf, sizeof buf, "%ld:%02ld:%02ld", s / 3600, s / 60 % 60, s % 60);
+  else std::snprintf(buf, sizeof buf, "%ld:%02ld", s / 60, s % 60);
+  return buf;
+}
+
+void print_progress(const TrainerSnapshot& s, bool tty) {
+  const long total = s.steps_per_epoch * s.epochs_total;
+  const StepRecord last = s.history.steps.empty() ? StepRecord{} : s.history.steps.back();
+  const double eta = s.steps_per_second > 0 ? (total - s.step) / s.steps_per_second : -1;
+  char line[256];
+  std::snprintf(line, sizeof line,
+                "epoch %d/%d  step %ld/%ld  L_rec %.4f  L_D %.4f  L_G %.4f  acc %.2f  %.1f steps/s  ETA %s",
+                std::min(s.epoch + 1, s.epochs_total), s.epochs_total, s.step, total, last.L_rec,
+                last.L_D, last.L_G, last.disc_acc, s.steps_per_second, clock_text(eta).c_str());
+  if (tty) std::fprintf(stderr, "\r%s\033[K", line);
+  else std::fprintf(stderr, "%s\n", line);
+}
+
+}  // namespace
+
+int cmd_train(int argc, char** argv) {
+  CLI::App cli{"Train a model on labelled mocap (a dataset folder, or \"demo\" for the built-in "
+               "corpus). Writes MODEL.safetensors and its loss history MODEL.csv."};
+  cli.name("saae train");
+  std::string data, kind_name = "saae", out, config = "default", prior = "gaussian";
+  int epochs = 10, threads = 0, save_every = 0;
+  std::uint64_t seed = 1;
+  float lr = 1e-3f, fps = 0;
+  cli.add_option("--data", data, "Dataset folder, or demo")->required();
+  cli.add_option("--model", kind_name, "seq2seq, saae or csaae")
+      ->check(CLI::IsMember({"seq2seq", "saae", "csaae"}));
+  cli.add_option("--out,-o", out, "Model file to write (MODEL.safetensors)")->required();
+  cli.add_option("--config", config, "Network sizes: default or tiny")
+      ->check(CLI::IsMember({"default", "tiny", "bench"}));
+  cli.add_option("--epochs", epochs, "Passes over the training windows")->check(CLI::PositiveNumber);
+  cli.add_option("--threads", threads, "Compute threads (0: all cores but one)")->check(CLI::NonNegativeNumber);
+  cli.add_option("--seed", seed, "Seed of the split, initial weights, batch order and prior samples");
+  cli.add_option("--save-every", save_every, "Also save every N epochs (0: only at the end)")
+      ->check(CLI::NonNegativeNumber);
+  cli.add_option("--lr", lr, "Autoencoder learning rate (adversarial ones are lr/10)")
+      ->check(CLI::PositiveNumber);
+  cli.add_option("--prior", prior, "Latent prior: gaussian or mixture (one mode per label pair)")
+      ->check(CLI::IsMember({"gaussian", "mixture"}));
+  cli.add_option("--fps", fps, "Resample clips to this frame rate (0: keep)")->check(CLI::NonNegativeNumber);
+  try {
+    cli.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return cli.exit(e) == 0 ? 0 : 2;
+  }
+
+  try {
+    DatasetOptions dopt;
+    dopt.fps = fps;
+    dopt.threads = threads;
+    const Dataset dataset = load_dataset_or_demo(data, dopt);
+    const ModelKind kind = parse_model_kind(kind_name);
+    ModelConfig cfg = model_preset(config, kind, dataset.dim(),
+                                   static_cast<int>(dataset.activities.size()),
+                                   static_cast<int>(dataset.emotions.size()));
+    cfg.prior = prior == "mixture" ? PriorKind::mixture : PriorKind::gaussian;
+    if (kind == ModelKind::seq2seq && cfg.prior == PriorKind::mixture)
+      throw Error("--prior mixture needs an adversarial model (saae or csaae)");
+    const int stride = std::max(1, cfg.T / 4);
+    const TrainingData td = make_training_data(dataset, cfg.T, stride, seed);
+    std::fprintf(stderr,
+                 "saae train: %s: %zu clips (%zu train, %zu val), %d training windows of %d frames, "
+                 "D = %d, %zu activities, %zu emotions; model %s (%s)\n",
+                 dataset.source.c_str(), dataset.clips.size(), td.split.train.size(),
+                 td.split.val.size(), td.train.count(), cfg.T, cfg.D, dataset.activities.size(),
+                 dataset.emotions.size(), kind_name.c_str(), config.c_str());
+
+    TrainerOptions opt;
+    opt.epochs = epochs;
+    opt.seed = seed;
+    opt.threads = threads;
+    opt.lr = lr;
+    opt.save_every = save_every;
+    opt.save_path = out;
+    opt.snapshot_every = 5;
+    opt.file_template = model_file_template(dataset, td.stats);
+    Trainer trainer(make_model(cfg, seed), td.train, td.val, opt);
+    trainer.start();
+    const bool tty = ::isatty(2) != 0;
+    int printed_epoch = -1;
+    auto last_print = std::chrono::steady_clock::now();
+    std::size_t events_seen = 0;
+    for (;;) {
+      const TrainerState st = trainer.state();
+      const bool done = st == TrainerState::finished || st == TrainerState::stopped ||
+                        st == TrainerState::failed;
+      const auto snap = trainer.latest();
+      for (; events_seen < snap->events.size(); ++events_seen)
+        std::fprintf(stderr, "%ssaae train: %s\n", tty ? "\n" : "", snap->events[events_seen].c_str());
+      const auto now = std::chrono::steady_clock::now();
+      if (tty ? now - last_print > std::chrono::milliseconds(200) : snap->epoch != printed_epoch) {
+        print_progress(*snap, tty);
+        printed_epoch = snap->epoch;
+        last_print = now;
+      }
+      if (done) break;
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    }
+    trainer.join();
+    const auto snap = trainer.latest();
+    for (; events_seen < snap->events.size(); ++events_seen)
+      std::fprintf(stderr, "saae train: %s\n", snap->events[events_seen].c_str());
+    if (tty) std::fprintf(stderr, "\n");
+    if (snap->state == TrainerState::failed) return 1;
+    const std::string csv = csv_path_for(out);
+    write_file_atomic(csv, loss_history_csv(snap->history));
+    if (!snap->saved) {
+      std::fprintf(stderr, "saae train: error: the model was not saved to %s\n", out.c_str());
+      return 1;
+    }
+    const EpochRecord last = snap->history.epochs.empty() ? EpochRecord{} : snap->history.epochs.back();
+    std::fprintf(stderr, "saae train: wrote %s and %s (%ld steps, L_rec %.4f, val L_rec %.4f)\n",
+                 out.c_str(), csv.c_str(), snap->step, last.L_rec, last.val_L_rec);
+    return 0;
+  } catch (const Error& e) {
+    std::fprintf(stderr, "saae train: error: %s\n", e.what());
+    return 1;
+  }
+}
+
+}  // namespace saae::app

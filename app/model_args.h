@@ -1,0 +1,60 @@
+// app/model_args.h: what the commands that use a model share: loading the
+// model file with a clear message, looking labels up, and writing a clip.
+// Header-only: each helper is a few lines that the commands call once.
+#pragma once
+
+#include <cstdio>
+#include <optional>
+#include <string>
+
+#include "core/bvh.h"
+#include "core/error.h"
+#include "core/model_file.h"
+#include "core/synthesis.h"
+
+namespace saae::app {
+
+// Loads a model file, printing "saae CMD: error: ..." on failure.
+inline std::optional<ModelBundle> load_model_or_report(const char* cmd, const std::string& path) {
+  try {
+    return load_model_file(path);
+  } catch (const Error& e) {
+    std::fprintf(stderr, "saae %s: error: %s\n", cmd, e.what());
+    return std::nullopt;
+  }
+}
+
+// The label index for a conditional model, or 0 with a note for models that
+// ignore the labels. An empty value is allowed only when the model ignores
+// labels (or, with `fallback`, gives that index). Throws saae::Error.
+inline int label_index(const char* cmd, const ModelBundle& b, const std::string& value,
+                       bool activity, bool required) {
+  const std::vector<std::string>& names = activity ? b.activities : b.emotions;
+  const char* kind = activity ? "activity" : "emotion";
+  const ModelConfig& cfg = b.model.config;
+  const bool uses_labels =
+      cfg.kind == ModelKind::csaae || (cfg.kind == ModelKind::saae && cfg.prior == PriorKind::mixture);
+  if (!uses_labels) {
+    if (!value.empty())
+      std::fprintf(stderr, "saae %s: note: a %s model ignores the %s label\n", cmd,
+                   std::string(model_kind_name(cfg.kind)).c_str(), kind);
+    return 0;
+  }
+  if (value.empty()) {
+    if (required)
+      throw Error(std::string("this ") + std::string(model_kind_name(cfg.kind)) + " model needs --" +
+                  kind + " (one of its " + std::to_string(names.size()) + " " + kind + " labels)");
+    return 0;
+  }
+  return find_label(names, value, kind);
+}
+
+inline std::string csv_path_for(const std::string& model_path) {
+  const std::string ext = ".safetensors";
+  if (model_path.size() > ext.size() &&
+      model_path.compare(model_path.size() - ext.size(), ext.size(), ext) == 0)
+    return model_path.substr(0, model_path.size() - ext.size()) + ".csv";
+  return model_path + ".csv";
+}
+
+}  // namespace saae::app

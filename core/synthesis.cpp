@@ -1,0 +1,232 @@
+#include "core/synthesis.h"
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <numbers>
+
+#include "core/dataset.h"
+#include "core/error.h"
+#include "core/training_data.h"
+
+namespace saae {
+
+namespace {
+
+std::string lower(std::string s) {
+  for (auto& ch : s) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
+  return s;
+}
+
+// One-hot conditions (n, C) for one label pair; empty when C = 0.
+std::vector<float> conditions(const ModelConfig& cfg, int activity, int emotion, int n) {
+  const int C = cfg.C();
+  std::vector<float> c(static_cast<std::size_t>(n) * C, 0.0f);
+  if (C == 0) return c;
+  if (activity < 0 || activity >= cfg.A || emotion < 0 || emotion >= cfg.E)
+    throw Error("labels outside the model's classes");
+  for (int b = 0; b < n; ++b) {
+    c[static_cast<std::size_t>(b) * C + activity] = 1.0f;
+    c[static_cast<std::size_t>(b) * C + cfg.A + emotion] = 1.0f;
+  }
+  return c;
+}
+
+const float* or_null(const std::vector<float>& v) { return v.empty() ? nullptr : v.data(); }
+
+int mixture_mode(const ModelConfig& cfg, int activity, int emotion) {
+  return activity * std::max(cfg.E, 1) + emotion;
+}
+
+}  // namespace
+
+int find_label(const std::vector<std::string>& names, const std::string& value,
+               const std::string& kind) {
+  for (std::size_t i = 0; i < names.size(); ++i)
+    if (lower(names[i]) == lower(value)) return static_cast<int>(i);
+  std::string known;
+  for (const auto& n : names) known += (known.empty() ? "" : ", ") + n;
+  throw Error("unknown " + kind + " '" + value + "'; known " + kind + "s: " +
+              (known.empty() ? "(none)" : known));
+}
+
+int stitch_overlap(int T) { return T > 1 ? std::max(1, T / 4) : 0; }
+
+std::vector<int> window_starts(int frames, int T, int overlap) {
+  std::vector<int> starts{0};
+  if (frames <= T) return starts;
+  const int hop = std::max(1, T - overlap);
+  while (starts.back() + T < frames) starts.push_back(std::min(starts.back() + hop, frames - T));
+  return starts;
+}
+
+FeatureMatrix stitch_windows(const float* y, const std::vector<int>& starts, int T, int D,
+                             int frames) {
+  FeatureMatrix out = FeatureMatrix::Zero(frames, D);
+  Eigen::VectorXf weight = Eigen::VectorXf::Zero(frames);
+  const int n = static_cast<int>(starts.size());
+  for (int k = 0; k < n; ++k) {
+    const int ovl_prev = k > 0 ? std::max(0, starts[k - 1] + T - starts[k]) : 0;
+    const int ovl_next = k + 1 < n ? std::max(0, starts[k] + T - starts[k + 1]) : 0;
+    for (int t = 0; t < T; ++t) {
+      const int f = starts[k] + t;
+      if (f >= frames) break;
+      // Complementary linear ramps: in an overlap of O frames the weights of
+      // the two windows add up to one.
+      const float w = std::min({1.0f, static_cast<float>(t + 1) / static_cast<float>(ovl_prev + 1),
+                                static_cast<float>(T - t) / static_cast<float>(ovl_next + 1)});
+      out.row(f) += w * Eigen::Map<const Eigen::RowVectorXf>(
+                            y + (static_cast<std::size_t>(k) * T + t) * D, D);
+      weight(f) += w;
+    }
+  }
+  for (int f = 0; f < frames; ++f)
+    if (weight(f) > 0) out.row(f) /= weight(f);
+  return out;
+}
+
+int window_count(const ModelBundle& bundle, int frames) {
+  const int T = bundle.model.config.T;
+  return static_cast<int>(window_starts(frames, T, stitch_overlap(T)).size());
+}
+
+std::vector<float> latent_path(const ModelBundle& bundle, std::mt19937_64& rng, int activity,
+                               int emotion, int n) {
+  const ModelConfig& cfg = bundle.model.config;
+  const int Z = cfg.Z;
+  if (cfg.kind == ModelKind::seq2seq && !bundle.gaussian)
+    throw Error("this Seq2Seq model has no fitted latent Gaussian to sample from");
+  // A walk on great circles: anchors e_j ~ N(0, I), and code k is
+  // cos(phi) e_j + sin(phi) e_{j+1} with phi going from 0 to pi/2 over
+  // kSteps windows. Each code is again N(0, I) distributed (the two weights'
+  // squares add up to one) and consecutive codes are close.
+  constexpr int kSteps = 4;
+  std::normal_distribution<float> normal(0.0f, 1.0f);
+  const int anchors = n / kSteps + 2;
+  std::vector<Eigen::VectorXf> e(static_cast<std::size_t>(anchors));
+  for (auto& a : e) {
+    a.resize(Z);
+    for (int i = 0; i < Z; ++i) a(i) = normal(rng);
+  }
+  Eigen::VectorXf mean = Eigen::VectorXf::Zero(Z);
+  float scale = 1.0f;
+  if (cfg.kind != ModelKind::seq2seq && cfg.prior == PriorKind::mixture) {
+    mean = mixture_mode_mean(cfg, mixture_mode(cfg, activity, emotion));
+    scale = 0.5f;  // the mixture modes' standard deviation (core/saae_model.h)
+  }
+  std::vector<float> codes(static_cast<std::size_t>(n) * Z);
+  for (int k = 0; k < n; ++k) {
+    const int j = k / kSteps;
+    const float phi = static_cast<float>(k % kSteps) / kSteps * std::numbers::pi_v<float> / 2;
+    const Eigen::VectorXf eps = std::cos(phi) * e[j] + std::sin(phi) * e[j + 1];
+    Eigen::VectorXf z;
+    if (cfg.kind == ModelKind::seq2seq) z = bundle.gaussian->mean + bundle.gaussian->chol * eps;
+    else z = mean + scale * eps;
+    Eigen::Map<Eigen::VectorXf>(codes.data() + static_cast<std::size_t>(k) * Z, Z) = z;
+  }
+  return codes;
+}
+
+FeatureMatrix decode_frames(const ModelBundle& bundle, const std::vector<float>& codes,
+                            int activity, int emotion, int frames) {
+  const ModelConfig& cfg = bundle.model.config;
+  if (frames < 1) throw Error("the number of frames must be positive");
+  const std::vector<int> starts = window_starts(frames, cfg.T, stitch_overlap(cfg.T));
+  const int n = static_cast<int>(starts.size());
+  std::vector<float> z(static_cast<std::size_t>(n) * cfg.Z);
+  if (codes.size() == static_cast<std::size_t>(cfg.Z)) {
+    for (int k = 0; k < n; ++k) std::copy(codes.begin(), codes.end(), z.begin() + k * cfg.Z);
+  } else if (codes.size() == z.size()) {
+    z = codes;
+  } else {
+    throw Error("decode_frames: " + std::to_string(codes.size() / std::max(cfg.Z, 1)) +
+                " codes for " + std::to_string(n) + " windows");
+  }
+  const std::vector<float> c = conditions(cfg, activity, emotion, n);
+  std::vector<float> y(static_cast<std::size_t>(n) * cfg.T * cfg.D);
+  Workspace ws;
+  decode(bundle.model, z.data(), or_null(c), n, cfg.T, y.data(), ws);
+  return stitch_windows(y.data(), starts, cfg.T, cfg.D, frames);
+}
+
+ClipCodes encode_frames(const ModelBundle& bundle, const FeatureMatrix& x, int activity,
+                        int emotion) {
+  const ModelConfig& cfg = bundle.model.config;
+  const int frames = static_cast<int>(x.rows());
+  if (frames < cfg.T)
+    throw Error("the clip has " + std::to_string(frames) + " frames; the model's windows need " +
+                std::to_string(cfg.T));
+  ClipCodes out;
+  out.starts = window_starts(frames, cfg.T, stitch_overlap(cfg.T));
+  const int n = static_cast<int>(out.starts.size());
+  std::vector<float> windows(static_cast<std::size_t>(n) * cfg.T * cfg.D);
+  for (int k = 0; k < n; ++k)
+    std::copy_n(x.data() + static_cast<std::size_t>(out.starts[k]) * cfg.D,
+                static_cast<std::size_t>(cfg.T) * cfg.D,
+                windows.data() + static_cast<std::size_t>(k) * cfg.T * cfg.D);
+  const std::vector<float> c = conditions(cfg, activity, emotion, n);
+  out.z.resize(static_cast<std::size_t>(n) * cfg.Z);
+  Workspace ws;
+  encode(bundle.model, windows.data(), or_null(c), n, cfg.T, out.z.data(), ws);
+  return out;
+}
+
+FeatureMatrix clip_features(const ModelBundle& bundle, const Motion& motion, const std::string& name,
+                            bool need_window) {
+  const Skeleton& want = bundle.skeleton;
+  bool same = motion.skeleton.joint_count() == want.joint_count();
+  for (int j = 0; same && j < want.joint_count(); ++j)
+    same = motion.skeleton.joints[j].name == want.joints[j].name &&
+           motion.skeleton.joints[j].parent == want.joints[j].parent;
+  if (!same)
+    throw Error(name + ": its skeleton (" + std::to_string(motion.skeleton.joint_count()) +
+                " joints) is not the model's (" + std::to_string(want.joint_count()) +
+                " joints with the training clips' names)");
+  const FeatureRig rig = model_rig(bundle, name);
+  if (need_window && motion.frames < bundle.model.config.T)
+    throw Error(name + ": the clip has " + std::to_string(motion.frames) +
+                " frames; the model's windows need " + std::to_string(bundle.model.config.T));
+  FeatureMatrix x = motion_to_features(motion, rig.layout.trajectory_joint);
+  NormStats stats;
+  stats.mean = Eigen::Map<const Eigen::VectorXf>(bundle.norm_mean.data(), static_cast<Eigen::Index>(bundle.norm_mean.size()));
+  stats.std = Eigen::Map<const Eigen::VectorXf>(bundle.norm_std.data(), static_cast<Eigen::Index>(bundle.norm_std.size()));
+  normalise(x, stats);
+  return x;
+}
+
+FeatureMatrix restyle_frames(const ModelBundle& bundle, const FeatureMatrix& x, int from_activity,
+                             int from_emotion, int to_activity, int to_emotion) {
+  const ModelConfig& cfg = bundle.model.config;
+  const bool mixture = cfg.kind != ModelKind::seq2seq && cfg.prior == PriorKind::mixture;
+  if (cfg.kind != ModelKind::csaae && !mixture)
+    throw Error(std::string("a ") + std::string(model_kind_name(cfg.kind)) +
+                " model with a Gaussian prior has no notion of labels to restyle with; train a "
+                "csaae model or use --prior mixture");
+  ClipCodes codes = encode_frames(bundle, x, from_activity, from_emotion);
+  if (mixture && cfg.kind != ModelKind::csaae) {
+    // The codes of a label pair sit around its mode: move them by the
+    // difference of the two modes' means.
+    const Eigen::VectorXf shift = mixture_mode_mean(cfg, mixture_mode(cfg, to_activity, to_emotion)) -
+                                  mixture_mode_mean(cfg, mixture_mode(cfg, from_activity, from_emotion));
+    for (std::size_t k = 0; k < codes.starts.size(); ++k)
+      Eigen::Map<Eigen::VectorXf>(codes.z.data() + k * cfg.Z, cfg.Z) += shift;
+  }
+  const int n = static_cast<int>(codes.starts.size());
+  const std::vector<float> c = conditions(cfg, to_activity, to_emotion, n);
+  std::vector<float> y(static_cast<std::size_t>(n) * cfg.T * cfg.D);
+  Workspace ws;
+  decode(bundle.model, codes.z.data(), or_null(c), n, cfg.T, y.data(), ws);
+  return stitch_windows(y.data(), codes.starts, cfg.T, cfg.D, static_cast<int>(x.rows()));
+}
+
+Motion features_to_clip(const ModelBundle& bundle, const FeatureMatrix& normalised,
+                        const FeatureRig& rig, const TrajectoryStart& start) {
+  FeatureMatrix x = normalised;
+  NormStats stats;
+  stats.mean = Eigen::Map<const Eigen::VectorXf>(bundle.norm_mean.data(), static_cast<Eigen::Index>(bundle.norm_mean.size()));
+  stats.std = Eigen::Map<const Eigen::VectorXf>(bundle.norm_std.data(), static_cast<Eigen::Index>(bundle.norm_std.size()));
+  denormalise(x, stats);
+  return features_to_motion(x, rig, start);
+}
+
+}  // namespace saae

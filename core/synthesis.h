@@ -1,0 +1,82 @@
+// core/synthesis.h: using a trained model: generate clips of any length,
+// encode a clip to latent codes, restyle a clip to other labels.
+//
+// The decoder produces windows of T frames. A longer clip is several
+// windows that overlap by a quarter of T and are cross-faded linearly in
+// normalised feature space before the inverse feature transform, so the
+// seams carry no jump (rotations are 6-D vectors that features_to_motion
+// re-orthonormalises; the trajectory block is velocities, which blend well).
+// Generated windows are decoded from a smoothly moving latent path (a walk
+// on great circles between prior samples), so a long clip keeps changing
+// instead of repeating one window; a fixed code repeats it.
+// Labels are looked up by name, case-insensitively; an unknown label is an
+// error that lists the known ones.
+#pragma once
+
+#include <random>
+#include <string>
+#include <vector>
+
+#include "core/features.h"
+#include "core/model_file.h"
+
+namespace saae {
+
+// Index of `value` in `names` (case-insensitive). Throws saae::Error
+// "unknown KIND 'value'; known KINDs: a, b, c" otherwise.
+int find_label(const std::vector<std::string>& names, const std::string& value,
+               const std::string& kind);
+
+// Window starts covering `frames` frames with windows of T frames that
+// overlap by at least `overlap` frames; the last window ends at the last
+// frame. frames <= T gives {0}.
+std::vector<int> window_starts(int frames, int T, int overlap);
+// The overlap used for stitching: T/4 (at least 1 when T > 1).
+int stitch_overlap(int T);
+
+// Blends n windows y (n, T, D) placed at `starts` into (frames, D), with
+// linear cross-fades wherever windows overlap.
+FeatureMatrix stitch_windows(const float* y, const std::vector<int>& starts, int T, int D, int frames);
+
+// n latent codes (n, Z) that move smoothly, drawn for the labels: from the
+// fitted Gaussian for Seq2Seq, from the label pair's mode for the mixture
+// prior, from N(0, I) otherwise. Throws saae::Error for a Seq2Seq model
+// without its Gaussian.
+std::vector<float> latent_path(const ModelBundle& bundle, std::mt19937_64& rng, int activity,
+                               int emotion, int n);
+
+// Decodes codes (n, Z) with the labels and stitches `frames` frames of
+// normalised features. codes may hold one code (used for every window) or
+// as many as window_starts(frames, T, stitch_overlap(T)) has windows.
+FeatureMatrix decode_frames(const ModelBundle& bundle, const std::vector<float>& codes,
+                            int activity, int emotion, int frames);
+// How many windows decode_frames uses for `frames` frames.
+int window_count(const ModelBundle& bundle, int frames);
+
+// The codes of a clip's normalised features (frames >= T), one per window.
+struct ClipCodes {
+  std::vector<int> starts;  // window starts
+  std::vector<float> z;     // (windows, Z)
+};
+ClipCodes encode_frames(const ModelBundle& bundle, const FeatureMatrix& normalised, int activity,
+                        int emotion);
+
+// A clip in the model's feature space: checks that its skeleton matches the
+// model's (joint names in order), converts and normalises. `name` is used in
+// messages. Throws saae::Error if the clip is shorter than T frames and
+// `need_window` is set.
+FeatureMatrix clip_features(const ModelBundle& bundle, const Motion& motion, const std::string& name,
+                            bool need_window);
+
+// Restyle: encode with the source labels, move the codes (decoder labels for
+// csaae; from the source to the target mode for a mixture prior), decode
+// and stitch. Throws saae::Error for models that have no notion of labels
+// (unconditional with a Gaussian prior, Seq2Seq).
+FeatureMatrix restyle_frames(const ModelBundle& bundle, const FeatureMatrix& normalised,
+                             int from_activity, int from_emotion, int to_activity, int to_emotion);
+
+// Normalised features back to a motion with the model's rig (or `rig`).
+Motion features_to_clip(const ModelBundle& bundle, const FeatureMatrix& normalised,
+                        const FeatureRig& rig, const TrajectoryStart& start = {});
+
+}  // namespace saae

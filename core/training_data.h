@@ -1,0 +1,44 @@
+// core/training_data.h: from a labelled dataset to what the trainer and the
+// model file need.
+//
+// The trainer (core/trainer.h) takes windows of normalised features and
+// knows nothing of clips or skeletons; the model file must carry the
+// normalisation, labels and rig so that a model can be used without its
+// dataset. This module does both conversions, so that `saae train` and the
+// studio prepare training the same way.
+#pragma once
+
+#include <cstdint>
+#include <span>
+
+#include "core/dataset.h"
+#include "core/model_file.h"
+#include "core/trainer.h"
+
+namespace saae {
+
+struct TrainingData {
+  Split split;          // by clip, from the seed
+  NormStats stats;      // over the training clips only
+  WindowSet train, val; // normalised windows of T frames
+};
+
+// Splits the clips (80/10/10 by clip), computes the statistics on the
+// training clips and cuts windows of T frames with the given stride. A
+// dataset too small for a validation split trains on everything it has.
+// Throws saae::Error if no training clip is at least T frames long.
+TrainingData make_training_data(const Dataset& dataset, int T, int stride, std::uint64_t seed);
+
+// Windows of the listed clips, normalised, as a WindowSet.
+WindowSet make_window_set(const Dataset& dataset, const NormStats& stats, std::span<const int> clips,
+                          int T, int stride);
+
+// A model file without weights: normalisation, labels, skeleton, frame time
+// and the feature rig (layout and constant translations) of the dataset.
+ModelBundle model_file_template(const Dataset& dataset, const NormStats& stats);
+
+// The rig stored in a model file, for features_to_motion. Throws
+// saae::Error naming `name` if the file's feature layout is unusable.
+FeatureRig model_rig(const ModelBundle& bundle, const std::string& name);
+
+}  // namespace saae

@@ -1,0 +1,255 @@
+// saae train, generate, restyle and encode, run in-process on the demo
+// corpus with the tiny configuration (one epoch: about a second).
+#include <catch2/catch.hpp>
+
+#include <cstdio>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+#include <unistd.h>
+#include <vector>
+
+#include "app/commands.h"
+#include "core/atomic_file.h"
+#include "core/bvh.h"
+#include "core/demo_corpus.h"
+#include "core/model_file.h"
+#include "test_paths.h"
+
+namespace {
+
+struct Run {
+  int code;
+  std::string out, err;
+};
+
+// Runs a command with file descriptors 1 and 2 sent to scratch files.
+Run run(saae::app::CommandFn fn, std::vector<std::string> args, const std::filesystem::path& dir) {
+  std::vector<char*> argv;
+  for (auto& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  const std::string out_path = (dir / "stdout.txt").string(), err_path = (dir / "stderr.txt").string();
+  std::fflush(stdout);
+  std::fflush(stderr);
+  const int saved_out = dup(1), saved_err = dup(2);
+  FILE* fo = std::fopen(out_path.c_str(), "w");
+  FILE* fe = std::fopen(err_path.c_str(), "w");
+  dup2(fileno(fo), 1);
+  dup2(fileno(fe), 2);
+  const int code = fn(static_cast<int>(args.size()), argv.data());
+  std::fflush(stdout);
+  std::fflush(stderr);
+  dup2(saved_out, 1);
+  dup2(saved_err, 2);
+  close(saved_out);
+  close(saved_err);
+  std::fclose(fo);
+  std::fclose(fe);
+  return {code, saae::read_file(out_path), saae::read_file(err_path)};
+}
+
+// Trains a tiny model on the demo corpus for one epoch.
+std::string train_tiny(const std::filesystem::path& dir, const std::string& kind,
+                       const std::string& prior = "gaussian") {
+  const std::string model = (dir / (kind + ".safetensors")).string();
+  const Run r = run(saae::app::cmd_train,
+                    {"train", "--data", "demo", "--model", kind, "--config", "tiny", "--epochs", "1",
+                     "--threads", "1", "--seed", "4", "--prior", prior, "--out", model},
+                    dir);
+  INFO(r.err);
+  REQUIRE(r.code == 0);
+  return model;
+}
+
+// A demo clip as a BVH file (walk, sad).
+std::string demo_clip(const std::filesystem::path& dir) {
+  saae::DemoCorpusOptions o;
+  o.takes = 1;
+  const auto motions = saae::demo_motions(o);
+  for (const auto& m : motions) {
+    if (m.name.rfind("walk_sad", 0) == 0) {
+      const std::string path = (dir / "walk_sad.bvh").string();
+      saae::save_bvh(path, m.motion);
+      return path;
+    }
+  }
+  FAIL("no walk_sad clip in the demo corpus");
+  return "";
+}
+
+}  // namespace
+
+TEST_CASE("saae train on the demo corpus writes a loadable model and a loss CSV", "[cli][train]") {
+  const auto dir = saae::test::scratch_dir("cli_train");
+  const std::string model = train_tiny(dir, "csaae");
+  const saae::ModelBundle b = saae::load_model_file(model);
+  CHECK(b.model.config.kind == saae::ModelKind::csaae);
+  CHECK(b.model.config.T == 16);
+  CHECK(b.activities == saae::demo_activities());
+  CHECK(b.emotions == saae::demo_emotions());
+  CHECK(b.training.epochs == 1);
+  CHECK(b.training.steps > 0);
+  CHECK(b.pca.has_value());
+  CHECK(b.skeleton.joint_count() == saae::demo_skeleton().joint_count());
+
+  const std::string csv = saae::read_file((dir / "csaae.csv").string());
+  std::istringstream lines(csv);
+  std::string line;
+  std::getline(lines, line);
+  CHECK(line == "kind,epoch,step,L_rec,L_D,L_G,disc_acc,val_L_rec");
+  long steps = 0, epochs = 0;
+  while (std::getline(lines, line)) {
+    if (line.rfind("step,", 0) == 0) ++steps;
+    if (line.rfind("epoch,", 0) == 0) ++epochs;
+  }
+  CHECK(steps == b.training.steps);
+  CHECK(epochs == 1);
+
+  // A seq2seq model carries the Gaussian it samples from.
+  CHECK(saae::load_model_file(train_tiny(dir, "seq2seq")).gaussian.has_value());
+  // Bad input is refused with exit 1 (or 2 for usage) and no model file.
+  const std::string none = (dir / "none.safetensors").string();
+  CHECK(run(saae::app::cmd_train, {"train", "--data", (dir / "nowhere").string(), "--out", none}, dir)
+            .code == 1);
+  CHECK(run(saae::app::cmd_train, {"train", "--data", "demo", "--model", "gan", "--out", none}, dir)
+            .code == 2);
+  CHECK(!std::filesystem::exists(none));
+}
+
+TEST_CASE("saae generate with an unknown label exits 1 and lists the known ones", "[cli][generate]") {
+  const auto dir = saae::test::scratch_dir("cli_generate_labels");
+  const std::string model = train_tiny(dir, "csaae");
+  const std::string out = (dir / "out.bvh").string();
+  Run r = run(saae::app::cmd_generate,
+              {"generate", model, "--activity", "walk", "--emotion", "ecstatic", "-o", out}, dir);
+  CHECK(r.code == 1);
+  CHECK_THAT(r.err, Catch::Contains("unknown emotion 'ecstatic'"));
+  CHECK_THAT(r.err, Catch::Contains("neutral, happy, sad, angry, proud, tired"));
+  r = run(saae::app::cmd_generate,
+          {"generate", model, "--activity", "swim", "--emotion", "sad", "-o", out}, dir);
+  CHECK(r.code == 1);
+  CHECK_THAT(r.err, Catch::Contains("walk, run, jump, wave, bow, lift"));
+  r = run(saae::app::cmd_generate, {"generate", model, "--emotion", "sad", "-o", out}, dir);
+  CHECK(r.code == 1);
+  CHECK_THAT(r.err, Catch::Contains("needs --activity"));
+  CHECK(!std::filesystem::exists(out));
+}
+
+TEST_CASE("saae generate writes a BVH clip of the requested length", "[cli][generate]") {
+  const auto dir = saae::test::scratch_dir("cli_generate");
+  const std::string model = train_tiny(dir, "csaae");
+  auto gen = [&](const std::string& name, std::vector<std::string> extra) {
+    const std::string out = (dir / name).string();
+    std::vector<std::string> args{"generate", model, "--activity", "walk", "--emotion", "happy",
+                                  "-o", out};
+    args.insert(args.end(), extra.begin(), extra.end());
+    const Run r = run(saae::app::cmd_generate, args, dir);
+    INFO(r.err);
+    REQUIRE(r.code == 0);
+    return saae::load_bvh(out).motion;
+  };
+  // 50 frames with windows of 16: four stitched windows.
+  const saae::Motion a = gen("a.bvh", {"--frames", "50", "--seed", "1"});
+  CHECK(a.frames == 50);
+  CHECK(a.skeleton.joint_count() == saae::demo_skeleton().joint_count());
+  CHECK(a.frame_time == Approx(1.0 / 30));
+  const saae::Motion same = gen("same.bvh", {"--frames", "50", "--seed", "1"});
+  const saae::Motion other = gen("other.bvh", {"--frames", "50", "--seed", "2"});
+  CHECK(saae::read_file((dir / "a.bvh").string()) == saae::read_file((dir / "same.bvh").string()));
+  CHECK(saae::read_file((dir / "a.bvh").string()) != saae::read_file((dir / "other.bvh").string()));
+  CHECK(gen("short.bvh", {"--frames", "7"}).frames == 7);
+  CHECK(gen("long.bvh", {"--frames", "400"}).frames == 400);
+  // A given code: Z = 8 values in the tiny configuration.
+  CHECK(gen("z.bvh", {"--z", "0,0.5,-1,0,0,0.25,0,1"}).frames == 16);
+  const Run bad = run(saae::app::cmd_generate,
+                      {"generate", model, "--activity", "walk", "--emotion", "happy", "--z", "1,2",
+                       "-o", (dir / "bad.bvh").string()},
+                      dir);
+  CHECK(bad.code == 1);
+  CHECK_THAT(bad.err, Catch::Contains("Z = 8"));
+}
+
+TEST_CASE("saae restyle changes the output when the emotion changes", "[cli][restyle]") {
+  const auto dir = saae::test::scratch_dir("cli_restyle");
+  const std::string model = train_tiny(dir, "csaae");
+  const std::string clip = demo_clip(dir);
+  const int frames = saae::load_bvh(clip).motion.frames;
+  auto restyle = [&](const std::string& emotion) {
+    const std::string out = (dir / ("to_" + emotion + ".bvh")).string();
+    const Run r = run(saae::app::cmd_restyle,
+                      {"restyle", model, clip, "--from-activity", "walk", "--from-emotion", "sad",
+                       "--emotion", emotion, "-o", out},
+                      dir);
+    INFO(r.err);
+    REQUIRE(r.code == 0);
+    return out;
+  };
+  const std::string happy = restyle("happy"), angry = restyle("angry"), happy2 = restyle("happy");
+  CHECK(saae::load_bvh(happy).motion.frames == frames);
+  CHECK(saae::read_file(happy) != saae::read_file(angry));
+  CHECK(saae::read_file(happy) == saae::read_file(happy2));
+  // Labels are required, and checked.
+  const Run r = run(saae::app::cmd_restyle,
+                    {"restyle", model, clip, "--from-activity", "walk", "--from-emotion", "glum",
+                     "--emotion", "happy", "-o", (dir / "x.bvh").string()},
+                    dir);
+  CHECK(r.code == 1);
+  CHECK_THAT(r.err, Catch::Contains("unknown emotion 'glum'"));
+}
+
+TEST_CASE("saae encode prints one code per window", "[cli][encode]") {
+  const auto dir = saae::test::scratch_dir("cli_encode");
+  const std::string model = train_tiny(dir, "saae");
+  const std::string clip = demo_clip(dir);
+  const int frames = saae::load_bvh(clip).motion.frames;
+  const Run r = run(saae::app::cmd_encode, {"encode", model, clip, "--json"}, dir);
+  INFO(r.err);
+  REQUIRE(r.code == 0);
+  const auto j = nlohmann::json::parse(r.out);
+  CHECK(j["window"] == 16);
+  const auto& w = j["windows"];
+  REQUIRE(w.size() >= static_cast<std::size_t>((frames - 16) / 12 + 1));
+  CHECK(w[0]["start"] == 0);
+  CHECK(w.back()["start"] == frames - 16);  // the last window ends at the last frame
+  CHECK(w[0]["z"].size() == 8);
+  CHECK(w[0]["z"] != w[1]["z"]);
+  const Run text = run(saae::app::cmd_encode, {"encode", model, clip}, dir);
+  REQUIRE(text.code == 0);
+  CHECK(static_cast<std::size_t>(std::count(text.out.begin(), text.out.end(), '\n')) == w.size());
+}
+
+TEST_CASE("every command that takes a model refuses a corrupt model file", "[cli][damage]") {
+  const auto dir = saae::test::scratch_dir("cli_corrupt_model");
+  const std::string model = train_tiny(dir, "csaae");
+  const std::string clip = demo_clip(dir);
+  std::string bytes = saae::read_file(model);
+  const std::string flipped = (dir / "flipped.safetensors").string();
+  std::string damaged = bytes;
+  damaged[damaged.size() - 100] = static_cast<char>(damaged[damaged.size() - 100] ^ 0x04);
+  saae::write_file_atomic(flipped, damaged);
+  const std::string truncated = (dir / "truncated.safetensors").string();
+  saae::write_file_atomic(truncated, bytes.substr(0, bytes.size() / 2));
+  const std::string foreign = (dir / "foreign.safetensors").string();
+  saae::write_file_atomic(foreign, "{\"not\": \"a model\"}");
+  const std::string out = (dir / "out.bvh").string();
+  for (const std::string& bad : {flipped, truncated, foreign}) {
+    INFO(bad);
+    Run r = run(saae::app::cmd_generate,
+                {"generate", bad, "--activity", "walk", "--emotion", "sad", "-o", out}, dir);
+    CHECK(r.code == 1);
+    CHECK_THAT(r.err, Catch::Contains(bad));
+    r = run(saae::app::cmd_restyle,
+            {"restyle", bad, clip, "--from-activity", "walk", "--from-emotion", "sad", "--emotion",
+             "happy", "-o", out},
+            dir);
+    CHECK(r.code == 1);
+    CHECK_THAT(r.err, Catch::Contains(bad));
+    r = run(saae::app::cmd_encode, {"encode", bad, clip}, dir);
+    CHECK(r.code == 1);
+    CHECK_THAT(r.err, Catch::Contains(bad));
+  }
+  CHECK_THAT(run(saae::app::cmd_encode, {"encode", flipped, clip}, dir).err,
+             Catch::Contains("checksum mismatch: the file is damaged"));
+  CHECK(!std::filesystem::exists(out));
+}
