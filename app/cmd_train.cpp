@@ -29,6 +29,8 @@ std::string clock_text(double seconds) {
   return buf;
 }
 
+// On a terminal, one line redrawn in place for the epoch under way; in a log
+// (not a terminal), one line per completed epoch.
 void print_progress(const TrainerSnapshot& s, bool tty) {
   const long total = s.steps_per_epoch * s.epochs_total;
   const StepRecord last = s.history.steps.empty() ? StepRecord{} : s.history.steps.back();
@@ -36,7 +38,7 @@ void print_progress(const TrainerSnapshot& s, bool tty) {
   char line[256];
   std::snprintf(line, sizeof line,
                 "epoch %d/%d  step %ld/%ld  L_rec %.4f  L_D %.4f  L_G %.4f  acc %.2f  %.1f steps/s  ETA %s",
-                std::min(s.epoch + 1, s.epochs_total), s.epochs_total, s.step, total, last.L_rec,
+                tty ? std::min(s.epoch + 1, s.epochs_total) : s.epoch, s.epochs_total, s.step, total, last.L_rec,
                 last.L_D, last.L_G, last.disc_acc, s.steps_per_second, clock_text(eta).c_str());
   if (tty) std::fprintf(stderr, "\r%s\033[K", line);
   else std::fprintf(stderr, "%s\n", line);
@@ -107,7 +109,7 @@ int cmd_train(int argc, char** argv) {
     Trainer trainer(make_model(cfg, seed), td.train, td.val, opt);
     trainer.start();
     const bool tty = ::isatty(2) != 0;
-    int printed_epoch = -1;
+    int printed_epoch = 0;
     auto last_print = std::chrono::steady_clock::now();
     std::size_t events_seen = 0;
     for (;;) {
@@ -118,7 +120,8 @@ int cmd_train(int argc, char** argv) {
       for (; events_seen < snap->events.size(); ++events_seen)
         std::fprintf(stderr, "%ssaae train: %s\n", tty ? "\n" : "", snap->events[events_seen].c_str());
       const auto now = std::chrono::steady_clock::now();
-      if (tty ? now - last_print > std::chrono::milliseconds(200) : snap->epoch != printed_epoch) {
+      if (tty ? now - last_print > std::chrono::milliseconds(200)
+              : snap->epoch != printed_epoch && snap->epoch > 0) {
         print_progress(*snap, tty);
         printed_epoch = snap->epoch;
         last_print = now;
