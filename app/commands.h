@@ -35,5 +35,6 @@ int cmd_restyle(int argc, char** argv);
 int cmd_encode(int argc, char** argv);
 // Benchmarks (rows of benchmarks()).
 int cmd_bench_io(int argc, char** argv);
+int cmd_bench_gltf(int argc, char** argv);
 
 }  // namespace saae::app
