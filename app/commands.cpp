@@ -27,6 +27,10 @@ std::span<const Command> commands() {
       {"dataset", "Describe a dataset folder or the demo corpus (clips, labels, table; --json)", cmd_dataset},
       {"demo-corpus", "Write the built-in demo corpus as BVH + labels.csv", cmd_demo_corpus},
       {"render", "Render a BVH frame or a contact sheet of the clip to PNG (headless)", cmd_render},
+      {"train", "Train a model on a dataset folder or the demo corpus (--out MODEL.safetensors)", cmd_train},
+      {"generate", "Generate a BVH clip for an activity and emotion from a model", cmd_generate},
+      {"restyle", "Restyle a BVH clip to another emotion or activity with a model", cmd_restyle},
+      {"encode", "Print the latent codes of a BVH clip (one per window; --json)", cmd_encode},
       {"bench", "Benchmarks (saae bench --help lists them)", cmd_bench},
   };
   return table;
@@ -39,8 +43,8 @@ std::span<const Command> benchmarks() {
       {"dataset", "Dataset load time and peak memory (--data DIR|demo)", cmd_bench_dataset},
       {"train", "SAAE training step speed, optionally against the PyTorch peer (--peer)", cmd_bench_train},
       {"decode", "SAAE decoding speed for one clip and a batch (--peer)", cmd_bench_decode},
-  };
       {"render", "Renderer ms per frame, headless (demo walk or IN.bvh; --size 512x512 --frames N)", cmd_bench_render},
+  };
   return table;
 }
 

@@ -31,6 +31,10 @@ int cmd_info(int argc, char** argv);
 int cmd_convert(int argc, char** argv);
 int cmd_dataset(int argc, char** argv);
 int cmd_demo_corpus(int argc, char** argv);
+int cmd_train(int argc, char** argv);
+int cmd_generate(int argc, char** argv);
+int cmd_restyle(int argc, char** argv);
+int cmd_encode(int argc, char** argv);
 // Benchmarks (rows of benchmarks()).
 int cmd_bench_io(int argc, char** argv);
 int cmd_bench_gltf(int argc, char** argv);
