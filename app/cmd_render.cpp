@@ -195,7 +195,7 @@ int cmd_bench_render(int argc, char** argv) {
   cli.name("saae bench render");
   std::vector<std::string> inputs;
   std::string size_arg = "512x512", backend(default_headless_backend());
-  int frames = 60, samples = 4;
+  int frames = 60, samples = 4, shadow_map = 1024;
   bool json = false, no_shadows = false, no_ground = false;
   std::vector<std::string> clips;
   std::string data;
@@ -210,6 +210,8 @@ int cmd_bench_render(int argc, char** argv) {
       ->check(CLI::Range(1, 16));
   cli.add_option("--backend", backend, "GL context backend: osmesa (headless) or glfw")
       ->check(CLI::IsMember({"osmesa", "glfw"}));
+  cli.add_option("--shadow-map", shadow_map, "Shadow-map size in texels (default 1024)")
+      ->check(CLI::Range(64, 8192));
   cli.add_flag("--json", json, "Print the figures as JSON");
   try {
     cli.parse(argc, argv);
@@ -227,7 +229,7 @@ int cmd_bench_render(int argc, char** argv) {
     const std::vector<Actor> actors = place_actors(motions);
     const Stage stage = make_stage(actors);
     auto context = make_context(backend, 16, 16, false);
-    Renderer renderer(*context, RendererOptions{samples, 1024});
+    Renderer renderer(*context, RendererOptions{samples, shadow_map});
     Camera cam;
     const float aspect = float(size.w) / float(size.h);
     // One untimed frame compiles llvmpipe's shader variants.
@@ -265,6 +267,7 @@ int cmd_bench_render(int argc, char** argv) {
       j["frames"] = frames;
       j["msaa"] = samples;
       j["shadows"] = !no_shadows;
+      j["shadow_map"] = shadow_map;
       j["ground"] = !no_ground;
       j["joints"] = motions[0].joint_count();
       j["characters"] = motions.size();
