@@ -8,8 +8,8 @@ namespace saae::app {
 // initialisers, so the order here is the order `saae --help` lists.
 std::span<const Command> commands() {
   static constexpr std::array<Command, 5> table{{
-      {"info", "Describe a BVH file (joints, frames, rate; --json)", cmd_info},
-      {"convert", "Convert a BVH file to the conventional layout (--fps resamples)", cmd_convert},
+      {"info", "Describe a BVH or glTF file (joints, frames, rate; --json)", cmd_info},
+      {"convert", "Convert BVH <-> glTF (.glb/.gltf) or BVH to the conventional layout (--fps)", cmd_convert},
       {"dataset", "Describe a dataset folder or the demo corpus (clips, labels, table; --json)", cmd_dataset},
       {"demo-corpus", "Write the built-in demo corpus as BVH + labels.csv", cmd_demo_corpus},
       {"bench", "Benchmarks (saae bench --help lists them)", cmd_bench},
@@ -18,8 +18,9 @@ std::span<const Command> commands() {
 }
 
 std::span<const Command> benchmarks() {
-  static constexpr std::array<Command, 2> table{{
+  static constexpr std::array<Command, 3> table{{
       {"io", "BVH parse speed over a folder (--data DIR)", cmd_bench_io},
+      {"gltf", "glTF export and import speed, in memory (--data DIR or a synthetic clip)", cmd_bench_gltf},
       {"dataset", "Dataset load time and peak memory (--data DIR|demo)", cmd_bench_dataset},
   }};
   return table;
