@@ -57,7 +57,7 @@ template <class S>
 void linear_forward(S* y, const S* x, const LinearParams<S>& p, long N) {
   MapR<S> Y(y, N, p.out);
   CMapR<S> X(x, N, p.in), W(p.W, p.out, p.in);
-  for_row_blocks(N, gemm_min_rows, [&](long r0, long r1) {
+  for_row_blocks(N, gemm_split_rows(N, p.out, p.in), [&](long r0, long r1) {
     Y.middleRows(r0, r1 - r0).noalias() = X.middleRows(r0, r1 - r0) * W.transpose();
     Y.middleRows(r0, r1 - r0).rowwise() += CMapRowV<S>(p.b, p.out);
   });
@@ -71,14 +71,15 @@ void linear_backward(S* dx, const LinearGrads<S>& g, const S* dy, const S* x,
   CMapR<S> dY(dy, N, p.out), W(p.W, p.out, p.in), X(x, N, p.in);
   if (dx) {
     MapR<S> dX(dx, N, p.in);
-    for_row_blocks(N, gemm_min_rows, [&](long r0, long r1) {
+    for_row_blocks(N, gemm_split_rows(N, p.in, p.out), [&](long r0, long r1) {
       dX.middleRows(r0, r1 - r0).noalias() += dY.middleRows(r0, r1 - r0) * W;
     });
   }
   if (g.W) {
     MapR<S> dW(g.W, p.out, p.in);
     // Split over the output features: rows of dW, columns of dY.
-    for_row_blocks(p.out, 8, [&](long r0, long r1) {
+    const long min_rows = gemm_split_rows(p.out, p.in, N) > p.out ? p.out + 1 : 8;
+    for_row_blocks(p.out, min_rows, [&](long r0, long r1) {
       dW.middleRows(r0, r1 - r0).noalias() += dY.middleCols(r0, r1 - r0).transpose() * X;
       add_column_sums(g.b, dy, N, p.out, r0, r1);
     });

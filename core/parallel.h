@@ -43,5 +43,16 @@ namespace saae {
 
 // Rows of a product's result per thread below which splitting it does not pay.
 inline constexpr long gemm_min_rows = 32;
+// Multiply-adds below which a product runs on one thread: starting and
+// joining a team costs microseconds on an idle machine but a scheduler time
+// slice (milliseconds) on a loaded one, so only large products are split
+// (decoding one clip stays serial: 30 ms instead of 0.5 ms otherwise).
+inline constexpr double gemm_min_split_madds = 16e6;
+
+// The row granularity for splitting a product of rows x cols x depth: all the
+// rows (no split) when it is too small to pay for the threads.
+inline long gemm_split_rows(long rows, long cols, long depth) {
+  return static_cast<double>(rows) * cols * depth < gemm_min_split_madds ? rows + 1 : gemm_min_rows;
+}
 
 }  // namespace saae
