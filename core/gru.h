@@ -64,7 +64,7 @@ void gru_forward(GruBuffers<S>& cache, const S* xs, const S* xc, const GruParams
     MapR<S> GI(cache.gi.data(), TB, G);
     CMapR<S> X(xs, TB, p.Is);
     CMapRS<S> Ws(p.W_ih, G, p.Is, Eigen::OuterStride<>(I));
-    for_row_blocks(TB, gemm_min_rows, [&](long r0, long r1) {
+    for_row_blocks(TB, gemm_split_rows(TB, G, p.Is), [&](long r0, long r1) {
       GI.middleRows(r0, r1 - r0).noalias() = X.middleRows(r0, r1 - r0) * Ws.transpose();
       for (long r = r0; r < r1; ++r) GI.row(r) += GC.row(r % B);
     });
@@ -159,7 +159,7 @@ void gru_backward(const GruGrads<S>& g, S* dxs, S* dxc, S* dh0, const S* dH, con
   CMapR<S> Hprev(cache.h.data(), TB, H);
   MapR<S> gWhh(g.W_hh, G, H);
   MapRS<S> gWs(g.W_ih, G, p.Is, Eigen::OuterStride<>(I));
-  for_row_blocks(G, gemm_min_rows, [&](long r0, long r1) {
+  for_row_blocks(G, gemm_split_rows(G, H + p.Is, TB), [&](long r0, long r1) {
     const long n = r1 - r0;
     gWhh.middleRows(r0, n).noalias() += dGH.middleCols(r0, n).transpose() * Hprev;
     add_column_sums(g.b_hh, ws.dgh.data(), TB, G, r0, r1);
@@ -169,7 +169,7 @@ void gru_backward(const GruGrads<S>& g, S* dxs, S* dxc, S* dh0, const S* dH, con
   if (p.Is > 0 && dxs) {
     MapR<S> dX(dxs, TB, p.Is);
     CMapRS<S> Ws(p.W_ih, G, p.Is, Eigen::OuterStride<>(I));
-    for_row_blocks(TB, gemm_min_rows, [&](long r0, long r1) {
+    for_row_blocks(TB, gemm_split_rows(TB, p.Is, G), [&](long r0, long r1) {
       dX.middleRows(r0, r1 - r0).noalias() += dGI.middleRows(r0, r1 - r0) * Ws;
     });
   }
