@@ -29,7 +29,9 @@ std::span<const Command> benchmarks();
 int cmd_bench(int argc, char** argv);
 int cmd_info(int argc, char** argv);
 int cmd_convert(int argc, char** argv);
+int cmd_experiment(int argc, char** argv);
 // Benchmarks (rows of benchmarks()).
 int cmd_bench_io(int argc, char** argv);
+int cmd_bench_parzen(int argc, char** argv);
 
 }  // namespace saae::app

@@ -28,7 +28,10 @@ std::vector<ParzenResult> parzen_log_likelihood(const RowMatrixXf& test, const R
     const Eigen::Index bi = std::min<Eigen::Index>(block_rows, n - i0);
     for (Eigen::Index j0 = 0; j0 < N; j0 += block_rows) {
       const Eigen::Index bj = std::min<Eigen::Index>(block_rows, N - j0);
+      // The product runs on Eigen's threads; the log-sum-exp updates below
+      // are split over test rows, each owned by one thread.
       dots.noalias() = test.middleRows(i0, bi) * generated.middleRows(j0, bj).transpose();
+#pragma omp parallel for schedule(static) num_threads(Eigen::nbThreads())
       for (Eigen::Index a = 0; a < bi; ++a) {
         for (Eigen::Index b = 0; b < bj; ++b) {
           // Rounding can make the expanded distance slightly negative.

@@ -1,0 +1,112 @@
+#include "core/experiment.h"
+
+#include <algorithm>
+#include <chrono>
+#include <numeric>
+#include <random>
+
+#include "core/error.h"
+
+namespace saae {
+
+namespace {
+
+// c = onehot(activity) ++ onehot(emotion) for B windows.
+void fill_condition(const ModelConfig& cfg, const int* a, const int* e, int B, std::vector<float>& c) {
+  c.assign(std::size_t(B) * cfg.C(), 0.0f);
+  if (cfg.C() == 0) return;
+  for (int b = 0; b < B; ++b) {
+    c[std::size_t(b) * cfg.C() + a[b]] = 1.0f;
+    c[std::size_t(b) * cfg.C() + cfg.A + e[b]] = 1.0f;
+  }
+}
+
+}  // namespace
+
+TrainedModel train_for_experiment(const EvalData& data, const ModelConfig& cfg, const TrainBudget& budget) {
+  const Dataset& ds = *data.dataset;
+  if (cfg.T != data.T) throw Error("experiment: model T differs from the windows' T");
+  const int N = static_cast<int>(data.train.size()), B = cfg.B, T = cfg.T, D = cfg.D;
+  if (N < B)
+    throw Error("experiment: " + std::to_string(N) + " training windows, fewer than a batch of " +
+                std::to_string(B));
+  const auto t0 = std::chrono::steady_clock::now();
+  TrainedModel out;
+  out.stats = compute_norm_stats(ds, data.split.train);
+  out.model = make_model(cfg, budget.seed);
+  Optimizers opt = make_optimizers(out.model);
+  Workspace ws;
+  // One generator for the batch order and one for the prior, both from the
+  // seed, so every model kind sees the same batches.
+  std::mt19937_64 order_rng(budget.seed), prior_rng(budget.seed ^ 0x9e3779b97f4a7c15ull);
+  std::vector<int> order(N);
+  std::iota(order.begin(), order.end(), 0);
+  std::vector<Window> batch(B);
+  std::vector<float> x(std::size_t(B) * T * D), c, z(std::size_t(B) * cfg.Z);
+  std::vector<int> a(B), e(B);
+  auto say = [&](const std::string& s) {
+    if (budget.progress) budget.progress(s);
+  };
+  bool done = false;
+  for (int epoch = 0; epoch < budget.epochs && !done; ++epoch) {
+    std::shuffle(order.begin(), order.end(), order_rng);
+    double sum = 0;
+    int steps = 0;
+    for (int b0 = 0; b0 + B <= N; b0 += B) {
+      for (int b = 0; b < B; ++b) batch[b] = data.train[order[b0 + b]];
+      fill_batch(ds, out.stats, batch, x.data(), a.data(), e.data());
+      fill_condition(cfg, a.data(), e.data(), B, c);
+      sample_prior(cfg, prior_rng, a.data(), e.data(), B, z.data());
+      const StepLosses l = train_step(out.model, opt, x.data(), c.empty() ? nullptr : c.data(), z.data(), ws);
+      sum += l.L_rec;
+      ++steps;
+      if (++out.steps == budget.max_steps) {
+        done = true;
+        break;
+      }
+    }
+    out.last_L_rec = steps ? float(sum / steps) : 0.0f;
+    const double sec = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    say(std::string(model_kind_name(cfg.kind)) + ": epoch " + std::to_string(epoch + 1) + "/" +
+        std::to_string(budget.epochs) + " L_rec " + std::to_string(out.last_L_rec) + " (" +
+        std::to_string(static_cast<int>(sec)) + " s)");
+  }
+
+  // Codes of every training window, for the Seq2Seq sampling Gaussian.
+  std::vector<float> codes(std::size_t(N) * cfg.Z);
+  const int chunk = 256;
+  std::vector<float> xb, cb;
+  std::vector<int> ab, eb;
+  for (int b0 = 0; b0 < N; b0 += chunk) {
+    const int nb = std::min(chunk, N - b0);
+    xb.resize(std::size_t(nb) * T * D);
+    ab.resize(nb);
+    eb.resize(nb);
+    fill_batch(ds, out.stats, std::span<const Window>(data.train.data() + b0, nb), xb.data(), ab.data(), eb.data());
+    fill_condition(cfg, ab.data(), eb.data(), nb, cb);
+    encode(out.model, xb.data(), cb.empty() ? nullptr : cb.data(), nb, T, codes.data() + std::size_t(b0) * cfg.Z, ws);
+  }
+  out.gaussian = fit_gaussian(codes.data(), N, cfg.Z);
+
+  // Validation reconstruction, a check that training did what it should.
+  const int nv = std::min<int>(256, static_cast<int>(data.val.size()));
+  xb.resize(std::size_t(nv) * T * D);
+  ab.resize(nv);
+  eb.resize(nv);
+  fill_batch(ds, out.stats, std::span<const Window>(data.val.data(), nv), xb.data(), ab.data(), eb.data());
+  fill_condition(cfg, ab.data(), eb.data(), nv, cb);
+  out.val_L_rec = reconstruction_loss(out.model, xb.data(), cb.empty() ? nullptr : cb.data(), nv, T, ws);
+  out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return out;
+}
+
+EvalModel eval_model(const TrainedModel& t, const std::string& name) {
+  EvalModel m;
+  m.model = &t.model;
+  m.stats = t.stats;
+  m.gaussian = t.gaussian;
+  m.name = name.empty() ? std::string(model_kind_name(t.model.config.kind)) : name;
+  return m;
+}
+
+}  // namespace saae

@@ -1,0 +1,57 @@
+// `saae experiment paper` end to end on the demo corpus in the tiny
+// configuration: exit codes, the report and the JSON it writes.
+#include <catch2/catch.hpp>
+
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "app/commands.h"
+#include "test_paths.h"
+
+namespace {
+int run_experiment(std::vector<std::string> args) {
+  std::vector<char*> argv;
+  for (auto& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  return saae::app::cmd_experiment(static_cast<int>(args.size()), argv.data());
+}
+std::string slurp(const std::filesystem::path& p) {
+  std::ifstream f(p);
+  std::stringstream s;
+  s << f.rdbuf();
+  return s.str();
+}
+}  // namespace
+
+TEST_CASE("saae experiment: usage errors and bad data", "[cli][experiment]") {
+  CHECK(run_experiment({"experiment", "--help"}) == 0);
+  CHECK(run_experiment({"experiment", "paper", "--out", "x"}) == 2);             // no --data
+  CHECK(run_experiment({"experiment", "nosuch", "--data", "demo", "--out", "x"}) == 2);
+  const auto dir = saae::test::scratch_dir("cli_experiment_bad");
+  CHECK(run_experiment({"experiment", "paper", "--data", (dir / "missing").string(), "--out",
+                        (dir / "out").string(), "--config", "tiny"}) == 1);
+  CHECK_FALSE(std::filesystem::exists(dir / "out" / "report.md"));
+}
+
+TEST_CASE("saae experiment paper writes the report and the JSON on the demo corpus", "[cli][experiment]") {
+  const auto dir = saae::test::scratch_dir("cli_experiment_demo");
+  const std::string out = (dir / "out").string();
+  REQUIRE(run_experiment({"experiment", "paper", "--data", "demo", "--out", out, "--config", "tiny", "--epochs",
+                          "1", "--max-steps", "20", "--n-gen", "150", "--n-metric", "40", "--seeds", "2",
+                          "--evaluator-epochs", "1"}) == 0);
+  const std::string report = slurp(dir / "out" / "report.md");
+  CHECK(report.find("1704.85") != std::string::npos);  // the paper's column beside ours
+  CHECK(report.find("| Seq2Seq |") != std::string::npos);
+  CHECK(report.find("| SAAE |") != std::string::npos);
+  const auto j = nlohmann::json::parse(slurp(dir / "out" / "eval.json"));
+  REQUIRE(j.at("models").size() == 3);
+  CHECK(j["models"][0]["model"] == "seq2seq");
+  CHECK(j["models"][1]["model"] == "saae");
+  CHECK(j["models"][2]["model"] == "csaae");
+  CHECK(j["models"][2].contains("emotion_acc"));
+  CHECK(j["models"][1]["fid"]["n"] == 2);
+  CHECK(std::filesystem::exists(dir / "out" / "evaluator.safetensors"));
+}

@@ -1,0 +1,244 @@
+// Tests of the evaluation pipeline (core/eval.h) and the experiment's
+// training loop (core/experiment.h), on tiny models and the demo corpus.
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <random>
+
+#include "core/demo_corpus.h"
+#include "core/error.h"
+#include "core/eval.h"
+#include "core/experiment.h"
+#include "test_paths.h"
+
+using namespace saae;
+
+namespace {
+
+Dataset small_demo(int takes = 2, float seconds = 3.0f) {
+  DemoCorpusOptions o;
+  o.takes = takes;
+  o.seconds = seconds;
+  return make_demo_corpus(o);
+}
+
+TrainedModel tiny_trained(const EvalData& data, ModelKind kind, long steps) {
+  const Dataset& ds = *data.dataset;
+  TrainBudget b;
+  b.epochs = 1000;
+  b.max_steps = steps;
+  b.seed = 3;
+  return train_for_experiment(
+      data, model_preset("tiny", kind, ds.dim(), int(ds.activities.size()), int(ds.emotions.size())), b);
+}
+
+}  // namespace
+
+TEST_CASE("mean_ci is the mean +- 1.96 population std over sqrt(n)", "[eval]") {
+  const MeanCI a = mean_ci({1, 2, 3, 4});
+  CHECK(a.n == 4);
+  CHECK(a.mean == Approx(2.5));
+  CHECK(a.ci == Approx(1.96 * std::sqrt(1.25) / 2.0));
+  // 20 seeds, as the evaluation reports them.
+  std::vector<double> v;
+  for (int i = 0; i < 20; ++i) v.push_back(i % 2 ? 10.0 : 12.0);  // std 1 exactly
+  const MeanCI b = mean_ci(v);
+  CHECK(b.mean == Approx(11.0));
+  CHECK(b.ci == Approx(1.96 / std::sqrt(20.0)));
+  CHECK(mean_ci({5.0}).ci == 0.0);
+  CHECK(mean_ci({}).n == 0);
+}
+
+TEST_CASE("dataset fingerprint follows clip names, frame counts and labels", "[eval]") {
+  Dataset a = small_demo(1, 2.0f);
+  const std::string fa = dataset_fingerprint(a);
+  CHECK(fa.size() == 16);
+  CHECK(dataset_fingerprint(small_demo(1, 2.0f)) == fa);
+  Dataset b = a;
+  b.clips[3].frames -= 1;
+  CHECK(dataset_fingerprint(b) != fa);
+  Dataset c = a;
+  c.clips[5].emotion = (c.clips[5].emotion + 1) % int(c.emotions.size());
+  CHECK(dataset_fingerprint(c) != fa);
+  Dataset d = a;
+  d.clips[0].name += "x";
+  CHECK(dataset_fingerprint(d) != fa);
+}
+
+TEST_CASE("parzen ranks a trained model's samples above noise on held-out windows", "[eval][parzen]") {
+  const Dataset ds = small_demo();
+  const EvalData data = make_eval_data(ds, 16, 4, 1);
+  const TrainedModel t = tiny_trained(data, ModelKind::seq2seq, 150);
+  const EvalModel m = eval_model(t);
+  const RowMatrixXf val = window_rows(ds, t.stats, data.val), test = window_rows(ds, t.stats, data.test);
+  const RowMatrixXf gen = generate_rows(m, 600, 16, {}, {}, 5);
+  // Noise: independent unit normals in the normalised feature space, the
+  // scale of the data with none of its structure.
+  std::mt19937_64 rng(9);
+  std::normal_distribution<float> nd;
+  RowMatrixXf noise(600, gen.cols());
+  for (Eigen::Index i = 0; i < noise.size(); ++i) noise.data()[i] = nd(rng);
+  const auto grid = log_grid(0.05, 2.0, 12);
+  const ParzenEvaluation pm = parzen_evaluate(val, test, gen, grid);
+  const ParzenEvaluation pn = parzen_evaluate(val, test, noise, grid);
+  INFO("model " << pm.test.mean_ll << " +- " << pm.test.std_error << ", noise " << pn.test.mean_ll);
+  CHECK(std::isfinite(pm.test.mean_ll));
+  CHECK(pm.test.mean_ll > pn.test.mean_ll + 3 * (pm.test.std_error + pn.test.std_error));
+}
+
+TEST_CASE("generation refuses a seq2seq model without a latent Gaussian and labels outside the model", "[eval]") {
+  const Dataset ds = small_demo(1, 2.0f);
+  const EvalData data = make_eval_data(ds, 16, 8, 1);
+  const ModelConfig cfg = model_preset("tiny", ModelKind::seq2seq, ds.dim(), 6, 6);
+  const SaaeModel s2s = make_model(cfg, 1);
+  EvalModel m;
+  m.model = &s2s;
+  m.name = "bare";
+  CHECK_THROWS_AS(generate_rows(m, 4, 16, {}, {}, 1), Error);
+  const SaaeModel cs = make_model(model_preset("tiny", ModelKind::csaae, ds.dim(), 6, 6), 1);
+  m.model = &cs;
+  CHECK_THROWS_AS(generate_rows(m, 2, 16, {0, 6}, {0, 0}, 1), Error);
+  CHECK_THROWS_AS(generate_rows(m, 2, 16, {}, {}, 1), Error);
+  CHECK(generate_rows(m, 2, 16, {0, 5}, {0, 5}, 1).cols() == 16 * ds.dim());
+}
+
+TEST_CASE("restyle targets are another emotion and restyling decodes with them", "[eval][restyle]") {
+  std::vector<int> emo;
+  for (int i = 0; i < 600; ++i) emo.push_back(i % 4);
+  const std::vector<int> t = restyle_targets(emo, 4, 3);
+  std::vector<int> seen(4 * 4);
+  for (std::size_t i = 0; i < emo.size(); ++i) {
+    CHECK(t[i] != emo[i]);
+    ++seen[emo[i] * 4 + t[i]];
+  }
+  for (int s = 0; s < 4; ++s)
+    for (int d = 0; d < 4; ++d)
+      if (s != d) CHECK(seen[s * 4 + d] > 30);  // each of the 3 others, ~50 times
+  CHECK(restyle_targets({0, 0}, 1, 1) == std::vector<int>{0, 0});
+
+  // The trivial case: restyling must be encode with the source labels, then
+  // decode with the target ones. Check it against the model's own calls.
+  const Dataset ds = small_demo(1, 2.0f);
+  const int A = int(ds.activities.size()), E = int(ds.emotions.size());
+  const SaaeModel cs = make_model(model_preset("tiny", ModelKind::csaae, ds.dim(), A, E), 4);
+  const EvalData data = make_eval_data(ds, 16, 8, 1);
+  EvalModel m;
+  m.model = &cs;
+  m.stats = compute_norm_stats(ds, data.split.train);
+  std::vector<Window> w(data.test.begin(), data.test.begin() + 2);
+  const RowMatrixXf rows = window_rows(ds, m.stats, w);
+  const std::vector<int> a{ds.clips[w[0].clip].activity, ds.clips[w[1].clip].activity};
+  const std::vector<int> e{ds.clips[w[0].clip].emotion, ds.clips[w[1].clip].emotion};
+  const std::vector<int> tgt = restyle_targets(e, E, 1);
+  const RowMatrixXf re = restyle_rows(m, rows, a, e, tgt);
+  auto onehot = [&](const std::vector<int>& em) {
+    std::vector<float> c(2 * (A + E), 0.0f);
+    for (int b = 0; b < 2; ++b) {
+      c[b * (A + E) + a[b]] = 1;
+      c[b * (A + E) + A + em[b]] = 1;
+    }
+    return c;
+  };
+  Workspace ws;
+  std::vector<float> z(2 * cs.config.Z);
+  RowMatrixXf want(2, rows.cols()), swapped(2, rows.cols());
+  encode(cs, rows.data(), onehot(e).data(), 2, 16, z.data(), ws);
+  decode(cs, z.data(), onehot(tgt).data(), 2, 16, want.data(), ws);
+  encode(cs, rows.data(), onehot(tgt).data(), 2, 16, z.data(), ws);
+  decode(cs, z.data(), onehot(e).data(), 2, 16, swapped.data(), ws);
+  CHECK((re - want).cwiseAbs().maxCoeff() < 1e-6f);
+  CHECK((re - swapped).cwiseAbs().maxCoeff() > 1e-4f);
+  CHECK(agreement({1, 2, 3, 4}, {1, 0, 3, 0}) == Approx(0.5));
+  const SaaeModel un = make_model(model_preset("tiny", ModelKind::saae, ds.dim(), A, E), 4);
+  m.model = &un;
+  CHECK_THROWS_AS(restyle_rows(m, rows, a, e, tgt), Error);
+}
+
+TEST_CASE("the evaluator is reused when the dataset fingerprint matches and retrained when not", "[eval][evaluator]") {
+  const auto dir = test::scratch_dir("eval_evaluator_reuse");
+  const std::string cache = (dir / "ev.safetensors").string();
+  const Dataset ds = small_demo(1, 2.0f);
+  const EvalData data = make_eval_data(ds, 16, 8, 1);
+  EvaluatorSetup s;
+  s.cache_path = cache;
+  s.epochs = 1;
+  bool reused = true;
+  const Evaluator first = prepare_evaluator(data, 1, s, &reused);
+  CHECK_FALSE(reused);
+  REQUIRE(std::filesystem::exists(cache));
+  CHECK(first.dataset_id == evaluator_dataset_id(data, 1));
+  CHECK(first.real_activity_acc >= 0.0f);
+
+  s.epochs = 3;  // would give other weights if it retrained
+  const Evaluator again = prepare_evaluator(data, 1, s, &reused);
+  CHECK(reused);
+  CHECK(again.params == first.params);
+  CHECK(again.real_activity_acc == first.real_activity_acc);
+
+  // Another split of the same clips is other data for the evaluator.
+  const EvalData other_split = make_eval_data(ds, 16, 8, 2);
+  const Evaluator resplit = prepare_evaluator(other_split, 2, s, &reused);
+  CHECK_FALSE(reused);
+  CHECK(resplit.params != first.params);
+
+  // One clip a frame shorter: a different fingerprint, so retrained.
+  Dataset shorter = ds;
+  shorter.clips[0].frames -= 1;
+  shorter.clips[0].features.conservativeResize(shorter.clips[0].frames, Eigen::NoChange);
+  const EvalData d2 = make_eval_data(shorter, 16, 8, 1);
+  s.epochs = 1;
+  const Evaluator third = prepare_evaluator(d2, 1, s, &reused);
+  CHECK_FALSE(reused);
+  CHECK(third.dataset_id != first.dataset_id);
+  CHECK(load_evaluator(cache).dataset_id == third.dataset_id);
+}
+
+TEST_CASE("evaluate_models reports every metric where it applies, on tiny models", "[eval]") {
+  const Dataset ds = small_demo();
+  const EvalData data = make_eval_data(ds, 16, 4, 1);
+  EvaluatorSetup s;
+  s.epochs = 4;
+  const Evaluator ev = prepare_evaluator(data, 1, s);
+  std::vector<TrainedModel> trained;
+  for (ModelKind k : {ModelKind::seq2seq, ModelKind::saae, ModelKind::csaae})
+    trained.push_back(tiny_trained(data, k, 30));
+  std::vector<EvalModel> models;
+  for (const auto& t : trained) models.push_back(eval_model(t));
+  EvalOptions o;
+  o.n_gen = 200;
+  o.n_metric = 60;
+  o.seeds = 3;
+  const EvalReport rep = evaluate_models(data, ev, models, o);
+  const nlohmann::json j = nlohmann::json::parse(eval_report_json(rep));
+  REQUIRE(j.at("models").size() == 3);
+  const char* kinds[] = {"seq2seq", "saae", "csaae"};
+  for (int i = 0; i < 3; ++i) {
+    const auto& m = j["models"][i];
+    CHECK(m.at("model") == kinds[i]);
+    CHECK(std::isfinite(m.at("parzen_ll").get<double>()));
+    CHECK(m.at("parzen_se").get<double>() > 0);
+    CHECK(m.at("fid").at("mean").get<double>() > 0);
+    CHECK(m.at("fid").at("n") == 3);
+    CHECK(m.at("diversity").at("mean").get<double>() > 0);
+    CHECK(m.at("foot_skating").at("mean").get<double>() >= 0);
+    CHECK(m.contains("activity_acc") == (i == 2));
+    CHECK(m.contains("restyle_emotion_acc") == (i == 2));
+  }
+  const auto& cs = j["models"][2];
+  CHECK(cs.at("activity_acc").at("mean").get<double>() >= 0);
+  CHECK(cs.at("activity_acc").at("mean").get<double>() <= 1);
+  // Parzen in the JSON is the test result of the grid's best validation bandwidth.
+  CHECK(j["models"][0]["parzen_ll"].get<double>() == Approx(rep.models[0].parzen.test.mean_ll));
+  double best = -1e300;
+  for (const auto& v : rep.models[0].parzen.validation) best = std::max(best, v.mean_ll);
+  for (const auto& v : rep.models[0].parzen.validation)
+    if (v.mean_ll == best) CHECK(v.sigma == rep.models[0].parzen.test.sigma);
+  CHECK(j.at("real").at("test_windows") == int(data.test.size()));
+  CHECK(j.at("real").at("fid_train_test").at("mean").get<double>() >= 0);
+  // The real training windows are closer to the real test windows than an
+  // untrained-for-long generator's are.
+  CHECK(j["real"]["fid_train_test"]["mean"].get<double>() < j["models"][1]["fid"]["mean"].get<double>());
+  CHECK(eval_report_markdown(rep).find("| csaae |") != std::string::npos);
+}
