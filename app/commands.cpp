@@ -31,6 +31,7 @@ std::span<const Command> commands() {
       {"generate", "Generate a BVH clip for an activity and emotion from a model", cmd_generate},
       {"restyle", "Restyle a BVH clip to another emotion or activity with a model", cmd_restyle},
       {"encode", "Print the latent codes of a BVH clip (one per window; --json)", cmd_encode},
+      {"experiment", "Reproduce the SAAE paper's comparison (experiment paper --data DIR --out DIR)", cmd_experiment},
       {"bench", "Benchmarks (saae bench --help lists them)", cmd_bench},
   };
   return table;
@@ -44,6 +45,7 @@ std::span<const Command> benchmarks() {
       {"train", "SAAE training step speed, optionally against the PyTorch peer (--peer)", cmd_bench_train},
       {"decode", "SAAE decoding speed for one clip and a batch (--peer)", cmd_bench_decode},
       {"render", "Renderer ms per frame, headless (demo walk or IN.bvh; --size 512x512 --frames N)", cmd_bench_render},
+      {"parzen", "Parzen log-likelihood, 10,000 x 10,000 windows of 64 x 136", cmd_bench_parzen},
   };
   return table;
 }
