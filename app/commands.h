@@ -43,6 +43,7 @@ int cmd_bench_train(int argc, char** argv);   // app/cmd_bench_model.cpp
 int cmd_bench_decode(int argc, char** argv);  // app/cmd_bench_model.cpp
 int cmd_render(int argc, char** argv);
 int cmd_bench_render(int argc, char** argv);
+int cmd_eval(int argc, char** argv);
 int cmd_experiment(int argc, char** argv);
 int cmd_bench_parzen(int argc, char** argv);
 

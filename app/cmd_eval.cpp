@@ -1,0 +1,114 @@
+// saae eval MODEL... --data DIR|demo: the evaluation of core/eval.h on model
+// files. Every model is measured on the same test windows of the dataset
+// with the same evaluator (trained on the real training windows only, cached
+// in --evaluator and reused while the dataset's fingerprint matches).
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "app/commands.h"
+#include "core/atomic_file.h"
+#include "core/dataset.h"
+#include "core/error.h"
+#include "core/eval.h"
+#include "core/model_file.h"
+
+namespace saae::app {
+
+namespace {
+void progress(const std::string& s) {
+  std::fprintf(stderr, "%s\n", s.c_str());
+  std::fflush(stderr);
+}
+}  // namespace
+
+int cmd_eval(int argc, char** argv) {
+  CLI::App cli{
+      "Evaluate model files on a dataset: Parzen log-likelihood (the SAAE paper's Table 1), recognition "
+      "accuracy, FID, diversity, multimodality, restyling and plausibility, against the same test windows."};
+  cli.name("saae eval");
+  std::vector<std::string> paths;
+  std::string data_dir, split = "test", out, evaluator_path;
+  bool json = false;
+  int n_gen = 10000, n_metric = 1000, seeds = 20, stride = 0, evaluator_epochs = 30, threads = 0;
+  std::uint64_t seed = 1;
+  cli.add_option("MODEL", paths, "Model files (saae train)")->required()->check(CLI::ExistingFile);
+  cli.add_option("--data", data_dir, "Dataset folder, or 'demo'")->required();
+  cli.add_option("--split", split, "Evaluate on the test clips, or on all clips")->check(CLI::IsMember({"test", "all"}));
+  cli.add_flag("--json", json, "Print the figures as JSON (a 'models' list) on stdout");
+  cli.add_option("--out", out, "Also write a markdown report here");
+  cli.add_option("--n-gen", n_gen, "Generated windows per model for the Parzen estimator")->check(CLI::PositiveNumber);
+  cli.add_option("--n-metric", n_metric, "Generated windows per seed for the other metrics")->check(CLI::Range(2, 1000000));
+  cli.add_option("--seeds", seeds, "Seeds of the metrics (mean +- 1.96 std / sqrt(seeds))")->check(CLI::PositiveNumber);
+  cli.add_option("--seed", seed, "Seed of the split (as in training) and of the sampling");
+  cli.add_option("--stride", stride, "Window stride in frames (0: T/4)");
+  cli.add_option("--evaluator", evaluator_path,
+                 "Evaluator cache file (default: evaluator.safetensors beside the first model)");
+  cli.add_option("--evaluator-epochs", evaluator_epochs, "Training epochs of the evaluator when it is (re)trained")
+      ->check(CLI::PositiveNumber);
+  cli.add_option("--threads", threads, "Threads (0: default)");
+  try {
+    cli.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return cli.exit(e) == 0 ? 0 : 2;
+  }
+  try {
+    if (threads > 0) set_threads(threads);
+    std::vector<ModelBundle> bundles;
+    for (const std::string& p : paths) {
+      progress("eval: loading " + p);
+      bundles.push_back(load_model_file(p));
+    }
+    progress("eval: loading " + data_dir);
+    const Dataset ds = load_dataset_or_demo(data_dir);
+    const int T = bundles.front().model.config.T;
+    std::vector<EvalModel> models;
+    for (std::size_t i = 0; i < bundles.size(); ++i) {
+      const ModelBundle& b = bundles[i];
+      const ModelConfig& c = b.model.config;
+      if (c.T != T) throw Error(paths[i] + ": windows of " + std::to_string(c.T) + " frames, " + paths[0] +
+                                " has " + std::to_string(T) + ": models are compared on the same windows");
+      if (c.D != ds.dim())
+        throw Error(paths[i] + ": a model of " + std::to_string(c.D) + " features, " + data_dir + " has " +
+                    std::to_string(ds.dim()));
+      if (c.kind == ModelKind::csaae && (b.activities != ds.activities || b.emotions != ds.emotions))
+        throw Error(paths[i] + ": its labels differ from " + data_dir + "'s");
+      EvalModel m;
+      m.name = std::filesystem::path(paths[i]).stem().string();
+      m.model = &b.model;
+      m.stats.mean = Eigen::Map<const Eigen::VectorXf>(b.norm_mean.data(), Eigen::Index(b.norm_mean.size()));
+      m.stats.std = Eigen::Map<const Eigen::VectorXf>(b.norm_std.data(), Eigen::Index(b.norm_std.size()));
+      m.gaussian = b.gaussian;
+      models.push_back(std::move(m));
+    }
+    if (stride <= 0) stride = std::max(1, T / 4);
+    const EvalData data = make_eval_data(ds, T, stride, seed, split);
+    if (evaluator_path.empty())
+      evaluator_path = (std::filesystem::path(paths[0]).parent_path() / "evaluator.safetensors").string();
+    EvaluatorSetup es;
+    es.cache_path = evaluator_path;
+    es.epochs = evaluator_epochs;
+    es.seed = seed;
+    es.progress = progress;
+    const Evaluator evaluator = prepare_evaluator(data, seed, es);
+    EvalOptions eo;
+    eo.n_gen = n_gen;
+    eo.n_metric = n_metric;
+    eo.seeds = seeds;
+    eo.seed = seed;
+    eo.progress = progress;
+    const EvalReport rep = evaluate_models(data, evaluator, models, eo);
+    const std::string md = "# saae eval on " + data_dir + " (" + split + " split, " +
+                           std::to_string(data.test.size()) + " windows)\n\n" + eval_report_markdown(rep);
+    if (!out.empty()) write_file_atomic(out, md);
+    std::printf("%s", json ? eval_report_json(rep).c_str() : md.c_str());
+    return 0;
+  } catch (const Error& e) {
+    std::fprintf(stderr, "saae eval: error: %s\n", e.what());
+    return 1;
+  }
+}
+
+}  // namespace saae::app

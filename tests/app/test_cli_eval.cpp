@@ -1,0 +1,104 @@
+// saae eval on model files written by saae train (tiny configuration, demo
+// corpus): the JSON's fields, the evaluator cache and bad input.
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <unistd.h>
+#include <vector>
+
+#include "app/commands.h"
+#include "core/atomic_file.h"
+#include "test_paths.h"
+
+namespace {
+
+struct Run {
+  int code;
+  std::string out, err;
+};
+
+// Runs a command with file descriptors 1 and 2 sent to scratch files.
+Run run(saae::app::CommandFn fn, std::vector<std::string> args, const std::filesystem::path& dir) {
+  std::vector<char*> argv;
+  for (auto& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  const std::string out_path = (dir / "stdout.txt").string(), err_path = (dir / "stderr.txt").string();
+  std::fflush(stdout);
+  std::fflush(stderr);
+  const int saved_out = dup(1), saved_err = dup(2);
+  FILE* fo = std::fopen(out_path.c_str(), "w");
+  FILE* fe = std::fopen(err_path.c_str(), "w");
+  dup2(fileno(fo), 1);
+  dup2(fileno(fe), 2);
+  const int code = fn(static_cast<int>(args.size()), argv.data());
+  std::fflush(stdout);
+  std::fflush(stderr);
+  dup2(saved_out, 1);
+  dup2(saved_err, 2);
+  close(saved_out);
+  close(saved_err);
+  std::fclose(fo);
+  std::fclose(fe);
+  return {code, saae::read_file(out_path), saae::read_file(err_path)};
+}
+
+std::string train_tiny(const std::filesystem::path& dir, const std::string& kind) {
+  const std::string model = (dir / (kind + ".safetensors")).string();
+  const Run r = run(saae::app::cmd_train,
+                    {"train", "--data", "demo", "--model", kind, "--config", "tiny", "--epochs", "1", "--threads",
+                     "1", "--seed", "1", "--out", model},
+                    dir);
+  INFO(r.err);
+  REQUIRE(r.code == 0);
+  return model;
+}
+
+}  // namespace
+
+TEST_CASE("saae eval prints a models list with the Parzen figures and reuses its evaluator", "[cli][eval]") {
+  const auto dir = saae::test::scratch_dir("cli_eval_models");
+  const std::string s2s = train_tiny(dir, "seq2seq"), cs = train_tiny(dir, "csaae");
+  const std::string ev = (dir / "ev.safetensors").string();
+  const std::vector<std::string> args{"eval", s2s, cs, "--data", "demo", "--json", "--n-gen", "120", "--n-metric",
+                                      "30", "--seeds", "2", "--evaluator-epochs", "1", "--evaluator", ev,
+                                      "--out", (dir / "report.md").string()};
+  const Run r = run(saae::app::cmd_eval, args, dir);
+  INFO(r.err);
+  REQUIRE(r.code == 0);
+  const auto j = nlohmann::json::parse(r.out);
+  REQUIRE(j.at("models").size() == 2);
+  CHECK(j["models"][0]["model"] == "seq2seq");
+  CHECK(j["models"][1]["model"] == "csaae");
+  for (const auto& m : j["models"]) {
+    CHECK(std::isfinite(m.at("parzen_ll").get<double>()));
+    CHECK(m.at("parzen_se").get<double>() > 0);
+    CHECK(m.at("fid").at("n") == 2);
+  }
+  CHECK_FALSE(j["models"][0].contains("activity_acc"));
+  CHECK(j["models"][1].contains("activity_acc"));
+  CHECK(j["models"][1].contains("restyle_emotion_acc"));
+  CHECK(std::filesystem::exists(dir / "report.md"));
+  CHECK(r.err.find("evaluator: training") != std::string::npos);
+
+  // Same data: the cached evaluator is reused, and the figures are the same.
+  const Run again = run(saae::app::cmd_eval, args, dir);
+  REQUIRE(again.code == 0);
+  CHECK(again.err.find("evaluator: reusing") != std::string::npos);
+  const auto j2 = nlohmann::json::parse(again.out);
+  CHECK(j2["models"][0]["parzen_ll"].get<double>() == Approx(j["models"][0]["parzen_ll"].get<double>()));
+}
+
+TEST_CASE("saae eval: usage errors and files that are not models", "[cli][eval]") {
+  const auto dir = saae::test::scratch_dir("cli_eval_bad");
+  const std::string junk = (dir / "junk.safetensors").string();
+  saae::write_file_atomic(junk, "not a model");
+  CHECK(run(saae::app::cmd_eval, {"eval", junk}, dir).code == 2);  // no --data
+  const Run r = run(saae::app::cmd_eval, {"eval", junk, "--data", "demo"}, dir);
+  CHECK(r.code == 1);
+  CHECK(r.err.find("junk.safetensors") != std::string::npos);
+  CHECK(run(saae::app::cmd_eval, {"eval", "--help"}, dir).code == 0);
+}
