@@ -24,10 +24,9 @@ saae_warnings(saae)
 # test_ui binary can drive it headless.
 if(SAAE_BUILD_STUDIO)
   find_package(glfw3 3.3 REQUIRED)
-  find_package(OpenGL REQUIRED)
-  add_library(saae_studio_app STATIC studio_app.cpp studio_settings.cpp gl_window.cpp)
+  add_library(saae_studio_app STATIC studio_app.cpp studio_commands.cpp studio_model.cpp studio_settings.cpp gl_window.cpp)
   target_link_libraries(saae_studio_app PUBLIC saae_ui saae_core nlohmann_json::nlohmann_json
-                                        PRIVATE glfw OpenGL::GL ${CMAKE_DL_LIBS})
+                                        PRIVATE glfw ${CMAKE_DL_LIBS})
   saae_warnings(saae_studio_app)
   saae_optimise(saae_studio_app)
 

@@ -1,75 +1,145 @@
 #include "app/gl_window.h"
 
-#include <GLFW/glfw3.h>
 #include <backends/imgui_impl_glfw.h>
 #include <backends/imgui_impl_opengl3.h>
 #include <imgui.h>
 
 #include <algorithm>
-#include <cstdio>
+#include <cmath>
+#include <string>
 
 #include "core/error.h"
 
+struct GLFWwindow;
+
 namespace saae::app {
 
-namespace {
-void glfw_error(int code, const char* text) { std::fprintf(stderr, "saae-studio: GLFW error %d: %s\n", code, text); }
-}  // namespace
-
-GlWindow::GlWindow(int width, int height, const std::string& title) {
-  glfwSetErrorCallback(glfw_error);
-  if (!glfwInit()) throw Error("saae-studio: cannot start GLFW (no display? try --headless or xvfb-run)");
-  glfwWindowHint(GLFW_CONTEXT_VERSION_MAJOR, 3);
-  glfwWindowHint(GLFW_CONTEXT_VERSION_MINOR, 0);
-  handle = glfwCreateWindow(width, height, title.c_str(), nullptr, nullptr);
-  if (!handle) {
-    glfwTerminate();
-    throw Error("saae-studio: cannot open a " + std::to_string(width) + "x" + std::to_string(height) +
-                " window with an OpenGL 3.0 context");
-  }
-  glfwMakeContextCurrent(handle);
-  // The loop paces itself (App::run), so presenting never waits for vsync;
-  // that keeps frame times honest under Xvfb and on real displays alike.
-  glfwSwapInterval(0);
-  ImGui_ImplGlfw_InitForOpenGL(handle, true);
-  ImGui_ImplOpenGL3_Init("#version 130");
+GlWindow::GlWindow(int width, int height) {
+  context = make_context("glfw", width, height, true);
+  auto* window = static_cast<GLFWwindow*>(context->native_window());
+  if (!window) throw Error("saae-studio: the window backend gave no window");
+  ImGui_ImplGlfw_InitForOpenGL(window, true);
+  ImGui_ImplOpenGL3_Init("#version 330 core");
 }
 
 GlWindow::~GlWindow() {
+  if (canvas_fbo_) {
+    const GlApi& gl = context->gl();
+    gl.DeleteFramebuffers(1, &canvas_fbo_);
+    gl.DeleteRenderbuffers(1, &canvas_color_);
+    gl.DeleteRenderbuffers(1, &canvas_depth_);
+  }
   ImGui_ImplOpenGL3_Shutdown();
   ImGui_ImplGlfw_Shutdown();
-  glfwDestroyWindow(handle);
-  glfwTerminate();
 }
 
-bool GlWindow::should_close() const { return glfwWindowShouldClose(handle) != 0; }
+bool GlWindow::should_close() const { return context->should_close(); }
 
 void GlWindow::begin_frame() {
-  glfwPollEvents();
+  context->poll_events();
   ImGui_ImplOpenGL3_NewFrame();
   ImGui_ImplGlfw_NewFrame();
 }
 
-void GlWindow::clear() const {
-  int w = 0, h = 0;
-  framebuffer_size(w, h);
-  glViewport(0, 0, w, h);
-  glClearColor(0.16f, 0.17f, 0.19f, 1.0f);
-  glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+void GlWindow::ensure_canvas(int w, int h) {
+  if (canvas_fbo_ && w == canvas_w_ && h == canvas_h_) return;
+  const GlApi& gl = context->gl();
+  if (canvas_fbo_) {
+    gl.DeleteFramebuffers(1, &canvas_fbo_);
+    gl.DeleteRenderbuffers(1, &canvas_color_);
+    gl.DeleteRenderbuffers(1, &canvas_depth_);
+  }
+  gl.GenFramebuffers(1, &canvas_fbo_);
+  gl.GenRenderbuffers(1, &canvas_color_);
+  gl.GenRenderbuffers(1, &canvas_depth_);
+  gl.BindRenderbuffer(GL_RENDERBUFFER, canvas_color_);
+  gl.RenderbufferStorageMultisample(GL_RENDERBUFFER, 0, GL_RGBA8, w, h);
+  gl.BindRenderbuffer(GL_RENDERBUFFER, canvas_depth_);
+  gl.RenderbufferStorageMultisample(GL_RENDERBUFFER, 0, GL_DEPTH24_STENCIL8, w, h);
+  gl.BindFramebuffer(GL_FRAMEBUFFER, canvas_fbo_);
+  gl.FramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, canvas_color_);
+  gl.FramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_STENCIL_ATTACHMENT, GL_RENDERBUFFER, canvas_depth_);
+  if (gl.CheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
+    throw Error("saae-studio: the driver refused a " + std::to_string(w) + "x" + std::to_string(h) + " framebuffer");
+  canvas_w_ = w;
+  canvas_h_ = h;
+  canvas_fresh = true;
 }
 
-void GlWindow::render_ui() { ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData()); }
+void GlWindow::draw_frame(std::vector<ui::Rect> damage, const ui::Rect& viewport, bool viewport_changed,
+                          const std::function<void(const Viewport&)>& draw3d) {
+  const GlApi& gl = context->gl();
+  const int w = context->framebuffer_width(), h = context->framebuffer_height();
+  if (w <= 0 || h <= 0) return;  // minimised
+  ensure_canvas(w, h);
+  ImDrawData* draw = ImGui::GetDrawData();
+  const float dw = std::max(draw->DisplaySize.x, 1.0f), dh = std::max(draw->DisplaySize.y, 1.0f);
+  const float sx = w / dw, sy = h / dh;
+  if (canvas_fresh) damage = {ui::Rect{0, 0, dw, dh}};
+  bool touches = viewport_changed || canvas_fresh;
+  for (const ui::Rect& r : damage) touches = touches || ui::overlaps(r, viewport);
+  if (touches) ui::add_rect(damage, viewport);
+  canvas_fresh = false;
 
-void GlWindow::present() { glfwSwapBuffers(handle); }
+  gl.BindFramebuffer(GL_FRAMEBUFFER, canvas_fbo_);
+  gl.Viewport(0, 0, w, h);
+  gl.Enable(GL_SCISSOR_TEST);
+  gl.ClearColor(0.16f, 0.17f, 0.19f, 1.0f);
+  auto scissor = [&](const ui::Rect& r) {
+    const int x0 = static_cast<int>(r.x * sx), y0 = static_cast<int>(r.y * sy);
+    const int x1 = static_cast<int>(std::ceil((r.x + r.w) * sx)), y1 = static_cast<int>(std::ceil((r.y + r.h) * sy));
+    gl.Scissor(x0, h - y1, x1 - x0, y1 - y0);
+  };
+  for (const ui::Rect& r : damage) {
+    scissor(r);
+    gl.Clear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+  }
+  gl.Disable(GL_SCISSOR_TEST);
+  if (touches) {
+    const Viewport vp{canvas_fbo_, static_cast<int>(viewport.x * sx), static_cast<int>(h - (viewport.y + viewport.h) * sy),
+                      static_cast<int>(viewport.w * sx), static_cast<int>(viewport.h * sy)};
+    if (vp.width > 0 && vp.height > 0) draw3d(vp);
+    gl.BindFramebuffer(GL_FRAMEBUFFER, canvas_fbo_);
+    gl.Viewport(0, 0, w, h);
+  }
+  // ImGui once per damaged rectangle, every command clipped to it; the
+  // backend skips the commands the clip leaves empty.
+  for (const ui::Rect& r : damage) {
+    std::vector<ImVec4> saved;
+    for (int i = 0; i < draw->CmdListsCount; ++i)
+      for (ImDrawCmd& c : draw->CmdLists[i]->CmdBuffer) {
+        saved.push_back(c.ClipRect);
+        c.ClipRect.x = std::max(c.ClipRect.x, r.x + draw->DisplayPos.x);
+        c.ClipRect.y = std::max(c.ClipRect.y, r.y + draw->DisplayPos.y);
+        c.ClipRect.z = std::min(c.ClipRect.z, r.x + r.w + draw->DisplayPos.x);
+        c.ClipRect.w = std::min(c.ClipRect.w, r.y + r.h + draw->DisplayPos.y);
+      }
+    ImGui_ImplOpenGL3_RenderDrawData(draw);
+    std::size_t k = 0;
+    for (int i = 0; i < draw->CmdListsCount; ++i)
+      for (ImDrawCmd& c : draw->CmdLists[i]->CmdBuffer) c.ClipRect = saved[k++];
+  }
+  // The whole canvas to the window: one copy, whatever was repainted.
+  gl.BindFramebuffer(GL_READ_FRAMEBUFFER, canvas_fbo_);
+  gl.BindFramebuffer(GL_DRAW_FRAMEBUFFER, 0);
+  gl.BlitFramebuffer(0, 0, w, h, 0, 0, w, h, GL_COLOR_BUFFER_BIT, GL_NEAREST);
+  gl.BindFramebuffer(GL_FRAMEBUFFER, 0);
+}
 
-void GlWindow::framebuffer_size(int& w, int& h) const { glfwGetFramebufferSize(handle, &w, &h); }
+void GlWindow::present() { context->swap_buffers(); }
+
+void GlWindow::framebuffer_size(int& w, int& h) const {
+  w = context->framebuffer_width();
+  h = context->framebuffer_height();
+}
 
 std::vector<unsigned char> GlWindow::read_pixels(int& w, int& h) const {
   framebuffer_size(w, h);
+  const GlApi& gl = context->gl();
   std::vector<unsigned char> rows(static_cast<std::size_t>(w) * h * 4);
-  glPixelStorei(GL_PACK_ALIGNMENT, 1);
-  glReadBuffer(GL_BACK);
-  glReadPixels(0, 0, w, h, GL_RGBA, GL_UNSIGNED_BYTE, rows.data());
+  gl.BindFramebuffer(GL_FRAMEBUFFER, 0);
+  gl.PixelStorei(GL_PACK_ALIGNMENT, 1);
+  gl.ReadPixels(0, 0, w, h, GL_RGBA, GL_UNSIGNED_BYTE, rows.data());
   // GL's rows run bottom-up; images are top-down.
   std::vector<unsigned char> out(rows.size());
   const std::size_t stride = static_cast<std::size_t>(w) * 4;

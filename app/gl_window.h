@@ -1,21 +1,26 @@
-// app/gl_window.h: the studio's GLFW window with an OpenGL context, and the
-// ImGui platform/renderer backends bound to it.
+// app/gl_window.h: the studio's window: the renderer's "glfw" context (an
+// OpenGL 3.3 core window) with the ImGui GLFW and OpenGL3 backends bound to it.
 //
-// This is the edge of the program: GLFW and the ImGui backends are touched
-// here and nowhere else. Headless runs (tests, --headless) make no window at
-// all and run the same ImGui frames without a platform.
+// This is the edge of the program: the ImGui backends are touched here and
+// nowhere else. Headless runs (tests, --headless) make no window at all and
+// run the same ImGui frames without a platform.
 #pragma once
 
+#include <memory>
 #include <string>
 #include <vector>
 
-struct GLFWwindow;
+#include <functional>
+
+#include "render/gl_context.h"
+#include "render/renderer.h"
+#include "ui/damage.h"
 
 namespace saae::app {
 
 struct GlWindow {
-  // Throws saae::Error when GLFW or the GL context cannot start (no display).
-  GlWindow(int width, int height, const std::string& title);
+  // Throws saae::Error when the context cannot start (no display).
+  GlWindow(int width, int height);
   ~GlWindow();
   GlWindow(const GlWindow&) = delete;
   GlWindow& operator=(const GlWindow&) = delete;
@@ -23,17 +28,28 @@ struct GlWindow {
   bool should_close() const;
   // Polls events and starts ImGui's platform and renderer frames.
   void begin_frame();
-  // Renders ImGui's draw data over whatever was drawn.
-  void render_ui();
+  // Draws a frame into the window's canvas, an offscreen framebuffer that
+  // keeps its pixels between frames, then copies it to the window. Only
+  // `damage` (display coordinates) is repainted: cleared, the 3D view drawn by
+  // draw3d if the damage reaches `viewport` (which is then repainted whole),
+  // and ImGui's draw data drawn clipped to it. With software GL this is what
+  // keeps a frame cheap when only a slider or a plot changed.
+  void draw_frame(std::vector<ui::Rect> damage, const ui::Rect& viewport, bool viewport_changed,
+                  const std::function<void(const Viewport&)>& draw3d);
   // Presents the frame.
   void present();
+  // True when the canvas was (re)created this frame: everything is repainted.
+  bool canvas_fresh = true;
   void framebuffer_size(int& w, int& h) const;
-  // Reads the back buffer as top-down RGBA rows (call before end_frame's swap).
+  // Reads the back buffer as top-down RGBA rows (call before present).
   std::vector<unsigned char> read_pixels(int& w, int& h) const;
-  // Clears the back buffer to the studio's background colour.
-  void clear() const;
 
-  GLFWwindow* handle = nullptr;
+  std::unique_ptr<GlContext> context;
+
+ private:
+  void ensure_canvas(int w, int h);
+  GLuint canvas_fbo_ = 0, canvas_color_ = 0, canvas_depth_ = 0;
+  int canvas_w_ = 0, canvas_h_ = 0;
 };
 
 }  // namespace saae::app

@@ -4,7 +4,8 @@
 //   1. ImGui session (context, fonts, style, ini file)
 //   2. App construction and destruction
 //   3. The frame loop, statistics and screenshots
-//   4. Commands
+//   4. The viewport's scene and camera
+//   5. Commands (browse; the rest is app/studio_commands.cpp)
 #include "app/studio_app.h"
 
 #include <imgui.h>
@@ -20,6 +21,8 @@
 #include "app/gl_window.h"
 #include "core/atomic_file.h"
 #include "core/error.h"
+#include "core/kinematics.h"
+#include "render/motion_scene.h"
 #include "ui/keys.h"
 #include "ui/panels.h"
 #include "ui/soft_raster.h"
@@ -42,6 +45,7 @@ ImGuiSession::ImGuiSession(int width, int height, const std::string& ini) : ini_
   style.WindowRounding = 3;
   style.FrameRounding = 2;
   style.WindowBorderSize = 1;
+  style.ItemSpacing.y = 3;
   style.Colors[ImGuiCol_WindowBg].w = 0.94f;
   // Built here so that headless frames (and their software screenshots) have
   // the same atlas as windowed ones; the GL backend uploads it again itself.
@@ -65,11 +69,26 @@ App::App(StudioOptions o) : options(std::move(o)) {
   fs::create_directories(config, ec);
   imgui = std::make_unique<ImGuiSession>(options.width, options.height,
                                          ec ? std::string() : (fs::path(config) / "imgui.ini").string());
-  if (!options.headless) window = std::make_unique<GlWindow>(options.width, options.height, "SAAE Studio");
+  if (!options.headless) {
+    window = std::make_unique<GlWindow>(options.width, options.height);
+    renderer = std::make_unique<Renderer>(*window->context);
+  }
   // The ImGui font texture the headless rasteriser recognises.
   if (!window) ImGui::GetIO().Fonts->SetTexID(reinterpret_cast<ImTextureID>(static_cast<std::intptr_t>(1)));
   view.data.recent = settings.recent;
   browse(ui.data_path.empty() || ui.data_path == "demo" ? fs::current_path().string() : ui.data_path);
+  view.exporting.gltf_available = true;
+  // The demo corpus at first start, so there is something to look at at once.
+  const std::string data = !options.data.empty() ? options.data : !settings.last_data.empty() ? settings.last_data : "demo";
+  open_dataset(data);
+  if (!view.data.error.empty() && options.data.empty() && data != "demo") {
+    // Last session's folder is gone: say so, and fall back to the demo.
+    const std::string why = view.data.error;
+    open_dataset("demo");
+    view.data.error = why;
+  }
+  if (!options.model.empty()) apply(ui::cmd::LoadModel{options.model});
+  if (options.train) apply(ui::cmd::StartTraining{ui.train});
 }
 
 App::~App() {
@@ -94,17 +113,50 @@ void App::frame(double dt) {
     io.DisplaySize = ImVec2(static_cast<float>(options.width), static_cast<float>(options.height));
     io.DeltaTime = static_cast<float>(std::max(dt, 1e-4));
   }
+  map_age += dt;
+  progress_age += dt;
+  poll_trainer();
   ImGui::NewFrame();
   pending.clear();
   ui::studio_frame(view, ui, pending);
   ImGui::Render();
   for (const ui::Command& c : pending) apply(c);
+  if (regenerate) decode_current();
+  advance(dt);
   if (window) {
-    window->clear();
-    window->render_ui();
+    const ui::Rect vr = ui::default_layout(io.DisplaySize.x, io.DisplaySize.y).viewport;
+    if (io.DisplaySize.x != last_w || io.DisplaySize.y != last_h) damage.first = true;
+    last_w = io.DisplaySize.x;
+    last_h = io.DisplaySize.y;
+    const std::vector<ui::Rect> rects = ui::damaged_rects(damage, *ImGui::GetDrawData(), last_w, last_h);
+    Scene scene;
+    Camera camera;
+    SceneKey key;
+    key.visible = vr.w > 0 && vr.h > 0 && stage_scene(vr.w / vr.h, scene, camera);
+    if (key.visible) {
+      key.frame = view.play.frame;
+      key.motion = motion_version;
+      key.yaw = camera.yaw_deg;
+      key.pitch = camera.pitch_deg;
+      key.distance = camera.distance;
+      key.tx = camera.target.x;
+      key.ty = camera.target.y;
+      key.tz = camera.target.z;
+    }
+    const bool changed = !(key == last_scene);
+    last_scene = key;
+    window->draw_frame(rects, vr, changed, [&](const Viewport& vp) {
+      if (key.visible) renderer->draw(scene, camera, vp);
+    });
   }
   const auto t1 = std::chrono::steady_clock::now();
-  view.frame_ms = std::chrono::duration<double, std::milli>(t1 - t0).count();
+  // The status line's figure changes twice a second, not every frame, so it
+  // does not make the menu bar repaint all the time.
+  status_age += dt;
+  if (status_age > 0.5) {
+    status_age = 0;
+    view.frame_ms = frame_ms.empty() ? std::chrono::duration<double, std::milli>(t1 - t0).count() : frame_ms.back();
+  }
 }
 
 std::vector<unsigned char> App::screenshot_rgba(int& w, int& h) {
@@ -117,6 +169,23 @@ std::vector<unsigned char> App::screenshot_rgba(int& w, int& h) {
     img.pixels[i + 1] = 43;
     img.pixels[i + 2] = 48;
     img.pixels[i + 3] = 255;
+  }
+  // The viewport through the renderer on an OSMesa context, made on first use
+  // so that headless runs without screenshots need no GL at all.
+  const ui::Rect r = ui::default_layout(static_cast<float>(img.width), static_cast<float>(img.height)).viewport;
+  const int vw = static_cast<int>(r.w), vh = static_cast<int>(r.h), vx = static_cast<int>(r.x), vy = static_cast<int>(r.y);
+  Scene scene;
+  Camera camera;
+  if (vw > 0 && vh > 0 && stage_scene(static_cast<float>(vw) / vh, scene, camera)) {
+    if (!offscreen) {
+      offscreen = make_context("osmesa", 16, 16, false);
+      renderer = std::make_unique<Renderer>(*offscreen);
+    }
+    offscreen->make_current();
+    const Image shot = renderer->render_image(scene, camera, vw, vh);
+    for (int y = 0; y < vh && vy + y < img.height; ++y)
+      for (int x = 0; x < vw && vx + x < img.width; ++x)
+        std::copy_n(shot.pixel(x, y), 4, &img.pixels[(static_cast<std::size_t>(vy + y) * img.width + vx + x) * 4]);
   }
   ui::rasterise(*ImGui::GetDrawData(), font, ImGui::GetIO().Fonts->TexID, img);
   w = img.width;
@@ -182,7 +251,39 @@ int App::run() {
   return status;
 }
 
-// ---------------------------------------------------------------- 4. Commands
+// ---------------------------------------------------------------- 4. Viewport
+
+bool App::stage_scene(float aspect, Scene& scene, Camera& camera) const {
+  if (!view.play.has_motion || generated.frames == 0) return false;
+  std::vector<Actor> actors;
+  const bool pair = reference && ui.side_by_side && reference->frames > 0;
+  Actor gen{&generated, actor_color(0), 0.0f};
+  if (pair) {
+    // Side by side, a body width apart: the original left (blue), the
+    // model's version right (orange).
+    Eigen::Vector3f lo, hi;
+    motion_bounds(*reference, lo, hi);
+    const float sep = std::max(hi.x() - lo.x(), 0.45f * (hi.y() - lo.y())) * 1.3f;
+    actors.push_back(Actor{&*reference, actor_color(1), -0.5f * sep});
+    gen.x_offset = 0.5f * sep;
+  }
+  actors.push_back(gen);
+  try {
+    const Stage stage = make_stage(actors);
+    const int frame = std::clamp(view.play.frame, 0, generated.frames - 1);
+    scene = make_scene(actors, stage, frame, false);
+    camera.yaw_deg = ui.camera.yaw_deg;
+    camera.pitch_deg = ui.camera.pitch_deg;
+    frame_camera(camera, actors, stage, ui.camera.follow ? frame : 0, aspect);
+    camera.distance *= ui.camera.zoom;
+    camera.target += glm::vec3(ui.camera.pan[0], ui.camera.pan[1], ui.camera.pan[2]) * stage.size;
+  } catch (const std::exception&) {
+    return false;  // a degenerate motion (no joints): nothing to draw
+  }
+  return true;
+}
+
+// ---------------------------------------------------------------- 5. Commands
 
 void App::browse(const std::string& dir) {
   std::error_code ec;
@@ -207,32 +308,6 @@ void App::browse(const std::string& dir) {
   });
   view.data.browse_dir = p.string();
   view.data.browse_entries = std::move(entries);
-}
-
-namespace {
-template <class... F>
-struct overloaded : F... {
-  using F::operator()...;
-};
-template <class... F>
-overloaded(F...) -> overloaded<F...>;
-}  // namespace
-
-void App::apply(const ui::Command& command) {
-  ui::PlaybackView& play = view.play;
-  std::visit(overloaded{
-                 [&](const ui::cmd::Browse& c) { browse(c.dir); },
-                 [&](const ui::cmd::Play& c) { play.playing = c.playing; },
-                 [&](const ui::cmd::StepFrames& c) {
-                   play.playing = false;
-                   if (play.frames > 0) play.frame = ((play.frame + c.delta) % play.frames + play.frames) % play.frames;
-                 },
-                 [&](const ui::cmd::Seek& c) { play.frame = std::clamp(c.frame, 0, std::max(play.frames - 1, 0)); },
-                 [&](const ui::cmd::SetSpeed& c) { play.speed = std::clamp(c.speed, 0.1f, 4.0f); },
-                 [&](const ui::cmd::SetLoop& c) { play.loop = c.loop; },
-                 [&](const auto&) { view.training.status = "this build has no model yet"; },
-             },
-             command);
 }
 
 }  // namespace saae::app

@@ -15,10 +15,15 @@
 
 #include <chrono>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
+#include "app/studio_model.h"
 #include "app/studio_settings.h"
+#include "core/saae_workspace.h"
+#include "render/renderer.h"
+#include "ui/damage.h"
 #include "ui/studio_state.h"
 
 struct ImGuiContext;
@@ -73,12 +78,59 @@ struct App {
   StudioSettings settings;
   std::unique_ptr<ImGuiSession> imgui;
   std::unique_ptr<GlWindow> window;  // null when headless
+  std::unique_ptr<GlContext> offscreen;  // headless only: OSMesa, made for the screenshot
+  std::unique_ptr<Renderer> renderer;    // on the window's context, or on `offscreen`
   ui::UiState ui;
   ui::StudioView view;
   std::vector<ui::Command> pending;
 
+  // The core side. The trainer is last, so it is destroyed (stopped and
+  // joined) first; it owns copies of its data and model, and the UI only
+  // reads the snapshots it publishes.
+  std::unique_ptr<Dataset> dataset;
+  std::optional<ModelBundle> bundle;  // the model the Generate panel uses
+  bool bundle_from_trainer = false;   // follows the trainer's snapshots
+  LatentMap map;                      // codes of the dataset's clips under `bundle`
+  Workspace ws;                       // decode / encode scratch of the UI thread
+  Motion generated;                   // what plays
+  std::optional<Motion> reference;    // the original beside it (encode, restyle)
+  double play_clock = 0;              // seconds into `generated`
+  bool regenerate = false;            // labels or z changed: decode before drawing
+  double map_age = 1e9;               // seconds since the map was computed
+  ModelBundle train_template;         // normalisation and labels of the running training
+  std::unique_ptr<Trainer> trainer;
+  std::shared_ptr<const TrainerSnapshot> seen;  // the snapshot last copied into the view
+  double progress_age = 1e9;          // seconds since the progress atomics were read
+
+  // Repaint bookkeeping (window only): what ImGui drew last frame, and what
+  // the 3D view showed, so unchanged parts of the window are not redrawn.
+  struct SceneKey {
+    bool visible = false;
+    int frame = -1;
+    std::uint64_t motion = 0;
+    float yaw = 0, pitch = 0, distance = 0, tx = 0, ty = 0, tz = 0;
+    bool operator==(const SceneKey&) const = default;
+  };
+  ui::DamageTracker damage;
+  SceneKey last_scene;
+  std::uint64_t motion_version = 0;   // bumped whenever `generated` or `reference` changes
+  float last_w = 0, last_h = 0;
+  double status_age = 1e9;            // seconds since the status line's ms/frame was updated
+
  private:
   void browse(const std::string& dir);
+  void open_dataset(const std::string& path);
+  void start_training(const ui::TrainSettings& settings);
+  void poll_trainer();
+  void set_model(ModelBundle b, bool from_trainer);
+  void refresh_map();
+  void decode_current();
+  void play(Motion m, std::optional<Motion> ref, const std::string& title);
+  void advance(double dt);
+  void export_motion(const std::string& path, int frames, float fps, bool gltf);
+  // The characters on stage this frame and the camera that frames them in a
+  // viewport of aspect w/h; false when nothing plays.
+  bool stage_scene(float aspect, Scene& scene, Camera& camera) const;
   void write_outputs();
   std::vector<unsigned char> screenshot_rgba(int& w, int& h);
 };

@@ -66,9 +66,9 @@ StudioSettings load_settings(const std::string& dir, std::string& warning) {
       read(*t, "seed", u.train.seed);
     }
     if (auto c = j.find("camera"); c != j.end() && c->is_object()) {
-      read(*c, "yaw", u.camera.yaw);
-      read(*c, "pitch", u.camera.pitch);
-      read(*c, "distance", u.camera.distance);
+      read(*c, "yaw_deg", u.camera.yaw_deg);
+      read(*c, "pitch_deg", u.camera.pitch_deg);
+      read(*c, "zoom", u.camera.zoom);
       read(*c, "follow", u.camera.follow);
     }
   } catch (const std::exception& e) {
@@ -102,7 +102,7 @@ void save_settings(const std::string& dir, const StudioSettings& s) {
               {"lr", u.train.lr},
               {"seed", u.train.seed}}},
             {"camera",
-             {{"yaw", u.camera.yaw}, {"pitch", u.camera.pitch}, {"distance", u.camera.distance}, {"follow", u.camera.follow}}}};
+             {{"yaw_deg", u.camera.yaw_deg}, {"pitch_deg", u.camera.pitch_deg}, {"zoom", u.camera.zoom}, {"follow", u.camera.follow}}}};
   std::error_code ec;
   fs::create_directories(dir, ec);
   if (ec) throw Error(dir + ": cannot create the settings folder: " + ec.message());

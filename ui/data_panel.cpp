@@ -51,11 +51,13 @@ void heat_map(const StudioView& view, UiState& ui) {
   for (const ClipInfo& c : d.clips)
     if (c.activity >= 0 && c.activity < na && c.emotion >= 0 && c.emotion < ne)
       most = std::max(most, ++counts[static_cast<std::size_t>(c.activity * ne + c.emotion)]);
-  ImGui::TextUnformatted("Clips per activity (rows) x emotion (columns); click a cell:");
-  const ImGuiTableFlags flags = ImGuiTableFlags_Borders | ImGuiTableFlags_ScrollX | ImGuiTableFlags_ScrollY |
-                                ImGuiTableFlags_SizingFixedFit;
-  const float h = std::min(22.0f * (na + 1) + 6, 150.0f);
-  if (!ImGui::BeginTable("heat", ne + 1, flags, ImVec2(0, h))) return;
+  ImGui::TextWrapped("Clips per activity x emotion; click a cell to list its clips%s:",
+                     ui.heat_activity >= 0 ? " (again for all)" : "");
+  // Scroll only when the table is large (Bandai has 17 x 7); small ones fit.
+  const bool big = na > 8 || ne > 8;
+  ImGuiTableFlags flags = ImGuiTableFlags_Borders | ImGuiTableFlags_SizingFixedFit;
+  if (big) flags |= ImGuiTableFlags_ScrollX | ImGuiTableFlags_ScrollY;
+  if (!ImGui::BeginTable("heat", ne + 1, flags, ImVec2(0, big ? 150.0f : 0.0f))) return;
   ImGui::TableSetupScrollFreeze(1, 1);
   ImGui::TableSetupColumn("");
   for (int e = 0; e < ne; ++e) ImGui::TableSetupColumn(d.emotions[e].c_str());
@@ -73,9 +75,10 @@ void heat_map(const StudioView& view, UiState& ui) {
       ImGui::PushID(a * ne + e);
       char label[16];
       std::snprintf(label, sizeof label, "%d", n);
-      if (ImGui::Selectable(label, ui.heat_activity == a && ui.heat_emotion == e)) {
-        ui.heat_activity = a;
-        ui.heat_emotion = e;
+      const bool chosen = ui.heat_activity == a && ui.heat_emotion == e;
+      if (ImGui::Selectable(label, chosen)) {
+        ui.heat_activity = chosen ? -1 : a;
+        ui.heat_emotion = chosen ? -1 : e;
       }
       ImGui::PopID();
     }

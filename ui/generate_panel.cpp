@@ -39,14 +39,20 @@ void labels(const StudioView& view, std::vector<Command>& out) {
   }
   cmd::SetLabels next{g.activity, g.emotion_a, g.emotion_b, g.emotion_mix};
   bool changed = false;
-  ImGui::SetNextItemWidth(150);
-  changed |= label_combo("activity", m.activities, next.activity);
-  ImGui::SetNextItemWidth(150);
-  changed |= label_combo("emotion", m.emotions, next.emotion_a);
-  ImGui::SetNextItemWidth(150);
-  changed |= label_combo("blend with", m.emotions, next.emotion_b);
-  ImGui::SetNextItemWidth(150);
-  changed |= ImGui::SliderFloat("blend", &next.mix, 0.0f, 1.0f, "%.2f");
+  const float half = (ImGui::GetContentRegionAvail().x - ImGui::GetStyle().ItemSpacing.x) * 0.5f;
+  ImGui::SetNextItemWidth(half);
+  changed |= label_combo("##activity", m.activities, next.activity);
+  if (ImGui::IsItemHovered()) ImGui::SetTooltip("Activity");
+  ImGui::SameLine();
+  ImGui::SetNextItemWidth(half);
+  changed |= label_combo("##emotion", m.emotions, next.emotion_a);
+  if (ImGui::IsItemHovered()) ImGui::SetTooltip("Emotion");
+  ImGui::SetNextItemWidth(half);
+  changed |= label_combo("##blendwith", m.emotions, next.emotion_b);
+  if (ImGui::IsItemHovered()) ImGui::SetTooltip("A second emotion to blend in");
+  ImGui::SameLine();
+  ImGui::SetNextItemWidth(half);
+  changed |= ImGui::SliderFloat("##blend", &next.mix, 0.0f, 1.0f, "blend %.2f");
   if (ImGui::IsItemHovered()) ImGui::SetTooltip("0: all the first emotion, 1: all the second (a fractional one-hot mix).");
   if (changed) out.push_back(next);
 }
@@ -64,8 +70,10 @@ void latent_sliders(const StudioView& view, UiState& ui, std::vector<Command>& o
     ImGui::TextDisabled("Principal axes appear once the model has codes of training clips.");
     return;
   }
-  const float h = std::min(ImGui::GetContentRegionAvail().y - 6 * ImGui::GetFrameHeightWithSpacing(),
-                           ImGui::GetFrameHeightWithSpacing() * 8.5f);
+  // Room for every slider up to eight, leaving the rows below visible.
+  const float rows = static_cast<float>(std::min<std::size_t>(8, ui.slider_mode == SliderMode::Principal ? m.pc_axes.size() : z.size()));
+  const float h = std::min(ImGui::GetContentRegionAvail().y - 4.3f * ImGui::GetFrameHeightWithSpacing(),
+                           ImGui::GetFrameHeightWithSpacing() * rows + 8);
   if (!ImGui::BeginChild("sliders", ImVec2(0, std::max(h, 60.0f)), true)) {
     ImGui::EndChild();
     return;
@@ -108,6 +116,10 @@ void generate_panel(const StudioView& view, UiState& ui, std::vector<Command>& o
     return;
   }
   ImGui::Text("%s, latent %d", model_kind_name(m.kind), m.latent);
+  if (!m.activities.empty()) {
+    ImGui::SameLine();
+    ImGui::TextDisabled("  activity / emotion:");
+  }
   labels(view, out);
 
   if (ImGui::Button("Randomise (R)")) {

@@ -11,14 +11,14 @@ Layout default_layout(float w, float h) {
   const float top = 20;  // the main menu bar
   const float left = std::clamp(w * 0.27f, 300.0f, 420.0f);
   const float right = std::clamp(w * 0.29f, 320.0f, 440.0f);
-  const float timeline = 64;
+  const float timeline = 66;
   const float body = h - top;
   Layout l;
   l.data = {0, top, left, body * 0.44f};
   l.training = {0, top + body * 0.44f, left, body * 0.56f};
-  l.generate = {w - right, top, right, body * 0.47f};
-  l.latent_map = {w - right, top + body * 0.47f, right, body * 0.35f};
-  l.exporting = {w - right, top + body * 0.82f, right, body * 0.18f};
+  l.generate = {w - right, top, right, body * 0.50f};
+  l.latent_map = {w - right, top + body * 0.50f, right, body * 0.33f};
+  l.exporting = {w - right, top + body * 0.83f, right, body * 0.17f};
   l.timeline = {left, h - timeline, w - left - right, timeline};
   l.viewport = {left, top, w - left - right, body - timeline};
   return l;
@@ -83,7 +83,15 @@ void studio_frame(const StudioView& view, UiState& ui, std::vector<Command>& out
   const char* caption = view.play.has_motion ? view.play.title.c_str()
                         : view.data.loaded   ? "Pick a clip in the Data panel, or train a model and press Randomise."
                                              : "Open a dataset in the Data panel to begin.";
-  bg->AddText(ImVec2(l.viewport.x + 12, l.viewport.y + 10), IM_COL32(230, 230, 235, 255), caption);
+  // Dark text over the renderer's light sky; light text on the empty background.
+  const ImU32 ink = view.play.has_motion ? IM_COL32(20, 22, 26, 255) : IM_COL32(230, 230, 235, 255);
+  bg->AddText(ImVec2(l.viewport.x + 12, l.viewport.y + 10), ink, caption);
+  if (view.play.has_motion && view.play.has_reference && ui.side_by_side)
+    bg->AddText(ImVec2(l.viewport.x + 12, l.viewport.y + 28), IM_COL32(20, 22, 26, 255),
+                "left (blue): the original clip    right (orange): the model's version");
+  if (view.play.has_motion)
+    bg->AddText(ImVec2(l.viewport.x + 12, l.viewport.y + l.viewport.h - 22), IM_COL32(60, 62, 70, 255),
+                "drag: orbit   shift/middle drag: pan   wheel: zoom   double-click: reset view");
   shortcuts(view, ui, out);
   viewport_input(ui);
 }

@@ -153,11 +153,15 @@ struct StudioView {
 enum class SliderMode : int { Principal = 0, Raw = 1 };
 enum class ColourBy : int { Activity = 0, Emotion = 1 };
 
+// The viewport camera as the user steers it. The App frames the characters
+// itself (target and distance from their size, following the root when
+// `follow` is on); these are the user's changes on top of that framing, so
+// they mean the same for a skeleton in centimetres or in metres.
 struct CameraState {
-  float yaw = 0.6f;     // radians around +Y
-  float pitch = 0.35f;  // radians above the ground
-  float distance = 4.5f;
-  std::array<float, 3> target{0, 1, 0};
+  float yaw_deg = 30.0f;             // about +Y; 0 looks along -Z
+  float pitch_deg = 12.0f;           // above the horizon
+  float zoom = 1.0f;                 // multiplies the framed distance (< 1 is closer)
+  std::array<float, 3> pan{0, 0, 0}; // target offset in units of the character's size
   bool follow = true;
 };
 

@@ -55,9 +55,8 @@ void timeline_panel(const StudioView& view, UiState& ui, std::vector<Command>& o
     ImGui::SameLine();
     ImGui::Checkbox("original beside it", &ui.side_by_side);
   }
+  ImGui::Text("frame %4d / %d  %5.2f s", p.frame + 1, p.frames, p.frame / std::max(p.fps, 1.0f));
   ImGui::SameLine();
-  ImGui::Text("frame %d / %d  (%.2f s / %.2f s)", p.frame + 1, p.frames, p.frame / std::max(p.fps, 1.0f),
-              p.frames / std::max(p.fps, 1.0f));
   int frame = p.frame;
   ImGui::SetNextItemWidth(-1);
   if (ImGui::SliderInt("##scrub", &frame, 0, std::max(p.frames - 1, 0), p.title.c_str())) out.push_back(cmd::Seek{frame});
@@ -82,7 +81,7 @@ void export_panel(const StudioView& view, UiState& ui, std::vector<Command>& out
   if (ImGui::Button("Export BVH (Ctrl+E)")) out.push_back(cmd::ExportBvh{ui.export_path, ui.export_frames, ui.export_fps});
   ImGui::SameLine();
   ImGui::BeginDisabled(!e.gltf_available);
-  if (ImGui::Button("Export glTF")) out.push_back(cmd::ExportGltf{ui.export_path, ui.export_frames, ui.export_fps});
+  if (ImGui::Button("Export glTF (.glb)")) out.push_back(cmd::ExportGltf{ui.export_path, ui.export_frames, ui.export_fps});
   ImGui::EndDisabled();
   if (!e.error.empty())
     ImGui::TextColored(ImVec4(1, 0.4f, 0.35f, 1), "%s", e.error.c_str());
@@ -111,21 +110,23 @@ void viewport_input(UiState& ui) {
   const ImGuiIO& io = ImGui::GetIO();
   if (io.WantCaptureMouse) return;
   CameraState& c = ui.camera;
+  // Drags are scaled by the display height, so a drag across the view moves
+  // the scene about as far as the mouse went, at any window size.
+  const float k = 1.5f * c.zoom / std::max(io.DisplaySize.y, 1.0f);
   const bool pan = ImGui::IsMouseDown(ImGuiMouseButton_Middle) || (ImGui::IsMouseDown(ImGuiMouseButton_Left) && io.KeyShift);
-  if (pan) {
-    // Pan in the camera's own right/up plane, scaled with the distance so the
-    // ground moves with the mouse at any zoom.
-    const float s = c.distance * 0.0015f;
-    const float rx = std::cos(c.yaw), rz = -std::sin(c.yaw);
-    c.target[0] -= (io.MouseDelta.x * rx) * s;
-    c.target[2] -= (io.MouseDelta.x * rz) * s;
-    c.target[1] += io.MouseDelta.y * s;
-    c.follow = false;
+  if (pan && (io.MouseDelta.x != 0 || io.MouseDelta.y != 0)) {
+    // The camera's right vector on the ground for this yaw: dragging right
+    // moves the scene right, i.e. the target left.
+    const float yaw = c.yaw_deg * 3.14159265f / 180.0f;
+    c.pan[0] -= std::cos(yaw) * io.MouseDelta.x * k;
+    c.pan[2] += std::sin(yaw) * io.MouseDelta.x * k;
+    c.pan[1] += io.MouseDelta.y * k;
   } else if (ImGui::IsMouseDown(ImGuiMouseButton_Left)) {
-    c.yaw -= io.MouseDelta.x * 0.008f;
-    c.pitch = std::clamp(c.pitch + io.MouseDelta.y * 0.006f, -0.2f, 1.5f);
+    c.yaw_deg = std::fmod(c.yaw_deg - io.MouseDelta.x * 0.4f, 360.0f);
+    c.pitch_deg = std::clamp(c.pitch_deg + io.MouseDelta.y * 0.3f, -5.0f, 85.0f);
   }
-  if (io.MouseWheel != 0) c.distance = std::clamp(c.distance * std::pow(0.88f, io.MouseWheel), 0.5f, 200.0f);
+  if (io.MouseWheel != 0) c.zoom = std::clamp(c.zoom * std::pow(0.88f, io.MouseWheel), 0.1f, 20.0f);
+  if (ImGui::IsMouseDoubleClicked(ImGuiMouseButton_Left)) c = CameraState{.follow = c.follow};
 }
 
 }  // namespace saae::ui

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <variant>
 
+#include "ui/damage.h"
 #include "ui/latent_math.h"
 #include "ui/loss_plot.h"
 #include "ui/panels.h"
@@ -181,4 +182,47 @@ TEST_CASE("moving z to an axis coordinate changes only that coordinate", "[ui]")
   CHECK(box.x0 < 1);
   CHECK(box.x1 > 3);
   CHECK(box.y1 - box.y0 > 0.1f);  // a flat set still gets a box
+}
+
+TEST_CASE("damage tracking repaints only the window whose drawing changed", "[ui]") {
+  test::ImGuiHarness h(800, 600);
+  h.mouse(-1, -1, false);
+  int counter = 0;
+  auto frame = [&] {
+    h.raw_frame([&] {
+      ImGui::SetNextWindowPos(ImVec2(10, 10));
+      ImGui::SetNextWindowSize(ImVec2(200, 100));
+      ImGui::Begin("still");
+      ImGui::TextUnformatted("unchanging");
+      ImGui::End();
+      ImGui::SetNextWindowPos(ImVec2(400, 300));
+      ImGui::SetNextWindowSize(ImVec2(150, 80));
+      ImGui::Begin("ticking");
+      ImGui::Text("count %d", counter);
+      ImGui::End();
+    });
+  };
+  ui::DamageTracker t;
+  frame();  // ImGui settles new windows over their first frames
+  frame();
+  frame();
+  auto first = ui::damaged_rects(t, *ImGui::GetDrawData(), 800, 600);
+  REQUIRE(first.size() == 1);
+  CHECK(first[0].w == 800);  // everything on the first frame
+  frame();
+  CHECK(ui::damaged_rects(t, *ImGui::GetDrawData(), 800, 600).empty());
+  ++counter;
+  frame();
+  const auto d = ui::damaged_rects(t, *ImGui::GetDrawData(), 800, 600);
+  REQUIRE(d.size() == 1);
+  CHECK(d[0].x >= 397);  // the ticking window's box, not the still one
+  CHECK(d[0].y >= 297);
+  CHECK(d[0].x + d[0].w <= 553);
+  CHECK(d[0].y + d[0].h <= 383);
+  std::vector<ui::Rect> rects;
+  ui::add_rect(rects, {0, 0, 10, 10});
+  ui::add_rect(rects, {20, 0, 10, 10});
+  ui::add_rect(rects, {5, 5, 20, 2});  // bridges both
+  REQUIRE(rects.size() == 1);
+  CHECK(rects[0].w == 30);
 }

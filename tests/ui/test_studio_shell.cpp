@@ -47,7 +47,7 @@ TEST_CASE("studio settings survive a round trip and a damaged file gives the def
   s.ui.train.kind = ui::ModelKind::Seq2Seq;
   s.ui.train.epochs = 7;
   s.ui.log_scale = false;
-  s.ui.camera.distance = 9.5f;
+  s.ui.camera.zoom = 2.5f;
   app::save_settings(dir, s);
   std::string warning;
   const app::StudioSettings back = app::load_settings(dir, warning);
@@ -58,7 +58,7 @@ TEST_CASE("studio settings survive a round trip and a damaged file gives the def
   CHECK(back.ui.train.kind == ui::ModelKind::Seq2Seq);
   CHECK(back.ui.train.epochs == 7);
   CHECK_FALSE(back.ui.log_scale);
-  CHECK(back.ui.camera.distance == Approx(9.5f));
+  CHECK(back.ui.camera.zoom == Approx(2.5f));
 
   write_file_atomic(dir + "/settings.json", "{\"recent\": [1, 2");
   const app::StudioSettings bad = app::load_settings(dir, warning);

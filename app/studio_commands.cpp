@@ -1,0 +1,557 @@
+// app/studio_commands.cpp: what the App does with the panels' commands, and
+// the per-frame work on the core side (trainer snapshots, decoding, playback).
+//
+// Every failure on user input (a bad folder, a corrupt model file, a NaN in
+// training, an unwritable export path) lands in the error field of the panel
+// that asked, and leaves the previous dataset, model and motion in place.
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+
+#include "app/studio_app.h"
+#include "core/bvh.h"
+#include "core/gltf.h"
+#include "core/error.h"
+
+namespace saae::app {
+
+namespace {
+
+template <class... F>
+struct overloaded : F... {
+  using F::operator()...;
+};
+template <class... F>
+overloaded(F...) -> overloaded<F...>;
+
+ModelKind core_kind(ui::ModelKind k) {
+  switch (k) {
+    case ui::ModelKind::Seq2Seq: return ModelKind::seq2seq;
+    case ui::ModelKind::Saae: return ModelKind::saae;
+    case ui::ModelKind::ConditionalSaae: return ModelKind::csaae;
+  }
+  return ModelKind::saae;
+}
+
+ui::ModelKind ui_kind(ModelKind k) {
+  switch (k) {
+    case ModelKind::seq2seq: return ui::ModelKind::Seq2Seq;
+    case ModelKind::saae: return ui::ModelKind::Saae;
+    case ModelKind::csaae: return ui::ModelKind::ConditionalSaae;
+  }
+  return ui::ModelKind::Saae;
+}
+
+ui::TrainState ui_state(TrainerState s) {
+  switch (s) {
+    case TrainerState::idle: return ui::TrainState::Idle;
+    case TrainerState::running: return ui::TrainState::Running;
+    case TrainerState::paused: return ui::TrainState::Paused;
+    case TrainerState::finished:
+    case TrainerState::stopped: return ui::TrainState::Finished;
+    case TrainerState::failed: return ui::TrainState::Failed;
+  }
+  return ui::TrainState::Idle;
+}
+
+bool active(const Trainer* t) {
+  return t && (t->state() == TrainerState::running || t->state() == TrainerState::paused ||
+               t->state() == TrainerState::idle);
+}
+
+}  // namespace
+
+// ---------------------------------------------------------------- dataset
+
+void App::open_dataset(const std::string& path) {
+  try {
+    auto d = std::make_unique<Dataset>(load_dataset_or_demo(path));
+    if (d->clips.empty()) throw Error(path + ": the dataset has no clips");
+    dataset = std::move(d);
+  } catch (const std::exception& e) {
+    view.data.error = e.what();
+    return;
+  }
+  ui::DataView& v = view.data;
+  v.error.clear();
+  v.loaded = true;
+  v.source = dataset->source == "demo" ? "demo corpus (built in)" : dataset->source;
+  v.activities = dataset->activities;
+  v.emotions = dataset->emotions;
+  v.joints = dataset->joints();
+  v.total_frames = static_cast<int>(dataset->total_frames());
+  v.fps = dataset->clips[0].frame_time > 0 ? 1.0f / dataset->clips[0].frame_time : 0.0f;
+  v.clips.clear();
+  for (const Clip& c : dataset->clips) v.clips.push_back({c.name, c.activity, c.emotion, c.frames});
+  v.selected_clip = -1;
+  ui.heat_activity = ui.heat_emotion = -1;
+  remember_recent(v.recent, path);
+  settings.last_data = path;
+  ui.data_path = path == "demo" ? ui.data_path : path;
+  map = {};
+  map_age = 1e9;
+  refresh_map();
+}
+
+// ---------------------------------------------------------------- training
+
+void App::start_training(const ui::TrainSettings& s) {
+  ui::TrainingView& t = view.training;
+  if (!dataset) {
+    t.error = "Open a dataset before training.";
+    return;
+  }
+  if (active(trainer.get())) {
+    t.error = "Training is already running: stop it first.";
+    return;
+  }
+  try {
+    if (trainer) trainer.reset();  // a finished one: joined already
+    ModelConfig cfg;
+    cfg.kind = core_kind(s.kind);
+    cfg.B = s.batch;
+    cfg.T = s.window;
+    cfg.H = s.hidden;
+    cfg.Z = s.latent;
+    cfg.D = dataset->dim();
+    cfg.A = static_cast<int>(dataset->activities.size());
+    cfg.E = static_cast<int>(dataset->emotions.size());
+    const Split split = split_by_clip(*dataset, s.seed);
+    const NormStats norm = compute_norm_stats(*dataset, split.train);
+    const int stride = std::max(1, cfg.T / 4);
+    WindowSet train = make_window_set(*dataset, norm, split.train, cfg.T, stride);
+    WindowSet val = make_window_set(*dataset, norm, split.val, cfg.T, cfg.T);
+    if (train.count() == 0)
+      throw Error("no training window: every training clip is shorter than the window of " + std::to_string(cfg.T) +
+                  " frames");
+    train_template = bundle_template(*dataset, norm);
+    TrainerOptions o;
+    o.epochs = s.epochs;
+    o.seed = s.seed;
+    o.threads = 1;  // one core for the trainer, one for the UI
+    o.lr = s.lr;
+    o.snapshot_every = 10;
+    o.file_template = train_template;
+    trainer = std::make_unique<Trainer>(make_model(cfg, s.seed), std::move(train), std::move(val), std::move(o));
+    trainer->start();
+    seen.reset();
+    t.error.clear();
+    t.status = "training " + std::string(ui::model_kind_name(s.kind)) + " on " + std::to_string(dataset->clips.size()) +
+               " clips";
+  } catch (const std::exception& e) {
+    trainer.reset();
+    t.error = e.what();
+  }
+}
+
+void App::poll_trainer() {
+  if (!trainer) return;
+  std::shared_ptr<const TrainerSnapshot> snap = trainer->latest();
+  ui::TrainingView& t = view.training;
+  // Progress from the atomics four times a second (often enough to look live,
+  // rarely enough that the panel is not repainted every frame); the rest only
+  // when a new snapshot arrived.
+  if (progress_age > 0.25) {
+    progress_age = 0;
+    t.step = trainer->step();
+    t.steps_per_s = trainer->steps_per_second();
+  }
+  if (!snap || snap == seen) {
+    if (t.total_steps > 0 && t.steps_per_s > 0) t.eta_s = (t.total_steps - t.step) / t.steps_per_s;
+    return;
+  }
+  seen = snap;
+  t.step = std::max<long long>(t.step, snap->step);
+  t.state = ui_state(snap->state);
+  t.epoch = snap->epoch;
+  t.epochs = snap->epochs_total;
+  t.total_steps = snap->steps_per_epoch * snap->epochs_total;
+  t.eta_s = t.steps_per_s > 0 ? (t.total_steps - t.step) / t.steps_per_s : 0;
+  const LossHistory& h = snap->history;
+  ui::LossSeries rec{"reconstruction", {}, {}}, disc{"discriminator", {}, {}}, gen{"generator", {}, {}};
+  const bool adversarial = snap->model.config.kind != ModelKind::seq2seq;
+  for (const StepRecord& r : h.steps) {
+    const float x = static_cast<float>(r.step);
+    rec.x.push_back(x);
+    rec.y.push_back(r.L_rec);
+    if (adversarial) {
+      disc.x.push_back(x);
+      disc.y.push_back(r.L_D);
+      gen.x.push_back(x);
+      gen.y.push_back(r.L_G);
+    }
+  }
+  t.train_curves = {std::move(rec)};
+  if (adversarial) {
+    t.train_curves.push_back(std::move(disc));
+    t.train_curves.push_back(std::move(gen));
+  }
+  ui::LossSeries val{"reconstruction", {}, {}};
+  for (const EpochRecord& e : h.epochs)
+    if (e.val_L_rec >= 0) {
+      val.x.push_back(static_cast<float>(e.step));
+      val.y.push_back(e.val_L_rec);
+    }
+  t.val_curves.clear();
+  if (!val.x.empty()) t.val_curves.push_back(std::move(val));
+  if (snap->state == TrainerState::failed) t.error = snap->message;
+  else if (!snap->message.empty() && snap->message.rfind("NaN", 0) == 0) t.error = snap->message;
+
+  // The Generate panel follows the training model (unless the user loaded a
+  // file since), so the motion visibly improves as it learns.
+  const bool ended = snap->state == TrainerState::finished || snap->state == TrainerState::stopped;
+  if (ended) {
+    trainer->join();
+    try {
+      ModelBundle result = trainer->result();
+      if (bundle_from_trainer || !bundle) set_model(std::move(result), true);
+      t.status = std::string(snap->state == TrainerState::finished ? "finished" : "stopped") + " after " +
+                 std::to_string(snap->step) + " steps; Save keeps the model";
+    } catch (const std::exception& e) {
+      t.error = e.what();
+    }
+    trainer.reset();
+    return;
+  }
+  if (snap->step > 0 && (bundle_from_trainer || !bundle)) {
+    ModelBundle b = train_template;
+    b.model = snap->model;
+    set_model(std::move(b), true);
+  }
+}
+
+// ---------------------------------------------------------------- model
+
+void App::set_model(ModelBundle b, bool from_trainer) {
+  const bool same_shape = bundle && bundle->model.config.Z == b.model.config.Z &&
+                          bundle->model.config.kind == b.model.config.kind && bundle->activities == b.activities &&
+                          bundle->emotions == b.emotions;
+  bundle = std::move(b);
+  bundle_from_trainer = from_trainer;
+  ui::ModelView& m = view.model;
+  const ModelConfig& cfg = bundle->model.config;
+  m.loaded = true;
+  m.kind = ui_kind(cfg.kind);
+  m.latent = cfg.Z;
+  m.activities = cfg.C() > 0 ? bundle->activities : std::vector<std::string>{};
+  m.emotions = cfg.C() > 0 ? bundle->emotions : std::vector<std::string>{};
+  if (!same_shape) {
+    ui::GenerateView& g = view.gen;
+    g.z.assign(static_cast<std::size_t>(cfg.Z), 0.0f);
+    g.activity = g.emotion_a = g.emotion_b = 0;
+    g.emotion_mix = 0;
+    g.stored = {};
+    g.origin = "the prior's centre";
+    reference.reset();
+    map_age = 1e9;
+  }
+  ui.restyle_emotion = std::clamp(ui.restyle_emotion, 0, std::max(0, cfg.E - 1));
+  refresh_map();
+  regenerate = true;
+}
+
+void App::refresh_map() {
+  ui::ModelView& m = view.model;
+  // Re-encoding every clip costs a few ms; while training, once a second is plenty.
+  if (!bundle || !dataset || !compatible(*bundle, *dataset)) {
+    m.map.clear();
+    if (bundle && bundle->pca) {
+      m.pc_mean.assign(bundle->pca->mean.data(), bundle->pca->mean.data() + bundle->pca->mean.size());
+    }
+    return;
+  }
+  if (bundle_from_trainer && map_age < 1.0) return;
+  map_age = 0;
+  try {
+    map = latent_map(*bundle, *dataset);
+  } catch (const std::exception& e) {
+    view.gen.error = e.what();
+    return;
+  }
+  const LatentPca& p = map.pca;
+  const int Z = bundle->model.config.Z;
+  const int K = std::min<int>(static_cast<int>(p.axes.rows()), 8);
+  m.pc_mean.assign(p.mean.data(), p.mean.data() + p.mean.size());
+  m.pc_axes.assign(static_cast<std::size_t>(K), std::vector<float>(static_cast<std::size_t>(Z)));
+  m.pc_sd.assign(static_cast<std::size_t>(K), 1.0f);
+  for (int k = 0; k < K; ++k) {
+    for (int i = 0; i < Z; ++i) m.pc_axes[k][i] = p.axes(k, i);
+    m.pc_sd[k] = std::sqrt(std::max(p.var(k), 1e-12f));
+  }
+  m.map.clear();
+  for (std::size_t n = 0; n < map.clips.size(); ++n) {
+    const float* z = map.codes.data() + n * Z;
+    float x = 0, y = 0;
+    for (int i = 0; i < Z; ++i) {
+      x += (z[i] - p.mean(i)) * (K > 0 ? p.axes(0, i) : 0.0f);
+      y += (z[i] - p.mean(i)) * (K > 1 ? p.axes(1, i) : 0.0f);
+    }
+    const Clip& c = dataset->clips[map.clips[n]];
+    m.map.push_back({x, y, c.activity, c.emotion, map.clips[n]});
+  }
+}
+
+void App::decode_current() {
+  regenerate = false;
+  if (!bundle) return;
+  const ui::GenerateView& g = view.gen;
+  const ModelConfig& cfg = bundle->model.config;
+  try {
+    const auto c = condition(cfg, g.activity, g.emotion_a, g.emotion_b, g.emotion_mix);
+    // Twice the training window: the decoder's input is the same at every
+    // step, so it runs on past T without drifting, and the loop is longer.
+    Motion m = decode_motion(*bundle, g.z, c, 2 * cfg.T, bundle->frame_time, ws);
+    std::string title = "generated";
+    if (cfg.C() > 0) {
+      title = bundle->activities.at(g.activity) + ", " + bundle->emotions.at(g.emotion_a);
+      if (g.emotion_mix > 0.005f && g.emotion_b != g.emotion_a) {
+        char mix[32];
+        std::snprintf(mix, sizeof mix, " + %.0f%% ", 100 * g.emotion_mix);
+        title += mix + bundle->emotions.at(g.emotion_b);
+      }
+    }
+    title += "  (" + g.origin + ")";
+    const bool keep_clock = view.play.has_motion;
+    const double clock = play_clock;
+    play(std::move(m), reference, title);
+    if (keep_clock) play_clock = std::min(clock, static_cast<double>(generated.duration()));
+    view.gen.error.clear();
+  } catch (const std::exception& e) {
+    view.gen.error = e.what();
+  }
+}
+
+// ---------------------------------------------------------------- playback
+
+void App::play(Motion m, std::optional<Motion> ref, const std::string& title) {
+  generated = std::move(m);
+  reference = std::move(ref);
+  play_clock = 0;
+  ++motion_version;
+  ui::PlaybackView& p = view.play;
+  p.has_motion = generated.frames > 0;
+  p.frames = generated.frames;
+  p.fps = generated.fps();
+  p.frame = 0;
+  p.has_reference = reference.has_value();
+  p.title = title;
+}
+
+void App::advance(double dt) {
+  ui::PlaybackView& p = view.play;
+  if (!p.has_motion || p.frames == 0) return;
+  if (p.playing) {
+    play_clock += dt * p.speed;
+    const double length = generated.duration();
+    if (play_clock >= length) {
+      if (p.loop && length > 0) {
+        play_clock = std::fmod(play_clock, length);
+      } else {
+        play_clock = std::max(0.0, length - generated.frame_time);
+        p.playing = false;
+      }
+    }
+  }
+  p.frame = std::clamp(static_cast<int>(play_clock / std::max(generated.frame_time, 1e-6f)), 0, p.frames - 1);
+}
+
+// ---------------------------------------------------------------- export
+
+void App::export_motion(const std::string& path, int frames, float fps, bool gltf) {
+  ui::ExportView& e = view.exporting;
+  try {
+    if (path.empty()) throw Error("export: give a file name");
+    if (!(fps > 0)) throw Error("export: the frame rate must be positive");
+    Motion m;
+    if (bundle && !view.gen.z.empty() && view.gen.origin.rfind("clip ", 0) != 0) {
+      // Decode exactly the frames asked for, at the rate asked for.
+      const ModelConfig& cfg = bundle->model.config;
+      const ui::GenerateView& g = view.gen;
+      m = decode_motion(*bundle, g.z, condition(cfg, g.activity, g.emotion_a, g.emotion_b, g.emotion_mix),
+                        frames > 0 ? frames : generated.frames, 1.0f / fps, ws);
+    } else {
+      // A dataset clip: its frames, the first `frames` of them if asked.
+      m = generated;
+      if (frames > 0 && frames < m.frames) {
+        const std::size_t n = static_cast<std::size_t>(frames) * m.joint_count();
+        m.rotations.resize(n);
+        m.translations.resize(n);
+        m.frames = frames;
+      }
+      m.frame_time = 1.0f / fps;
+    }
+    std::vector<std::string> warnings;
+    std::string out = path;
+    if (gltf) {
+      // The same file name with a glTF extension (.glb unless .gltf was typed).
+      if (!is_gltf_path(out)) out = std::filesystem::path(out).replace_extension(".glb").string();
+      save_gltf(out, m);
+    } else {
+      warnings = save_bvh(out, m);
+    }
+    e.error.clear();
+    e.last_path = out + " (" + std::to_string(m.frames) + " frames at " + std::to_string(static_cast<int>(fps + 0.5f)) +
+                  " fps)";
+    for (const std::string& w : warnings) std::fprintf(stderr, "saae-studio: %s\n", w.c_str());
+  } catch (const std::exception& ex) {
+    e.error = ex.what();
+  }
+}
+
+// ---------------------------------------------------------------- commands
+
+void App::apply(const ui::Command& command) {
+  ui::PlaybackView& play_view = view.play;
+  ui::GenerateView& g = view.gen;
+  ui::TrainingView& t = view.training;
+  auto need_model = [&]() {
+    if (!bundle) g.error = "Train or load a model first.";
+    return bundle.has_value();
+  };
+  std::visit(
+      overloaded{
+          [&](const ui::cmd::OpenDataset& c) { open_dataset(c.path); },
+          [&](const ui::cmd::Browse& c) { browse(c.dir); },
+          [&](const ui::cmd::SelectClip& c) {
+            if (!dataset || c.clip < 0 || c.clip >= static_cast<int>(dataset->clips.size())) return;
+            view.data.selected_clip = c.clip;
+            try {
+              play(clip_motion(*dataset, c.clip), std::nullopt, "clip " + dataset->clips[c.clip].name);
+              g.origin = "clip " + dataset->clips[c.clip].name;
+            } catch (const std::exception& e) {
+              view.data.error = e.what();
+            }
+          },
+          [&](const ui::cmd::StartTraining& c) { start_training(c.settings); },
+          [&](const ui::cmd::PauseTraining&) {
+            if (trainer) trainer->pause();
+          },
+          [&](const ui::cmd::ResumeTraining&) {
+            if (trainer) trainer->resume();
+          },
+          [&](const ui::cmd::StopTraining&) {
+            if (trainer) trainer->stop();
+          },
+          [&](const ui::cmd::SaveModel& c) {
+            try {
+              if (!bundle) throw Error("There is no model to save yet.");
+              if (c.path.empty()) throw Error("Give the model file a name.");
+              save_model_file(c.path, *bundle);
+              t.error.clear();
+              t.status = "saved " + c.path;
+              t.model_path = c.path;
+            } catch (const std::exception& e) {
+              t.error = e.what();
+            }
+          },
+          [&](const ui::cmd::LoadModel& c) {
+            try {
+              ModelBundle b = load_model_file(c.path);
+              set_model(std::move(b), false);
+              t.error.clear();
+              t.status = "loaded " + c.path;
+              t.model_path = c.path;
+            } catch (const std::exception& e) {
+              t.error = e.what();  // the previous model stays
+            }
+          },
+          [&](const ui::cmd::SetLabels& c) {
+            if (!need_model()) return;
+            const ModelConfig& cfg = bundle->model.config;
+            g.activity = std::clamp(c.activity, 0, std::max(cfg.A - 1, 0));
+            g.emotion_a = std::clamp(c.emotion_a, 0, std::max(cfg.E - 1, 0));
+            g.emotion_b = std::clamp(c.emotion_b, 0, std::max(cfg.E - 1, 0));
+            g.emotion_mix = std::clamp(c.mix, 0.0f, 1.0f);
+            regenerate = true;
+          },
+          [&](const ui::cmd::SetZ& c) {
+            if (!need_model() || static_cast<int>(c.z.size()) != bundle->model.config.Z) return;
+            g.z = c.z;
+            if (g.origin.rfind("edited", 0) != 0) g.origin = "edited " + g.origin;
+            regenerate = true;
+          },
+          [&](const ui::cmd::Randomise& c) {
+            if (!need_model()) return;
+            g.z = sample_code(*bundle, g.activity, g.emotion_a, c.seed);
+            g.origin = "prior sample, seed " + std::to_string(c.seed);
+            reference.reset();
+            regenerate = true;
+          },
+          [&](const ui::cmd::ResetZ&) {
+            if (!need_model()) return;
+            const ModelConfig& cfg = bundle->model.config;
+            g.z.assign(static_cast<std::size_t>(cfg.Z), 0.0f);
+            if (cfg.kind == ModelKind::seq2seq && bundle->gaussian)
+              g.z.assign(bundle->gaussian->mean.data(), bundle->gaussian->mean.data() + cfg.Z);
+            g.origin = "the prior's centre";
+            reference.reset();
+            regenerate = true;
+          },
+          [&](const ui::cmd::EncodeClip& c) {
+            if (!need_model() || !dataset) return;
+            try {
+              EncodedClip e = encode_clip(*bundle, *dataset, c.clip, ws);
+              g.z = e.z;
+              g.activity = dataset->clips[c.clip].activity;
+              g.emotion_a = g.emotion_b = dataset->clips[c.clip].emotion;
+              g.emotion_mix = 0;
+              g.origin = "reconstruction of " + dataset->clips[c.clip].name;
+              reference = std::move(e.original);
+              regenerate = true;
+            } catch (const std::exception& e) {
+              g.error = e.what();
+            }
+          },
+          [&](const ui::cmd::Restyle& c) {
+            if (!need_model() || !dataset) return;
+            try {
+              if (bundle->model.config.C() == 0) throw Error("Restyling needs a conditional SAAE (it is fed the emotion).");
+              EncodedClip e = encode_clip(*bundle, *dataset, c.clip, ws);
+              g.z = e.z;
+              g.activity = dataset->clips[c.clip].activity;
+              g.emotion_a = g.emotion_b = std::clamp(c.emotion, 0, bundle->model.config.E - 1);
+              g.emotion_mix = 0;
+              g.origin = dataset->clips[c.clip].name + " restyled as " + bundle->emotions.at(g.emotion_a);
+              reference = std::move(e.original);
+              regenerate = true;
+            } catch (const std::exception& e) {
+              g.error = e.what();
+            }
+          },
+          [&](const ui::cmd::StoreCode& c) {
+            if (!need_model() || c.slot < 0 || c.slot > 1) return;
+            g.stored[c.slot] = g.z;
+          },
+          [&](const ui::cmd::Interpolate& c) {
+            if (!need_model() || g.stored[0].size() != g.z.size() || g.stored[1].size() != g.z.size()) return;
+            const float s = std::clamp(c.t, 0.0f, 1.0f);
+            for (std::size_t i = 0; i < g.z.size(); ++i) g.z[i] = (1 - s) * g.stored[0][i] + s * g.stored[1][i];
+            char buf[48];
+            std::snprintf(buf, sizeof buf, "interpolation A-B at %.2f", s);
+            g.origin = buf;
+            reference.reset();
+            regenerate = true;
+          },
+          [&](const ui::cmd::Play& c) { play_view.playing = c.playing; },
+          [&](const ui::cmd::StepFrames& c) {
+            play_view.playing = false;
+            if (play_view.frames > 0) {
+              const int f = ((play_view.frame + c.delta) % play_view.frames + play_view.frames) % play_view.frames;
+              play_clock = (f + 0.5) * generated.frame_time;
+              play_view.frame = f;
+            }
+          },
+          [&](const ui::cmd::Seek& c) {
+            play_view.frame = std::clamp(c.frame, 0, std::max(play_view.frames - 1, 0));
+            play_clock = (play_view.frame + 0.5) * generated.frame_time;
+          },
+          [&](const ui::cmd::SetSpeed& c) { play_view.speed = std::clamp(c.speed, 0.1f, 4.0f); },
+          [&](const ui::cmd::SetLoop& c) { play_view.loop = c.loop; },
+          [&](const ui::cmd::ExportBvh& c) { export_motion(c.path, c.frames, c.fps, false); },
+          [&](const ui::cmd::ExportGltf& c) { export_motion(c.path, c.frames, c.fps, true); },
+      },
+      command);
+}
+
+}  // namespace saae::app

@@ -1,0 +1,189 @@
+#include "app/studio_model.h"
+
+#include <algorithm>
+#include <nlohmann/json.hpp>
+#include <random>
+
+#include "core/error.h"
+
+namespace saae::app {
+
+using nlohmann::json;
+
+WindowSet make_window_set(const Dataset& dataset, const NormStats& stats, std::span<const int> clips, int T,
+                          int stride) {
+  const std::vector<Window> windows = make_windows(dataset, clips, T, stride);
+  WindowSet set;
+  set.T = T;
+  set.D = dataset.dim();
+  set.x.resize(windows.size() * static_cast<std::size_t>(T) * set.D);
+  set.activity.resize(windows.size());
+  set.emotion.resize(windows.size());
+  if (!windows.empty()) fill_batch(dataset, stats, windows, set.x.data(), set.activity.data(), set.emotion.data());
+  return set;
+}
+
+std::string feature_layout_json(const FeatureRig& rig) {
+  json t = json::array();
+  for (const Eigen::Vector3f& v : rig.translations) t.push_back({v.x(), v.y(), v.z()});
+  return json{{"joints", rig.layout.joints},
+              {"dim", rig.layout.dim},
+              {"trajectory_joint", rig.layout.trajectory_joint},
+              {"translations", t}}
+      .dump();
+}
+
+FeatureRig rig_of(const ModelBundle& bundle) {
+  FeatureRig rig;
+  rig.skeleton = bundle.skeleton;
+  rig.frame_time = bundle.frame_time;
+  const int J = bundle.skeleton.joint_count();
+  int trajectory = 0;
+  for (int j = 0; j < J; ++j)
+    if (bundle.skeleton.has_position_channels(j)) {
+      trajectory = j;
+      break;
+    }
+  for (const Joint& joint : bundle.skeleton.joints) rig.translations.push_back(joint.offset);
+  try {
+    const json j = json::parse(bundle.feature_layout);
+    if (j.contains("trajectory_joint")) trajectory = std::clamp(j.at("trajectory_joint").get<int>(), 0, std::max(J - 1, 0));
+    if (j.contains("translations") && static_cast<int>(j.at("translations").size()) == J)
+      for (int k = 0; k < J; ++k) {
+        const auto& v = j.at("translations").at(k);
+        rig.translations[k] = Eigen::Vector3f(v.at(0).get<float>(), v.at(1).get<float>(), v.at(2).get<float>());
+      }
+  } catch (const std::exception&) {
+    // Another tool's layout description: keep the skeleton's offsets.
+  }
+  rig.layout = make_feature_layout(J, trajectory);
+  return rig;
+}
+
+ModelBundle bundle_template(const Dataset& dataset, const NormStats& stats) {
+  ModelBundle b;
+  b.norm_mean.assign(stats.mean.data(), stats.mean.data() + stats.mean.size());
+  b.norm_std.assign(stats.std.data(), stats.std.data() + stats.std.size());
+  b.activities = dataset.activities;
+  b.emotions = dataset.emotions;
+  b.skeleton = dataset.skeleton();
+  b.frame_time = dataset.clips.empty() ? dataset.rig.frame_time : dataset.clips[0].frame_time;
+  b.feature_layout = feature_layout_json(dataset.rig);
+  return b;
+}
+
+bool compatible(const ModelBundle& bundle, const Dataset& dataset) {
+  return bundle.model.config.D == dataset.dim() && bundle.activities == dataset.activities &&
+         bundle.emotions == dataset.emotions;
+}
+
+std::vector<float> condition(const ModelConfig& config, int activity, int emotion_a, int emotion_b, float mix) {
+  std::vector<float> c(static_cast<std::size_t>(config.C()), 0.0f);
+  if (config.C() == 0) return c;
+  mix = std::clamp(mix, 0.0f, 1.0f);
+  if (activity >= 0 && activity < config.A) c[activity] = 1.0f;
+  if (emotion_a >= 0 && emotion_a < config.E) c[config.A + emotion_a] += 1.0f - mix;
+  if (emotion_b >= 0 && emotion_b < config.E) c[config.A + emotion_b] += mix;
+  return c;
+}
+
+Motion decode_motion(const ModelBundle& bundle, const std::vector<float>& z, const std::vector<float>& c,
+                     int frames, float frame_time, Workspace& ws) {
+  const ModelConfig& cfg = bundle.model.config;
+  if (static_cast<int>(z.size()) != cfg.Z) throw Error("generate: the code has " + std::to_string(z.size()) +
+                                                       " values, the model expects " + std::to_string(cfg.Z));
+  if (static_cast<int>(c.size()) != cfg.C()) throw Error("generate: wrong label vector size");
+  frames = std::max(frames, 2);
+  FeatureMatrix y(frames, cfg.D);
+  decode(bundle.model, z.data(), c.empty() ? nullptr : c.data(), 1, frames, y.data(), ws);
+  if (static_cast<int>(bundle.norm_mean.size()) == cfg.D && static_cast<int>(bundle.norm_std.size()) == cfg.D)
+    for (int f = 0; f < frames; ++f)
+      for (int d = 0; d < cfg.D; ++d) y(f, d) = y(f, d) * bundle.norm_std[d] + bundle.norm_mean[d];
+  FeatureRig rig = rig_of(bundle);
+  rig.frame_time = frame_time;
+  Motion m = features_to_motion(y, rig);
+  m.frame_time = frame_time;
+  return m;
+}
+
+namespace {
+Window middle_window(const Dataset& dataset, int clip, int T) {
+  const int frames = dataset.clips.at(static_cast<std::size_t>(clip)).frames;
+  if (frames < T) throw Error(dataset.clips[clip].name + ": " + std::to_string(frames) +
+                              " frames, shorter than the model's window of " + std::to_string(T));
+  return Window{clip, (frames - T) / 2, T};
+}
+
+NormStats stats_of(const ModelBundle& b) {
+  NormStats s;
+  s.mean = Eigen::Map<const Eigen::VectorXf>(b.norm_mean.data(), static_cast<Eigen::Index>(b.norm_mean.size()));
+  s.std = Eigen::Map<const Eigen::VectorXf>(b.norm_std.data(), static_cast<Eigen::Index>(b.norm_std.size()));
+  return s;
+}
+}  // namespace
+
+EncodedClip encode_clip(const ModelBundle& bundle, const Dataset& dataset, int clip, Workspace& ws) {
+  const ModelConfig& cfg = bundle.model.config;
+  if (clip < 0 || clip >= static_cast<int>(dataset.clips.size())) throw Error("encode: no such clip");
+  if (!compatible(bundle, dataset)) throw Error("encode: the model was trained on other features or labels");
+  const Window w = middle_window(dataset, clip, cfg.T);
+  std::vector<float> x(static_cast<std::size_t>(cfg.T) * cfg.D);
+  int a = 0, e = 0;
+  fill_batch(dataset, stats_of(bundle), std::span<const Window>(&w, 1), x.data(), &a, &e);
+  const std::vector<float> c = condition(cfg, a, e, e, 0);
+  EncodedClip out;
+  out.z.resize(static_cast<std::size_t>(cfg.Z));
+  encode(bundle.model, x.data(), c.empty() ? nullptr : c.data(), 1, cfg.T, out.z.data(), ws);
+  const Clip& cl = dataset.clips[clip];
+  FeatureMatrix raw = cl.features.middleRows(w.start, w.frames);
+  out.original = features_to_motion(raw, clip_rig(dataset, clip));
+  out.original.frame_time = cl.frame_time;
+  return out;
+}
+
+std::vector<float> sample_code(const ModelBundle& bundle, int activity, int emotion, std::uint64_t seed) {
+  const ModelConfig& cfg = bundle.model.config;
+  std::mt19937_64 rng(seed);
+  std::vector<float> z(static_cast<std::size_t>(cfg.Z));
+  if (cfg.kind == ModelKind::seq2seq && bundle.gaussian) {
+    sample(*bundle.gaussian, rng, 1, z.data());
+  } else {
+    sample_prior(cfg, rng, &activity, &emotion, 1, z.data());
+  }
+  return z;
+}
+
+LatentMap latent_map(const ModelBundle& bundle, const Dataset& dataset) {
+  const ModelConfig& cfg = bundle.model.config;
+  LatentMap map;
+  if (!compatible(bundle, dataset)) return map;
+  // Clips shorter than the window have no code; they are rare (the demo has none).
+  std::vector<Window> usable;
+  for (int i = 0; i < static_cast<int>(dataset.clips.size()); ++i)
+    if (dataset.clips[i].frames >= cfg.T) {
+      usable.push_back(middle_window(dataset, i, cfg.T));
+      map.clips.push_back(i);
+    }
+  if (usable.empty()) return map;
+  WindowSet set;
+  set.T = cfg.T;
+  set.D = cfg.D;
+  set.x.resize(usable.size() * static_cast<std::size_t>(cfg.T) * cfg.D);
+  set.activity.resize(usable.size());
+  set.emotion.resize(usable.size());
+  fill_batch(dataset, stats_of(bundle), usable, set.x.data(), set.activity.data(), set.emotion.data());
+  map.codes = encode_windows(bundle.model, set);
+  const std::vector<float>& codes = map.codes;
+  map.pca = bundle.pca ? *bundle.pca : fit_latent_pca(codes.data(), static_cast<int>(usable.size()), cfg.Z);
+  return map;
+}
+
+Motion clip_motion(const Dataset& dataset, int clip) {
+  const Clip& c = dataset.clips.at(static_cast<std::size_t>(clip));
+  if (c.motion) return *c.motion;
+  Motion m = features_to_motion(c.features, clip_rig(dataset, clip), c.start);
+  m.frame_time = c.frame_time;
+  return m;
+}
+
+}  // namespace saae::app

@@ -1,0 +1,74 @@
+// app/studio_model.h: the studio's use of the core, without any UI: turning
+// a dataset into training windows, a model bundle into playable motion, and
+// a model plus dataset into the latent map.
+//
+// Generation is a pure function of (model, z, labels): decode ~1 ms, then
+// de-normalise and rebuild a Motion, so the App can re-run it on every slider
+// change. The feature rig (skeleton, trajectory joint, constant translations)
+// travels in the model file's feature_layout JSON, so a model file alone is
+// enough to generate, without the dataset it was trained on.
+#pragma once
+
+#include <optional>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "core/dataset.h"
+#include "core/model_file.h"
+#include "core/trainer.h"
+
+namespace saae::app {
+
+// Every window of T frames with `stride` in `clips`, normalised with
+// `stats`, materialised for the trainer.
+WindowSet make_window_set(const Dataset& dataset, const NormStats& stats, std::span<const int> clips, int T,
+                          int stride);
+
+// The feature_layout JSON the studio writes (joints, dim, trajectory joint,
+// constant translations), and the rig read back from a bundle. A bundle
+// without it (written by another tool) gets a rig from its skeleton's
+// offsets, with the first joint that has position channels as trajectory.
+std::string feature_layout_json(const FeatureRig& rig);
+FeatureRig rig_of(const ModelBundle& bundle);
+
+// The model file's fields besides the weights, from a dataset.
+ModelBundle bundle_template(const Dataset& dataset, const NormStats& stats);
+
+// Can this model generate for this dataset (same feature size and labels)?
+bool compatible(const ModelBundle& bundle, const Dataset& dataset);
+
+// c for one sample: onehot(activity) ++ ((1-mix) onehot(ea) + mix onehot(eb))
+// for a conditional model, empty otherwise.
+std::vector<float> condition(const ModelConfig& config, int activity, int emotion_a, int emotion_b, float mix);
+
+// Decodes z with c for `frames` frames into a Motion (de-normalised, on the
+// bundle's rig, starting at the origin facing +Z).
+Motion decode_motion(const ModelBundle& bundle, const std::vector<float>& z, const std::vector<float>& c,
+                     int frames, float frame_time, Workspace& ws);
+
+// The code of a clip's window of T frames (from its middle) with the clip's
+// own labels, and the window itself as a Motion (the original).
+struct EncodedClip {
+  std::vector<float> z;
+  Motion original;
+};
+EncodedClip encode_clip(const ModelBundle& bundle, const Dataset& dataset, int clip, Workspace& ws);
+
+// A prior sample for labels (activity, emotion) from `seed`: the Seq2Seq
+// Gaussian when the model has one and is Seq2Seq, else the model's prior.
+std::vector<float> sample_code(const ModelBundle& bundle, int activity, int emotion, std::uint64_t seed);
+
+// One code per clip (its middle window) and, from them, principal axes
+// (when the bundle has none of its own).
+struct LatentMap {
+  std::vector<float> codes;  // (N, Z), one per clip long enough for the window
+  std::vector<int> clips;    // (N) the clip of each code
+  LatentPca pca;
+};
+LatentMap latent_map(const ModelBundle& bundle, const Dataset& dataset);
+
+// A clip's full motion (as loaded, with its own bone lengths).
+Motion clip_motion(const Dataset& dataset, int clip);
+
+}  // namespace saae::app

@@ -1,0 +1,244 @@
+// The App driven headless: commands applied as the panels would emit them,
+// and synthetic mouse input through whole frames.
+#include <catch2/catch.hpp>
+
+#include <imgui.h>
+
+#include <chrono>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <thread>
+
+#include "app/studio_app.h"
+#include "core/atomic_file.h"
+#include "core/bvh.h"
+#include "core/gltf.h"
+#include "test_paths.h"
+#include "ui/panels.h"
+
+using namespace saae;
+
+namespace {
+
+app::StudioOptions headless(const std::string& name) {
+  app::StudioOptions o;
+  o.headless = true;
+  o.data = "demo";
+  o.config_dir = test::scratch_dir(name).string();
+  o.save_settings = false;
+  return o;
+}
+
+// A small conditional model on the demo corpus, random weights: enough for
+// decoding to depend on z and on the labels.
+std::string write_model(const std::string& dir, std::uint64_t seed) {
+  const Dataset d = load_dataset_or_demo("demo");
+  const Split split = split_by_clip(d, 1);
+  const NormStats norm = compute_norm_stats(d, split.train);
+  ModelBundle b = app::bundle_template(d, norm);
+  ModelConfig cfg = model_preset("tiny", ModelKind::csaae, d.dim(), static_cast<int>(d.activities.size()),
+                                 static_cast<int>(d.emotions.size()));
+  b.model = make_model(cfg, seed);
+  const std::string path = dir + "/model-" + std::to_string(seed) + ".safetensors";
+  save_model_file(path, b);
+  return path;
+}
+
+double motion_difference(const Motion& a, const Motion& b) {
+  REQUIRE(a.rotations.size() == b.rotations.size());
+  double s = 0;
+  for (std::size_t i = 0; i < a.rotations.size(); ++i) s += (a.rotations[i].coeffs() - b.rotations[i].coeffs()).norm();
+  return s / static_cast<double>(a.rotations.size());
+}
+
+void frames(app::App& app, int n) {
+  for (int i = 0; i < n; ++i) app.frame(1.0 / 60);
+}
+
+}  // namespace
+
+TEST_CASE("the studio opens the demo corpus at first start and plays a picked clip", "[ui][app]") {
+  app::App app(headless("app-demo"));
+  REQUIRE(app.view.data.loaded);
+  CHECK(app.view.data.clips.size() == app.dataset->clips.size());
+  CHECK(app.view.data.activities.size() == 6);
+  CHECK_FALSE(app.view.play.has_motion);
+  app.apply(ui::cmd::SelectClip{5});
+  frames(app, 10);
+  CHECK(app.view.play.has_motion);
+  CHECK(app.view.play.frames == app.dataset->clips[5].frames);
+  CHECK(app.view.play.frame > 0);  // it plays
+  app.apply(ui::cmd::OpenDataset{"/no/such/folder"});
+  CHECK_FALSE(app.view.data.error.empty());
+  CHECK(app.view.data.loaded);  // the demo stays open
+  CHECK(app.view.data.clips.size() == app.dataset->clips.size());
+}
+
+TEST_CASE("changing the emotion changes the decoded clip", "[ui][app]") {
+  auto o = headless("app-emotion");
+  o.model = write_model(o.config_dir, 3);
+  app::App app(o);
+  REQUIRE(app.bundle);
+  REQUIRE(app.view.model.emotions.size() == 6);
+  app.apply(ui::cmd::SetLabels{0, 0, 0, 0});
+  frames(app, 1);
+  const Motion neutral = app.generated;
+  REQUIRE(neutral.frames > 0);
+  app.apply(ui::cmd::SetLabels{0, 2, 2, 0});  // sad
+  frames(app, 1);
+  const Motion sad = app.generated;
+  CHECK(motion_difference(neutral, sad) > 1e-3);
+  // Half sad, half angry lies between neither end.
+  app.apply(ui::cmd::SetLabels{0, 2, 3, 0.5f});
+  frames(app, 1);
+  CHECK(motion_difference(app.generated, sad) > 1e-4);
+  // Back to neutral gives exactly the first motion: decoding is a function.
+  app.apply(ui::cmd::SetLabels{0, 0, 0, 0});
+  frames(app, 1);
+  CHECK(motion_difference(app.generated, neutral) < 1e-6);
+}
+
+TEST_CASE("dragging the latent map point in a studio frame changes z and the motion", "[ui][app]") {
+  auto o = headless("app-drag");
+  o.model = write_model(o.config_dir, 4);
+  app::App app(o);
+  REQUIRE(app.bundle);
+  REQUIRE(app.view.model.map.size() == app.dataset->clips.size());
+  frames(app, 2);
+  const std::vector<float> z0 = app.view.gen.z;
+  const Motion m0 = app.generated;
+  const ui::Layout l = ui::default_layout(1280, 800);
+  // Press inside the map (below the colour toggle), then drag with the button held.
+  const float x = l.latent_map.x + l.latent_map.w * 0.4f, y = l.latent_map.y + l.latent_map.h * 0.6f;
+  ImGuiIO& io = ImGui::GetIO();
+  io.MousePos = ImVec2(x, y);
+  io.MouseDown[0] = false;
+  frames(app, 1);
+  io.MouseDown[0] = true;
+  frames(app, 1);
+  io.MousePos = ImVec2(x + 50, y - 30);
+  frames(app, 2);
+  io.MouseDown[0] = false;
+  frames(app, 1);
+  REQUIRE(app.view.gen.z.size() == z0.size());
+  double moved = 0;
+  for (std::size_t i = 0; i < z0.size(); ++i) moved += std::abs(app.view.gen.z[i] - z0[i]);
+  CHECK(moved > 1e-3);
+  CHECK(motion_difference(app.generated, m0) > 1e-5);
+}
+
+TEST_CASE("Start then Stop leaves a consistent trainer and a usable model", "[ui][app]") {
+  app::App app(headless("app-train"));
+  ui::TrainSettings s;
+  s.kind = ui::ModelKind::ConditionalSaae;
+  s.epochs = 200;  // far more than the test waits for
+  s.batch = 8;
+  s.window = 16;
+  s.hidden = 16;
+  s.latent = 4;
+  app.apply(ui::cmd::StartTraining{s});
+  REQUIRE(app.view.training.error.empty());
+  REQUIRE(app.trainer);
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  while (app.view.training.step < 20 && std::chrono::steady_clock::now() < deadline) {
+    app.frame(1.0 / 60);
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  REQUIRE(app.view.training.step >= 20);
+  CHECK(app.view.training.state == ui::TrainState::Running);
+  // A second Start while running is refused, not a second trainer.
+  app.apply(ui::cmd::StartTraining{s});
+  CHECK_FALSE(app.view.training.error.empty());
+  app.apply(ui::cmd::StopTraining{});
+  while (app.trainer && std::chrono::steady_clock::now() < deadline) {
+    app.frame(1.0 / 60);
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  REQUIRE_FALSE(app.trainer);  // joined and released
+  CHECK(app.view.training.state == ui::TrainState::Finished);
+  REQUIRE(app.bundle);
+  CHECK(app.bundle->model.config.Z == 4);
+  REQUIRE_FALSE(app.view.training.train_curves.empty());
+  const ui::LossSeries& rec = app.view.training.train_curves[0];
+  CHECK(rec.x.size() >= 20);
+  CHECK(rec.x.back() <= static_cast<float>(app.view.training.step));
+  CHECK(std::isfinite(rec.y.back()));
+  CHECK(app.view.gen.z.size() == 4);
+  CHECK(app.view.play.has_motion);
+  // The stopped model can be saved, and training can start again.
+  const std::string path = test::scratch_dir("app-train-save").string() + "/m.safetensors";
+  app.apply(ui::cmd::SaveModel{path});
+  CHECK(app.view.training.error.empty());
+  CHECK(load_model_file(path).model.config.Z == 4);
+  s.epochs = 1;
+  app.apply(ui::cmd::StartTraining{s});
+  CHECK(app.trainer);
+}
+
+TEST_CASE("loading a corrupt model shows an error and keeps the previous model", "[ui][app]") {
+  auto o = headless("app-corrupt");
+  o.model = write_model(o.config_dir, 5);
+  app::App app(o);
+  REQUIRE(app.bundle);
+  app.apply(ui::cmd::Randomise{9});
+  frames(app, 1);
+  const auto weights = app.bundle->model.dec;
+  const std::vector<float> z = app.view.gen.z;
+  const Motion before = app.generated;
+  std::string bytes = read_file(o.model);
+  bytes.resize(bytes.size() / 2);
+  const std::string bad = o.config_dir + "/truncated.safetensors";
+  write_file_atomic(bad, bytes);
+  app.apply(ui::cmd::LoadModel{bad});
+  frames(app, 1);
+  CHECK(app.view.training.error.find("truncated.safetensors") != std::string::npos);
+  REQUIRE(app.bundle);
+  CHECK(app.bundle->model.dec == weights);
+  CHECK(app.view.gen.z == z);
+  CHECK(motion_difference(app.generated, before) < 1e-6);
+  app.apply(ui::cmd::LoadModel{o.config_dir + "/missing.safetensors"});
+  CHECK(app.view.training.error.find("missing.safetensors") != std::string::npos);
+  CHECK(app.bundle->model.dec == weights);
+}
+
+TEST_CASE("export writes the generated motion as BVH with the frames and rate asked", "[ui][app]") {
+  auto o = headless("app-export");
+  o.model = write_model(o.config_dir, 6);
+  app::App app(o);
+  app.apply(ui::cmd::Randomise{2});
+  frames(app, 1);
+  const std::string path = o.config_dir + "/out.bvh";
+  app.apply(ui::cmd::ExportBvh{path, 45, 24});
+  CHECK(app.view.exporting.error.empty());
+  const BvhReadResult r = load_bvh(path);
+  CHECK(r.motion.frames == 45);
+  CHECK(r.motion.frame_time == Approx(1.0 / 24).epsilon(1e-4));
+  CHECK(r.motion.joint_count() == app.dataset->joints());
+  // glTF beside it, under the same name with its own extension.
+  app.apply(ui::cmd::ExportGltf{path, 45, 24});
+  CHECK(app.view.exporting.error.empty());
+  const Motion g = load_gltf(o.config_dir + "/out.glb");
+  CHECK(g.frames == 45);
+  CHECK(g.joint_count() == app.dataset->joints());
+  app.apply(ui::cmd::ExportBvh{o.config_dir + "/no/such/dir/out.bvh", 0, 30});
+  CHECK_FALSE(app.view.exporting.error.empty());
+  CHECK(std::filesystem::exists(path));  // the earlier file is untouched
+}
+
+TEST_CASE("a headless run writes its statistics and a screenshot of the panels", "[ui][app]") {
+  auto o = headless("app-run");
+  o.frames = 4;
+  o.width = 640;
+  o.height = 400;
+  o.stats = o.config_dir + "/stats.json";
+  o.screenshot = o.config_dir + "/shot.png";
+  app::App app(o);
+  REQUIRE(app.run() == 0);
+  const auto j = nlohmann::json::parse(read_file(o.stats));
+  CHECK(j.at("frames").get<int>() == 4);
+  CHECK(j.at("frame_ms_p95").get<double>() >= j.at("frame_ms_p50").get<double>());
+  CHECK(j.contains("train_steps"));
+  const std::string png = read_file(o.screenshot);
+  REQUIRE(png.size() > 1000);
+  CHECK(png.substr(1, 3) == "PNG");
+}
