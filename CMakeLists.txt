@@ -28,6 +28,13 @@ set(SAAE_SHARED_DIR "${CMAKE_SOURCE_DIR}/../shared" CACHE PATH "Shared design/pe
 
 include(cmake/SaaeWarnings.cmake)
 include(cmake/SaaeSanitize.cmake)
+# Fuzzing instruments every target for libFuzzer (the targets themselves add
+# libFuzzer's main) and always runs under ASan and UBSan.
+if(SAAE_FUZZ)
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all
+                      -fno-omit-frame-pointer -g)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(OpenMP REQUIRED COMPONENTS CXX)
@@ -43,3 +50,6 @@ if(SAAE_BUILD_STUDIO)
 endif()
 add_subdirectory(app)
 add_subdirectory(tests)
+if(SAAE_FUZZ)
+  add_subdirectory(fuzz)
+endif()
