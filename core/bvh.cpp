@@ -375,6 +375,13 @@ BvhReadResult parse_bvh(std::string_view text, const std::string& name,
   if (C == 0 && declared > 0)
     cur.fail_at(frames_line, frames_col, "Frames: " + std::to_string(declared) +
                                              " but the hierarchy declares no channels");
+  // Joints without channels cost memory per frame but no text, so the
+  // frame count is also capped by the samples a Motion may hold.
+  if (J > 0 && declared > kMaxMotionSamples / J)
+    cur.fail_at(frames_line, frames_col,
+                "Frames: " + std::to_string(declared) + " of " + std::to_string(J) +
+                    " joints is more than the " + std::to_string(kMaxMotionSamples) +
+                    " frame-joint samples a motion may hold");
   // Every value takes at least one character and one separator, so a frame
   // needs at least 2 * C bytes: check the count against the file before
   // allocating anything for it.
@@ -506,6 +513,48 @@ bool translation_varies(const Motion& m, int j) {
   return false;
 }
 
+bool rotation_varies(const Motion& m, int j) {
+  if (m.frames == 0) return false;
+  const Eigen::Quaternionf q0 = m.rotation(0, j).normalized();
+  for (int f = 1; f < m.frames; ++f)
+    if ((q0.conjugate() * m.rotation(f, j).normalized()).vec().norm() > 1e-6f) return true;
+  return false;
+}
+
+// The one joint whose varying translation the conventional layout can carry
+// exactly on the root, or -1. That is the case when a chain of static joints
+// (constant rotation and translation, one child each) starts at the root and
+// ends at a joint that moves, as in every Bandai Namco clip, whose root
+// `joint_Root` stands still while its only child `Hips` moves. Moving the
+// whole chain with the joint then keeps the world position of the joint and
+// of every joint below it; only the static chain above it, which has no bone
+// of its own but the one to the joint, travels along.
+// `chain_rotation` gets the constant rotation of the joint's parent in the
+// world (the chain's rotations composed), which maps the joint's local
+// motion to the root's frame.
+int movable_through_static_chain(const Motion& m, Eigen::Quaternionf& chain_rotation) {
+  // Without frames there is no motion to carry (and no frame 0 to read).
+  if (m.frames <= 0) return -1;
+  const Skeleton& sk = m.skeleton;
+  const int J = sk.joint_count();
+  std::vector<int> children(J, 0), only_child(J, -1);
+  for (int j = 1; j < J; ++j) {
+    const int p = sk.joints[j].parent;
+    if (p < 0 || p >= J) return -1;
+    ++children[p];
+    only_child[p] = j;
+  }
+  chain_rotation = Eigen::Quaternionf::Identity();
+  for (int a = 0; a < J;) {
+    if (children[a] != 1 || rotation_varies(m, a) || translation_varies(m, a)) return -1;
+    chain_rotation = (chain_rotation * m.rotation(0, a)).normalized();
+    const int c = only_child[a];
+    if (translation_varies(m, c)) return c;
+    a = c;
+  }
+  return -1;
+}
+
 }  // namespace
 
 BvhWriteResult write_bvh(const Motion& m, const BvhWriteOptions& options) {
@@ -524,6 +573,18 @@ BvhWriteResult write_bvh(const Motion& m, const BvhWriteOptions& options) {
   // translation.
   std::vector<Eigen::Vector3f> offsets(J);
   std::vector<char> positions(J, 0);  // joints written with position channels
+  // A moving joint below a static chain from the root hands its motion to
+  // the root's position channels: root(f) = root(0) + R_chain (t_j(f) - t_j(0)),
+  // with t_j(0) as its OFFSET.
+  Eigen::Quaternionf chain_rotation;
+  const int carried =
+      options.keep_varying_positions || sk.joints[0].parent >= 0 ? -1 : movable_through_static_chain(m, chain_rotation);
+  std::vector<Eigen::Vector3f> root_positions(static_cast<size_t>(m.frames));
+  for (int f = 0; f < m.frames; ++f) {
+    root_positions[f] = m.translation(f, 0);
+    if (carried >= 0)
+      root_positions[f] += chain_rotation * (m.translation(f, carried) - m.translation(0, carried));
+  }
   for (int j = 0; j < J; ++j) {
     if (sk.joints[j].parent < 0) {
       offsets[j] = Eigen::Vector3f::Zero();
@@ -531,7 +592,7 @@ BvhWriteResult write_bvh(const Motion& m, const BvhWriteOptions& options) {
       continue;
     }
     offsets[j] = m.frames > 0 ? m.translation(0, j) : sk.joints[j].offset;
-    if (!translation_varies(m, j)) continue;
+    if (j == carried || !translation_varies(m, j)) continue;
     if (options.keep_varying_positions)
       positions[j] = 1;
     else
@@ -617,7 +678,7 @@ BvhWriteResult write_bvh(const Motion& m, const BvhWriteOptions& options) {
     };
     for (int j = 0; j < J; ++j) {
       if (positions[j])
-        for (int k = 0; k < 3; ++k) put(m.translation(f, j)[k]);
+        for (int k = 0; k < 3; ++k) put(j == 0 ? root_positions[f][k] : m.translation(f, j)[k]);
       for (float v : quat_to_euler(m.rotation(f, j), orders[j])) put(v);
     }
     out += '\n';

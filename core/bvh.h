@@ -48,7 +48,15 @@ struct BvhWriteOptions {
 
 // The conventional layout: position channels on the root only, three rotation
 // channels elsewhere in each joint's own order, constant per-joint
-// translations folded into OFFSET.
+// translations folded into OFFSET. One common case of a moving non-root joint
+// is exported exactly: a static chain from the root (constant rotations and
+// translations, one child each) above a joint that moves, such as Bandai
+// Namco's still `joint_Root` above its moving `Hips`. The joint's motion is
+// then carried by the root's position channels (composed through the chain's
+// constant rotations) and its first frame's translation becomes its OFFSET,
+// so the joint and everything below it keep their world positions; the static
+// chain travels with them. Any other varying non-root translation is
+// flattened to its first frame with a warning.
 BvhWriteResult write_bvh(const Motion& motion, const BvhWriteOptions& options = {});
 // write_bvh to a file, atomically. Returns the warnings.
 std::vector<std::string> save_bvh(const std::string& path, const Motion& motion,

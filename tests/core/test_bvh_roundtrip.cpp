@@ -170,10 +170,9 @@ TEST_CASE("BVH round trip on real Bandai-Namco clips", "[bvh][shared]") {
     CHECK(src.warnings.empty());
     REQUIRE(src.motion.frames > 10);
     // The hips carry varying position channels below joint_Root: the
-    // conventional layout warns, the lossless option keeps them.
-    const auto flat = saae::write_bvh(src.motion);
-    REQUIRE_FALSE(flat.warnings.empty());
-    CHECK_THAT(flat.warnings[0], Catch::Contains("'Hips'"));
+    // conventional layout moves them onto the root without a warning
+    // (test_bvh_export_chain.cpp), the lossless option keeps them.
+    CHECK(saae::write_bvh(src.motion).warnings.empty());
     saae::BvhWriteOptions keep;
     keep.keep_varying_positions = true;
     const auto w = saae::write_bvh(src.motion, keep);
