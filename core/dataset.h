@@ -26,6 +26,7 @@
 #include <optional>
 #include <span>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "core/features.h"
@@ -78,6 +79,21 @@ struct LabelledMotion {
   int emotion = 0;
   Motion motion;
 };
+
+// One row of a labels.csv file, as written (paths not yet checked).
+struct LabelsCsvRow {
+  std::string file, activity, emotion;
+  int line = 0;  // 1-based line in the file, for messages
+};
+
+// Parse the text of a labels.csv (header `file,activity,emotion`, any case,
+// optional UTF-8 byte order mark, "quoted" fields, CRLF or LF). `name` is used
+// in messages as `name:line: ...`. Throws saae::Error on a bad header, a row
+// without exactly three non-empty fields, an unterminated quote, no rows, or
+// a file larger than kMaxLabelsCsvBytes. Only the text is checked here: that
+// the files exist is list_labels_csv's business, inside load_dataset.
+inline constexpr std::size_t kMaxLabelsCsvBytes = 64u << 20;
+std::vector<LabelsCsvRow> parse_labels_csv(std::string_view text, const std::string& name);
 
 // Load a dataset folder in any of the three layouts. Throws saae::Error
 // naming the folder, file (and line of labels.csv) on any problem, including

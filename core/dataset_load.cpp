@@ -133,46 +133,31 @@ std::vector<std::string> csv_fields(const std::string& line, const std::string& 
 Listing list_labels_csv(const fs::path& dir) {
   const fs::path csv = dir / "labels.csv";
   const std::string name = csv.string();
-  const std::vector<std::string> lines = split_lines(read_file(name));
+  std::error_code size_ec;
+  const auto bytes = fs::file_size(csv, size_ec);
+  if (!size_ec && bytes > kMaxLabelsCsvBytes)
+    throw Error(name + ": " + std::to_string(bytes) + " bytes is larger than the " +
+                std::to_string(kMaxLabelsCsvBytes >> 20) + " MiB a labels file may hold");
+  const std::vector<LabelsCsvRow> rows = parse_labels_csv(read_file(name), name);
   Listing out;
   out.layout = "labels.csv";
-  size_t first = 0;
-  while (first < lines.size() && trim(lines[first]).empty()) ++first;
-  if (first == lines.size()) throw Error(name + ": empty file, expected the header file,activity,emotion");
-  {
-    std::string header = trim(lines[first]);
-    if (header.rfind("\xEF\xBB\xBF", 0) == 0) header = header.substr(3);  // UTF-8 byte order mark
-    std::vector<std::string> h = csv_fields(header, name + ":" + std::to_string(first + 1));
-    for (auto& f : h) std::transform(f.begin(), f.end(), f.begin(), [](unsigned char c) { return std::tolower(c); });
-    if (h != std::vector<std::string>{"file", "activity", "emotion"})
-      throw Error(name + ":" + std::to_string(first + 1) + ": expected the header file,activity,emotion, found '" +
-                  trim(lines[first]) + "'");
-  }
   std::set<std::string> seen;
-  for (size_t i = first + 1; i < lines.size(); ++i) {
-    if (trim(lines[i]).empty()) continue;
-    const std::string where = name + ":" + std::to_string(i + 1);
-    const std::vector<std::string> f = csv_fields(lines[i], where);
-    if (f.size() != 3)
-      throw Error(where + ": expected 3 fields (file,activity,emotion), found " + std::to_string(f.size()));
-    for (int k = 0; k < 3; ++k)
-      if (f[k].empty())
-        throw Error(where + ": empty " + std::string(k == 0 ? "file" : k == 1 ? "activity" : "emotion") + " field");
-    const fs::path rel(f[0]);
-    if (rel.is_absolute()) throw Error(where + ": '" + f[0] + "' must be a path relative to " + dir.string());
+  for (const LabelsCsvRow& row : rows) {
+    const std::string where = name + ":" + std::to_string(row.line);
+    const fs::path rel(row.file);
+    if (rel.is_absolute()) throw Error(where + ": '" + row.file + "' must be a path relative to " + dir.string());
     const fs::path file = dir / rel;
     std::error_code ec;
-    if (!fs::is_regular_file(file, ec)) throw Error(where + ": no such file '" + f[0] + "' in " + dir.string());
+    if (!fs::is_regular_file(file, ec)) throw Error(where + ": no such file '" + row.file + "' in " + dir.string());
     const std::string key = fs::weakly_canonical(file, ec).string();
-    if (!seen.insert(key).second) throw Error(where + ": '" + f[0] + "' is listed twice");
+    if (!seen.insert(key).second) throw Error(where + ": '" + row.file + "' is listed twice");
     Listing::Entry e;
     e.path = file.string();
     e.name = (rel.parent_path() / rel.stem()).generic_string();
-    e.activity = intern(out.activities, f[1]);
-    e.emotion = intern(out.emotions, f[2]);
+    e.activity = intern(out.activities, row.activity);
+    e.emotion = intern(out.emotions, row.emotion);
     out.entries.push_back(std::move(e));
   }
-  if (out.entries.empty()) throw Error(name + ": no clips listed");
   return out;
 }
 
@@ -276,6 +261,39 @@ Listing list_dataset(const fs::path& dir) {
 }  // namespace
 
 // ---- 3. loading -----------------------------------------------------------
+
+std::vector<LabelsCsvRow> parse_labels_csv(std::string_view text, const std::string& name) {
+  if (text.size() > kMaxLabelsCsvBytes)
+    throw Error(name + ": " + std::to_string(text.size()) + " bytes is larger than the " +
+                std::to_string(kMaxLabelsCsvBytes >> 20) + " MiB a labels file may hold");
+  const std::vector<std::string> lines = split_lines(std::string(text));
+  size_t first = 0;
+  while (first < lines.size() && trim(lines[first]).empty()) ++first;
+  if (first == lines.size()) throw Error(name + ": empty file, expected the header file,activity,emotion");
+  {
+    std::string header = trim(lines[first]);
+    if (header.rfind("\xEF\xBB\xBF", 0) == 0) header = header.substr(3);  // UTF-8 byte order mark
+    std::vector<std::string> h = csv_fields(header, name + ":" + std::to_string(first + 1));
+    for (auto& f : h) std::transform(f.begin(), f.end(), f.begin(), [](unsigned char c) { return std::tolower(c); });
+    if (h != std::vector<std::string>{"file", "activity", "emotion"})
+      throw Error(name + ":" + std::to_string(first + 1) + ": expected the header file,activity,emotion, found '" +
+                  trim(lines[first]) + "'");
+  }
+  std::vector<LabelsCsvRow> rows;
+  for (size_t i = first + 1; i < lines.size(); ++i) {
+    if (trim(lines[i]).empty()) continue;
+    const std::string where = name + ":" + std::to_string(i + 1);
+    const std::vector<std::string> f = csv_fields(lines[i], where);
+    if (f.size() != 3)
+      throw Error(where + ": expected 3 fields (file,activity,emotion), found " + std::to_string(f.size()));
+    for (int k = 0; k < 3; ++k)
+      if (f[k].empty())
+        throw Error(where + ": empty " + std::string(k == 0 ? "file" : k == 1 ? "activity" : "emotion") + " field");
+    rows.push_back(LabelsCsvRow{f[0], f[1], f[2], static_cast<int>(i + 1)});
+  }
+  if (rows.empty()) throw Error(name + ": no clips listed");
+  return rows;
+}
 
 Dataset load_dataset(const std::string& dir, const DatasetOptions& options) {
   const Listing listing = list_dataset(fs::path(dir));

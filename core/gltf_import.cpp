@@ -44,8 +44,12 @@ struct Reader {
     if (comps <= 0 || csize <= 0) fail(where + " has an unknown component type");
     if (a.componentType != TINYGLTF_COMPONENT_TYPE_FLOAT && !a.normalized)
       fail(where + " holds integers that are not normalised; motion data must be float");
-    std::vector<float> out(a.count * comps, 0.0f);
-    if (a.bufferView < 0) return out;  // the spec's all-zeros accessor
+    // The count is checked before allocating: an accessor without a
+    // bufferView costs no bytes in the file however large its count.
+    if (a.count > static_cast<size_t>(kMaxMotionSamples))
+      fail(where + " claims " + std::to_string(a.count) + " elements, more than the " +
+           std::to_string(kMaxMotionSamples) + " SAAE reads");
+    if (a.bufferView < 0) return std::vector<float>(a.count * comps, 0.0f);  // the spec's all-zeros accessor
     if (a.bufferView >= static_cast<int>(model.bufferViews.size()))
       fail(where + " refers to bufferView " + std::to_string(a.bufferView) + ", which does not exist");
     const tinygltf::BufferView& bv = model.bufferViews[a.bufferView];
@@ -54,11 +58,17 @@ struct Reader {
     const std::vector<unsigned char>& buf = model.buffers[bv.buffer].data;
     const size_t elem = static_cast<size_t>(comps) * csize;
     const size_t stride = bv.byteStride ? bv.byteStride : elem;
-    if (bv.byteOffset + bv.byteLength > buf.size())
+    // Sizes come from the file: compare without sums that could wrap.
+    if (bv.byteOffset > buf.size() || bv.byteLength > buf.size() - bv.byteOffset)
       fail(where + ": its bufferView runs past the end of buffer " + std::to_string(bv.buffer) + " (" +
            std::to_string(buf.size()) + " bytes)");
-    if (a.count > 0 && a.byteOffset + stride * (a.count - 1) + elem > bv.byteLength)
+    if (stride < elem)
+      fail(where + " has a byteStride of " + std::to_string(stride) + " bytes, less than its " +
+           std::to_string(elem) + "-byte elements");
+    if (a.count > 0 && (a.byteOffset > bv.byteLength || elem > bv.byteLength - a.byteOffset ||
+                        (a.count - 1) > (bv.byteLength - a.byteOffset - elem) / stride))
       fail(where + " runs past the end of its bufferView");
+    std::vector<float> out(a.count * comps, 0.0f);
     const unsigned char* base = buf.data() + bv.byteOffset + a.byteOffset;
     for (size_t i = 0; i < a.count; ++i) {
       const unsigned char* e = base + i * stride;
@@ -419,8 +429,12 @@ Motion build_motion(const Reader& rd, const GltfImportOptions& options) {
       if (stated > 0 && std::abs(stated - dt) <= 0.01 * dt) dt = stated;
     }
   }
-  const int frames = static_cast<int>(std::floor((t_last - t_first) / dt + 0.5)) + 1;
-  if (frames > 10'000'000) rd.fail("the animation would be " + std::to_string(frames) + " frames long");
+  // In double before any conversion: a key at time 1e30 would overflow int.
+  const double span = std::floor((static_cast<double>(t_last) - t_first) / dt + 0.5) + 1;
+  if (!(span * std::max(J, 1) <= static_cast<double>(kMaxMotionSamples)))
+    rd.fail("the animation would be " + std::to_string(span) + " frames of " + std::to_string(J) +
+            " joints, more than the " + std::to_string(kMaxMotionSamples) + " frame-joint samples SAAE reads");
+  const int frames = static_cast<int>(span);
 
   // Static nodes above the root (Blender's "Armature") are baked in: their
   // rotation and translation into the root, a uniform scale into every

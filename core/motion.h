@@ -16,6 +16,13 @@
 
 namespace saae {
 
+// The most frame-joint samples (frames * joints) a reader builds a Motion
+// of: 2^24, about 470 MB, e.g. an hour at 60 fps of a 70-joint rig. Readers
+// check it before they allocate, so that a few bytes claiming billions of
+// frames (BVH) or a key at time 1e9 (glTF) are refused instead of
+// exhausting memory.
+inline constexpr long long kMaxMotionSamples = 1ll << 24;
+
 struct Motion {
   Skeleton skeleton;
   float frame_time = 1.0f / 30.0f;  // seconds per frame

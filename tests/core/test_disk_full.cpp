@@ -1,0 +1,109 @@
+// A disk that fills up under the trainer: the periodic and final saves fail
+// with the system's reason, training goes on, the previous model file stays
+// as it was and no temporary file is left behind. The full disk is a real
+// one: a 1 MiB tmpfs mounted for the test (root only; skipped otherwise).
+#include <catch2/catch.hpp>
+
+#include <sys/mount.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+
+#include "core/atomic_file.h"
+#include "core/error.h"
+#include "core/model_file.h"
+#include "core/trainer.h"
+#include "test_paths.h"
+
+namespace {
+
+namespace fs = std::filesystem;
+
+// Unmounts on every way out of the test.
+struct TinyDisk {
+  fs::path dir;
+  bool mounted = false;
+  explicit TinyDisk(const fs::path& where) : dir(where) {
+    mounted = ::geteuid() == 0 && ::mount("tmpfs", dir.c_str(), "tmpfs", 0, "size=1m") == 0;
+  }
+  ~TinyDisk() {
+    if (mounted) ::umount2(dir.c_str(), MNT_DETACH);
+  }
+};
+
+saae::WindowSet windows(int N, int T, int D) {
+  saae::WindowSet w;
+  w.T = T;
+  w.D = D;
+  for (int i = 0; i < N; ++i) {
+    w.activity.push_back(i % 3);
+    w.emotion.push_back(i % 2);
+    for (int t = 0; t < T; ++t)
+      for (int d = 0; d < D; ++d) w.x.push_back(std::sin(0.2f * (i % 3 + 1) * t + 0.5f * d + 0.1f * i));
+  }
+  return w;
+}
+
+}  // namespace
+
+TEST_CASE("trainer saves on a full disk fail cleanly and leave the previous model intact", "[trainer][faults]") {
+  const auto scratch = saae::test::scratch_dir("trainer_disk_full");
+  const fs::path mnt = scratch / "disk";
+  fs::create_directories(mnt);
+  TinyDisk disk(mnt);
+  if (!disk.mounted) SAAE_SKIP("cannot mount a tmpfs here (needs root): " << std::strerror(errno));
+
+  const saae::ModelConfig cfg = saae::model_preset("tiny", saae::ModelKind::csaae, 12, 3, 2);
+  const saae::WindowSet train = windows(24, cfg.T, 12), val = windows(6, cfg.T, 12);
+  saae::TrainerOptions o;
+  o.epochs = 1;
+  o.seed = 3;
+  o.threads = 1;
+  o.file_template.norm_mean.assign(12, 0.0f);
+  o.file_template.norm_std.assign(12, 1.0f);
+  o.file_template.activities = {"a0", "a1", "a2"};
+  o.file_template.emotions = {"e0", "e1"};
+  o.save_path = (mnt / "model.safetensors").string();
+  {
+    saae::Trainer first(saae::make_model(cfg, 5), train, val, o);
+    first.start();
+    first.join();
+    REQUIRE(first.latest()->saved);
+  }
+  const std::string previous = saae::read_file(o.save_path);
+
+  // Fill the disk to the last byte.
+  {
+    FILE* f = std::fopen((mnt / "filler").c_str(), "wb");
+    REQUIRE(f);
+    const std::string block(4096, 'x');
+    while (std::fwrite(block.data(), 1, block.size(), f) == block.size() && std::fflush(f) == 0) {
+    }
+    std::fclose(f);
+  }
+  o.epochs = 2;
+  o.save_every = 1;
+  saae::Trainer second(saae::make_model(cfg, 6), train, val, o);
+  second.start();
+  second.join();
+  const auto snap = second.latest();
+  CHECK(snap->state == saae::TrainerState::finished);
+  CHECK(snap->epoch == 2);          // training went on
+  CHECK(snap->save_failures == 2);  // epoch 1 and the final save
+  CHECK(!snap->saved);
+  CHECK_THAT(snap->message, Catch::Contains(o.save_path) && Catch::Contains("No space left on device"));
+  CHECK(saae::read_file(o.save_path) == previous);
+  CHECK_NOTHROW(saae::load_model_file(o.save_path));
+  // Only the model and the filler: the failed saves removed their temporaries.
+  int files = 0;
+  for (const auto& e : fs::directory_iterator(mnt)) {
+    INFO(e.path().string());
+    CHECK((e.path().filename() == "model.safetensors" || e.path().filename() == "filler"));
+    ++files;
+  }
+  CHECK(files == 2);
+}
