@@ -2,7 +2,6 @@
 // from a seed or from a given latent code.
 #include <CLI/CLI.hpp>
 #include <cstdio>
-#include <random>
 #include <sstream>
 #include <string>
 
@@ -10,8 +9,6 @@
 #include "app/model_args.h"
 #include "core/bvh.h"
 #include "core/error.h"
-#include "core/synthesis.h"
-#include "core/training_data.h"
 
 namespace saae::app {
 
@@ -64,19 +61,9 @@ int cmd_generate(int argc, char** argv) {
   const auto bundle = load_model_or_report("generate", model_path);
   if (!bundle) return 1;
   try {
-    const ModelConfig& cfg = bundle->model.config;
-    const int a = label_index("generate", *bundle, activity, true, true);
-    const int e = label_index("generate", *bundle, emotion, false, true);
-    if (frames == 0) frames = cfg.T;
-    std::vector<float> codes;
-    if (!z_text.empty()) {
-      codes = parse_code(z_text, cfg.Z);
-    } else {
-      std::mt19937_64 rng(seed);
-      codes = latent_path(*bundle, rng, a, e, window_count(*bundle, frames));
-    }
-    const FeatureMatrix x = decode_frames(*bundle, codes, a, e, frames);
-    const Motion m = features_to_clip(*bundle, x, model_rig(*bundle, model_path));
+    const std::vector<float> code = z_text.empty() ? std::vector<float>{}
+                                                   : parse_code(z_text, bundle->model.config.Z);
+    const Motion m = generate_clip("generate", *bundle, model_path, activity, emotion, seed, frames, code);
     for (const auto& w : save_bvh(out, m))
       std::fprintf(stderr, "saae generate: warning: %s\n", w.c_str());
     std::fprintf(stderr, "saae generate: wrote %s (%d frames at %.3g fps)\n", out.c_str(), m.frames,

@@ -15,7 +15,9 @@
 #include <vector>
 
 #include "app/commands.h"
+#include "app/model_args.h"
 #include "core/bvh.h"
+#include "core/dataset.h"
 #include "core/demo_corpus.h"
 #include "core/error.h"
 #include "render/contact_sheet.h"
@@ -57,32 +59,82 @@ CameraArg parse_camera(const std::string& s) {
   return c;
 }
 
-// Loads every input, refusing what this command cannot draw: BVH files, and
-// clips of the built-in demo corpus (`--data demo --clip NAME`, repeatable).
-std::vector<Motion> load_inputs(const std::vector<std::string>& paths, const std::string& data,
-                                const std::vector<std::string>& clips, const char* who) {
-  std::vector<Motion> motions;
-  if (!data.empty() && data != "demo")
-    throw Error("--data '" + data + "': only the built-in corpus 'demo' is supported here; "
-                "give a dataset's BVH file directly");
-  if (!clips.empty() && data.empty()) throw Error("--clip needs --data demo");
+// What a model input generates (the options of `saae generate`).
+struct GenerateArgs {
+  std::string activity, emotion;
+  std::uint64_t seed = 1;
+  int frames = 0;  // 0: the model's window
+};
+
+bool is_model_file(const std::string& p) {
+  return p.size() > 12 && p.compare(p.size() - 12, 12, ".safetensors") == 0;
+}
+
+// The clips named `clips` of a dataset: the built-in demo corpus (its
+// generated motions, as the goldens use them) or any dataset folder that
+// load_dataset reads, with its motions kept.
+void load_dataset_clips(const std::string& data, const std::vector<std::string>& clips,
+                        std::vector<Motion>& motions) {
+  auto unknown = [&](const std::string& name, const std::string& where, const std::string& a,
+                     const std::string& b, const std::string& c) {
+    return Error("--clip '" + name + "': no such clip in " + where + " (e.g. " + a + ", " + b + ", " +
+                 c + ")");
+  };
   if (data == "demo") {
     std::vector<LabelledMotion> corpus = demo_motions();
     for (const std::string& name : clips) {
       auto it = std::find_if(corpus.begin(), corpus.end(),
                              [&](const LabelledMotion& m) { return m.name == name; });
       if (it == corpus.end())
-        throw Error("--clip '" + name + "': no such clip in the demo corpus (e.g. " + corpus.front().name +
-                    ", " + corpus[corpus.size() / 2].name + ", " + corpus.back().name + ")");
+        throw unknown(name, "the demo corpus", corpus.front().name, corpus[corpus.size() / 2].name,
+                      corpus.back().name);
       motions.push_back(it->motion);
     }
+    return;
   }
+  DatasetOptions opt;
+  opt.keep_motions = true;
+  Dataset d = load_dataset(data, opt);
+  if (d.clips.empty()) throw Error(data + ": the dataset has no clips");
+  for (const std::string& name : clips) {
+    // By the dataset's name for the clip (folders: ACTIVITY/EMOTION/STEM)
+    // or, when that is unambiguous, by the file's stem alone.
+    auto it = std::find_if(d.clips.begin(), d.clips.end(), [&](const Clip& c) { return c.name == name; });
+    if (it == d.clips.end()) {
+      auto by_stem = [&](const Clip& c) {
+        return c.name.size() > name.size() && c.name.compare(c.name.size() - name.size(), name.size(), name) == 0 &&
+               c.name[c.name.size() - name.size() - 1] == '/';
+      };
+      it = std::find_if(d.clips.begin(), d.clips.end(), by_stem);
+      if (it != d.clips.end() && std::find_if(std::next(it), d.clips.end(), by_stem) != d.clips.end())
+        throw Error("--clip '" + name + "': several clips of " + data + " are called that; give the full name, e.g. " +
+                    it->name);
+    }
+    if (it == d.clips.end())
+      throw unknown(name, data, d.clips.front().name, d.clips[d.clips.size() / 2].name, d.clips.back().name);
+    if (!it->motion) throw Error(data + ": clip '" + name + "' was loaded without its motion");
+    motions.push_back(*it->motion);
+  }
+}
+
+// Loads every input, refusing what this command cannot draw: BVH files,
+// model files (a clip generated as `saae generate` does), and clips of a
+// dataset (`--data DIR|demo --clip NAME`, repeatable).
+std::vector<Motion> load_inputs(const std::vector<std::string>& paths, const std::string& data,
+                                const std::vector<std::string>& clips, const char* who,
+                                const GenerateArgs& gen = {}) {
+  std::vector<Motion> motions;
+  if (!clips.empty() && data.empty()) throw Error("--clip needs --data DIR (or --data demo)");
+  if (!data.empty() && clips.empty()) throw Error("--data needs --clip NAME (the clip to draw)");
+  if (!data.empty()) load_dataset_clips(data, clips, motions);
   for (const std::string& p : paths) {
-    if (p.size() > 12 && p.compare(p.size() - 12, 12, ".safetensors") == 0)
-      throw Error(p + ": rendering a model's generated clip is not available in saae render yet; "
-                      "generate a BVH first and render that");
+    if (is_model_file(p)) {
+      const ModelBundle bundle = load_model_file(p);
+      motions.push_back(generate_clip(who, bundle, p, gen.activity, gen.emotion, gen.seed, gen.frames));
+      continue;
+    }
     BvhReadResult r = load_bvh(p);
-    for (const auto& w : r.warnings) std::fprintf(stderr, "%s: warning: %s\n", who, w.c_str());
+    for (const auto& w : r.warnings) std::fprintf(stderr, "saae %s: warning: %s\n", who, w.c_str());
     motions.push_back(std::move(r.motion));
   }
   return motions;
@@ -118,9 +170,18 @@ int cmd_render(int argc, char** argv) {
   std::vector<std::string> clips;
   int frame = 0, sheet = 0, columns = 0;
   bool trails = false;
-  cli.add_option("INPUT", inputs, "BVH file(s); more than one are drawn side by side");
-  cli.add_option("--data", data, "'demo': draw clips of the built-in demo corpus (with --clip)");
-  cli.add_option("--clip", clips, "Demo corpus clip, e.g. walk_happy_1 (repeat for side by side)");
+  GenerateArgs gen;
+  cli.add_option("INPUT", inputs,
+                 "BVH file(s) or model file(s) (.safetensors: a generated clip); several are drawn side "
+                 "by side");
+  cli.add_option("--data", data, "Dataset folder, or 'demo' for the built-in corpus (with --clip)");
+  cli.add_option("--clip", clips, "Clip of the --data dataset by name, e.g. walk_happy_1 (repeat for "
+                                  "side by side)");
+  cli.add_option("--activity", gen.activity, "Model inputs: activity label (conditional models)");
+  cli.add_option("--emotion", gen.emotion, "Model inputs: emotion / style label (conditional models)");
+  cli.add_option("--seed", gen.seed, "Model inputs: seed of the latent path (default 1)");
+  cli.add_option("--frames", gen.frames, "Model inputs: frames to generate (default: the model's window)")
+      ->check(CLI::PositiveNumber);
   cli.add_option("-o,--output", out, "PNG file to write")->required();
   auto* frame_opt = cli.add_option("--frame", frame, "Frame to render (default 0)")->check(CLI::NonNegativeNumber);
   auto* sheet_opt = cli.add_option("--sheet", sheet, "Contact sheet of N frames spread over the clip")
@@ -134,6 +195,10 @@ int cmd_render(int argc, char** argv) {
                  "YAW,PITCH[,DISTANCE]: degrees about the up axis and above the horizon; the distance "
                  "in the clip's units (default 30,12 and framed on the clip)");
   cli.add_flag("--trails", trails, "Draw the paths of the root and the feet over the clip");
+  std::string quality = "high";
+  cli.add_option("--quality", quality,
+                 "high (4x MSAA, shadow map; default) or fast (the studio's live viewport look)")
+      ->check(CLI::IsMember({"high", "fast"}));
   cli.add_option("--backend", backend, "GL context backend: osmesa (headless) or glfw")
       ->check(CLI::IsMember({"osmesa", "glfw"}));
   try {
@@ -145,17 +210,17 @@ int cmd_render(int argc, char** argv) {
     const Size size = parse_size(size_arg.empty() ? (sheet > 0 ? "256x256" : "512x512") : size_arg);
     const CameraArg cam_arg = camera_arg.empty() ? CameraArg{} : parse_camera(camera_arg);
     if (inputs.empty() && clips.empty()) {
-      std::fprintf(stderr, "saae render: give a BVH file or --data demo --clip NAME (see --help)\n");
+      std::fprintf(stderr, "saae render: give a BVH file, a model file or --data DIR --clip NAME (see --help)\n");
       return 2;
     }
-    const std::vector<Motion> motions = load_inputs(inputs, data, clips, "saae render");
+    const std::vector<Motion> motions = load_inputs(inputs, data, clips, "render", gen);
     const std::vector<Actor> actors = place_actors(motions);
     const Stage stage = make_stage(actors);
     if (frame >= stage.frames)
       throw Error("--frame " + std::to_string(frame) + ": the clip has " + std::to_string(stage.frames) +
                   " frames (0.." + std::to_string(stage.frames - 1) + ")");
     auto context = make_context(backend, 16, 16, false);
-    Renderer renderer(*context);
+    Renderer renderer(*context, renderer_options(parse_render_quality(quality)));
     Camera cam;
     cam.yaw_deg = cam_arg.yaw;
     cam.pitch_deg = cam_arg.pitch;
@@ -200,17 +265,21 @@ int cmd_bench_render(int argc, char** argv) {
   std::vector<std::string> clips;
   std::string data;
   cli.add_option("INPUT", inputs, "BVH file(s) to draw (several: side by side); default: the demo walk");
-  cli.add_option("--data", data, "'demo': draw clips of the built-in demo corpus (with --clip)");
-  cli.add_option("--clip", clips, "Demo corpus clip (default walk_neutral_1)");
+  cli.add_option("--data", data, "Dataset folder, or 'demo' for the built-in corpus (with --clip)");
+  cli.add_option("--clip", clips, "Clip of the --data dataset (default: demo walk_neutral_1)");
   cli.add_flag("--no-shadows", no_shadows, "Without the shadow map and contact shadows");
   cli.add_flag("--no-ground", no_ground, "Without the ground (sky and characters only)");
   cli.add_option("--size", size_arg, "WIDTHxHEIGHT (default 512x512)");
   cli.add_option("--frames", frames, "Frames to time (default 60)")->check(CLI::Range(1, 100000));
-  cli.add_option("--msaa", samples, "MSAA samples of the offscreen target (default 4; 1 = off)")
-      ->check(CLI::Range(1, 16));
+  auto* msaa_opt = cli.add_option("--msaa", samples,
+                                  "MSAA samples of the offscreen target (default: 4 high, 1 fast; 1 = off)")
+                       ->check(CLI::Range(1, 16));
+  std::string quality = "high";
+  cli.add_option("--quality", quality, "high (default) or fast (the studio's live viewport)")
+      ->check(CLI::IsMember({"high", "fast"}));
   cli.add_option("--backend", backend, "GL context backend: osmesa (headless) or glfw")
       ->check(CLI::IsMember({"osmesa", "glfw"}));
-  cli.add_option("--shadow-map", shadow_map, "Shadow-map size in texels (default 1024)")
+  cli.add_option("--shadow-map", shadow_map, "Shadow-map size in texels (high quality; default 1024)")
       ->check(CLI::Range(64, 8192));
   cli.add_flag("--json", json, "Print the figures as JSON");
   try {
@@ -225,11 +294,15 @@ int cmd_bench_render(int argc, char** argv) {
       data = "demo";
       clips.push_back("walk_neutral_1");
     }
-    const std::vector<Motion> motions = load_inputs(inputs, data, clips, "saae bench render");
+    const std::vector<Motion> motions = load_inputs(inputs, data, clips, "bench render");
     const std::vector<Actor> actors = place_actors(motions);
     const Stage stage = make_stage(actors);
     auto context = make_context(backend, 16, 16, false);
-    Renderer renderer(*context, RendererOptions{samples, shadow_map});
+    RendererOptions options = renderer_options(parse_render_quality(quality));
+    if (msaa_opt->count() > 0) options.msaa_samples = samples;
+    samples = options.msaa_samples;
+    if (options.quality == RenderQuality::high) options.shadow_map_size = shadow_map;
+    Renderer renderer(*context, options);
     Camera cam;
     const float aspect = float(size.w) / float(size.h);
     // One untimed frame compiles llvmpipe's shader variants.
@@ -265,6 +338,7 @@ int cmd_bench_render(int argc, char** argv) {
       j["width"] = size.w;
       j["height"] = size.h;
       j["frames"] = frames;
+      j["quality"] = quality;
       j["msaa"] = samples;
       j["shadows"] = !no_shadows;
       j["shadow_map"] = shadow_map;
@@ -281,7 +355,8 @@ int cmd_bench_render(int argc, char** argv) {
       j["checksum"] = checksum;
       std::printf("%s\n", j.dump(2).c_str());
     } else {
-      std::printf("render %dx%d, %d frames, msaa %d, %s\n", size.w, size.h, frames, samples, driver.c_str());
+      std::printf("render %dx%d, %d frames, %s quality, msaa %d, %s\n", size.w, size.h, frames,
+                  quality.c_str(), samples, driver.c_str());
       std::printf("  %.2f ms/frame (render + readback %.2f ms, scene %.2f ms), %.2f ms CPU/frame, "
                   "LP_NUM_THREADS=%s\n",
                   ms_per_frame, ms_render, 1000.0 * scene_s / frames, cpu_ms_per_frame,

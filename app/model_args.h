@@ -3,14 +3,18 @@
 // Header-only: each helper is a few lines that the commands call once.
 #pragma once
 
+#include <cstdint>
 #include <cstdio>
 #include <optional>
+#include <random>
 #include <string>
+#include <vector>
 
 #include "core/bvh.h"
 #include "core/error.h"
 #include "core/model_file.h"
 #include "core/synthesis.h"
+#include "core/training_data.h"
 
 namespace saae::app {
 
@@ -47,6 +51,28 @@ inline int label_index(const char* cmd, const ModelBundle& b, const std::string&
     return 0;
   }
   return find_label(names, value, kind);
+}
+
+// A generated clip, as `saae generate` makes it: the labels looked up by
+// name (unknown ones throw saae::Error listing the known ones), `frames`
+// frames (0: the model's window) decoded from the seed's latent path, or
+// from `code` (Z values) for every window when it is not empty, and rebuilt
+// with the model's rig. Shared by generate and render so both give the same
+// clip for the same arguments.
+inline Motion generate_clip(const char* cmd, const ModelBundle& bundle, const std::string& model_path,
+                            const std::string& activity, const std::string& emotion,
+                            std::uint64_t seed, int frames, const std::vector<float>& code = {}) {
+  const ModelConfig& cfg = bundle.model.config;
+  const int a = label_index(cmd, bundle, activity, true, true);
+  const int e = label_index(cmd, bundle, emotion, false, true);
+  if (frames <= 0) frames = cfg.T;
+  std::vector<float> codes = code;
+  if (codes.empty()) {
+    std::mt19937_64 rng(seed);
+    codes = latent_path(bundle, rng, a, e, window_count(bundle, frames));
+  }
+  const FeatureMatrix x = decode_frames(bundle, codes, a, e, frames);
+  return features_to_clip(bundle, x, model_rig(bundle, model_path));
 }
 
 inline std::string csv_path_for(const std::string& model_path) {

@@ -21,13 +21,16 @@ namespace saae {
   X(BINDRENDERBUFFER, BindRenderbuffer)                         \
   X(BINDTEXTURE, BindTexture)                                   \
   X(BINDVERTEXARRAY, BindVertexArray)                           \
+  X(BLENDEQUATION, BlendEquation)                               \
   X(BLENDFUNC, BlendFunc)                                       \
+  X(BLENDFUNCSEPARATE, BlendFuncSeparate)                       \
   X(BLITFRAMEBUFFER, BlitFramebuffer)                           \
   X(BUFFERDATA, BufferData)                                     \
   X(CHECKFRAMEBUFFERSTATUS, CheckFramebufferStatus)             \
   X(CLEAR, Clear)                                               \
   X(CLEARCOLOR, ClearColor)                                     \
   X(CLEARDEPTH, ClearDepth)                                     \
+  X(COLORMASK, ColorMask)                                       \
   X(COMPILESHADER, CompileShader)                               \
   X(CREATEPROGRAM, CreateProgram)                               \
   X(CREATESHADER, CreateShader)                                 \
@@ -43,7 +46,9 @@ namespace saae {
   X(DEPTHMASK, DepthMask)                                       \
   X(DISABLE, Disable)                                           \
   X(DRAWARRAYS, DrawArrays)                                     \
+  X(DRAWARRAYSINSTANCED, DrawArraysInstanced)                   \
   X(DRAWBUFFER, DrawBuffer)                                     \
+  X(DRAWELEMENTS, DrawElements)                                 \
   X(DRAWELEMENTSINSTANCED, DrawElementsInstanced)               \
   X(ENABLE, Enable)                                             \
   X(ENABLEVERTEXATTRIBARRAY, EnableVertexAttribArray)           \
@@ -76,6 +81,7 @@ namespace saae {
   X(TEXPARAMETERI, TexParameteri)                               \
   X(UNIFORM1F, Uniform1f)                                       \
   X(UNIFORM1I, Uniform1i)                                       \
+  X(UNIFORM2F, Uniform2f)                                       \
   X(UNIFORM3F, Uniform3f)                                       \
   X(UNIFORM3FV, Uniform3fv)                                     \
   X(UNIFORM4FV, Uniform4fv)                                     \

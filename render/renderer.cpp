@@ -1,10 +1,15 @@
 // render/renderer.cpp: the frame, pass by pass.
 //
 //   1. instances: every bone and joint of every figure -> one capsule each
-//   2. shadow pass: capsules into the key light's depth map (orthographic,
-//      fitted around the figures of this frame)
+//   2. high only, shadow pass: capsules into the key light's depth map
+//      (orthographic, fitted around the figures of this frame)
 //   3. main pass, front to back so hidden pixels are not shaded: capsules,
-//      ground (grid, shadow, contact shadows), trails, then the sky gradient
+//      ground, trails, then the sky gradient. The ground is
+//        high: one quad with the grid, shadow map and contact occlusion
+//              computed per pixel (ground.frag.glsl);
+//        fast: a tessellated floor and grid lines lit per vertex, then blob
+//              shadows into alpha (MIN blending) and one multiply pass over
+//              their rectangle (draw_fast_ground).
 //   4. offscreen only: MSAA resolve into the colour texture
 #include "render/renderer.h"
 
@@ -31,10 +36,10 @@ struct CapsuleInstance {
 
 // A unit sphere split at the equator (see capsule.vert.glsl): per vertex a
 // direction and the hemisphere flag, plus triangle indices.
-void capsule_mesh(std::vector<float>& vertices, std::vector<unsigned short>& indices) {
-  constexpr int kStacks = 6;     // rings per hemisphere, pole excluded
-  constexpr int kSegments = 18;  // around the bone
-  constexpr int kRings = 2 * kStacks + 2;
+// kStacks rings per hemisphere (pole excluded), kSegments around the bone.
+void capsule_mesh(int kStacks, int kSegments, std::vector<float>& vertices,
+                  std::vector<unsigned short>& indices) {
+  const int kRings = 2 * kStacks + 2;
   constexpr float kPi = 3.14159265358979f;
   for (int k = 0; k < kRings; ++k) {
     const bool upper = k > kStacks;
@@ -56,6 +61,30 @@ void capsule_mesh(std::vector<float>& vertices, std::vector<unsigned short>& ind
     }
 }
 
+// Capsule meshes from coarse to fine; high quality always uses the finest,
+// fast picks by the capsules' radius on screen.
+struct CapsuleDetail {
+  int stacks, segments;
+  float max_radius_px;  // the finest mesh needed for capsules up to this radius
+};
+constexpr std::array<CapsuleDetail, 3> kCapsuleDetails{{{2, 8, 4.0f}, {4, 12, 12.0f}, {6, 18, 1e30f}}};
+
+struct CapsuleMesh {
+  GLuint vao = 0, vbo = 0, ibo = 0;
+  GLsizei index_count = 0;
+};
+
+struct BlobInstance {
+  float segment[4];  // x0, z0, x1, z1
+  float radius_strength[2];
+};
+
+// The fast floor: a (kFloorCells + 1)^2 grid of vertices over [-1, 1]^2,
+// each (x, 0, z, 0); fine enough that the per-vertex radial fade is smooth.
+constexpr int kFloorCells = 48;
+// Bands of the fast sky.
+constexpr int kSkyRows = 16;
+
 glm::vec3 tint(const glm::vec3& c, float towards_white) { return glm::mix(c, glm::vec3(1.0f), towards_white); }
 
 }  // namespace
@@ -64,9 +93,18 @@ struct Renderer::Resources {
   const GlApi* gl = nullptr;
   RendererOptions options;
   GLuint capsule_prog = 0, shadow_prog = 0, ground_prog = 0, sky_prog = 0, line_prog = 0;
-  GLuint capsule_vao = 0, mesh_vbo = 0, mesh_ibo = 0, instance_vbo = 0;
-  GLsizei mesh_index_count = 0;
+  GLuint flat_prog = 0, sky_fast_prog = 0, blob_prog = 0, darken_prog = 0;
+  std::array<CapsuleMesh, kCapsuleDetails.size()> capsules;
+  GLuint instance_vbo = 0;
   GLuint empty_vao = 0;
+  // Fast ground: the floor mesh (static), grid lines and blob instances
+  // (rebuilt every frame).
+  GLuint floor_vao = 0, floor_vbo = 0, floor_ibo = 0;
+  GLsizei floor_index_count = 0;
+  GLuint grid_vao = 0, grid_vbo = 0;
+  GLuint blob_vao = 0, blob_vbo = 0;
+  std::vector<float> grid_vertices;
+  std::vector<BlobInstance> blobs;
   GLuint line_vao = 0, line_vbo = 0;
   GLuint shadow_fbo = 0, shadow_tex = 0;
   // Offscreen target: MSAA colour + depth, resolved into `color_tex`.
@@ -78,6 +116,9 @@ struct Renderer::Resources {
   std::vector<float> line_points;
 
   GLint loc(GLuint prog, const char* name) const { return gl->GetUniformLocation(prog, name); }
+
+  void draw_fast_ground(const Scene& scene, const Camera& camera, const glm::mat4& view_proj,
+                        const glm::vec3& eye, const glm::vec3& key_dir, float focal_px, bool shadows);
 
   void destroy_offscreen() {
     gl->DeleteFramebuffers(1, &msaa_fbo);
@@ -135,49 +176,275 @@ struct Renderer::Resources {
   }
 };
 
+// The fast ground (see the top of the file): floor, grid lines, then the
+// blob shadows of every bone and joint along the key light and contact
+// spots under the low joints, into alpha with MIN blending, and the pass
+// that multiplies the colour by that alpha over the shadows' rectangle.
+void Renderer::Resources::draw_fast_ground(const Scene& scene, const Camera& camera,
+                                           const glm::mat4& view_proj, const glm::vec3& eye,
+                                           const glm::vec3& key_dir, float focal_px, bool shadows) {
+  Resources& r = *this;
+  const GlApi& gl = *r.gl;
+  const float radius = std::max(scene.bone_radius, 1e-9f);
+  const float g = scene.ground_y;
+  const glm::vec3 gc(camera.target.x, g, camera.target.z);
+  const float extent = camera.distance * 8.0f, fade = camera.distance * 3.5f;
+  const float spacing = std::max(scene.grid_spacing, 1e-9f);
+  // Lines fade out where their cells shrink below about 4 pixels, as the
+  // per-pixel grid's did.
+  const glm::vec2 line_fade(spacing * focal_px / 4.0f, 5.0f * spacing * focal_px / 4.0f);
+  const float lift = 0.002f * camera.distance;
+  const GLuint p = r.flat_prog;
+  gl.UseProgram(p);
+  gl.UniformMatrix4fv(r.loc(p, "u_view_proj"), 1, GL_FALSE, glm::value_ptr(view_proj));
+  gl.Uniform3f(r.loc(p, "u_center"), gc.x, gc.y, gc.z);
+  gl.Uniform1f(r.loc(p, "u_fade"), fade);
+  gl.Uniform3f(r.loc(p, "u_eye"), eye.x, eye.y, eye.z);
+  gl.Uniform2f(r.loc(p, "u_line_fade"), line_fade.x, line_fade.y);
+  gl.Uniform1f(r.loc(p, "u_lift"), lift);
+  gl.Uniform3f(r.loc(p, "u_key_dir"), key_dir.x, key_dir.y, key_dir.z);
+  gl.Uniform3f(r.loc(p, "u_offset"), gc.x, gc.y, gc.z);
+  gl.Uniform1f(r.loc(p, "u_scale"), extent);
+  gl.BindVertexArray(r.floor_vao);
+  gl.DrawElements(GL_TRIANGLES, r.floor_index_count, GL_UNSIGNED_INT, nullptr);
+
+  // Grid lines within the fade, and only as far as they are visible, in
+  // pieces short enough for the per-vertex fade; minor lines (type 1) and
+  // every fifth, major (type 2).
+  r.grid_vertices.clear();
+  const float piece = fade / 12.0f;
+  for (int major = 0; major < 2; ++major) {
+    const float step = major ? 5.0f * spacing : spacing;
+    const float reach = std::min(fade, (major ? line_fade.y : line_fade.x) + camera.distance);
+    const long first_x = std::lround(std::ceil((gc.x - reach) / step)), last_x = std::lround(std::floor((gc.x + reach) / step));
+    const long first_z = std::lround(std::ceil((gc.z - reach) / step)), last_z = std::lround(std::floor((gc.z + reach) / step));
+    if (last_x - first_x > 400 || last_z - first_z > 400) continue;  // too dense to see anyway
+    const int pieces = std::max(1, static_cast<int>(std::ceil(2.0f * reach / piece)));
+    const float type = major ? 2.0f : 1.0f;
+    auto line = [&](glm::vec2 a, glm::vec2 b) {
+      for (int k = 0; k < pieces; ++k) {
+        const glm::vec2 u = glm::mix(a, b, float(k) / pieces), v = glm::mix(a, b, float(k + 1) / pieces);
+        r.grid_vertices.insert(r.grid_vertices.end(), {u.x, g, u.y, type, v.x, g, v.y, type});
+      }
+    };
+    for (long i = first_x; i <= last_x; ++i) {
+      if (!major && i % 5 == 0) continue;  // drawn as a major line
+      const float x = float(i) * step;
+      line({x, gc.z - reach}, {x, gc.z + reach});
+    }
+    for (long i = first_z; i <= last_z; ++i) {
+      if (!major && i % 5 == 0) continue;
+      const float z = float(i) * step;
+      line({gc.x - reach, z}, {gc.x + reach, z});
+    }
+  }
+  if (!r.grid_vertices.empty()) {
+    gl.Uniform3f(r.loc(p, "u_offset"), 0.0f, 0.0f, 0.0f);
+    gl.Uniform1f(r.loc(p, "u_scale"), 1.0f);
+    gl.BindVertexArray(r.grid_vao);
+    gl.BindBuffer(GL_ARRAY_BUFFER, r.grid_vbo);
+    gl.BufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(r.grid_vertices.size() * sizeof(float)),
+                  r.grid_vertices.data(), GL_STREAM_DRAW);
+    gl.DrawArrays(GL_LINES, 0, static_cast<GLsizei>(r.grid_vertices.size() / 4));
+  }
+  if (!shadows) return;
+
+  // Blob shadows. The key light's: each bone and joint projected onto the
+  // floor along the light, as wide as it is and a little softer the higher
+  // it is. Contact spots: under each joint near the floor, darker and
+  // tighter the closer it gets, so a planted foot reads as planted.
+  r.blobs.clear();
+  const float ky = std::max(key_dir.y, 0.05f);
+  auto on_ground = [&](const glm::vec3& q) {
+    const float h = std::max(q.y - g, 0.0f);
+    return glm::vec2(q.x - key_dir.x * h / ky, q.z - key_dir.z * h / ky);
+  };
+  constexpr float kKeyShadow = 0.4f, kContact = 0.55f;
+  for (const Figure& f : scene.figures) {
+    for (const Bone& b : f.bones) {
+      const glm::vec2 a = on_ground(b.start), c = on_ground(b.end);
+      const float h = 0.5f * (std::max(b.start.y - g, 0.0f) + std::max(b.end.y - g, 0.0f));
+      r.blobs.push_back({{a.x, a.y, c.x, c.y}, {1.4f * radius + 0.04f * h, kKeyShadow}});
+    }
+    for (const glm::vec3& j : f.joints) {
+      const glm::vec2 a = on_ground(j);
+      const float h = std::max(j.y - g, 0.0f);
+      r.blobs.push_back({{a.x, a.y, a.x, a.y}, {1.4f * radius * scene.joint_radius_scale + 0.04f * h, kKeyShadow}});
+      const float near = 1.0f - h / (12.0f * radius);
+      if (near > 0.0f)
+        r.blobs.push_back({{j.x, j.z, j.x, j.z}, {2.6f * radius + 0.4f * h, kContact * near * near}});
+    }
+  }
+  if (r.blobs.empty()) return;
+  // The rectangle has a margin: the blobs are drawn lifted, so they project
+  // a little apart from their footprint on the floor.
+  glm::vec2 lo(1e30f), hi(-1e30f);
+  for (const BlobInstance& b : r.blobs) {
+    const float rad = b.radius_strength[0];
+    lo = glm::min(lo, glm::min(glm::vec2(b.segment[0], b.segment[1]), glm::vec2(b.segment[2], b.segment[3])) - rad);
+    hi = glm::max(hi, glm::max(glm::vec2(b.segment[0], b.segment[1]), glm::vec2(b.segment[2], b.segment[3])) + rad);
+  }
+  gl.BindVertexArray(r.blob_vao);
+  gl.BindBuffer(GL_ARRAY_BUFFER, r.blob_vbo);
+  gl.BufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(r.blobs.size() * sizeof(BlobInstance)),
+                r.blobs.data(), GL_STREAM_DRAW);
+  gl.UseProgram(r.blob_prog);
+  gl.UniformMatrix4fv(r.loc(r.blob_prog, "u_view_proj"), 1, GL_FALSE, glm::value_ptr(view_proj));
+  // Above the grid lines, so that lines in the shadow are shadowed too.
+  gl.Uniform1f(r.loc(r.blob_prog, "u_ground_y"), g + 2.0f * lift);
+  gl.DepthMask(GL_FALSE);
+  gl.Enable(GL_BLEND);
+  gl.BlendEquation(GL_MIN);
+  gl.ColorMask(GL_FALSE, GL_FALSE, GL_FALSE, GL_TRUE);
+  gl.DrawArraysInstanced(GL_TRIANGLE_STRIP, 0, 4, static_cast<GLsizei>(r.blobs.size()));
+  // colour *= destination alpha; alpha = 1 again. The figures wrote alpha 1
+  // and no blob passed the depth test over them, so they are unchanged.
+  gl.ColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
+  gl.BlendEquation(GL_FUNC_ADD);
+  gl.BlendFuncSeparate(GL_ZERO, GL_DST_ALPHA, GL_ONE, GL_ZERO);
+  gl.Disable(GL_DEPTH_TEST);
+  gl.UseProgram(r.darken_prog);
+  gl.UniformMatrix4fv(r.loc(r.darken_prog, "u_view_proj"), 1, GL_FALSE, glm::value_ptr(view_proj));
+  gl.Uniform1f(r.loc(r.darken_prog, "u_ground_y"), g);
+  const float margin = 0.05f * camera.distance;
+  const std::array<float, 4> rect{lo.x - margin, lo.y - margin, hi.x + margin, hi.y + margin};
+  gl.Uniform4fv(r.loc(r.darken_prog, "u_rect"), 1, rect.data());
+  gl.BindVertexArray(r.empty_vao);
+  gl.DrawArrays(GL_TRIANGLE_STRIP, 0, 4);
+  gl.Enable(GL_DEPTH_TEST);
+  gl.Disable(GL_BLEND);
+  gl.BlendFunc(GL_ONE, GL_ZERO);
+  gl.DepthMask(GL_TRUE);
+}
+
+RendererOptions renderer_options(RenderQuality quality) {
+  RendererOptions o;
+  o.quality = quality;
+  if (quality == RenderQuality::fast) {
+    o.msaa_samples = 1;
+    o.shadow_map_size = 64;
+  }
+  return o;
+}
+
+const char* render_quality_name(RenderQuality quality) {
+  return quality == RenderQuality::fast ? "fast" : "high";
+}
+
+RenderQuality parse_render_quality(const std::string& name) {
+  if (name == "high") return RenderQuality::high;
+  if (name == "fast") return RenderQuality::fast;
+  throw Error("render quality '" + name + "': expected fast or high");
+}
+
 Renderer::Renderer(GlContext& context, const RendererOptions& options)
     : context_(context), res_(std::make_unique<Resources>()) {
   Resources& r = *res_;
   r.gl = &context.gl();
   r.options = options;
   r.options.shadow_map_size = std::clamp(options.shadow_map_size, 64, 8192);
+  // Fast quality never renders the shadow map; the capsule shader still
+  // needs a texture bound to its sampler, so keep the smallest one.
+  if (options.quality == RenderQuality::fast) r.options.shadow_map_size = 64;
   const GlApi& gl = *r.gl;
   r.capsule_prog = build_program(gl, "capsule.vert.glsl", "capsule.frag.glsl");
   r.shadow_prog = build_program(gl, "capsule.vert.glsl", "shadow.frag.glsl");
   r.ground_prog = build_program(gl, "ground.vert.glsl", "ground.frag.glsl");
   r.sky_prog = build_program(gl, "sky.vert.glsl", "sky.frag.glsl");
   r.line_prog = build_program(gl, "line.vert.glsl", "line.frag.glsl");
+  r.flat_prog = build_program(gl, "flat.vert.glsl", "flat.frag.glsl");
+  r.sky_fast_prog = build_program(gl, "sky_fast.vert.glsl", "flat.frag.glsl");
+  r.blob_prog = build_program(gl, "blob.vert.glsl", "blob.frag.glsl");
+  r.darken_prog = build_program(gl, "darken.vert.glsl", "darken.frag.glsl");
 
-  std::vector<float> vertices;
-  std::vector<unsigned short> indices;
-  capsule_mesh(vertices, indices);
-  r.mesh_index_count = static_cast<GLsizei>(indices.size());
-  gl.GenVertexArrays(1, &r.capsule_vao);
-  gl.BindVertexArray(r.capsule_vao);
-  gl.GenBuffers(1, &r.mesh_vbo);
-  gl.BindBuffer(GL_ARRAY_BUFFER, r.mesh_vbo);
-  gl.BufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(vertices.size() * sizeof(float)),
-                vertices.data(), GL_STATIC_DRAW);
-  gl.EnableVertexAttribArray(0);
-  gl.VertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, 4 * sizeof(float), nullptr);
-  gl.EnableVertexAttribArray(1);
-  gl.VertexAttribPointer(1, 1, GL_FLOAT, GL_FALSE, 4 * sizeof(float),
-                         reinterpret_cast<const void*>(3 * sizeof(float)));
-  gl.GenBuffers(1, &r.mesh_ibo);
-  gl.BindBuffer(GL_ELEMENT_ARRAY_BUFFER, r.mesh_ibo);
-  gl.BufferData(GL_ELEMENT_ARRAY_BUFFER, static_cast<GLsizeiptr>(indices.size() * sizeof(unsigned short)),
-                indices.data(), GL_STATIC_DRAW);
   gl.GenBuffers(1, &r.instance_vbo);
-  gl.BindBuffer(GL_ARRAY_BUFFER, r.instance_vbo);
-  const GLsizei stride = sizeof(CapsuleInstance);
-  const std::array<std::pair<GLint, size_t>, 3> attrs{
-      {{3, offsetof(CapsuleInstance, start)}, {3, offsetof(CapsuleInstance, end)},
-       {4, offsetof(CapsuleInstance, color_radius)}}};
-  for (GLuint i = 0; i < attrs.size(); ++i) {
-    gl.EnableVertexAttribArray(2 + i);
-    gl.VertexAttribPointer(2 + i, attrs[i].first, GL_FLOAT, GL_FALSE, stride,
-                           reinterpret_cast<const void*>(attrs[i].second));
-    gl.VertexAttribDivisor(2 + i, 1);
+  for (size_t d = 0; d < kCapsuleDetails.size(); ++d) {
+    std::vector<float> vertices;
+    std::vector<unsigned short> indices;
+    capsule_mesh(kCapsuleDetails[d].stacks, kCapsuleDetails[d].segments, vertices, indices);
+    CapsuleMesh& m = r.capsules[d];
+    m.index_count = static_cast<GLsizei>(indices.size());
+    gl.GenVertexArrays(1, &m.vao);
+    gl.BindVertexArray(m.vao);
+    gl.GenBuffers(1, &m.vbo);
+    gl.BindBuffer(GL_ARRAY_BUFFER, m.vbo);
+    gl.BufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(vertices.size() * sizeof(float)),
+                  vertices.data(), GL_STATIC_DRAW);
+    gl.EnableVertexAttribArray(0);
+    gl.VertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, 4 * sizeof(float), nullptr);
+    gl.EnableVertexAttribArray(1);
+    gl.VertexAttribPointer(1, 1, GL_FLOAT, GL_FALSE, 4 * sizeof(float),
+                           reinterpret_cast<const void*>(3 * sizeof(float)));
+    gl.GenBuffers(1, &m.ibo);
+    gl.BindBuffer(GL_ELEMENT_ARRAY_BUFFER, m.ibo);
+    gl.BufferData(GL_ELEMENT_ARRAY_BUFFER,
+                  static_cast<GLsizeiptr>(indices.size() * sizeof(unsigned short)), indices.data(),
+                  GL_STATIC_DRAW);
+    gl.BindBuffer(GL_ARRAY_BUFFER, r.instance_vbo);
+    const GLsizei stride = sizeof(CapsuleInstance);
+    const std::array<std::pair<GLint, size_t>, 3> attrs{
+        {{3, offsetof(CapsuleInstance, start)}, {3, offsetof(CapsuleInstance, end)},
+         {4, offsetof(CapsuleInstance, color_radius)}}};
+    for (GLuint i = 0; i < attrs.size(); ++i) {
+      gl.EnableVertexAttribArray(2 + i);
+      gl.VertexAttribPointer(2 + i, attrs[i].first, GL_FLOAT, GL_FALSE, stride,
+                             reinterpret_cast<const void*>(attrs[i].second));
+      gl.VertexAttribDivisor(2 + i, 1);
+    }
+  }
+
+  // The fast floor, fast grid lines and blob shadows.
+  {
+    std::vector<float> vertices;
+    std::vector<unsigned int> indices;
+    const int n = kFloorCells + 1;
+    for (int k = 0; k < n; ++k)
+      for (int i = 0; i < n; ++i)
+        vertices.insert(vertices.end(), {2.0f * float(i) / kFloorCells - 1.0f, 0.0f,
+                                         2.0f * float(k) / kFloorCells - 1.0f, 0.0f});
+    for (int k = 0; k < kFloorCells; ++k)
+      for (int i = 0; i < kFloorCells; ++i) {
+        const auto a = static_cast<unsigned int>(k * n + i);
+        indices.insert(indices.end(), {a, a + 1, a + n, a + 1, a + n + 1, a + n});
+      }
+    r.floor_index_count = static_cast<GLsizei>(indices.size());
+    gl.GenVertexArrays(1, &r.floor_vao);
+    gl.BindVertexArray(r.floor_vao);
+    gl.GenBuffers(1, &r.floor_vbo);
+    gl.BindBuffer(GL_ARRAY_BUFFER, r.floor_vbo);
+    gl.BufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(vertices.size() * sizeof(float)),
+                  vertices.data(), GL_STATIC_DRAW);
+    gl.EnableVertexAttribArray(0);
+    gl.VertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, 4 * sizeof(float), nullptr);
+    gl.EnableVertexAttribArray(1);
+    gl.VertexAttribPointer(1, 1, GL_FLOAT, GL_FALSE, 4 * sizeof(float),
+                           reinterpret_cast<const void*>(3 * sizeof(float)));
+    gl.GenBuffers(1, &r.floor_ibo);
+    gl.BindBuffer(GL_ELEMENT_ARRAY_BUFFER, r.floor_ibo);
+    gl.BufferData(GL_ELEMENT_ARRAY_BUFFER, static_cast<GLsizeiptr>(indices.size() * sizeof(unsigned int)),
+                  indices.data(), GL_STATIC_DRAW);
+
+    gl.GenVertexArrays(1, &r.grid_vao);
+    gl.BindVertexArray(r.grid_vao);
+    gl.GenBuffers(1, &r.grid_vbo);
+    gl.BindBuffer(GL_ARRAY_BUFFER, r.grid_vbo);
+    gl.EnableVertexAttribArray(0);
+    gl.VertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, 4 * sizeof(float), nullptr);
+    gl.EnableVertexAttribArray(1);
+    gl.VertexAttribPointer(1, 1, GL_FLOAT, GL_FALSE, 4 * sizeof(float),
+                           reinterpret_cast<const void*>(3 * sizeof(float)));
+
+    gl.GenVertexArrays(1, &r.blob_vao);
+    gl.BindVertexArray(r.blob_vao);
+    gl.GenBuffers(1, &r.blob_vbo);
+    gl.BindBuffer(GL_ARRAY_BUFFER, r.blob_vbo);
+    gl.EnableVertexAttribArray(0);
+    gl.VertexAttribPointer(0, 4, GL_FLOAT, GL_FALSE, sizeof(BlobInstance), nullptr);
+    gl.VertexAttribDivisor(0, 1);
+    gl.EnableVertexAttribArray(1);
+    gl.VertexAttribPointer(1, 2, GL_FLOAT, GL_FALSE, sizeof(BlobInstance),
+                           reinterpret_cast<const void*>(offsetof(BlobInstance, radius_strength)));
+    gl.VertexAttribDivisor(1, 1);
   }
 
   gl.GenVertexArrays(1, &r.empty_vao);
@@ -218,10 +485,17 @@ Renderer::~Renderer() {
   Resources& r = *res_;
   const GlApi& gl = *r.gl;
   r.destroy_offscreen();
-  for (GLuint p : {r.capsule_prog, r.shadow_prog, r.ground_prog, r.sky_prog, r.line_prog})
+  for (GLuint p : {r.capsule_prog, r.shadow_prog, r.ground_prog, r.sky_prog, r.line_prog, r.flat_prog,
+                   r.sky_fast_prog, r.blob_prog, r.darken_prog})
     gl.DeleteProgram(p);
-  for (GLuint b : {r.mesh_vbo, r.mesh_ibo, r.instance_vbo, r.line_vbo}) gl.DeleteBuffers(1, &b);
-  for (GLuint v : {r.capsule_vao, r.empty_vao, r.line_vao}) gl.DeleteVertexArrays(1, &v);
+  for (const CapsuleMesh& m : r.capsules) {
+    gl.DeleteBuffers(1, &m.vbo);
+    gl.DeleteBuffers(1, &m.ibo);
+    gl.DeleteVertexArrays(1, &m.vao);
+  }
+  for (GLuint b : {r.instance_vbo, r.line_vbo, r.floor_vbo, r.floor_ibo, r.grid_vbo, r.blob_vbo})
+    gl.DeleteBuffers(1, &b);
+  for (GLuint v : {r.empty_vao, r.line_vao, r.floor_vao, r.grid_vao, r.blob_vao}) gl.DeleteVertexArrays(1, &v);
   gl.DeleteFramebuffers(1, &r.shadow_fbo);
   gl.DeleteTextures(1, &r.shadow_tex);
 }
@@ -265,7 +539,21 @@ void Renderer::draw(const Scene& scene, const Camera& camera, const Viewport& ta
   const glm::mat4 light_view = glm::lookAt(centre + key_dir * (2.0f * sphere), centre, glm::vec3(0, 1, 0));
   const glm::mat4 light_proj = glm::ortho(-sphere, sphere, -sphere, sphere, 0.0f, light_far);
   const glm::mat4 light_vp = light_proj * light_view;
-  const bool shadows = scene.shadows && instance_count > 0;
+  const bool fast = r.options.quality == RenderQuality::fast;
+  const bool shadows = scene.shadows && instance_count > 0 && !fast;
+  // Fast: the coarsest capsule mesh that stays round at the capsules' size
+  // on screen (the figure's distance from the eye sets it, the radius at
+  // the camera's target standing for all of them).
+  const float focal_px = 0.5f * float(target.height) / std::tan(0.5f * glm::radians(camera.fov_y_deg));
+  const float radius_px = scene.joint_radius_scale * radius * focal_px / std::max(camera.distance, 1e-9f);
+  size_t detail = kCapsuleDetails.size() - 1;
+  if (fast)
+    for (size_t d = 0; d < kCapsuleDetails.size(); ++d)
+      if (radius_px <= kCapsuleDetails[d].max_radius_px) {
+        detail = d;
+        break;
+      }
+  const CapsuleMesh& mesh = r.capsules[detail];
   const float shadow_bias = 0.1f * radius / light_far;
 
   gl.Disable(GL_CULL_FACE);
@@ -285,8 +573,8 @@ void Renderer::draw(const Scene& scene, const Camera& camera, const Viewport& ta
     gl.PolygonOffset(1.5f, 2.0f);
     gl.UseProgram(r.shadow_prog);
     gl.UniformMatrix4fv(r.loc(r.shadow_prog, "u_view_proj"), 1, GL_FALSE, glm::value_ptr(light_vp));
-    gl.BindVertexArray(r.capsule_vao);
-    gl.DrawElementsInstanced(GL_TRIANGLES, r.mesh_index_count, GL_UNSIGNED_SHORT, nullptr, instance_count);
+    gl.BindVertexArray(mesh.vao);
+    gl.DrawElementsInstanced(GL_TRIANGLES, mesh.index_count, GL_UNSIGNED_SHORT, nullptr, instance_count);
     gl.Disable(GL_POLYGON_OFFSET_FILL);
   }
 
@@ -314,11 +602,13 @@ void Renderer::draw(const Scene& scene, const Camera& camera, const Viewport& ta
     gl.Uniform1f(r.loc(p, "u_shadow_bias"), shadow_bias);
     gl.Uniform1f(r.loc(p, "u_normal_offset"), 0.4f * radius);
     gl.Uniform1f(r.loc(p, "u_shadows"), shadows ? 1.0f : 0.0f);
-    gl.BindVertexArray(r.capsule_vao);
-    gl.DrawElementsInstanced(GL_TRIANGLES, r.mesh_index_count, GL_UNSIGNED_SHORT, nullptr, instance_count);
+    gl.BindVertexArray(mesh.vao);
+    gl.DrawElementsInstanced(GL_TRIANGLES, mesh.index_count, GL_UNSIGNED_SHORT, nullptr, instance_count);
   }
 
-  if (scene.ground) {
+  if (scene.ground && fast) {
+    r.draw_fast_ground(scene, camera, view_proj, eye, key_dir, focal_px, instance_count > 0 && scene.shadows);
+  } else if (scene.ground) {
     // Contact shadows from the joints nearest the floor, lowest first.
     std::vector<glm::vec4> contacts;
     for (const Figure& f : scene.figures)
@@ -370,12 +660,18 @@ void Renderer::draw(const Scene& scene, const Camera& camera, const Viewport& ta
   // Sky last, on the far plane: only the uncovered pixels run its shader.
   gl.DepthFunc(GL_LEQUAL);
   gl.DepthMask(GL_FALSE);
-  gl.UseProgram(r.sky_prog);
+  const GLuint sky = fast ? r.sky_fast_prog : r.sky_prog;
+  gl.UseProgram(sky);
   const glm::mat4 inv_view_proj = glm::inverse(view_proj);
-  gl.UniformMatrix4fv(r.loc(r.sky_prog, "u_inv_view_proj"), 1, GL_FALSE, glm::value_ptr(inv_view_proj));
-  gl.Uniform3f(r.loc(r.sky_prog, "u_eye"), eye.x, eye.y, eye.z);
+  gl.UniformMatrix4fv(r.loc(sky, "u_inv_view_proj"), 1, GL_FALSE, glm::value_ptr(inv_view_proj));
+  gl.Uniform3f(r.loc(sky, "u_eye"), eye.x, eye.y, eye.z);
   gl.BindVertexArray(r.empty_vao);
-  gl.DrawArrays(GL_TRIANGLES, 0, 3);
+  if (fast) {
+    gl.Uniform1i(r.loc(sky, "u_rows"), kSkyRows);
+    gl.DrawArrays(GL_TRIANGLE_STRIP, 0, 2 * (kSkyRows + 1));
+  } else {
+    gl.DrawArrays(GL_TRIANGLES, 0, 3);
+  }
   gl.DepthMask(GL_TRUE);
   gl.DepthFunc(GL_LESS);
 

@@ -1,7 +1,18 @@
 // render/renderer.h: the skeleton renderer, one interface for both context
 // backends. Draws a Scene seen by a Camera: a sky gradient, a gridded ground
-// with the key light's shadow (a shadow map) and soft contact shadows, the
-// figures as lit instanced capsules, and trails.
+// with the key light's shadow and soft contact shadows, the figures as lit
+// instanced capsules, and trails.
+//
+// Two qualities. `high` (stills, goldens): 4x MSAA, a per-pixel grid, the
+// key light's shadow map with PCF on the ground and on the figures, and
+// contact occlusion per ground pixel. `fast` (the studio's live viewport):
+// what llvmpipe can fill cheaply, since it is fragment bound. The sky and
+// ground are lit per vertex, the grid is line geometry, the shadows are
+// soft capsules projected from each bone along the key light plus contact
+// spots under the low joints, drawn as small alpha quads, capsules are
+// tessellated for their size on screen, and there is no MSAA by default.
+// The fast shadows are kept in the target's alpha channel for a moment, so
+// a fast target needs one (the offscreen target has; RGBA windows do too).
 //
 // It draws either into a framebuffer the caller owns (the window, or the
 // studio's viewport) or into its own offscreen target (MSAA, resolved into a
@@ -10,6 +21,7 @@
 #pragma once
 
 #include <memory>
+#include <string>
 
 #include "render/camera.h"
 #include "render/gl_context.h"
@@ -23,10 +35,20 @@ struct Viewport {
   int x = 0, y = 0, width = 0, height = 0;
 };
 
+enum class RenderQuality { high, fast };
+
 struct RendererOptions {
   int msaa_samples = 4;   // of the offscreen target; 0 or 1 disables MSAA
-  int shadow_map_size = 1024;
+  int shadow_map_size = 1024;  // high quality only
+  RenderQuality quality = RenderQuality::high;
 };
+
+// The usual options of each quality: high {4x MSAA, 1024 shadow map},
+// fast {no MSAA, no shadow map}.
+RendererOptions renderer_options(RenderQuality quality);
+// "high" / "fast" and back; parse throws saae::Error naming the value.
+const char* render_quality_name(RenderQuality quality);
+RenderQuality parse_render_quality(const std::string& name);
 
 class Renderer {
  public:

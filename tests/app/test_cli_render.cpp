@@ -3,6 +3,7 @@
 #include <catch2/catch.hpp>
 
 #if SAAE_HAVE_RENDER
+#include <cstdlib>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -11,6 +12,7 @@
 #include "app/commands.h"
 #include "core/atomic_file.h"
 #include "core/bvh.h"
+#include "core/demo_corpus.h"
 #include "render/image.h"
 #include "render/test_motions.h"
 #include "test_paths.h"
@@ -81,6 +83,94 @@ TEST_CASE("saae render refuses bad input and writes nothing", "[cli][render]") {
   CHECK(run(saae::app::cmd_render, {"render", bvh}) == 2);
   CHECK_FALSE(std::filesystem::exists(out));
   CHECK(run(saae::app::cmd_render, {"render", "--help"}) == 0);
+}
+
+namespace {
+
+// The count of pixels that differ between two images of the same size
+// by more than `tol` in some channel.
+int differing_pixels(const saae::Image& a, const saae::Image& b, int tol) {
+  int n = 0;
+  for (size_t i = 0; i + 3 < a.rgba.size(); i += 4)
+    for (size_t c = 0; c < 3; ++c)
+      if (std::abs(int(a.rgba[i + c]) - int(b.rgba[i + c])) > tol) {
+        ++n;
+        break;
+      }
+  return n;
+}
+
+}  // namespace
+
+TEST_CASE("saae render draws a model's generated clip as saae generate makes it", "[cli][render][model]") {
+  const auto dir = saae::test::scratch_dir("cli-render-model");
+  const std::string model = (dir / "tiny.safetensors").string();
+  REQUIRE(run(saae::app::cmd_train, {"train", "--data", "demo", "--model", "csaae", "--config", "tiny",
+                                     "--epochs", "1", "--threads", "1", "--seed", "4", "--out", model}) == 0);
+  // The generated clip through saae generate, then drawn from its BVH.
+  const std::string bvh = (dir / "gen.bvh").string();
+  REQUIRE(run(saae::app::cmd_generate, {"generate", model, "--activity", "walk", "--emotion", "sad", "--seed",
+                                        "7", "--frames", "40", "-o", bvh}) == 0);
+  const std::string via_bvh = (dir / "via_bvh.png").string(), direct = (dir / "direct.png").string();
+  REQUIRE(run(saae::app::cmd_render, {"render", bvh, "--sheet", "4", "--size", "64x64", "-o", via_bvh}) == 0);
+  REQUIRE(run(saae::app::cmd_render, {"render", model, "--activity", "walk", "--emotion", "sad", "--seed", "7",
+                                      "--frames", "40", "--sheet", "4", "--size", "64x64", "-o", direct}) == 0);
+  const saae::Image a = saae::read_png(via_bvh), b = saae::read_png(direct);
+  REQUIRE(a.width == 2 * 64);
+  REQUIRE(a.height == 2 * 64);
+  REQUIRE(b.width == a.width);
+  REQUIRE(b.height == a.height);
+  // The BVH round trip rounds the channels to a few decimals: same clip,
+  // same pixels but for a rare edge pixel.
+  CHECK(differing_pixels(a, b, 8) < a.width * a.height / 200);
+  // Another seed is another clip, so other pixels.
+  const std::string other = (dir / "other.png").string();
+  REQUIRE(run(saae::app::cmd_render, {"render", model, "--activity", "walk", "--emotion", "sad", "--seed", "8",
+                                      "--frames", "40", "--sheet", "4", "--size", "64x64", "-o", other}) == 0);
+  CHECK(differing_pixels(b, saae::read_png(other), 8) > 20);
+  // Unknown labels and a missing label are bad input; nothing is written.
+  const std::string bad = (dir / "bad.png").string();
+  CHECK(run(saae::app::cmd_render, {"render", model, "--activity", "moonwalk", "--emotion", "sad", "-o", bad}) == 1);
+  CHECK(run(saae::app::cmd_render, {"render", model, "--activity", "walk", "--emotion", "giddy", "-o", bad}) == 1);
+  CHECK(run(saae::app::cmd_render, {"render", model, "--emotion", "sad", "-o", bad}) == 1);
+  CHECK_FALSE(std::filesystem::exists(bad));
+}
+
+TEST_CASE("saae render draws a clip of a dataset folder by name", "[cli][render]") {
+  const auto dir = saae::test::scratch_dir("cli-render-dataset");
+  // A folders-layout dataset of two demo clips: ACTIVITY/EMOTION/NAME.bvh.
+  saae::DemoCorpusOptions o;
+  o.takes = 1;
+  const auto corpus = saae::demo_motions(o);
+  const auto data = dir / "data";
+  std::vector<std::string> names;
+  for (const auto& m : corpus) {
+    if (m.name.rfind("walk_", 0) != 0 || names.size() == 2) continue;
+    const auto folder = data / "walk" / m.name.substr(5, m.name.find('_', 5) - 5);
+    std::filesystem::create_directories(folder);
+    saae::save_bvh((folder / (m.name + ".bvh")).string(), m.motion);
+    names.push_back(m.name);
+    // The same clip straight from its BVH, to compare with.
+    saae::save_bvh((dir / (m.name + ".bvh")).string(), m.motion);
+  }
+  REQUIRE(names.size() == 2);
+  const std::string by_name = (dir / "by_name.png").string(), by_file = (dir / "by_file.png").string();
+  REQUIRE(run(saae::app::cmd_render, {"render", "--data", data.string(), "--clip", names[1], "--frame", "10",
+                                      "--size", "96x96", "-o", by_name}) == 0);
+  REQUIRE(run(saae::app::cmd_render, {"render", (dir / (names[1] + ".bvh")).string(), "--frame", "10", "--size",
+                                      "96x96", "-o", by_file}) == 0);
+  const saae::Image a = saae::read_png(by_name), b = saae::read_png(by_file);
+  REQUIRE(a.rgba.size() == b.rgba.size());
+  CHECK(differing_pixels(a, b, 2) == 0);
+  // The other clip is another pose.
+  const std::string first = (dir / "first.png").string();
+  REQUIRE(run(saae::app::cmd_render, {"render", "--data", data.string(), "--clip", names[0], "--frame", "10",
+                                      "--size", "96x96", "-o", first}) == 0);
+  CHECK(differing_pixels(a, saae::read_png(first), 8) > 10);
+  const std::string bad = (dir / "bad.png").string();
+  CHECK(run(saae::app::cmd_render, {"render", "--data", data.string(), "--clip", "nope", "-o", bad}) == 1);
+  CHECK(run(saae::app::cmd_render, {"render", "--data", data.string(), "-o", bad}) == 2);  // no clip named: usage
+  CHECK_FALSE(std::filesystem::exists(bad));
 }
 
 TEST_CASE("saae bench render runs a few frames", "[cli][render][bench]") {

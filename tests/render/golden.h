@@ -67,8 +67,10 @@ inline void check_golden(const Image& img, const std::string& name, GoldenTolera
 
 // A headless context and a renderer for one test.
 struct Headless {
-  std::unique_ptr<GlContext> context = make_context("osmesa", 16, 16, false);
-  Renderer renderer{*context};
+  explicit Headless(const RendererOptions& options = {})
+      : context(make_context("osmesa", 16, 16, false)), renderer(*context, options) {}
+  std::unique_ptr<GlContext> context;
+  Renderer renderer;
 };
 
 // The fraction of pixels whose colour differs between a and b by more than `tol`.

@@ -104,6 +104,13 @@ TEST_CASE("golden: a demo-corpus walk frame", "[golden]") {
   check_golden(render_actors(h.renderer, actors, 40, 256, 256, 50.0f, 12.0f, true), "demo_walk");
 }
 
+TEST_CASE("golden: a demo-corpus walk frame, fast quality", "[golden][fast]") {
+  test::Headless h(renderer_options(RenderQuality::fast));
+  const Motion walk = demo_clip("walk_neutral_1");
+  const std::vector<Actor> actors{{&walk, actor_color(0), 0.0f}};
+  check_golden(render_actors(h.renderer, actors, 40, 256, 256, 50.0f, 12.0f, true), "demo_walk_fast");
+}
+
 TEST_CASE("golden: contact sheet of a demo-corpus jump", "[golden]") {
   test::Headless h;
   const Motion jump = demo_clip("jump_happy_1");

@@ -134,6 +134,62 @@ TEST_CASE("the shadow darkens the ground beside the character", "[render][shadow
   CHECK(lighter == 0);
 }
 
+TEST_CASE("fast quality: the character where high quality draws it, its shadow on the ground", "[render][shadow][fast]") {
+  test::Headless high;
+  test::Headless fast(renderer_options(RenderQuality::fast));
+  const Motion walk = test::humanoid_walk(1.0f, 60);
+  const std::vector<Actor> actors{{&walk, actor_color(0), 0.0f}};
+  const int W = 200, H = 200;
+  const Shot hq = shoot(high.renderer, actors, 10, W, H, false);
+  const Shot lit = shoot(fast.renderer, actors, 10, W, H, true);
+  const Shot flat = shoot(fast.renderer, actors, 10, W, H, false);
+  // The same figure in the same place: the character's pixels (what the
+  // figures change, shadows off) agree between the qualities.
+  const Mask mh = changed_mask(hq.with, hq.without, 10), mf = changed_mask(flat.with, flat.without, 10);
+  CHECK(mf.count > 500);
+  // (MSAA edges and the coarser capsule mesh make the counts differ a little.)
+  CHECK(std::abs(mf.count - mh.count) < mh.count / 5);
+  CHECK(std::abs(mf.x0 - mh.x0) <= 2);
+  CHECK(std::abs(mf.x1 - mh.x1) <= 2);
+  CHECK(std::abs(mf.y0 - mh.y0) <= 2);
+  CHECK(std::abs(mf.y1 - mh.y1) <= 2);
+  // The fast ground is the high one's within a few levels where no grid
+  // line passes (most pixels), and its image is opaque.
+  CHECK(test::count_changed(flat.without, hq.without, 12) < W * H / 6);
+  long translucent = 0;
+  for (size_t i = 3; i < lit.with.rgba.size(); i += 4) translucent += lit.with.rgba[i] != 255;
+  CHECK(translucent == 0);
+  // Without figures, shadows on or off give the same ground.
+  CHECK(test::count_changed(lit.without, flat.without, 0) == 0);
+  // Shadows only darken, and only the ground; the darkest are under the
+  // feet (the contact spots), below the character's lowest pixels.
+  long darker = 0, lighter = 0, under_feet = 0, character_changed = 0;
+  for (int y = 0; y < H; ++y)
+    for (int x = 0; x < W; ++x) {
+      int d = 0;
+      for (int c = 0; c < 3; ++c)
+        d = std::max(d, std::abs(flat.with.pixel(x, y)[c] - flat.without.pixel(x, y)[c]));
+      if (d > 40) {
+        // Character pixels (well inside it) are untouched by the shadows.
+        for (int c = 0; c < 3; ++c)
+          if (lit.with.pixel(x, y)[c] != flat.with.pixel(x, y)[c]) {
+            ++character_changed;
+            break;
+          }
+        continue;
+      }
+      if (d > 3) continue;
+      const int delta = luminance(lit.with.pixel(x, y)) - luminance(flat.with.pixel(x, y));
+      if (delta < -15) ++darker;
+      if (delta > 0) ++lighter;
+      if (delta < -30 && y > mf.y1 - 12) ++under_feet;
+    }
+  CHECK(darker > 300);
+  CHECK(lighter == 0);
+  CHECK(under_feet > 20);
+  CHECK(character_changed == 0);
+}
+
 TEST_CASE("two characters show two distinct colours", "[render][colour]") {
   test::Headless h;
   const Motion walk = test::humanoid_walk(1.0f, 60);

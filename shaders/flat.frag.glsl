@@ -1,0 +1,6 @@
+// flat.frag.glsl: a colour computed per vertex (the fast ground and sky).
+in vec3 v_color;
+
+out vec4 frag_color;
+
+void main() { frag_color = vec4(v_color, 1.0); }
