@@ -71,7 +71,9 @@ App::App(StudioOptions o) : options(std::move(o)) {
                                          ec ? std::string() : (fs::path(config) / "imgui.ini").string());
   if (!options.headless) {
     window = std::make_unique<GlWindow>(options.width, options.height);
-    renderer = std::make_unique<Renderer>(*window->context);
+    // The live viewport redraws every frame on software GL too, so it uses
+    // the fast quality (no MSAA, blob shadows); screenshots stay high.
+    renderer = std::make_unique<Renderer>(*window->context, renderer_options(RenderQuality::fast));
   }
   // The ImGui font texture the headless rasteriser recognises.
   if (!window) ImGui::GetIO().Fonts->SetTexID(reinterpret_cast<ImTextureID>(static_cast<std::intptr_t>(1)));
