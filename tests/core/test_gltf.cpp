@@ -1,6 +1,7 @@
 // Tests of core/gltf.h: export structure, import sampling, round trips, bad
 // input, and (when Node and tools/node are installed) the Khronos validator
-// and three.js's GLTFLoader on real exports.
+// and three.js's GLTFLoader on real exports, and (when blender is on PATH)
+// Blender's own glTF importer.
 #include <catch2/catch.hpp>
 
 #include <cmath>
@@ -579,4 +580,104 @@ TEST_CASE("glTF import takes the nodes between skin joints, in parent-first orde
   CHECK((pos[0] - Eigen::Vector3f(0.5f, 1.0f, 0)).norm() < 1e-6f);
   CHECK((pos[1] - Eigen::Vector3f(0.5f, 1.4f, 0)).norm() < 1e-6f);
   CHECK((pos[2] - Eigen::Vector3f(0.5f, 1.8f, 0)).norm() < 1e-6f);
+}
+
+namespace {
+
+// Blender on PATH and tools/blender/check_gltf.py run on `file` with the
+// scene at `fps` and the pose sampled at `times`; the script's JSON report.
+json run_blender_check(const std::filesystem::path& file, int fps, const std::vector<double>& times) {
+  std::string list;
+  for (double t : times) list += (list.empty() ? "" : ",") + std::to_string(t);
+  const auto out = file.parent_path() / "blender.json";
+  const auto log = file.parent_path() / "blender.log";
+  const std::string cmd = "blender -b --factory-startup --python '" +
+                          (std::filesystem::path(SAAE_SOURCE_DIR) / "tools/blender/check_gltf.py").string() +
+                          "' -- '" + file.string() + "' '" + out.string() + "' --fps " + std::to_string(fps) +
+                          " --times " + list + " > '" + log.string() + "' 2>&1";
+  const int rc = std::system(cmd.c_str());
+  INFO(cmd << "\n" << read_file(log.string()));
+  REQUIRE(rc == 0);
+  return json::parse(read_file(out.string()));
+}
+
+// What Blender's importer shows of an export of `m` (in `scale` metres per
+// unit): every joint a bone, the clip's frames on whole frames 0..F-1 at its
+// rate, and bone heads where our forward kinematics puts the joints at the
+// first, a middle and the last frame, skinning with our joints' rotations
+// (so the rest pose, bone roll and scale Blender chose change nothing a mesh
+// shows). Blender is Z up: a glTF point (x, y, z) is (x, -z, y) there.
+void check_in_blender(const Motion& m, float scale, const std::filesystem::path& file) {
+  const int fps = static_cast<int>(std::lround(1.0 / m.frame_time));
+  REQUIRE(std::abs(fps * m.frame_time - 1.0) < 1e-3);
+  const std::vector<int> frames{0, m.frames / 2, m.frames - 1};
+  std::vector<double> times;
+  for (int f : frames) times.push_back(f / static_cast<double>(fps));
+  const json r = run_blender_check(file, fps, times);
+  CHECK(r["bones"] == m.joint_count());
+  REQUIRE(r["bone_names"].size() == static_cast<size_t>(m.joint_count()));
+  for (int j = 0; j < m.joint_count(); ++j) CHECK(r["bone_names"][j] == m.skeleton.joints[j].name);
+  CHECK(r["fps"].get<double>() == fps);
+  CHECK(r["actions"] == 1);
+  // Key times are f * frame_time in float, so a frame lands within a
+  // hundredth of a frame of its whole number.
+  CHECK(r["frame_range"][0].get<double>() == Approx(0.0).margin(0.01));
+  CHECK(r["frame_range"][1].get<double>() == Approx(m.frames - 1).margin(0.01));
+  // The axis change as a rotation: Blender's (x, y, z) = C * glTF's.
+  Eigen::Matrix3f C;
+  C << 1, 0, 0, 0, 0, -1, 0, 1, 0;
+  float worst = 0, worst_rot = 0;
+  for (size_t k = 0; k < frames.size(); ++k) {
+    std::vector<Eigen::Vector3f> pos;
+    std::vector<Eigen::Quaternionf> rot;
+    forward_kinematics(m, frames[k], pos, &rot);
+    const json& heads = r["samples"][k]["heads"];
+    const json& deforms = r["samples"][k]["deform_rotations"];
+    REQUIRE(heads.size() == pos.size());
+    REQUIRE(deforms.size() == pos.size());
+    for (size_t j = 0; j < pos.size(); ++j) {
+      const Eigen::Vector3f want = C * (scale * pos[j]);
+      const Eigen::Vector3f got(heads[j][0].get<float>(), heads[j][1].get<float>(), heads[j][2].get<float>());
+      worst = std::max(worst, (got - want).norm());
+      // Our rest pose has no rotations, so a bone's skinning rotation is its
+      // joint's world rotation, seen in Blender's axes.
+      const Eigen::Matrix3f want_rot = C * rot[j].toRotationMatrix() * C.transpose();
+      Eigen::Matrix3f got_rot;
+      for (int a = 0; a < 3; ++a)
+        for (int b = 0; b < 3; ++b) got_rot(a, b) = deforms[j][a][b].get<float>();
+      worst_rot = std::max(worst_rot, (got_rot - want_rot).cwiseAbs().maxCoeff());
+    }
+  }
+  INFO("largest bone head error in Blender " << worst << " m, largest deform rotation entry error " << worst_rot);
+  WARN("Blender " << r["blender"].get<std::string>() << ": " << r["bones"] << " bones, frames "
+                  << r["frame_range"][0] << ".." << r["frame_range"][1] << " at " << fps
+                  << " fps, largest bone head error " << worst << " m, largest deform rotation entry error "
+                  << worst_rot);
+  CHECK(worst < 1e-3f);
+  CHECK(worst_rot < 1e-4f);
+}
+
+bool have_blender() { return std::system("blender --version > /dev/null 2>&1") == 0; }
+
+}  // namespace
+
+TEST_CASE("Blender's glTF importer reads every bone, the clip's frames and our pose (synthetic body)",
+          "[gltf][blender]") {
+  if (!have_blender()) SAAE_SKIP("blender is not on PATH (apt-get install blender to run this check)");
+  const auto dir = test::scratch_dir("gltf-blender-body");
+  const Motion m = synthetic_motion(31);
+  const auto path = dir / "body.glb";
+  save_gltf(path.string(), m);
+  check_in_blender(m, 0.01f, path);
+}
+
+TEST_CASE("Blender's glTF importer reads every bone, the clip's frames and our pose (Bandai clip)",
+          "[gltf][blender][shared]") {
+  if (!have_blender()) SAAE_SKIP("blender is not on PATH (apt-get install blender to run this check)");
+  if (!test::have_bandai()) SAAE_SKIP("../shared/data/bandai-namco is absent");
+  const auto dir = test::scratch_dir("gltf-blender-bandai");
+  const Motion m = load_bvh((test::bandai_dir(1) / "data/dataset-1_bow_active_001.bvh").string()).motion;
+  const auto path = dir / "bow.glb";
+  save_gltf(path.string(), m);
+  check_in_blender(m, 0.01f, path);
 }
