@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <string>
 
@@ -648,13 +649,40 @@ void check_in_blender(const Motion& m, float scale, const std::filesystem::path&
       worst_rot = std::max(worst_rot, (got_rot - want_rot).cwiseAbs().maxCoeff());
     }
   }
-  INFO("largest bone head error in Blender " << worst << " m, largest deform rotation entry error " << worst_rot);
+  // The skinned body as Blender shows it on the middle frame: every vertex of
+  // ours where Blender has one (the importer may order or split vertices
+  // differently, so each is matched to Blender's nearest).
+  float worst_vertex = 0;
+  {
+    const int f = frames[1];
+    std::vector<Eigen::Vector3f> pos;
+    std::vector<Eigen::Quaternionf> rot;
+    forward_kinematics(m, f, pos, &rot);
+    const BoneMesh mesh = make_bone_mesh(m.skeleton, scale, skeleton_extent(m.skeleton));
+    const auto rest = rest_world_positions(m.skeleton, scale);
+    std::vector<Eigen::Vector3f> got;
+    for (const auto& v : r["samples"][1]["vertices"])
+      got.emplace_back(v[0].get<float>(), v[1].get<float>(), v[2].get<float>());
+    CHECK(got.size() >= mesh.positions.size() / 2);
+    REQUIRE(!got.empty());
+    for (size_t i = 0; i < mesh.positions.size(); ++i) {
+      const int j = mesh.joints[i][0];
+      const Eigen::Vector3f want = C * (rot[j] * (mesh.positions[i] - rest[j]) + scale * pos[j]);
+      float nearest = std::numeric_limits<float>::max();
+      for (const Eigen::Vector3f& g : got) nearest = std::min(nearest, (g - want).norm());
+      worst_vertex = std::max(worst_vertex, nearest);
+    }
+  }
+  INFO("largest bone head error in Blender " << worst << " m, largest deform rotation entry error " << worst_rot
+                                             << ", largest skinned vertex error " << worst_vertex << " m");
   WARN("Blender " << r["blender"].get<std::string>() << ": " << r["bones"] << " bones, frames "
                   << r["frame_range"][0] << ".." << r["frame_range"][1] << " at " << fps
                   << " fps, largest bone head error " << worst << " m, largest deform rotation entry error "
-                  << worst_rot);
+                  << worst_rot << ", largest skinned vertex error " << worst_vertex << " m, "
+                  << r["samples"][1]["vertices"].size() << " vertices");
   CHECK(worst < 1e-3f);
   CHECK(worst_rot < 1e-4f);
+  CHECK(worst_vertex < 1e-3f);
 }
 
 bool have_blender() { return std::system("blender --version > /dev/null 2>&1") == 0; }

@@ -8,7 +8,8 @@
 # armature's order), the first action's frame range, the scene's frame rate
 # and, at each time Tk in seconds (default 0), the world position of every
 # bone's head (armature.matrix_world @ pose_bone.head) and the rotation part
-# of its deform matrix (rest to pose, row-major). Blender's importer
+# of its deform matrix (rest to pose, row-major), and every mesh vertex as
+# the armature deforms it (world space, in Blender's order). Blender's importer
 # turns glTF's +Y up into Blender's +Z up, (x, y, z) -> (x, -z, y); the heads
 # are written as Blender has them, and "axes" says so, so that the caller
 # converts its own positions rather than trusting this script to undo what it
@@ -106,7 +107,19 @@ def main():
             # whatever rest orientation (roll) the importer gave the bone.
             d = arm.matrix_world @ pbone.matrix @ pbone.bone.matrix_local.inverted() @ arm.matrix_world.inverted()
             deforms.append([[d[r][c] for c in range(3)] for r in range(3)])
-        samples.append({"time": t, "frame": frame, "heads": heads, "deform_rotations": deforms})
+        # Every vertex of every skinned mesh as Blender deforms it, in world
+        # space: the armature modifier's result, which is what a user sees.
+        depsgraph = bpy.context.evaluated_depsgraph_get()
+        vertices = []
+        for obj in scene.objects:
+            if obj.type != "MESH":
+                continue
+            evaluated = obj.evaluated_get(depsgraph)
+            mesh = evaluated.to_mesh()
+            vertices += [list(evaluated.matrix_world @ v.co) for v in mesh.vertices]
+            evaluated.to_mesh_clear()
+        samples.append({"time": t, "frame": frame, "heads": heads, "deform_rotations": deforms,
+                        "vertices": vertices})
 
     report = {
         "blender": bpy.app.version_string,
