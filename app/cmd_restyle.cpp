@@ -8,6 +8,7 @@
 #include "app/commands.h"
 #include "app/model_args.h"
 #include "core/bvh.h"
+#include "core/dataset.h"
 #include "core/error.h"
 #include "core/synthesis.h"
 #include "core/training_data.h"
@@ -16,15 +17,17 @@ namespace saae::app {
 
 int cmd_restyle(int argc, char** argv) {
   CLI::App cli{"Restyle a BVH clip with a trained model: encode it with its own labels "
-               "(--from-activity, --from-emotion) and decode it with new ones."};
+               "(--from-activity, --from-emotion, or from its dataset folder) and decode it with new ones."};
   cli.name("saae restyle");
   std::string model_path, in, out, activity, emotion, from_activity, from_emotion;
   cli.add_option("MODEL", model_path, "Model file (.safetensors)")->required();
   cli.add_option("IN", in, "BVH clip with the model's skeleton")->required();
   cli.add_option("--emotion", emotion, "Target emotion / style")->required();
   cli.add_option("--activity", activity, "Target activity (default: the clip's own)");
-  cli.add_option("--from-emotion", from_emotion, "The clip's emotion (required)")->required();
-  cli.add_option("--from-activity", from_activity, "The clip's activity (required)")->required();
+  cli.add_option("--from-emotion", from_emotion,
+                 "The clip's emotion (default: from its dataset folder: labels.csv, Bandai file name or "
+                 "ACTIVITY/EMOTION folders)");
+  cli.add_option("--from-activity", from_activity, "The clip's activity (default: from its dataset folder)");
   cli.add_option("-o,--out", out, "BVH file to write")->required();
   try {
     cli.parse(argc, argv);
@@ -39,6 +42,17 @@ int cmd_restyle(int argc, char** argv) {
       throw Error(model_path + ": a " + std::string(model_kind_name(cfg.kind)) +
                   " model with a Gaussian prior does not know labels; restyle needs a csaae model "
                   "or one trained with --prior mixture");
+    if (from_activity.empty() || from_emotion.empty()) {
+      const std::optional<ClipLabels> found = infer_clip_labels(in, bundle->activities, bundle->emotions);
+      if (!found)
+        throw Error(in + ": the clip's labels are not known: give --from-activity and --from-emotion (no "
+                    "labels.csv lists it, its name is not dataset-K_CONTENT_STYLE_TAKE.bvh and its folders "
+                    "are not ACTIVITY/EMOTION with the model's labels)");
+      if (from_activity.empty()) from_activity = found->activity;
+      if (from_emotion.empty()) from_emotion = found->emotion;
+      std::fprintf(stderr, "saae restyle: %s is %s/%s (labels from %s)\n", in.c_str(), from_activity.c_str(),
+                   from_emotion.c_str(), found->source.c_str());
+    }
     const int fa = find_label(bundle->activities, from_activity, "activity");
     const int fe = find_label(bundle->emotions, from_emotion, "emotion");
     const int ta = activity.empty() ? fa : find_label(bundle->activities, activity, "activity");

@@ -1,8 +1,16 @@
 // saae train: trains a model on a dataset folder or the demo corpus in the
 // background trainer, shows progress on stderr, and writes the model file
 // and its loss history (MODEL.csv) beside it.
+//
+// Ctrl-C (SIGINT) or SIGTERM during training stops after the current step
+// and saves what the model has learned, atomically, then exits 0 like a
+// finished run (the summary says it was stopped early). A second signal
+// exits at once with code 130; the atomic write leaves the previous model
+// file, if any, intact.
 #include <CLI/CLI.hpp>
+#include <atomic>
 #include <chrono>
+#include <csignal>
 #include <cstdio>
 #include <string>
 #include <thread>
@@ -19,6 +27,39 @@
 namespace saae::app {
 
 namespace {
+
+// The number of stop signals received. A signal handler can only touch
+// lock-free atomics, and it cannot be handed a context object, so this is
+// the one process-wide variable of the command: the handler counts, and the
+// main thread's wait loop reads the count and stops the trainer.
+std::atomic<int> g_stop_signals{0};
+static_assert(std::atomic<int>::is_always_lock_free);
+
+extern "C" void on_stop_signal(int) {
+  // The second signal: leave now. _exit is async-signal-safe; a model file
+  // being written is a temporary that never replaced the previous one.
+  if (g_stop_signals.fetch_add(1) >= 1) _exit(130);
+}
+
+// Installs the handler for the life of the object and restores the previous
+// dispositions after, so that later commands in the process behave as usual.
+struct StopSignals {
+  struct sigaction old_int {}, old_term {};
+  StopSignals() {
+    g_stop_signals = 0;
+    struct sigaction sa {};
+    sa.sa_handler = on_stop_signal;
+    sigemptyset(&sa.sa_mask);
+    sigaction(SIGINT, &sa, &old_int);
+    sigaction(SIGTERM, &sa, &old_term);
+  }
+  ~StopSignals() {
+    sigaction(SIGINT, &old_int, nullptr);
+    sigaction(SIGTERM, &old_term, nullptr);
+  }
+  StopSignals(const StopSignals&) = delete;
+  StopSignals& operator=(const StopSignals&) = delete;
+};
 
 std::string clock_text(double seconds) {
   if (!(seconds >= 0) || seconds > 1e7) return "--:--";
@@ -89,7 +130,7 @@ int cmd_train(int argc, char** argv) {
     if (kind == ModelKind::seq2seq && cfg.prior == PriorKind::mixture)
       throw Error("--prior mixture needs an adversarial model (saae or csaae)");
     const int stride = std::max(1, cfg.T / 4);
-    const TrainingData td = make_training_data(dataset, cfg.T, stride, seed);
+    TrainingData td = make_training_data(dataset, cfg.T, stride, seed);
     std::fprintf(stderr,
                  "saae train: %s: %zu clips (%zu train, %zu val), %d training windows of %d frames, "
                  "D = %d, %zu activities, %zu emotions; model %s (%s)\n",
@@ -106,8 +147,11 @@ int cmd_train(int argc, char** argv) {
     opt.save_path = out;
     opt.snapshot_every = 5;
     opt.file_template = model_file_template(dataset, td.stats);
-    Trainer trainer(make_model(cfg, seed), td.train, td.val, opt);
+    // Moved, not copied: the windows' frames are the largest thing in memory.
+    Trainer trainer(make_model(cfg, seed), std::move(td.train), std::move(td.val), opt);
+    const StopSignals signals;
     trainer.start();
+    bool interrupted = false;
     const bool tty = ::isatty(2) != 0;
     int printed_epoch = 0;
     auto last_print = std::chrono::steady_clock::now();
@@ -127,6 +171,14 @@ int cmd_train(int argc, char** argv) {
         last_print = now;
       }
       if (done) break;
+      if (!interrupted && g_stop_signals.load() > 0) {
+        interrupted = true;
+        trainer.stop();
+        std::fprintf(stderr,
+                     "%ssaae train: interrupted: stopping after the current step and saving the model "
+                     "(signal again to quit without saving)\n",
+                     tty ? "\n" : "");
+      }
       std::this_thread::sleep_for(std::chrono::milliseconds(50));
     }
     trainer.join();
@@ -142,8 +194,10 @@ int cmd_train(int argc, char** argv) {
       return 1;
     }
     const EpochRecord last = snap->history.epochs.empty() ? EpochRecord{} : snap->history.epochs.back();
-    std::fprintf(stderr, "saae train: wrote %s and %s (%ld steps, L_rec %.4f, val L_rec %.4f)\n",
-                 out.c_str(), csv.c_str(), snap->step, last.L_rec, last.val_L_rec);
+    std::fprintf(stderr, "saae train: wrote %s and %s (%ld steps%s, L_rec %.4f, val L_rec %.4f)\n",
+                 out.c_str(), csv.c_str(), snap->step,
+                 snap->state == TrainerState::stopped ? ", stopped early by a signal" : "", last.L_rec,
+                 last.val_L_rec);
     return 0;
   } catch (const Error& e) {
     std::fprintf(stderr, "saae train: error: %s\n", e.what());

@@ -97,6 +97,18 @@ Dataset load_dataset_or_demo(const std::string& path_or_demo, const DatasetOptio
 Dataset make_dataset(std::vector<LabelledMotion> motions, std::vector<std::string> activities,
                      std::vector<std::string> emotions, const DatasetOptions& options = {});
 
+// The labels of one BVH file from the dataset folder it sits in: a
+// labels.csv beside it (or up to two folders above) that lists it, the
+// Bandai Namco name dataset-K_CONTENT_STYLE_TAKE.bvh, or ACTIVITY/EMOTION
+// parent folders, tried in that order. Only labels in the given lists (a
+// model's) count; nullopt when no source gives them.
+struct ClipLabels {
+  std::string activity, emotion;
+  std::string source;  // where they came from, for messages
+};
+std::optional<ClipLabels> infer_clip_labels(const std::string& bvh_path, const std::vector<std::string>& activities,
+                                            const std::vector<std::string>& emotions);
+
 // The rig that rebuilds clip `clip` with its own bone lengths.
 FeatureRig clip_rig(const Dataset& dataset, int clip);
 

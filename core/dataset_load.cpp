@@ -5,6 +5,7 @@
 //   1. small helpers (text, labels)
 //   2. the three folder layouts -> a list of (file, activity, emotion)
 //   3. loading
+//   4. the labels of one clip, from the folder it sits in
 #include <algorithm>
 #include <cctype>
 #include <filesystem>
@@ -302,6 +303,53 @@ Dataset load_dataset_or_demo(const std::string& path_or_demo, const DatasetOptio
     return make_demo_corpus(demo, options);
   }
   return load_dataset(path_or_demo, options);
+}
+
+// ---- 4. the labels of one clip ----------------------------------------------
+
+std::optional<ClipLabels> infer_clip_labels(const std::string& bvh_path, const std::vector<std::string>& activities,
+                                            const std::vector<std::string>& emotions) {
+  auto known = [&](const std::string& a, const std::string& e) {
+    return std::find(activities.begin(), activities.end(), a) != activities.end() &&
+           std::find(emotions.begin(), emotions.end(), e) != emotions.end();
+  };
+  const fs::path file(bvh_path);
+  std::error_code ec;
+  const fs::path canonical = fs::weakly_canonical(file, ec);
+  // 1. A labels.csv that lists the file, in its folder or up to two above
+  // (its paths are relative to its own folder). A damaged one is no source.
+  fs::path dir = canonical.parent_path();
+  for (int up = 0; up < 3 && !dir.empty(); ++up, dir = dir.parent_path()) {
+    if (!fs::is_regular_file(dir / "labels.csv", ec)) continue;
+    try {
+      const Listing l = list_labels_csv(dir);
+      for (const Listing::Entry& e : l.entries) {
+        if (fs::weakly_canonical(fs::path(e.path), ec) != canonical) continue;
+        const std::string& a = l.activities[e.activity];
+        const std::string& m = l.emotions[e.emotion];
+        if (known(a, m)) return ClipLabels{a, m, (dir / "labels.csv").string()};
+      }
+    } catch (const Error&) {
+    }
+  }
+  // 2. The Bandai Namco file name dataset-K_CONTENT_STYLE_TAKE.bvh (content
+  // names use hyphens, so the last two underscores split style and take).
+  const std::string stem = file.stem().string();
+  if (file.extension() == ".bvh" && stem.rfind("dataset-", 0) == 0) {
+    const std::string rest = strip_dataset_prefix(stem);
+    const std::size_t take = rest.rfind('_');
+    const std::size_t style = take == std::string::npos || take == 0 ? std::string::npos : rest.rfind('_', take - 1);
+    if (rest != stem && style != std::string::npos && style > 0) {
+      const std::string a = rest.substr(0, style);
+      const std::string e = rest.substr(style + 1, take - style - 1);
+      if (known(a, e)) return ClipLabels{a, e, "its Bandai Namco file name"};
+    }
+  }
+  // 3. ACTIVITY/EMOTION/clip.bvh folders.
+  const fs::path parent = canonical.parent_path();
+  const std::string e = parent.filename().string(), a = parent.parent_path().filename().string();
+  if (!a.empty() && !e.empty() && known(a, e)) return ClipLabels{a, e, "its folders " + a + "/" + e};
+  return std::nullopt;
 }
 
 }  // namespace saae

@@ -6,6 +6,7 @@
 #include <set>
 
 #include "core/atomic_file.h"
+#include "core/bvh.h"
 #include "core/error.h"
 #include "core/safetensors.h"
 
@@ -171,6 +172,32 @@ Skeleton skeleton_from_json(const std::string& text, const std::string& name) {
   return s;
 }
 
+std::string skeleton_to_bvh_hierarchy(const Skeleton& skeleton) {
+  // write_bvh of a one-frame rest motion gives the conventional hierarchy
+  // every BVH tool reads; the model file keeps only its HIERARCHY section,
+  // since the motion of the rest pose says nothing the hierarchy does not.
+  // A model trained on bare windows (no dataset) has no skeleton: empty text.
+  if (skeleton.joints.empty()) return "";
+  const BvhWriteResult w = write_bvh(make_rest_motion(skeleton, 1, 1.0f / 30.0f));
+  const std::size_t motion = w.text.find("\nMOTION\n");
+  if (motion == std::string::npos) throw Error("model file: the skeleton could not be written as BVH");
+  return w.text.substr(0, motion + 1);
+}
+
+Skeleton skeleton_from_bvh_hierarchy(const std::string& text, const std::string& name) {
+  // An empty motion section turns the stored hierarchy into a complete BVH
+  // file, so the ordinary parser (with its line:col messages) reads it.
+  if (text.find_first_not_of(" \t\r\n") == std::string::npos) return {};
+  std::string bvh = text;
+  if (!bvh.empty() && bvh.back() != '\n') bvh += '\n';
+  bvh += "MOTION\nFrames: 0\nFrame Time: 0.0333333\n";
+  try {
+    return parse_bvh(bvh, name + " (skeleton metadata)").motion.skeleton;
+  } catch (const Error& e) {
+    throw Error(std::string("not a usable SAAE model: its skeleton hierarchy is damaged: ") + e.what());
+  }
+}
+
 std::string model_file_bytes(const ModelBundle& b) {
   const ModelConfig& cfg = b.model.config;
   const auto D = static_cast<std::size_t>(cfg.D);
@@ -212,7 +239,7 @@ std::string model_file_bytes(const ModelBundle& b) {
   m["config"] = config_to_json(cfg).dump();
   m["activities"] = json(b.activities).dump();
   m["emotions"] = json(b.emotions).dump();
-  m["skeleton"] = skeleton_to_json(b.skeleton);
+  m["skeleton"] = skeleton_to_bvh_hierarchy(b.skeleton);
   m["frame_time"] = json(b.frame_time).dump();
   m["feature_layout"] = b.feature_layout.empty() ? "{}" : b.feature_layout;
   m["training"] = training_to_json(b.training).dump();
@@ -322,7 +349,12 @@ ModelBundle parse_model_file(std::string_view bytes, const std::string& name) {
                 " activity and " + std::to_string(b.emotions.size()) +
                 " emotion names for a model of A = " + std::to_string(cfg.A) +
                 ", E = " + std::to_string(cfg.E));
-  b.skeleton = skeleton_from_json(meta.at("skeleton"), name);
+  // Files written before the skeleton became BVH text hold a JSON joint list.
+  const std::string& sk = meta.at("skeleton");
+  const std::size_t first = sk.find_first_not_of(" \t\r\n");
+  b.skeleton = first != std::string::npos && sk[first] == '['
+                   ? skeleton_from_json(sk, name)
+                   : skeleton_from_bvh_hierarchy(sk, name);
   const json ft = parse_json_metadata(meta, "frame_time", name);
   if (!ft.is_number() || !(ft.get<double>() > 0))
     throw Error(name + ": not a usable SAAE model: frame_time is not a positive number");

@@ -11,7 +11,8 @@
 //            latent.pca_mean (Z), latent.pca_axes (K,Z), latent.pca_var (K)
 //                                            principal axes of the training codes
 //   metadata format = "saae-model", format_version, model_kind, config (JSON),
-//            activities, emotions (JSON arrays), skeleton (JSON joint tree),
+//            activities, emotions (JSON arrays), skeleton (the HIERARCHY section
+//            of a BVH file, as core/bvh.h writes it, readable by any BVH tool),
 //            frame_time, feature_layout (JSON from the feature code), training
 //            (JSON summary: epochs, steps, final losses), saae.checksum.
 // Loading refuses a damaged, truncated or foreign file with a message naming
@@ -70,7 +71,15 @@ void save_model_file(const std::string& path, const ModelBundle& bundle);
 ModelBundle parse_model_file(std::string_view bytes, const std::string& name);
 ModelBundle load_model_file(const std::string& path);
 
-// The skeleton as JSON text and back (used in the metadata; exposed for tests).
+// The skeleton as a BVH HIERARCHY section (no MOTION part) and back: the
+// metadata's "skeleton". The root's OFFSET is written as zero and non-root
+// joints keep three rotation channels, as write_bvh does (core/bvh.h).
+// An empty skeleton is empty text. Reading throws saae::Error naming `name`
+// and the line:col of the damage.
+std::string skeleton_to_bvh_hierarchy(const Skeleton& skeleton);
+Skeleton skeleton_from_bvh_hierarchy(const std::string& text, const std::string& name);
+
+// The skeleton as JSON text and back (the metadata of older model files).
 std::string skeleton_to_json(const Skeleton& skeleton);
 Skeleton skeleton_from_json(const std::string& text, const std::string& name);
 

@@ -38,8 +38,7 @@ void fill_conditions(const ModelConfig& cfg, const WindowSet& w, const int* idx,
 void fill_windows(const WindowSet& w, const int* idx, int B, std::vector<float>& x) {
   const std::size_t n = static_cast<std::size_t>(w.T) * w.D;
   x.resize(static_cast<std::size_t>(B) * n);
-  for (int b = 0; b < B; ++b)
-    std::copy_n(w.x.data() + static_cast<std::size_t>(idx[b]) * n, n, x.data() + b * n);
+  for (int b = 0; b < B; ++b) std::copy_n(w.window(idx[b]), n, x.data() + b * n);
 }
 
 void check_windows(const WindowSet& w, const ModelConfig& cfg, const char* what) {
@@ -48,9 +47,13 @@ void check_windows(const WindowSet& w, const ModelConfig& cfg, const char* what)
     throw Error(std::string("trainer: ") + what + " windows are " + std::to_string(w.T) + "x" +
                 std::to_string(w.D) + " frames x features, the model wants " +
                 std::to_string(cfg.T) + "x" + std::to_string(cfg.D));
-  if (w.x.size() != static_cast<std::size_t>(w.count()) * w.T * w.D ||
-      w.emotion.size() != w.activity.size())
+  if (w.frames.size() % static_cast<std::size_t>(w.D) != 0 || w.emotion.size() != w.start.size() ||
+      w.activity.size() != w.start.size())
     throw Error(std::string("trainer: ") + what + " windows have inconsistent sizes");
+  for (int i = 0; i < w.count(); ++i)
+    if (w.start[i] < 0 || w.start[i] + w.T > w.frame_count())
+      throw Error(std::string("trainer: ") + what + " window " + std::to_string(i) +
+                  " runs past the end of its frames");
   const bool labelled = cfg.C() > 0 || cfg.prior == PriorKind::mixture;
   for (int i = 0; i < w.count() && labelled; ++i)
     if (w.activity[i] < 0 || w.activity[i] >= std::max(cfg.A, 1) || w.emotion[i] < 0 ||
@@ -461,7 +464,8 @@ std::string loss_history_csv(const LossHistory& h) {
   std::string out = "kind,epoch,step,L_rec,L_D,L_G,disc_acc,val_L_rec\n";
   char line[256];
   std::size_t next_epoch = 0;
-  for (const StepRecord& s : h.steps) {
+  for (std::size_t i = 0; i < h.steps.size(); ++i) {
+    const StepRecord& s = h.steps[i];
     // Epoch rows follow the last step of their epoch.
     while (next_epoch < h.epochs.size() && h.epochs[next_epoch].step < s.step) {
       const EpochRecord& e = h.epochs[next_epoch++];

@@ -23,6 +23,7 @@
 
 #include <atomic>
 #include <condition_variable>
+#include <cstdint>
 #include <deque>
 #include <functional>
 #include <memory>
@@ -33,16 +34,30 @@
 
 #include "core/model_file.h"
 #include "core/saae_model.h"
+#include "core/step_series.h"
 
 namespace saae {
 
-// Windows of normalised features, materialised: (N, T, D) row-major with one
-// activity and emotion label per window.
+// Windows of normalised features as views. The frames of every clip are
+// stored once, concatenated in `frames`, and window i is the T rows starting
+// at row start[i]; windows overlap (a stride of T/4 puts each frame in about
+// four), so storing each window would hold the data several times over. The
+// trainer copies a batch's B windows into its own (B, T, D) buffer per step.
 struct WindowSet {
   int T = 0, D = 0;
-  std::vector<float> x;
-  std::vector<int> activity, emotion;
-  int count() const { return static_cast<int>(activity.size()); }
+  std::vector<float> frames;          // (F, D) row-major, normalised features
+  std::vector<std::int64_t> start;    // (N) first row of each window in `frames`
+  std::vector<int> activity, emotion; // (N) labels of each window
+  int count() const { return static_cast<int>(start.size()); }
+  std::int64_t frame_count() const { return D > 0 ? static_cast<std::int64_t>(frames.size()) / D : 0; }
+  // Window i's first float; T * D floats follow contiguously.
+  const float* window(int i) const { return frames.data() + start[static_cast<std::size_t>(i)] * D; }
+  // Appends a window whose T rows are already in `frames` at row `first`.
+  void add_window(std::int64_t first, int activity_id, int emotion_id) {
+    start.push_back(first);
+    activity.push_back(activity_id);
+    emotion.push_back(emotion_id);
+  }
 };
 
 struct TrainerOptions {
@@ -76,8 +91,12 @@ struct EpochRecord {
   float val_L_rec = -1;                               // -1 when there is no validation split
 };
 
+// Every step's and every epoch's losses. Snapshots copy it on each publish:
+// the per-step series shares its full chunks between copies (see
+// core/step_series.h), so a publish copies fewer than StepSeries::kChunk step
+// records however long the run; the per-epoch list is small and copied whole.
 struct LossHistory {
-  std::vector<StepRecord> steps;
+  StepSeries<StepRecord> steps;
   std::vector<EpochRecord> epochs;
 };
 

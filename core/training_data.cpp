@@ -12,12 +12,29 @@ WindowSet make_window_set(const Dataset& dataset, const NormStats& stats, std::s
   WindowSet w;
   w.T = T;
   w.D = dataset.dim();
-  const int N = static_cast<int>(windows.size());
-  w.x.resize(static_cast<std::size_t>(N) * T * w.D);
-  w.activity.resize(static_cast<std::size_t>(N));
-  w.emotion.resize(static_cast<std::size_t>(N));
-  if (N > 0)
-    fill_batch(dataset, stats, windows, w.x.data(), w.activity.data(), w.emotion.data());
+  if (stats.mean.size() != w.D || stats.std.size() != w.D)
+    throw Error("training windows: statistics of dimension " + std::to_string(stats.mean.size()) +
+                " for features of " + std::to_string(w.D));
+  // The frames of each clip that has a window, normalised, once; windows
+  // come clip by clip from make_windows, so a clip is appended when its
+  // first window appears.
+  std::int64_t total = 0;
+  for (std::size_t k = 0; k < windows.size(); ++k)
+    if (k == 0 || windows[k].clip != windows[k - 1].clip) total += dataset.clips[windows[k].clip].frames;
+  w.frames.reserve(static_cast<std::size_t>(total) * w.D);
+  std::int64_t clip_row = 0;
+  for (std::size_t k = 0; k < windows.size(); ++k) {
+    const Window& win = windows[k];
+    const Clip& c = dataset.clips[win.clip];
+    if (k == 0 || win.clip != windows[k - 1].clip) {
+      clip_row = w.frame_count();
+      const float* src = window_data(dataset, {win.clip, 0, c.frames});
+      for (int f = 0; f < c.frames; ++f)
+        for (int d = 0; d < w.D; ++d)
+          w.frames.push_back((src[static_cast<std::size_t>(f) * w.D + d] - stats.mean[d]) / stats.std[d]);
+    }
+    w.add_window(clip_row + win.start, c.activity, c.emotion);
+  }
   return w;
 }
 

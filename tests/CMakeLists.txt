@@ -23,6 +23,8 @@ endfunction()
 
 saae_test_binary(test_core core saae_core)
 saae_test_binary(test_app app saae_cli)
+# The signal test runs the built `saae` as a child process.
+add_dependencies(test_app saae)
 if(SAAE_BUILD_STUDIO)
   saae_test_binary(test_render render saae_render)
   saae_test_binary(test_ui ui saae_ui saae_studio_app)

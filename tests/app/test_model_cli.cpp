@@ -196,6 +196,21 @@ TEST_CASE("saae restyle changes the output when the emotion changes", "[cli][res
                     dir);
   CHECK(r.code == 1);
   CHECK_THAT(r.err, Catch::Contains("unknown emotion 'glum'"));
+
+  // Without --from-*, the labels come from walk/sad/ folders around the clip...
+  std::filesystem::create_directories(dir / "walk" / "sad");
+  const std::string filed = (dir / "walk" / "sad" / "clip.bvh").string();
+  std::filesystem::copy_file(clip, filed);
+  const std::string inferred = (dir / "inferred.bvh").string();
+  const Run ri = run(saae::app::cmd_restyle, {"restyle", model, filed, "--emotion", "happy", "-o", inferred}, dir);
+  INFO(ri.err);
+  REQUIRE(ri.code == 0);
+  CHECK_THAT(ri.err, Catch::Contains("is walk/sad (labels from its folders walk/sad)"));
+  CHECK(saae::read_file(inferred) == saae::read_file(happy));
+  // ...and a clip with nothing to tell needs the flags, saying so.
+  const Run rn = run(saae::app::cmd_restyle, {"restyle", model, clip, "--emotion", "happy", "-o", inferred}, dir);
+  CHECK(rn.code == 1);
+  CHECK_THAT(rn.err, Catch::Contains("give --from-activity and --from-emotion"));
 }
 
 TEST_CASE("saae encode prints one code per window", "[cli][encode]") {

@@ -4,6 +4,7 @@
 #include <string>
 
 #include "core/atomic_file.h"
+#include "core/bvh.h"
 #include "core/error.h"
 #include "core/model_file.h"
 #include "core/safetensors.h"
@@ -189,4 +190,44 @@ TEST_CASE("model file loading refuses foreign and inconsistent safetensors", "[m
 
   CHECK_THROWS_WITH(load_model_file("/nonexistent/model.safetensors"),
                     Catch::Contains("/nonexistent/model.safetensors"));
+}
+
+TEST_CASE("model file skeleton is a BVH hierarchy any BVH reader takes", "[model_file]") {
+  SafetensorsData st = parse_safetensors(model_file_bytes(tiny_bundle(ModelKind::saae)), "m");
+  const std::string& text = st.metadata.at("skeleton");
+  // The hierarchy only: a person reads it, a BVH tool reads it once a
+  // motion section is appended.
+  CHECK(text.rfind("HIERARCHY\nROOT Hips\n", 0) == 0);
+  CHECK(text.find("MOTION") == std::string::npos);
+  CHECK(text.find("JOINT Spine") != std::string::npos);
+  const BvhReadResult bvh = parse_bvh(text + "MOTION\nFrames: 0\nFrame Time: 0.01\n", "skeleton.bvh");
+  REQUIRE(bvh.motion.skeleton.joint_count() == 2);
+  CHECK(bvh.motion.skeleton.joints[1].offset.isApprox(Eigen::Vector3f(0, 10, 0)));
+  CHECK(bvh.motion.skeleton.joints[1].end_site.isApprox(Eigen::Vector3f(0, 5, 1)));
+  CHECK(bvh.motion.skeleton.rotation_order_name(1) == "ZXY");
+
+  const ModelBundle r = parse_model_file(safetensors_to_bytes(st), "m.safetensors");
+  CHECK(r.skeleton.joints[1].offset.isApprox(Eigen::Vector3f(0, 10, 0)));
+  CHECK(r.skeleton.joints[0].channels.size() == 6);
+  CHECK(r.skeleton.joints[1].channels.size() == 3);
+}
+
+TEST_CASE("model file with a damaged skeleton hierarchy is refused naming the file", "[model_file][damage]") {
+  SafetensorsData st = parse_safetensors(model_file_bytes(tiny_bundle(ModelKind::saae)), "m");
+  SafetensorsData cut = st;
+  std::string& text = cut.metadata["skeleton"];
+  text.erase(text.rfind('}'));  // unbalanced braces
+  const std::string e = load_error(safetensors_to_bytes(cut));
+  CHECK_THAT(e, Catch::Contains("m.safetensors (skeleton metadata):"));
+  CHECK_THAT(e, Catch::Contains("skeleton hierarchy is damaged"));
+
+  SafetensorsData bad_channel = st;
+  std::string& t2 = bad_channel.metadata["skeleton"];
+  t2.replace(t2.find("Zrotation"), 9, "Qrotation");
+  CHECK_THAT(load_error(safetensors_to_bytes(bad_channel)), Catch::Contains("m.safetensors (skeleton metadata):"));
+
+  // An older file's JSON joint list still loads.
+  SafetensorsData legacy = st;
+  legacy.metadata["skeleton"] = skeleton_to_json(two_joints());
+  CHECK(parse_model_file(safetensors_to_bytes(legacy), "m.safetensors").skeleton.joints[1].name == "Spine");
 }

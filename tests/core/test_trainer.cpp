@@ -27,11 +27,10 @@ WindowSet synthetic_windows(int N, int T, int D, int A, int E, int seed) {
   w.D = D;
   for (int i = 0; i < N; ++i) {
     const int a = (i + seed) % A, e = (i / A + seed) % E;
-    w.activity.push_back(a);
-    w.emotion.push_back(e);
+    w.add_window(static_cast<std::int64_t>(i) * T, a, e);
     for (int t = 0; t < T; ++t)
       for (int d = 0; d < D; ++d)
-        w.x.push_back(std::sin(0.2f * (a + 1) * t + 0.5f * d + 0.3f * e + 0.1f * i));
+        w.frames.push_back(std::sin(0.2f * (a + 1) * t + 0.5f * d + 0.3f * e + 0.1f * i));
   }
   return w;
 }
@@ -212,7 +211,7 @@ TEST_CASE("trainer discards a NaN step, restores the weights and halves the lr",
   const auto& h = snap->history.steps;
   const auto& ref = clean.latest()->history.steps;
   for (int i = 0; i < 7; ++i) CHECK(h[i].L_rec == ref[i].L_rec);
-  for (const auto& rec : h) CHECK(std::isfinite(rec.L_rec));
+  for (const auto& rec : h.to_vector()) CHECK(std::isfinite(rec.L_rec));
   CHECK(all_finite(t.result().model));
 }
 
@@ -296,8 +295,10 @@ TEST_CASE("trainer refuses data that does not fit the model", "[trainer]") {
 
 TEST_CASE("loss history CSV has one row per step and per epoch", "[trainer]") {
   LossHistory h;
-  h.steps = {{1, 1, 0.5f, 1.0f, 0.7f, 0.5f}, {2, 1, 0.25f, 1.1f, 0.6f, 0.75f},
-             {3, 2, 0.125f, 1.2f, 0.5f, 1.0f}};
+  for (const StepRecord& r : std::vector<StepRecord>{{1, 1, 0.5f, 1.0f, 0.7f, 0.5f},
+                                                    {2, 1, 0.25f, 1.1f, 0.6f, 0.75f},
+                                                    {3, 2, 0.125f, 1.2f, 0.5f, 1.0f}})
+    h.steps.push_back(r);
   h.epochs = {{1, 2, 0.375f, 1.05f, 0.65f, 0.625f, 0.4f}, {2, 3, 0.125f, 1.2f, 0.5f, 1.0f, 0.3f}};
   CHECK(loss_history_csv(h) ==
         "kind,epoch,step,L_rec,L_D,L_G,disc_acc,val_L_rec\n"
