@@ -10,19 +10,6 @@ namespace saae::app {
 
 using nlohmann::json;
 
-WindowSet make_window_set(const Dataset& dataset, const NormStats& stats, std::span<const int> clips, int T,
-                          int stride) {
-  const std::vector<Window> windows = make_windows(dataset, clips, T, stride);
-  WindowSet set;
-  set.T = T;
-  set.D = dataset.dim();
-  set.x.resize(windows.size() * static_cast<std::size_t>(T) * set.D);
-  set.activity.resize(windows.size());
-  set.emotion.resize(windows.size());
-  if (!windows.empty()) fill_batch(dataset, stats, windows, set.x.data(), set.activity.data(), set.emotion.data());
-  return set;
-}
-
 std::string feature_layout_json(const FeatureRig& rig) {
   json t = json::array();
   for (const Eigen::Vector3f& v : rig.translations) t.push_back({v.x(), v.y(), v.z()});
@@ -165,13 +152,15 @@ LatentMap latent_map(const ModelBundle& bundle, const Dataset& dataset) {
       map.clips.push_back(i);
     }
   if (usable.empty()) return map;
+  // One window per clip, laid end to end: window i starts at row i * T.
   WindowSet set;
   set.T = cfg.T;
   set.D = cfg.D;
-  set.x.resize(usable.size() * static_cast<std::size_t>(cfg.T) * cfg.D);
-  set.activity.resize(usable.size());
-  set.emotion.resize(usable.size());
-  fill_batch(dataset, stats_of(bundle), usable, set.x.data(), set.activity.data(), set.emotion.data());
+  set.frames.resize(usable.size() * static_cast<std::size_t>(cfg.T) * cfg.D);
+  std::vector<int> activity(usable.size()), emotion(usable.size());
+  fill_batch(dataset, stats_of(bundle), usable, set.frames.data(), activity.data(), emotion.data());
+  for (std::size_t i = 0; i < usable.size(); ++i)
+    set.add_window(static_cast<std::int64_t>(i) * cfg.T, activity[i], emotion[i]);
   map.codes = encode_windows(bundle.model, set);
   const std::vector<float>& codes = map.codes;
   map.pca = bundle.pca ? *bundle.pca : fit_latent_pca(codes.data(), static_cast<int>(usable.size()), cfg.Z);

@@ -17,13 +17,10 @@
 #include "core/dataset.h"
 #include "core/model_file.h"
 #include "core/trainer.h"
+#include "core/training_data.h"
 
 namespace saae::app {
 
-// Every window of T frames with `stride` in `clips`, normalised with
-// `stats`, materialised for the trainer.
-WindowSet make_window_set(const Dataset& dataset, const NormStats& stats, std::span<const int> clips, int T,
-                          int stride);
 
 // The feature_layout JSON the studio writes (joints, dim, trajectory joint,
 // constant translations), and the rig read back from a bundle. A bundle

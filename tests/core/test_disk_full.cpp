@@ -40,10 +40,9 @@ saae::WindowSet windows(int N, int T, int D) {
   w.T = T;
   w.D = D;
   for (int i = 0; i < N; ++i) {
-    w.activity.push_back(i % 3);
-    w.emotion.push_back(i % 2);
+    w.add_window(static_cast<std::int64_t>(i) * T, i % 3, i % 2);
     for (int t = 0; t < T; ++t)
-      for (int d = 0; d < D; ++d) w.x.push_back(std::sin(0.2f * (i % 3 + 1) * t + 0.5f * d + 0.1f * i));
+      for (int d = 0; d < D; ++d) w.frames.push_back(std::sin(0.2f * (i % 3 + 1) * t + 0.5f * d + 0.1f * i));
   }
   return w;
 }
