@@ -171,7 +171,8 @@ void App::poll_trainer() {
   const LossHistory& h = snap->history;
   ui::LossSeries rec{"reconstruction", {}, {}}, disc{"discriminator", {}, {}}, gen{"generator", {}, {}};
   const bool adversarial = snap->model.config.kind != ModelKind::seq2seq;
-  for (const StepRecord& r : h.steps) {
+  for (std::size_t i = 0; i < h.steps.size(); ++i) {
+    const StepRecord& r = h.steps[i];
     const float x = static_cast<float>(r.step);
     rec.x.push_back(x);
     rec.y.push_back(r.L_rec);
