@@ -50,6 +50,9 @@ saae::WindowSet windows(int N, int T, int D) {
 }  // namespace
 
 TEST_CASE("trainer saves on a full disk fail cleanly and leave the previous model intact", "[trainer][faults]") {
+  // A run that crashed leaves its tmpfs mounted, and the scratch folder could
+  // not be emptied: detach any such leftover first (errors mean there is none).
+  ::umount2((fs::path(SAAE_BINARY_DIR) / "test-scratch" / "trainer_disk_full" / "disk").c_str(), MNT_DETACH);
   const auto scratch = saae::test::scratch_dir("trainer_disk_full");
   const fs::path mnt = scratch / "disk";
   fs::create_directories(mnt);
