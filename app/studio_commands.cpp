@@ -125,7 +125,7 @@ void App::start_training(const ui::TrainSettings& s) {
     if (train.count() == 0)
       throw Error("no training window: every training clip is shorter than the window of " + std::to_string(cfg.T) +
                   " frames");
-    train_template = bundle_template(*dataset, norm);
+    train_template = model_file_template(*dataset, norm);
     TrainerOptions o;
     o.epochs = s.epochs;
     o.seed = s.seed;

@@ -10,16 +10,6 @@ namespace saae::app {
 
 using nlohmann::json;
 
-std::string feature_layout_json(const FeatureRig& rig) {
-  json t = json::array();
-  for (const Eigen::Vector3f& v : rig.translations) t.push_back({v.x(), v.y(), v.z()});
-  return json{{"joints", rig.layout.joints},
-              {"dim", rig.layout.dim},
-              {"trajectory_joint", rig.layout.trajectory_joint},
-              {"translations", t}}
-      .dump();
-}
-
 FeatureRig rig_of(const ModelBundle& bundle) {
   FeatureRig rig;
   rig.skeleton = bundle.skeleton;
@@ -45,18 +35,6 @@ FeatureRig rig_of(const ModelBundle& bundle) {
   }
   rig.layout = make_feature_layout(J, trajectory);
   return rig;
-}
-
-ModelBundle bundle_template(const Dataset& dataset, const NormStats& stats) {
-  ModelBundle b;
-  b.norm_mean.assign(stats.mean.data(), stats.mean.data() + stats.mean.size());
-  b.norm_std.assign(stats.std.data(), stats.std.data() + stats.std.size());
-  b.activities = dataset.activities;
-  b.emotions = dataset.emotions;
-  b.skeleton = dataset.skeleton();
-  b.frame_time = dataset.clips.empty() ? dataset.rig.frame_time : dataset.clips[0].frame_time;
-  b.feature_layout = feature_layout_json(dataset.rig);
-  return b;
 }
 
 bool compatible(const ModelBundle& bundle, const Dataset& dataset) {

@@ -22,15 +22,11 @@
 namespace saae::app {
 
 
-// The feature_layout JSON the studio writes (joints, dim, trajectory joint,
-// constant translations), and the rig read back from a bundle. A bundle
-// without it (written by another tool) gets a rig from its skeleton's
-// offsets, with the first joint that has position channels as trajectory.
-std::string feature_layout_json(const FeatureRig& rig);
+// The rig of a bundle's feature_layout JSON (written by model_file_template,
+// core/training_data.h). A bundle without it (written by another tool) gets a
+// rig from its skeleton's offsets, with the first joint that has position
+// channels as trajectory, rather than an error: the studio still shows it.
 FeatureRig rig_of(const ModelBundle& bundle);
-
-// The model file's fields besides the weights, from a dataset.
-ModelBundle bundle_template(const Dataset& dataset, const NormStats& stats);
 
 // Can this model generate for this dataset (same feature size and labels)?
 bool compatible(const ModelBundle& bundle, const Dataset& dataset);

@@ -35,7 +35,7 @@ std::string write_model(const std::string& dir, std::uint64_t seed) {
   const Dataset d = load_dataset_or_demo("demo");
   const Split split = split_by_clip(d, 1);
   const NormStats norm = compute_norm_stats(d, split.train);
-  ModelBundle b = app::bundle_template(d, norm);
+  ModelBundle b = model_file_template(d, norm);
   ModelConfig cfg = model_preset("tiny", ModelKind::csaae, d.dim(), static_cast<int>(d.activities.size()),
                                  static_cast<int>(d.emotions.size()));
   b.model = make_model(cfg, seed);
