@@ -348,7 +348,7 @@ TEST_CASE("glTF import refuses bad files with a message naming the file", "[gltf
     CHECK(e.find(says) != std::string::npos);
   };
   refused("truncated.glb", bytes.substr(0, bytes.size() / 2), "truncated GLB");
-  refused("stub.glb", bytes.substr(0, 10), "truncated GLB");
+  refused("cut-short.glb", bytes.substr(0, 10), "truncated GLB");
   refused("magic.glb", "glTX" + bytes.substr(4), "magic");
   refused("json.gltf", "{\"asset\": {\"version\": \"2.0\"}, \"nodes\": [", "not a readable glTF file");
   refused("empty.gltf", "", "empty");
