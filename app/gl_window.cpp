@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <string>
 
 #include "core/error.h"
@@ -20,6 +21,14 @@ GlWindow::GlWindow(int width, int height) {
   if (!window) throw Error("saae-studio: the window backend gave no window");
   ImGui_ImplGlfw_InitForOpenGL(window, true);
   ImGui_ImplOpenGL3_Init("#version 330 core");
+  const std::string driver = gl_driver_description(context->gl());
+  software_gl = driver.find("llvmpipe") != std::string::npos || driver.find("softpipe") != std::string::npos ||
+                driver.find("swrast") != std::string::npos;
+  viewport_scale = software_gl ? 0.5f : 1.0f;
+  if (const char* env = std::getenv("SAAE_VIEWPORT_SCALE")) {
+    const float s = std::strtof(env, nullptr);
+    if (s >= 0.25f && s <= 1.0f) viewport_scale = s;
+  }
 }
 
 GlWindow::~GlWindow() {
@@ -28,6 +37,12 @@ GlWindow::~GlWindow() {
     gl.DeleteFramebuffers(1, &canvas_fbo_);
     gl.DeleteRenderbuffers(1, &canvas_color_);
     gl.DeleteRenderbuffers(1, &canvas_depth_);
+  }
+  if (view_fbo_) {
+    const GlApi& gl = context->gl();
+    gl.DeleteFramebuffers(1, &view_fbo_);
+    gl.DeleteRenderbuffers(1, &view_color_);
+    gl.DeleteRenderbuffers(1, &view_depth_);
   }
   ImGui_ImplOpenGL3_Shutdown();
   ImGui_ImplGlfw_Shutdown();
@@ -66,6 +81,30 @@ void GlWindow::ensure_canvas(int w, int h) {
   canvas_fresh = true;
 }
 
+void GlWindow::ensure_view_target(int w, int h) {
+  if (view_fbo_ && w == view_w_ && h == view_h_) return;
+  const GlApi& gl = context->gl();
+  if (view_fbo_) {
+    gl.DeleteFramebuffers(1, &view_fbo_);
+    gl.DeleteRenderbuffers(1, &view_color_);
+    gl.DeleteRenderbuffers(1, &view_depth_);
+  }
+  gl.GenFramebuffers(1, &view_fbo_);
+  gl.GenRenderbuffers(1, &view_color_);
+  gl.GenRenderbuffers(1, &view_depth_);
+  gl.BindRenderbuffer(GL_RENDERBUFFER, view_color_);
+  gl.RenderbufferStorageMultisample(GL_RENDERBUFFER, 0, GL_RGBA8, w, h);
+  gl.BindRenderbuffer(GL_RENDERBUFFER, view_depth_);
+  gl.RenderbufferStorageMultisample(GL_RENDERBUFFER, 0, GL_DEPTH24_STENCIL8, w, h);
+  gl.BindFramebuffer(GL_FRAMEBUFFER, view_fbo_);
+  gl.FramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, view_color_);
+  gl.FramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_STENCIL_ATTACHMENT, GL_RENDERBUFFER, view_depth_);
+  if (gl.CheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
+    throw Error("saae-studio: the driver refused a " + std::to_string(w) + "x" + std::to_string(h) + " framebuffer");
+  view_w_ = w;
+  view_h_ = h;
+}
+
 void GlWindow::draw_frame(std::vector<ui::Rect> damage, const ui::Rect& viewport, bool viewport_changed,
                           const std::function<void(const Viewport&)>& draw3d) {
   const GlApi& gl = context->gl();
@@ -98,7 +137,22 @@ void GlWindow::draw_frame(std::vector<ui::Rect> damage, const ui::Rect& viewport
   if (touches) {
     const Viewport vp{canvas_fbo_, static_cast<int>(viewport.x * sx), static_cast<int>(h - (viewport.y + viewport.h) * sy),
                       static_cast<int>(viewport.w * sx), static_cast<int>(viewport.h * sy)};
-    if (vp.width > 0 && vp.height > 0) draw3d(vp);
+    if (vp.width > 0 && vp.height > 0) {
+      if (viewport_scale >= 1.0f) {
+        draw3d(vp);
+      } else {
+        // Drawn small, then stretched into the canvas: the skeleton's soft
+        // shading survives the linear filter; the panels stay sharp.
+        const int lw = std::max(1, static_cast<int>(std::lround(vp.width * viewport_scale)));
+        const int lh = std::max(1, static_cast<int>(std::lround(vp.height * viewport_scale)));
+        ensure_view_target(lw, lh);
+        draw3d(Viewport{view_fbo_, 0, 0, lw, lh});
+        gl.BindFramebuffer(GL_READ_FRAMEBUFFER, view_fbo_);
+        gl.BindFramebuffer(GL_DRAW_FRAMEBUFFER, canvas_fbo_);
+        gl.BlitFramebuffer(0, 0, lw, lh, vp.x, vp.y, vp.x + vp.width, vp.y + vp.height, GL_COLOR_BUFFER_BIT,
+                           GL_LINEAR);
+      }
+    }
     gl.BindFramebuffer(GL_FRAMEBUFFER, canvas_fbo_);
     gl.Viewport(0, 0, w, h);
   }

@@ -45,11 +45,21 @@ struct GlWindow {
   std::vector<unsigned char> read_pixels(int& w, int& h) const;
 
   std::unique_ptr<GlContext> context;
+  // The 3D view is drawn at this fraction of the window's resolution and
+  // scaled up with linear filtering. With software GL (llvmpipe) the
+  // rasteriser's fragment work dominates a frame, so the default there is
+  // 0.5 (a quarter of the pixels); with a GPU it is 1. SAAE_VIEWPORT_SCALE
+  // (0.25-1) overrides it.
+  float viewport_scale = 1.0f;
+  bool software_gl = false;
 
  private:
   void ensure_canvas(int w, int h);
+  void ensure_view_target(int w, int h);
   GLuint canvas_fbo_ = 0, canvas_color_ = 0, canvas_depth_ = 0;
   int canvas_w_ = 0, canvas_h_ = 0;
+  GLuint view_fbo_ = 0, view_color_ = 0, view_depth_ = 0;
+  int view_w_ = 0, view_h_ = 0;
 };
 
 }  // namespace saae::app

@@ -117,6 +117,7 @@ void App::frame(double dt) {
   }
   map_age += dt;
   progress_age += dt;
+  snapshot_age += dt;
   poll_trainer();
   ImGui::NewFrame();
   pending.clear();

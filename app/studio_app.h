@@ -101,6 +101,7 @@ struct App {
   std::unique_ptr<Trainer> trainer;
   std::shared_ptr<const TrainerSnapshot> seen;  // the snapshot last copied into the view
   double progress_age = 1e9;          // seconds since the progress atomics were read
+  double snapshot_age = 1e9;          // seconds since a trainer snapshot was taken in
 
   // Repaint bookkeeping (window only): what ImGui drew last frame, and what
   // the 3D view showed, so unchanged parts of the window are not redrawn.

@@ -130,6 +130,7 @@ void App::start_training(const ui::TrainSettings& s) {
     o.epochs = s.epochs;
     o.seed = s.seed;
     o.threads = 1;  // one core for the trainer, one for the UI
+    o.nice = 10;    // and the UI's threads first when they want both
     o.lr = s.lr;
     o.snapshot_every = 10;
     o.file_template = train_template;
@@ -161,6 +162,14 @@ void App::poll_trainer() {
     if (t.total_steps > 0 && t.steps_per_s > 0) t.eta_s = (t.total_steps - t.step) / t.steps_per_s;
     return;
   }
+  // A new snapshot rebuilds the curves and re-decodes the clip with the new
+  // weights; five times a second looks live, and on software GL repainting
+  // the panels at the trainer's pace (15+ snapshots a second) would cost the
+  // viewport its frame rate. The end of training is taken in at once.
+  const bool ended_now = snap->state == TrainerState::finished || snap->state == TrainerState::stopped ||
+                         snap->state == TrainerState::failed;
+  if (!ended_now && snapshot_age < 0.2) return;
+  snapshot_age = 0;
   seen = snap;
   t.step = std::max<long long>(t.step, snap->step);
   t.state = ui_state(snap->state);

@@ -7,6 +7,12 @@
 #include <cstdio>
 #include <random>
 
+#ifdef __linux__
+#include <sys/resource.h>
+#include <sys/syscall.h>
+#include <unistd.h>
+#endif
+
 #include "core/error.h"
 
 namespace saae {
@@ -241,6 +247,10 @@ bool Trainer::drain_commands(Run& r) {
 void Trainer::run() {
   Run r;
   try {
+#ifdef __linux__
+    // On Linux a thread's niceness is its own (setpriority on its tid).
+    if (options_.nice > 0) setpriority(PRIO_PROCESS, static_cast<id_t>(::syscall(SYS_gettid)), options_.nice);
+#endif
     if (options_.threads > 0) set_threads(options_.threads);
     else set_threads(default_threads());
     const ModelConfig& cfg = initial_model_.config;

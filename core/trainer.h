@@ -66,6 +66,10 @@ struct TrainerOptions {
   int threads = 0;            // Eigen/OpenMP threads; 0 = default_threads() (leaves a core for the UI)
   float lr = 1e-3f;           // autoencoder lr; discriminator and regulariser get lr/10 (the spec's ratio)
   int snapshot_every = 10;    // steps between published snapshots
+  // Niceness added to the trainer's thread (Linux; 0 leaves it alone). The
+  // studio sets it so that its own threads (UI, software GL) always win a
+  // core from the trainer: frames stay smooth, training takes what is left.
+  int nice = 0;
   int save_every = 0;         // epochs between saves to save_path; 0 = only at the end
   std::string save_path;      // empty: never save (the caller saves result())
   // Everything the model file needs besides weights and training summary

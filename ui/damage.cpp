@@ -56,20 +56,46 @@ bool overlaps(const Rect& a, const Rect& b) {
   return a.x < b.x + b.w && b.x < a.x + a.w && a.y < b.y + b.h && b.y < a.y + a.h;
 }
 
+namespace {
+
+float area(const Rect& r) { return r.w * r.h; }
+
+// The parts of r outside e (which it overlaps): up to four bands.
+std::vector<Rect> subtract(const Rect& r, const Rect& e) {
+  std::vector<Rect> out;
+  const float top = std::max(r.y, e.y), bottom = std::min(r.y + r.h, e.y + e.h);
+  if (e.y > r.y) out.push_back({r.x, r.y, r.w, e.y - r.y});
+  if (e.y + e.h < r.y + r.h) out.push_back({r.x, e.y + e.h, r.w, r.y + r.h - (e.y + e.h)});
+  if (e.x > r.x) out.push_back({r.x, top, e.x - r.x, bottom - top});
+  if (e.x + e.w < r.x + r.w) out.push_back({e.x + e.w, top, r.x + r.w - (e.x + e.w), bottom - top});
+  return out;
+}
+
+}  // namespace
+
 void add_rect(std::vector<Rect>& rects, Rect r) {
   if (r.w <= 0 || r.h <= 0) return;
-  // Merge until r overlaps none of the others (a merge can create new overlaps).
-  for (bool merged = true; merged;) {
-    merged = false;
-    for (std::size_t i = 0; i < rects.size(); ++i)
-      if (overlaps(rects[i], r)) {
-        const float x0 = std::min(r.x, rects[i].x), y0 = std::min(r.y, rects[i].y);
-        const float x1 = std::max(r.x + r.w, rects[i].x + rects[i].w), y1 = std::max(r.y + r.h, rects[i].y + rects[i].h);
-        r = {x0, y0, x1 - x0, y1 - y0};
-        rects.erase(rects.begin() + static_cast<long>(i));
-        merged = true;
-        break;
-      }
+  // The rectangles stay disjoint, because each is repainted on its own and
+  // ImGui's translucent pixels would blend twice where two overlapped. Two
+  // that overlap become their bounding box when that repaints little extra;
+  // otherwise (a tall panel touching a wide strip, whose box would cover the
+  // 3D view) r is cut into the parts outside the other.
+  for (std::size_t i = 0; i < rects.size(); ++i) {
+    const Rect e = rects[i];
+    if (!overlaps(e, r)) continue;
+    const float x0 = std::min(r.x, e.x), y0 = std::min(r.y, e.y);
+    const float x1 = std::max(r.x + r.w, e.x + e.w), y1 = std::max(r.y + r.h, e.y + e.h);
+    const Rect box{x0, y0, x1 - x0, y1 - y0};
+    const float ix = std::min(r.x + r.w, e.x + e.w) - std::max(r.x, e.x);
+    const float iy = std::min(r.y + r.h, e.y + e.h) - std::max(r.y, e.y);
+    const float waste = area(box) - (area(e) + area(r) - ix * iy);
+    if (waste <= std::max(0.25f * area(box), 64.0f * 64.0f)) {
+      rects.erase(rects.begin() + static_cast<long>(i));
+      add_rect(rects, box);  // the box may overlap others in turn
+    } else {
+      for (const Rect& piece : subtract(r, e)) add_rect(rects, piece);
+    }
+    return;
   }
   rects.push_back(r);
 }

@@ -225,4 +225,26 @@ TEST_CASE("damage tracking repaints only the window whose drawing changed", "[ui
   ui::add_rect(rects, {5, 5, 20, 2});  // bridges both
   REQUIRE(rects.size() == 1);
   CHECK(rects[0].w == 30);
+
+  // A tall panel and a wide strip that touch at a corner (the Training panel
+  // and the timeline) must not become their bounding box, which would repaint
+  // the 3D view between them; what is kept covers both and overlaps nowhere.
+  std::vector<ui::Rect> split;
+  const ui::Rect panel{0, 361, 347, 439}, strip{345, 734, 565, 66};
+  ui::add_rect(split, panel);
+  ui::add_rect(split, strip);
+  float covered = 0;
+  for (std::size_t i = 0; i < split.size(); ++i) {
+    covered += split[i].w * split[i].h;
+    for (std::size_t j = i + 1; j < split.size(); ++j) CHECK_FALSE(ui::overlaps(split[i], split[j]));
+  }
+  const float overlap = 2.0f * 66.0f;
+  CHECK(covered == Approx(panel.w * panel.h + strip.w * strip.h - overlap));
+  for (float x : {1.0f, 346.0f, 600.0f, 909.0f})
+    for (float y : {362.0f, 735.0f, 799.0f}) {
+      const bool inside = (x < 347 && y >= 361) || (x >= 345 && y >= 734);
+      bool hit = false;
+      for (const ui::Rect& r : split) hit = hit || (x >= r.x && x < r.x + r.w && y >= r.y && y < r.y + r.h);
+      CHECK(hit == inside);
+    }
 }
