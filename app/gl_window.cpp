@@ -29,6 +29,30 @@ GlWindow::GlWindow(int width, int height) {
     const float s = std::strtof(env, nullptr);
     if (s >= 0.25f && s <= 1.0f) viewport_scale = s;
   }
+  const char* direct = std::getenv("SAAE_DIRECT_DRAW");
+  back_buffer_kept = (!direct || std::string(direct) != "0") && probe_back_buffer_kept();
+}
+
+bool GlWindow::probe_back_buffer_kept() {
+  // Two swaps with two colours: a kept back buffer reads back the colour
+  // just drawn each time; flipped buffers show the older one (or garbage).
+  // Only a software rasteriser is trusted with this, since a GPU driver may
+  // keep the pixels on one frame and not on the next.
+  if (!software_gl) return false;
+  const GlApi& gl = context->gl();
+  const float colours[2][3] = {{0.9f, 0.1f, 0.3f}, {0.2f, 0.8f, 0.4f}};
+  bool kept = true;
+  for (const auto& c : colours) {
+    gl.BindFramebuffer(GL_FRAMEBUFFER, 0);
+    gl.ClearColor(c[0], c[1], c[2], 1.0f);
+    gl.Clear(GL_COLOR_BUFFER_BIT);
+    context->swap_buffers();
+    unsigned char px[4] = {0, 0, 0, 0};
+    gl.PixelStorei(GL_PACK_ALIGNMENT, 1);
+    gl.ReadPixels(0, 0, 1, 1, GL_RGBA, GL_UNSIGNED_BYTE, px);
+    for (int k = 0; k < 3; ++k) kept = kept && std::abs(px[k] - static_cast<int>(std::lround(c[k] * 255))) <= 2;
+  }
+  return kept;
 }
 
 GlWindow::~GlWindow() {
@@ -110,7 +134,15 @@ void GlWindow::draw_frame(std::vector<ui::Rect> damage, const ui::Rect& viewport
   const GlApi& gl = context->gl();
   const int w = context->framebuffer_width(), h = context->framebuffer_height();
   if (w <= 0 || h <= 0) return;  // minimised
-  ensure_canvas(w, h);
+  GLuint target = 0;
+  if (back_buffer_kept) {
+    if (w != canvas_w_ || h != canvas_h_) canvas_fresh = true;
+    canvas_w_ = w;
+    canvas_h_ = h;
+  } else {
+    ensure_canvas(w, h);
+    target = canvas_fbo_;
+  }
   ImDrawData* draw = ImGui::GetDrawData();
   const float dw = std::max(draw->DisplaySize.x, 1.0f), dh = std::max(draw->DisplaySize.y, 1.0f);
   const float sx = w / dw, sy = h / dh;
@@ -120,7 +152,7 @@ void GlWindow::draw_frame(std::vector<ui::Rect> damage, const ui::Rect& viewport
   if (touches) ui::add_rect(damage, viewport);
   canvas_fresh = false;
 
-  gl.BindFramebuffer(GL_FRAMEBUFFER, canvas_fbo_);
+  gl.BindFramebuffer(GL_FRAMEBUFFER, target);
   gl.Viewport(0, 0, w, h);
   gl.Enable(GL_SCISSOR_TEST);
   gl.ClearColor(0.16f, 0.17f, 0.19f, 1.0f);
@@ -135,7 +167,7 @@ void GlWindow::draw_frame(std::vector<ui::Rect> damage, const ui::Rect& viewport
   }
   gl.Disable(GL_SCISSOR_TEST);
   if (touches) {
-    const Viewport vp{canvas_fbo_, static_cast<int>(viewport.x * sx), static_cast<int>(h - (viewport.y + viewport.h) * sy),
+    const Viewport vp{target, static_cast<int>(viewport.x * sx), static_cast<int>(h - (viewport.y + viewport.h) * sy),
                       static_cast<int>(viewport.w * sx), static_cast<int>(viewport.h * sy)};
     if (vp.width > 0 && vp.height > 0) {
       if (viewport_scale >= 1.0f) {
@@ -148,12 +180,12 @@ void GlWindow::draw_frame(std::vector<ui::Rect> damage, const ui::Rect& viewport
         ensure_view_target(lw, lh);
         draw3d(Viewport{view_fbo_, 0, 0, lw, lh});
         gl.BindFramebuffer(GL_READ_FRAMEBUFFER, view_fbo_);
-        gl.BindFramebuffer(GL_DRAW_FRAMEBUFFER, canvas_fbo_);
+        gl.BindFramebuffer(GL_DRAW_FRAMEBUFFER, target);
         gl.BlitFramebuffer(0, 0, lw, lh, vp.x, vp.y, vp.x + vp.width, vp.y + vp.height, GL_COLOR_BUFFER_BIT,
                            GL_LINEAR);
       }
     }
-    gl.BindFramebuffer(GL_FRAMEBUFFER, canvas_fbo_);
+    gl.BindFramebuffer(GL_FRAMEBUFFER, target);
     gl.Viewport(0, 0, w, h);
   }
   // ImGui once per damaged rectangle, every command clipped to it; the
@@ -173,6 +205,7 @@ void GlWindow::draw_frame(std::vector<ui::Rect> damage, const ui::Rect& viewport
     for (int i = 0; i < draw->CmdListsCount; ++i)
       for (ImDrawCmd& c : draw->CmdLists[i]->CmdBuffer) c.ClipRect = saved[k++];
   }
+  if (back_buffer_kept) return;
   // The whole canvas to the window: one copy, whatever was repainted.
   gl.BindFramebuffer(GL_READ_FRAMEBUFFER, canvas_fbo_);
   gl.BindFramebuffer(GL_DRAW_FRAMEBUFFER, 0);

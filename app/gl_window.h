@@ -52,10 +52,16 @@ struct GlWindow {
   // (0.25-1) overrides it.
   float viewport_scale = 1.0f;
   bool software_gl = false;
+  // True when the window's back buffer keeps its pixels across a swap (Mesa's
+  // software rasteriser copies it to the window instead of flipping): the
+  // frame is then drawn straight into it, saving a full-window copy per
+  // frame. Otherwise an offscreen canvas keeps the last frame.
+  bool back_buffer_kept = false;
 
  private:
   void ensure_canvas(int w, int h);
   void ensure_view_target(int w, int h);
+  bool probe_back_buffer_kept();
   GLuint canvas_fbo_ = 0, canvas_color_ = 0, canvas_depth_ = 0;
   int canvas_w_ = 0, canvas_h_ = 0;
   GLuint view_fbo_ = 0, view_color_ = 0, view_depth_ = 0;
