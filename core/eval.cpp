@@ -307,10 +307,13 @@ std::vector<int> restyle_targets(const std::vector<int>& emotion, int E, std::ui
   return out;
 }
 
-RowMatrixXf restyle_rows(const EvalModel& m, const RowMatrixXf& rows, const std::vector<int>& activity,
-                         const std::vector<int>& emotion, const std::vector<int>& target_emotion) {
+namespace {
+
+// Encodes each window with (activity, emotion) and decodes it with
+// (activity, target_emotion); unconditional models ignore the labels.
+RowMatrixXf encode_decode_rows(const EvalModel& m, const RowMatrixXf& rows, const std::vector<int>& activity,
+                               const std::vector<int>& emotion, const std::vector<int>& target_emotion) {
   const ModelConfig& cfg = m.model->config;
-  if (cfg.kind != ModelKind::csaae) throw Error("eval: restyling needs a conditional (csaae) model");
   const int N = static_cast<int>(rows.rows()), T = static_cast<int>(rows.cols() / cfg.D);
   const std::vector<float> c_src = condition(cfg, activity, emotion, N);
   const std::vector<float> c_dst = condition(cfg, activity, target_emotion, N);
@@ -326,6 +329,26 @@ RowMatrixXf restyle_rows(const EvalModel& m, const RowMatrixXf& rows, const std:
            out.data() + std::size_t(b0) * out.cols(), ws);
   }
   return out;
+}
+
+}  // namespace
+
+RowMatrixXf restyle_rows(const EvalModel& m, const RowMatrixXf& rows, const std::vector<int>& activity,
+                         const std::vector<int>& emotion, const std::vector<int>& target_emotion) {
+  if (m.model->config.kind != ModelKind::csaae) throw Error("eval: restyling needs a conditional (csaae) model");
+  return encode_decode_rows(m, rows, activity, emotion, target_emotion);
+}
+
+Reconstruction reconstruction_error(const EvalModel& m, const RowMatrixXf& rows, const std::vector<int>& activity,
+                                    const std::vector<int>& emotion) {
+  Reconstruction r;
+  if (rows.size() == 0) return r;
+  const RowMatrixXf back = encode_decode_rows(m, rows, activity, emotion, emotion);
+  const double n = static_cast<double>(rows.size());
+  r.mse = (back - rows).cast<double>().squaredNorm() / n;
+  // The training mean is the zero vector in the model's own normalisation.
+  r.mse_mean_pose = rows.cast<double>().squaredNorm() / n;
+  return r;
 }
 
 double agreement(const std::vector<int>& predicted, const std::vector<int>& wanted) {
@@ -430,8 +453,11 @@ EvalReport evaluate_models(const EvalData& data, const Evaluator& evaluator, con
     say("eval: " + mm.name + ": parzen " + std::to_string(mm.parzen.test.mean_ll) + " +- " +
         std::to_string(mm.parzen.test.std_error) + " (sigma " + std::to_string(mm.parzen.test.sigma) + ")");
 
+    const RowMatrixXf test_rows = window_rows(ds, m.stats, data.test);
+    mm.reconstruction = reconstruction_error(m, test_rows, test_act, test_emo);
+    say("eval: " + mm.name + ": test reconstruction MSE " + std::to_string(mm.reconstruction.mse) +
+        " (predicting the mean pose: " + std::to_string(mm.reconstruction.mse_mean_pose) + ")");
     std::vector<double> fid, div, mmod, acc_a, acc_e, re_e, re_a, skate, jerk;
-    const RowMatrixXf test_rows = cond ? window_rows(ds, m.stats, data.test) : RowMatrixXf();
     for (int s = 0; s < o.seeds; ++s) {
       const std::uint64_t seed = o.seed + 1000 + std::uint64_t(s);
       std::mt19937_64 rng(seed);
@@ -516,6 +542,8 @@ std::string eval_report_json(const EvalReport& r) {
                      {"parzen_ll", m.parzen.test.mean_ll},
                      {"parzen_se", m.parzen.test.std_error},
                      {"parzen_sigma", m.parzen.test.sigma},
+                     {"recon_mse", m.reconstruction.mse},
+                     {"recon_mse_mean_pose", m.reconstruction.mse_mean_pose},
                      {"fid", ci_json(m.fid)},
                      {"diversity", ci_json(m.diversity)},
                      {"multimodality", ci_json(m.multimodality)},
@@ -533,15 +561,16 @@ std::string eval_report_json(const EvalReport& r) {
 
 std::string eval_report_markdown(const EvalReport& r) {
   std::ostringstream s;
-  s << "| model | Parzen LL ± s.e. | activity acc | emotion acc | FID | diversity | multimodality | "
+  s << "| model | Parzen LL ± s.e. | reconstruction MSE (mean pose) | activity acc | emotion acc | FID | diversity | multimodality | "
        "restyle: emotion | restyle: activity kept | foot skating | jerk |\n";
-  s << "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n";
-  s << "| real (test) | – | " << fmt(r.real.activity_acc, 3) << " | " << fmt(r.real.emotion_acc, 3) << " | "
+  s << "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n";
+  s << "| real (test) | – | – | " << fmt(r.real.activity_acc, 3) << " | " << fmt(r.real.emotion_acc, 3) << " | "
     << fmt_ci(r.real.fid_train_test, 3) << " (train vs test) | " << fmt_ci(r.real.diversity, 3) << " | "
     << fmt_ci(r.real.multimodality, 3) << " | – | – | " << fmt(r.real.foot_skating.mean, 3) << " | "
     << fmt(r.real.jerk.mean, 1) << " |\n";
   for (const ModelMetrics& m : r.models) {
     s << "| " << m.name << " | " << fmt(m.parzen.test.mean_ll, 2) << " ± " << fmt(m.parzen.test.std_error, 3)
+      << " | " << fmt(m.reconstruction.mse, 3) << " (" << fmt(m.reconstruction.mse_mean_pose, 3) << ")"
       << " | " << fmt_opt(m.activity_acc, 3) << " | " << fmt_opt(m.emotion_acc, 3) << " | " << fmt_ci(m.fid, 3)
       << " | " << fmt_ci(m.diversity, 3) << " | " << fmt_ci(m.multimodality, 3) << " | "
       << fmt_opt(m.restyle_emotion, 3) << " | " << fmt_opt(m.restyle_activity, 3) << " | "

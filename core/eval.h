@@ -115,6 +115,16 @@ std::vector<int> restyle_targets(const std::vector<int>& emotion, int E, std::ui
 RowMatrixXf restyle_rows(const EvalModel& m, const RowMatrixXf& rows, const std::vector<int>& activity,
                          const std::vector<int>& emotion, const std::vector<int>& target_emotion);
 
+// Reconstruction of real windows (normalised rows, in the model's own
+// normalisation): each is encoded and decoded with its own labels. `mse` is
+// the mean squared error per feature, the training loss L_rec; the baseline
+// `mse_mean_pose` is that of predicting the training mean for every frame.
+struct Reconstruction {
+  double mse = 0, mse_mean_pose = 0;
+};
+Reconstruction reconstruction_error(const EvalModel& m, const RowMatrixXf& rows, const std::vector<int>& activity,
+                                    const std::vector<int>& emotion);
+
 // Fraction of positions where predicted == wanted.
 double agreement(const std::vector<int>& predicted, const std::vector<int>& wanted);
 
@@ -134,6 +144,7 @@ struct EvalOptions {
 struct ModelMetrics {
   std::string name, kind;
   ParzenEvaluation parzen;
+  Reconstruction reconstruction;  // of the test windows
   MeanCI fid, diversity, multimodality;
   std::optional<MeanCI> activity_acc, emotion_acc;  // csaae: recognised label == conditioned label
   std::optional<MeanCI> restyle_emotion, restyle_activity;  // csaae

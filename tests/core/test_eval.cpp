@@ -223,6 +223,8 @@ TEST_CASE("evaluate_models reports every metric where it applies, on tiny models
     CHECK(m.at("fid").at("n") == 3);
     CHECK(m.at("diversity").at("mean").get<double>() > 0);
     CHECK(m.at("foot_skating").at("mean").get<double>() >= 0);
+    CHECK(m.at("recon_mse").get<double>() > 0);
+    CHECK(m.at("recon_mse").get<double>() < m.at("recon_mse_mean_pose").get<double>() * 1.5);
     CHECK(m.contains("activity_acc") == (i == 2));
     CHECK(m.contains("restyle_emotion_acc") == (i == 2));
   }
@@ -241,4 +243,46 @@ TEST_CASE("evaluate_models reports every metric where it applies, on tiny models
   // untrained-for-long generator's are.
   CHECK(j["real"]["fid_train_test"]["mean"].get<double>() < j["models"][1]["fid"]["mean"].get<double>());
   CHECK(eval_report_markdown(rep).find("| csaae |") != std::string::npos);
+}
+
+TEST_CASE("reconstruction error is the model's L_rec on test windows beside predicting the mean pose",
+          "[eval][reconstruction]") {
+  const Dataset ds = small_demo();
+  const EvalData data = make_eval_data(ds, 16, 4, 1);
+  const TrainedModel t = tiny_trained(data, ModelKind::csaae, 150);
+  const EvalModel m = eval_model(t);
+  const RowMatrixXf rows = window_rows(ds, t.stats, data.test);
+  std::vector<int> a, e;
+  for (const Window& w : data.test) {
+    a.push_back(ds.clips[w.clip].activity);
+    e.push_back(ds.clips[w.clip].emotion);
+  }
+  const Reconstruction r = reconstruction_error(m, rows, a, e);
+  // The baseline by hand: the mean of the squared normalised features.
+  double sq = 0;
+  for (Eigen::Index i = 0; i < rows.size(); ++i) sq += double(rows.data()[i]) * rows.data()[i];
+  CHECK(r.mse_mean_pose == Approx(sq / double(rows.size())).epsilon(1e-9));
+  // The model's error by hand: encode and decode the first windows with their labels.
+  const ModelConfig& cfg = t.model.config;
+  const int n = 3, A = cfg.A, E = cfg.E;
+  std::vector<float> c(std::size_t(n) * (A + E), 0.0f);
+  for (int b = 0; b < n; ++b) {
+    c[b * (A + E) + a[b]] = 1;
+    c[b * (A + E) + A + e[b]] = 1;
+  }
+  Workspace ws;
+  std::vector<float> z(std::size_t(n) * cfg.Z);
+  RowMatrixXf back(n, rows.cols());
+  encode(t.model, rows.data(), c.data(), n, 16, z.data(), ws);
+  decode(t.model, z.data(), c.data(), n, 16, back.data(), ws);
+  const Reconstruction r3 = reconstruction_error(m, rows.topRows(n), {a.begin(), a.begin() + n},
+                                                 {e.begin(), e.begin() + n});
+  CHECK(r3.mse == Approx((back - rows.topRows(n)).cast<double>().squaredNorm() / double(back.size())).epsilon(1e-6));
+  // 150 steps already reconstruct better than the mean pose; an untrained model does not.
+  INFO("trained " << r.mse << ", mean pose " << r.mse_mean_pose);
+  CHECK(r.mse < 0.8 * r.mse_mean_pose);
+  const SaaeModel raw = make_model(cfg, 11);
+  EvalModel u = m;
+  u.model = &raw;
+  CHECK(reconstruction_error(u, rows, a, e).mse > r.mse);
 }
