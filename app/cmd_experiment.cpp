@@ -244,11 +244,18 @@ int cmd_experiment(int argc, char** argv) {
       << "floor. Multimodality of unconditional models uses the activity the evaluator recognises.\n\n";
     r << eval_report_markdown(rep) << "\n";
     if (cs.activity_acc && cs.emotion_acc) {
-      const double ra = rep.real.activity_acc > 0 ? cs.activity_acc->mean / rep.real.activity_acc : 0;
-      const double re = rep.real.emotion_acc > 0 ? cs.emotion_acc->mean / rep.real.emotion_acc : 0;
-      r << "Conditional generation recognised at " << fixed(100 * ra, 1) << "% of the evaluator's real accuracy "
-        << "for activity (goal ≥ 90%: " << (ra >= 0.9 ? "met" : "**not met**") << ") and " << fixed(100 * re, 1)
-        << "% for emotion (goal ≥ 80%: " << (re >= 0.8 ? "met" : "**not met**") << ").\n\n";
+      // A ratio to a ceiling of zero says nothing: the evaluator itself
+      // recognises none of the real test clips, so it cannot judge the model.
+      auto ratio = [&](const char* what, double model_acc, double ceiling, double goal) {
+        if (ceiling <= 0)
+          return std::string("not measurable for ") + what + " (the evaluator recognises no real test window's " +
+                 what + ", so it cannot judge generated ones: goal **not met**)";
+        const double q = model_acc / ceiling;
+        return fixed(100 * q, 1) + "% of the evaluator's real accuracy for " + what + " (goal ≥ " +
+               fixed(100 * goal, 0) + "%: " + (q >= goal ? "met" : "**not met**") + ")";
+      };
+      r << "Conditional generation recognised at " << ratio("activity", cs.activity_acc->mean, rep.real.activity_acc, 0.9)
+        << "; " << ratio("emotion", cs.emotion_acc->mean, rep.real.emotion_acc, 0.8) << ".\n\n";
     }
     r << "## Figure (after the paper's Fig. 2)\n\n";
     if (!figure.empty())

@@ -9,6 +9,9 @@
 #include <vector>
 
 #include "app/commands.h"
+#ifdef SAAE_HAVE_RENDER
+#include "render/image.h"
+#endif
 #include "test_paths.h"
 
 namespace {
@@ -54,4 +57,26 @@ TEST_CASE("saae experiment paper writes the report and the JSON on the demo corp
   CHECK(j["models"][2].contains("emotion_acc"));
   CHECK(j["models"][1]["fid"]["n"] == 2);
   CHECK(std::filesystem::exists(dir / "out" / "evaluator.safetensors"));
+  CHECK(report.find("reconstruction MSE") != std::string::npos);
+  CHECK((report.find("of the evaluator's real accuracy for activity") != std::string::npos ||
+         report.find("not measurable for activity") != std::string::npos));
+#ifdef SAAE_HAVE_RENDER
+  // Fig. 2: one contact-sheet row per (activity, emotion), two of each.
+  const auto fig = dir / "out" / "fig2-generated.png";
+  REQUIRE(std::filesystem::exists(fig));
+  CHECK(report.find("![generated clips](fig2-generated.png)") != std::string::npos);
+  const saae::Image img = saae::read_png(fig.string());
+  CHECK(img.width == 6 * 160);
+  REQUIRE(img.height >= 4 * 200);
+  // The four rows are four different generated clips, not one drawn four times.
+  long differ = 0;
+  const int rh = img.height / 4;
+  for (int y = 0; y < rh; ++y)
+    for (int x = 0; x < img.width; ++x) {
+      const std::uint8_t *a = img.pixel(x, y), *b = img.pixel(x, y + 3 * rh);
+      const int d = std::abs(a[0] - b[0]) + std::abs(a[1] - b[1]) + std::abs(a[2] - b[2]);
+      differ += d > 30;
+    }
+  CHECK(differ > 500);
+#endif
 }
