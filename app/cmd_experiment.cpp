@@ -20,6 +20,8 @@
 #include "core/error.h"
 #include "core/eval.h"
 #include "core/experiment.h"
+#include "core/model_file.h"
+#include "core/training_data.h"
 
 #ifdef SAAE_HAVE_RENDER
 #include "render/contact_sheet.h"
@@ -184,6 +186,22 @@ int cmd_experiment(int argc, char** argv) {
       b.seed = seed;
       b.progress = progress;
       trained.push_back(train_for_experiment(data, model_preset(preset, k, ds.dim(), A, E), b));
+      // Each model is kept beside the report, so that what the table says
+      // about it can be looked at (saae render, generate, the studio).
+      const TrainedModel& t = trained.back();
+      ModelBundle bundle = model_file_template(ds, t.stats);
+      bundle.model = t.model;
+      if (k == ModelKind::seq2seq) bundle.gaussian = t.gaussian;
+      bundle.training.epochs = epochs;
+      bundle.training.steps = t.steps;
+      bundle.training.L_rec = t.last_L_rec;
+      bundle.training.val_L_rec = t.val_L_rec;
+      bundle.training.lr = 1.0f;
+      bundle.training.seconds = t.seconds;
+      const std::string path =
+          (std::filesystem::path(out_dir) / (std::string(model_kind_name(k)) + ".safetensors")).string();
+      save_model_file(path, bundle);
+      progress("experiment: wrote " + path);
     }
     std::vector<EvalModel> models;
     for (const TrainedModel& t : trained) models.push_back(eval_model(t));

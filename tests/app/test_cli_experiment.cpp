@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "app/commands.h"
+#include "core/model_file.h"
 #ifdef SAAE_HAVE_RENDER
 #include "render/image.h"
 #endif
@@ -58,6 +59,12 @@ TEST_CASE("saae experiment paper writes the report and the JSON on the demo corp
   CHECK(j["models"][1]["fid"]["n"] == 2);
   CHECK(std::filesystem::exists(dir / "out" / "evaluator.safetensors"));
   CHECK(report.find("reconstruction MSE") != std::string::npos);
+  // The three trained models are kept and load.
+  for (const char* kind : {"seq2seq", "saae", "csaae"}) {
+    const auto path = dir / "out" / (std::string(kind) + ".safetensors");
+    REQUIRE(std::filesystem::exists(path));
+    CHECK(saae::model_kind_name(saae::load_model_file(path.string()).model.config.kind) == std::string(kind));
+  }
   CHECK((report.find("of the evaluator's real accuracy for activity") != std::string::npos ||
          report.find("not measurable for activity") != std::string::npos));
 #ifdef SAAE_HAVE_RENDER
