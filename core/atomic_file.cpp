@@ -1,7 +1,9 @@
 #include "core/atomic_file.h"
 
 #include <fcntl.h>
+#include <signal.h>
 #include <sys/stat.h>
+#include <sys/syscall.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -14,10 +16,37 @@ namespace saae {
 
 namespace {
 std::string sys_error() { return std::strerror(errno); }
+
+// Temporary files of writers killed before their rename (kill -9, a power
+// cut) stay beside the target as NAME.tmp.PID.TID. Once a save succeeded,
+// those whose process no longer exists are removed, so a folder of models
+// does not fill up with dead halves. A live process's file is never touched.
+void remove_stale_temporaries(const std::string& path) {
+  namespace fs = std::filesystem;
+  const fs::path target(path);
+  const std::string prefix = target.filename().string() + ".tmp.";
+  const fs::path dir = target.has_parent_path() ? target.parent_path() : fs::path(".");
+  std::error_code ec;
+  for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
+    const std::string name = it->path().filename().string();
+    if (name.size() <= prefix.size() || name.compare(0, prefix.size(), prefix) != 0) continue;
+    std::size_t i = prefix.size();
+    long pid = 0;
+    while (i < name.size() && name[i] >= '0' && name[i] <= '9' && pid < (1L << 30)) pid = pid * 10 + (name[i++] - '0');
+    if (i == prefix.size() || (i < name.size() && name[i] != '.')) continue;  // not one of ours
+    if (pid == ::getpid()) continue;
+    if (::kill(static_cast<pid_t>(pid), 0) != 0 && errno == ESRCH) {
+      std::error_code rm;
+      fs::remove(it->path(), rm);
+    }
+  }
+}
 }  // namespace
 
 void write_file_atomic(const std::string& path, std::string_view bytes) {
-  const std::string tmp = path + ".tmp." + std::to_string(::getpid());
+  // Unique per process and thread: two threads saving the same path (the
+  // trainer and the UI) never share a temporary file.
+  const std::string tmp = path + ".tmp." + std::to_string(::getpid()) + "." + std::to_string(::syscall(SYS_gettid));
   const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
   if (fd < 0) throw Error("cannot write " + path + ": " + sys_error());
   size_t done = 0;
@@ -50,6 +79,7 @@ void write_file_atomic(const std::string& path, std::string_view bytes) {
     ::fsync(dfd);
     ::close(dfd);
   }
+  remove_stale_temporaries(path);
 }
 
 std::string read_file(const std::string& path) {

@@ -54,9 +54,22 @@ int wait_for(pid_t pid) {
   return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
 }
 
-std::vector<std::string> train_args(const std::string& model, int epochs) {
+// Waits until `log` holds `text` (true) or the child ended or 120 s passed (false).
+bool wait_for_log(pid_t pid, const fs::path& log, const std::string& text) {
+  const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(120);
+  while (std::chrono::steady_clock::now() < until) {
+    std::error_code ec;
+    if (fs::exists(log, ec) && saae::read_file(log.string()).find(text) != std::string::npos) return true;
+    int status = 0;
+    if (::waitpid(pid, &status, WNOHANG) == pid) return false;
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  return false;
+}
+
+std::vector<std::string> train_args(const std::string& model, int epochs, int seed = 1) {
   return {"train", "--data", "demo", "--model", "csaae", "--config", "tiny", "--epochs", std::to_string(epochs),
-          "--threads", "1", "--save-every", "1", "--out", model};
+          "--threads", "1", "--save-every", "1", "--seed", std::to_string(seed), "--out", model};
 }
 
 }  // namespace
@@ -71,11 +84,18 @@ TEST_CASE("saae train killed with SIGKILL at random moments always leaves a mode
   REQUIRE_NOTHROW(saae::load_model_file(model));
 
   std::mt19937 rng(20261214);
-  std::uniform_int_distribution<int> delay_ms(100, 2500);
+  // Each kill comes at a random moment up to about two epochs after the
+  // first epoch's save, whatever the machine's load: the moments are spread
+  // over training steps and saves alike.
+  std::uniform_int_distribution<int> delay_ms(0, 3000);
   std::string last = saae::read_file(model);
   int replaced = 0;  // kills after which a newer model stood in the file
   for (int kill = 0; kill < 20; ++kill) {
-    const pid_t pid = spawn(train_args(model, 1000), dir / "killed.log");
+    // A seed of its own, so that its saves differ from every earlier run's.
+    // A log of its own, so that no earlier run's lines are mistaken for its.
+    const fs::path log = dir / ("killed-" + std::to_string(kill) + ".log");
+    const pid_t pid = spawn(train_args(model, 1000, 100 + kill), log);
+    REQUIRE(wait_for_log(pid, log, "epoch 2/"));
     std::this_thread::sleep_for(std::chrono::milliseconds(delay_ms(rng)));
     ::kill(pid, SIGKILL);
     REQUIRE(wait_for(pid) == 128 + SIGKILL);
@@ -86,10 +106,13 @@ TEST_CASE("saae train killed with SIGKILL at random moments always leaves a mode
     if (now != last) ++replaced;
     last = now;
   }
-  // The kills must have hit runs that were saving, or the test proved
-  // nothing: at the delays above most runs finish an epoch or more.
-  WARN(replaced << " of 20 kills came after the run had replaced the model");
-  CHECK(replaced >= 3);
+  // Every run saved at least once before its kill (the file changed), so
+  // each kill spoiled a file that a save of that run had written.
+  CHECK(replaced == 20);
+  // The next complete run removes whatever temporary files the killed ones left.
+  REQUIRE(wait_for(spawn(train_args(model, 1), dir / "last.log")) == 0);
+  for (const auto& e : fs::directory_iterator(dir))
+    CHECK(e.path().filename().string().find(".tmp.") == std::string::npos);
 }
 
 TEST_CASE("every command that takes a model refuses an empty or random file with exit 1", "[cli][damage]") {

@@ -1,4 +1,8 @@
 #include <catch2/catch.hpp>
+#include <random>
+#include <cstring>
+#include <cerrno>
+#include <sys/mount.h>
 
 #include <atomic>
 #include <chrono>
@@ -218,7 +222,23 @@ TEST_CASE("trainer discards a NaN step, restores the weights and halves the lr",
 TEST_CASE("trainer reports a failed save, keeps training and leaves the old file intact",
           "[trainer]") {
   Setup s = tiny_setup(ModelKind::seq2seq);
-  const auto dir = test::scratch_dir("trainer_save_failure");
+  const auto scratch = test::scratch_dir("trainer_save_failure");
+  // A read-only place. Root ignores permissions, so as root the folder is a
+  // small tmpfs remounted read-only after the first save (EROFS); otherwise
+  // the folder's write permission is taken away (EACCES).
+  const auto dir = scratch / "models";
+  ::umount2(dir.c_str(), MNT_DETACH);  // a crashed earlier run may have left it mounted
+  std::filesystem::create_directories(dir);
+  const bool root = ::geteuid() == 0;
+  if (root && ::mount("tmpfs", dir.c_str(), "tmpfs", 0, "size=4m") != 0)
+    SAAE_SKIP("cannot mount a tmpfs here: " << std::strerror(errno));
+  struct Unmount {
+    std::string dir;
+    bool on;
+    ~Unmount() {
+      if (on) ::umount2(dir.c_str(), MNT_DETACH);
+    }
+  } unmount{dir.string(), root};
   const std::string path = (dir / "model.safetensors").string();
   TrainerOptions o = tiny_options(2);
   o.save_path = path;
@@ -232,19 +252,18 @@ TEST_CASE("trainer reports a failed save, keeps training and leaves the old file
   const std::string previous = read_file(path);
   REQUIRE(load_model_file(path).gaussian);  // Seq2Seq files carry their Gaussian
 
-  // A read-only folder. Root ignores permissions, so the temporary file that
-  // write_file_atomic would create is also blocked by a directory of its name.
-  std::filesystem::permissions(dir, std::filesystem::perms::owner_read |
-                                        std::filesystem::perms::owner_exec);
-  std::error_code ec;
-  std::filesystem::create_directory(path + ".tmp." + std::to_string(::getpid()), ec);
+  if (root) {
+    REQUIRE(::mount("tmpfs", dir.c_str(), "tmpfs", MS_REMOUNT | MS_RDONLY, "size=4m") == 0);
+  } else {
+    std::filesystem::permissions(dir, std::filesystem::perms::owner_read | std::filesystem::perms::owner_exec);
+  }
   o.epochs = 3;
   o.save_every = 1;
   Trainer second(s.model, s.train, s.val, o);
   second.start();
   second.join();
   auto snap = second.latest();
-  std::filesystem::permissions(dir, std::filesystem::perms::owner_all);
+  if (!root) std::filesystem::permissions(dir, std::filesystem::perms::owner_all);
   CHECK(snap->state == TrainerState::finished);
   CHECK(snap->epoch == 3);              // training went on after the failures
   CHECK(snap->save_failures == 3);      // epochs 1 and 2, and the final save
@@ -252,6 +271,34 @@ TEST_CASE("trainer reports a failed save, keeps training and leaves the old file
   CHECK_THAT(snap->message, Catch::Contains("save failed"));
   CHECK_THAT(snap->message, Catch::Contains(path));
   CHECK(read_file(path) == previous);   // the previous model is intact
+}
+
+TEST_CASE("trainer stopped at random moments, saves included, leaves a loadable model and no temporary file",
+          "[trainer][faults]") {
+  Setup s = tiny_setup(ModelKind::csaae);
+  const auto dir = test::scratch_dir("trainer_stop_during_save");
+  const std::string path = (dir / "model.safetensors").string();
+  TrainerOptions o = tiny_options(100000);
+  o.save_path = path;
+  o.save_every = 1;  // an epoch is a few steps: a good share of the time is spent saving
+  std::mt19937 rng(11);
+  std::uniform_int_distribution<int> delay_us(0, 40000);
+  for (int run = 0; run < 12; ++run) {
+    Trainer t(s.model, s.train, s.val, o);
+    t.start();
+    std::this_thread::sleep_for(std::chrono::microseconds(delay_us(rng)));
+    t.stop();
+    t.join();
+    const auto snap = t.latest();
+    INFO("run " << run << ": " << snap->message);
+    CHECK(snap->state == TrainerState::stopped);
+    CHECK(snap->saved);
+    CHECK_THAT(snap->message, Catch::Contains("stopped at step") && Catch::Contains("saved " + path));
+    const ModelBundle b = load_model_file(path);
+    CHECK(b.training.steps == snap->step);  // the file holds the model the trainer stopped with
+    for (const auto& e : std::filesystem::directory_iterator(dir))
+      CHECK(e.path().filename().string().find(".tmp.") == std::string::npos);
+  }
 }
 
 TEST_CASE("trainer fits the Seq2Seq Gaussian and ordered PCA axes of the codes", "[trainer]") {
