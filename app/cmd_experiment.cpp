@@ -253,7 +253,11 @@ int cmd_experiment(int argc, char** argv) {
     r << "SAAE − Seq2Seq = " << fixed(gap.diff, 2) << ": " << fixed(gap.diff / std::max(1e-12, gap.unpaired_se), 1)
       << " combined standard errors (" << fixed(gap.diff / std::max(1e-12, gap.paired_se), 1)
       << " paired, on the same windows). The paper's claim (SAAE above Seq2Seq by more than 3 standard errors) "
-      << (gap.diff > 3 * gap.unpaired_se ? "**holds**" : "**does not hold**") << " in this run.\n\n";
+      << (gap.diff > 3 * gap.unpaired_se ? "**holds**" : "**does not hold**")
+      << " in this run against the two models' own standard errors combined, and "
+      << (gap.diff > 3 * gap.paired_se ? "**holds**" : "**does not hold**")
+      << " against the standard error of the per-window differences (the test for two models scored on the same "
+         "windows).\n\n";
     r << "## The field's metrics (evaluator features; " << seeds << " seeds, mean ± 1.96 std/√" << seeds << ")\n\n";
     r << "Evaluator: 2-layer GRU(128) on joint positions, trained on the real training windows only"
       << (reused ? " (reused from " + evaluator_path + ", same dataset id)" : " (" + fixed(evaluator_sec, 0) + " s)")
@@ -264,16 +268,22 @@ int cmd_experiment(int argc, char** argv) {
     if (cs.activity_acc && cs.emotion_acc) {
       // A ratio to a ceiling of zero says nothing: the evaluator itself
       // recognises none of the real test clips, so it cannot judge the model.
-      auto ratio = [&](const char* what, double model_acc, double ceiling, double goal) {
-        if (ceiling <= 0)
-          return std::string("not measurable for ") + what + " (the evaluator recognises no real test window's " +
-                 what + ", so it cannot judge generated ones: goal **not met**)";
+      // Nor does one at or below chance (1/K): the evaluator then knows
+      // nothing of the label, and a generated clip scoring above it would say
+      // more about the evaluator's bias than about the model.
+      auto ratio = [&](const char* what, double model_acc, double ceiling, double goal, std::size_t K) {
+        const double chance = K > 0 ? 1.0 / double(K) : 0.0;
+        if (ceiling <= chance)
+          return std::string("not measurable for ") + what + " (the evaluator recognises " + fixed(100 * ceiling, 1) +
+                 "% of the real test windows' " + what + ", chance is " + fixed(100 * chance, 1) +
+                 "%, so it cannot judge generated ones: goal **not met**)";
         const double q = model_acc / ceiling;
         return fixed(100 * q, 1) + "% of the evaluator's real accuracy for " + what + " (goal ≥ " +
                fixed(100 * goal, 0) + "%: " + (q >= goal ? "met" : "**not met**") + ")";
       };
-      r << "Conditional generation recognised at " << ratio("activity", cs.activity_acc->mean, rep.real.activity_acc, 0.9)
-        << "; " << ratio("emotion", cs.emotion_acc->mean, rep.real.emotion_acc, 0.8) << ".\n\n";
+      r << "Conditional generation recognised at "
+        << ratio("activity", cs.activity_acc->mean, rep.real.activity_acc, 0.9, ds.activities.size()) << "; "
+        << ratio("emotion", cs.emotion_acc->mean, rep.real.emotion_acc, 0.8, ds.emotions.size()) << ".\n\n";
     }
     r << "## Figure (after the paper's Fig. 2)\n\n";
     if (!figure.empty())
