@@ -94,6 +94,8 @@ App::App(StudioOptions o) : options(std::move(o)) {
 }
 
 App::~App() {
+  // A read still running would outlive the App's members it reports to.
+  if (dataset_loading.valid()) dataset_loading.wait();
   if (!options.save_settings) return;
   settings.ui = ui;
   settings.recent = view.data.recent;
@@ -119,6 +121,7 @@ void App::frame(double dt) {
   progress_age += dt;
   snapshot_age += dt;
   poll_trainer();
+  poll_dataset();
   ImGui::NewFrame();
   pending.clear();
   ui::studio_frame(view, ui, pending);

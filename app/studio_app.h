@@ -14,6 +14,7 @@
 #pragma once
 
 #include <chrono>
+#include <future>
 #include <memory>
 #include <optional>
 #include <string>
@@ -69,6 +70,9 @@ struct App {
   void frame(double dt);
   // Applies one command; failures go into the view's error fields.
   void apply(const ui::Command& command);
+  // Blocks until a dataset being read in the background is installed (or
+  // its error shown); for tests and scripted runs.
+  void wait_for_dataset();
 
   // The latest statistics: frame times in ms (all frames run so far).
   std::vector<double> frame_ms;
@@ -88,6 +92,11 @@ struct App {
   // joined) first; it owns copies of its data and model, and the UI only
   // reads the snapshots it publishes.
   std::unique_ptr<Dataset> dataset;
+  // A dataset folder being read on a thread of its own (a large one takes
+  // seconds): the window keeps drawing, and the current dataset stays in use
+  // until the new one is ready.
+  std::future<std::unique_ptr<Dataset>> dataset_loading;
+  std::string dataset_loading_path;
   std::optional<ModelBundle> bundle;  // the model the Generate panel uses
   bool bundle_from_trainer = false;   // follows the trainer's snapshots
   LatentMap map;                      // codes of the dataset's clips under `bundle`
@@ -120,7 +129,13 @@ struct App {
 
  private:
   void browse(const std::string& dir);
+  // Reads a dataset now (start-up: what follows needs it).
   void open_dataset(const std::string& path);
+  // Starts reading one in the background (the Data panel's commands);
+  // poll_dataset() installs it, or shows its error, once it is read.
+  void open_dataset_async(const std::string& path);
+  void poll_dataset();
+  void install_dataset(std::unique_ptr<Dataset> d, const std::string& path);
   void start_training(const ui::TrainSettings& settings);
   void poll_trainer();
   void set_model(ModelBundle b, bool from_trainer);

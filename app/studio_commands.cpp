@@ -64,15 +64,54 @@ bool active(const Trainer* t) {
 
 // ---------------------------------------------------------------- dataset
 
+namespace {
+
+std::unique_ptr<Dataset> read_dataset(const std::string& path) {
+  auto d = std::make_unique<Dataset>(load_dataset_or_demo(path));
+  if (d->clips.empty()) throw Error(path + ": the dataset has no clips");
+  return d;
+}
+
+}  // namespace
+
 void App::open_dataset(const std::string& path) {
+  std::unique_ptr<Dataset> d;
   try {
-    auto d = std::make_unique<Dataset>(load_dataset_or_demo(path));
-    if (d->clips.empty()) throw Error(path + ": the dataset has no clips");
-    dataset = std::move(d);
+    d = read_dataset(path);
   } catch (const std::exception& e) {
     view.data.error = e.what();
     return;
   }
+  install_dataset(std::move(d), path);
+}
+
+void App::open_dataset_async(const std::string& path) {
+  if (dataset_loading.valid()) return;  // one at a time; the panel's buttons are disabled meanwhile
+  dataset_loading_path = path;
+  view.data.loading = path == "demo" ? "the demo corpus" : path;
+  view.data.error.clear();
+  dataset_loading = std::async(std::launch::async, [path] { return read_dataset(path); });
+}
+
+void App::poll_dataset() {
+  if (!dataset_loading.valid() ||
+      dataset_loading.wait_for(std::chrono::seconds(0)) != std::future_status::ready)
+    return;
+  view.data.loading.clear();
+  try {
+    install_dataset(dataset_loading.get(), dataset_loading_path);
+  } catch (const std::exception& e) {
+    view.data.error = e.what();  // the dataset that was open stays open
+  }
+}
+
+void App::wait_for_dataset() {
+  if (dataset_loading.valid()) dataset_loading.wait();
+  poll_dataset();
+}
+
+void App::install_dataset(std::unique_ptr<Dataset> d, const std::string& path) {
+  dataset = std::move(d);
   ui::DataView& v = view.data;
   v.error.clear();
   v.loaded = true;
@@ -421,7 +460,7 @@ void App::apply(const ui::Command& command) {
   };
   std::visit(
       overloaded{
-          [&](const ui::cmd::OpenDataset& c) { open_dataset(c.path); },
+          [&](const ui::cmd::OpenDataset& c) { open_dataset_async(c.path); },
           [&](const ui::cmd::Browse& c) { browse(c.dir); },
           [&](const ui::cmd::SelectClip& c) {
             if (!dataset || c.clip < 0 || c.clip >= static_cast<int>(dataset->clips.size())) return;

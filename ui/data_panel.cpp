@@ -90,6 +90,9 @@ void heat_map(const StudioView& view, UiState& ui) {
 
 void data_panel(const StudioView& view, UiState& ui, std::vector<Command>& out) {
   const DataView& d = view.data;
+  // One dataset is read at a time; the open one stays usable meanwhile.
+  const bool busy = !d.loading.empty();
+  ImGui::BeginDisabled(busy);
   if (ImGui::Button("Demo corpus")) out.push_back(cmd::OpenDataset{"demo"});
   if (ImGui::IsItemHovered()) ImGui::SetTooltip("The built-in synthetic corpus: a few activities in several emotions.");
   ImGui::SameLine();
@@ -118,6 +121,8 @@ void data_panel(const StudioView& view, UiState& ui, std::vector<Command>& out) 
   ImGui::SameLine();
   if ((ImGui::Button("Open") || enter) && !ui.data_path.empty()) out.push_back(cmd::OpenDataset{ui.data_path});
   if (ui.browser_open) browser(view, ui, out);
+  ImGui::EndDisabled();
+  if (busy) ImGui::TextColored(ImVec4(0.95f, 0.8f, 0.3f, 1), "Reading %s ...", d.loading.c_str());
   if (!d.error.empty()) ImGui::TextColored(ImVec4(1, 0.4f, 0.35f, 1), "%s", d.error.c_str());
 
   ImGui::Separator();

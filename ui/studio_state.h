@@ -44,6 +44,7 @@ struct DataView {
   int total_frames = 0;
   float fps = 0;
   std::string error;  // the last failure to open a dataset, shown in the panel
+  std::string loading;  // the folder being read in the background; empty when none
   int selected_clip = -1;
   // The file browser's folder and its listing (folders and .bvh files).
   std::string browse_dir;

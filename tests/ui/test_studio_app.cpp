@@ -69,9 +69,22 @@ TEST_CASE("the studio opens the demo corpus at first start and plays a picked cl
   CHECK(app.view.play.frames == app.dataset->clips[5].frames);
   CHECK(app.view.play.frame > 0);  // it plays
   app.apply(ui::cmd::OpenDataset{"/no/such/folder"});
+  CHECK(app.view.data.loading == "/no/such/folder");  // read in the background
+  app.wait_for_dataset();
+  CHECK(app.view.data.loading.empty());
   CHECK_FALSE(app.view.data.error.empty());
   CHECK(app.view.data.loaded);  // the demo stays open
   CHECK(app.view.data.clips.size() == app.dataset->clips.size());
+  // A good one read in the background replaces it; frames run meanwhile.
+  const Dataset* before = app.dataset.get();
+  app.apply(ui::cmd::OpenDataset{"demo"});
+  CHECK_FALSE(app.view.data.loading.empty());
+  app.apply(ui::cmd::OpenDataset{"/no/such/folder"});  // ignored: one read at a time
+  frames(app, 3);
+  app.wait_for_dataset();
+  CHECK(app.view.data.error.empty());
+  CHECK(app.dataset.get() != before);
+  CHECK(app.view.data.clips.size() == 108);
 }
 
 TEST_CASE("changing the emotion changes the decoded clip", "[ui][app]") {
