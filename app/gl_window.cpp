@@ -56,18 +56,8 @@ bool GlWindow::probe_back_buffer_kept() {
 }
 
 GlWindow::~GlWindow() {
-  if (canvas_fbo_) {
-    const GlApi& gl = context->gl();
-    gl.DeleteFramebuffers(1, &canvas_fbo_);
-    gl.DeleteRenderbuffers(1, &canvas_color_);
-    gl.DeleteRenderbuffers(1, &canvas_depth_);
-  }
-  if (view_fbo_) {
-    const GlApi& gl = context->gl();
-    gl.DeleteFramebuffers(1, &view_fbo_);
-    gl.DeleteRenderbuffers(1, &view_color_);
-    gl.DeleteRenderbuffers(1, &view_depth_);
-  }
+  release_target(context->gl(), canvas_);
+  release_target(context->gl(), view_);
   ImGui_ImplOpenGL3_Shutdown();
   ImGui_ImplGlfw_Shutdown();
 }
@@ -80,53 +70,32 @@ void GlWindow::begin_frame() {
   ImGui_ImplGlfw_NewFrame();
 }
 
-void GlWindow::ensure_canvas(int w, int h) {
-  if (canvas_fbo_ && w == canvas_w_ && h == canvas_h_) return;
-  const GlApi& gl = context->gl();
-  if (canvas_fbo_) {
-    gl.DeleteFramebuffers(1, &canvas_fbo_);
-    gl.DeleteRenderbuffers(1, &canvas_color_);
-    gl.DeleteRenderbuffers(1, &canvas_depth_);
-  }
-  gl.GenFramebuffers(1, &canvas_fbo_);
-  gl.GenRenderbuffers(1, &canvas_color_);
-  gl.GenRenderbuffers(1, &canvas_depth_);
-  gl.BindRenderbuffer(GL_RENDERBUFFER, canvas_color_);
-  gl.RenderbufferStorageMultisample(GL_RENDERBUFFER, 0, GL_RGBA8, w, h);
-  gl.BindRenderbuffer(GL_RENDERBUFFER, canvas_depth_);
-  gl.RenderbufferStorageMultisample(GL_RENDERBUFFER, 0, GL_DEPTH24_STENCIL8, w, h);
-  gl.BindFramebuffer(GL_FRAMEBUFFER, canvas_fbo_);
-  gl.FramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, canvas_color_);
-  gl.FramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_STENCIL_ATTACHMENT, GL_RENDERBUFFER, canvas_depth_);
-  if (gl.CheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
-    throw Error("saae-studio: the driver refused a " + std::to_string(w) + "x" + std::to_string(h) + " framebuffer");
-  canvas_w_ = w;
-  canvas_h_ = h;
-  canvas_fresh = true;
+void release_target(const GlApi& gl, ColorDepthTarget& t) {
+  if (!t.fbo) return;
+  gl.DeleteFramebuffers(1, &t.fbo);
+  gl.DeleteRenderbuffers(1, &t.color);
+  gl.DeleteRenderbuffers(1, &t.depth);
+  t = {};
 }
 
-void GlWindow::ensure_view_target(int w, int h) {
-  if (view_fbo_ && w == view_w_ && h == view_h_) return;
-  const GlApi& gl = context->gl();
-  if (view_fbo_) {
-    gl.DeleteFramebuffers(1, &view_fbo_);
-    gl.DeleteRenderbuffers(1, &view_color_);
-    gl.DeleteRenderbuffers(1, &view_depth_);
-  }
-  gl.GenFramebuffers(1, &view_fbo_);
-  gl.GenRenderbuffers(1, &view_color_);
-  gl.GenRenderbuffers(1, &view_depth_);
-  gl.BindRenderbuffer(GL_RENDERBUFFER, view_color_);
+bool ensure_target(const GlApi& gl, ColorDepthTarget& t, int w, int h) {
+  if (t.fbo && w == t.width && h == t.height) return false;
+  release_target(gl, t);
+  gl.GenFramebuffers(1, &t.fbo);
+  gl.GenRenderbuffers(1, &t.color);
+  gl.GenRenderbuffers(1, &t.depth);
+  gl.BindRenderbuffer(GL_RENDERBUFFER, t.color);
   gl.RenderbufferStorageMultisample(GL_RENDERBUFFER, 0, GL_RGBA8, w, h);
-  gl.BindRenderbuffer(GL_RENDERBUFFER, view_depth_);
+  gl.BindRenderbuffer(GL_RENDERBUFFER, t.depth);
   gl.RenderbufferStorageMultisample(GL_RENDERBUFFER, 0, GL_DEPTH24_STENCIL8, w, h);
-  gl.BindFramebuffer(GL_FRAMEBUFFER, view_fbo_);
-  gl.FramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, view_color_);
-  gl.FramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_STENCIL_ATTACHMENT, GL_RENDERBUFFER, view_depth_);
+  gl.BindFramebuffer(GL_FRAMEBUFFER, t.fbo);
+  gl.FramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, t.color);
+  gl.FramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_STENCIL_ATTACHMENT, GL_RENDERBUFFER, t.depth);
   if (gl.CheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
     throw Error("saae-studio: the driver refused a " + std::to_string(w) + "x" + std::to_string(h) + " framebuffer");
-  view_w_ = w;
-  view_h_ = h;
+  t.width = w;
+  t.height = h;
+  return true;
 }
 
 void GlWindow::draw_frame(std::vector<ui::Rect> damage, const ui::Rect& viewport, bool viewport_changed,
@@ -136,12 +105,12 @@ void GlWindow::draw_frame(std::vector<ui::Rect> damage, const ui::Rect& viewport
   if (w <= 0 || h <= 0) return;  // minimised
   GLuint target = 0;
   if (back_buffer_kept) {
-    if (w != canvas_w_ || h != canvas_h_) canvas_fresh = true;
-    canvas_w_ = w;
-    canvas_h_ = h;
+    if (w != direct_w_ || h != direct_h_) canvas_fresh = true;
+    direct_w_ = w;
+    direct_h_ = h;
   } else {
-    ensure_canvas(w, h);
-    target = canvas_fbo_;
+    if (ensure_target(gl, canvas_, w, h)) canvas_fresh = true;
+    target = canvas_.fbo;
   }
   ImDrawData* draw = ImGui::GetDrawData();
   const float dw = std::max(draw->DisplaySize.x, 1.0f), dh = std::max(draw->DisplaySize.y, 1.0f);
@@ -177,9 +146,9 @@ void GlWindow::draw_frame(std::vector<ui::Rect> damage, const ui::Rect& viewport
         // shading survives the linear filter; the panels stay sharp.
         const int lw = std::max(1, static_cast<int>(std::lround(vp.width * viewport_scale)));
         const int lh = std::max(1, static_cast<int>(std::lround(vp.height * viewport_scale)));
-        ensure_view_target(lw, lh);
-        draw3d(Viewport{view_fbo_, 0, 0, lw, lh});
-        gl.BindFramebuffer(GL_READ_FRAMEBUFFER, view_fbo_);
+        ensure_target(gl, view_, lw, lh);
+        draw3d(Viewport{view_.fbo, 0, 0, lw, lh});
+        gl.BindFramebuffer(GL_READ_FRAMEBUFFER, view_.fbo);
         gl.BindFramebuffer(GL_DRAW_FRAMEBUFFER, target);
         gl.BlitFramebuffer(0, 0, lw, lh, vp.x, vp.y, vp.x + vp.width, vp.y + vp.height, GL_COLOR_BUFFER_BIT,
                            GL_LINEAR);
@@ -207,7 +176,7 @@ void GlWindow::draw_frame(std::vector<ui::Rect> damage, const ui::Rect& viewport
   }
   if (back_buffer_kept) return;
   // The whole canvas to the window: one copy, whatever was repainted.
-  gl.BindFramebuffer(GL_READ_FRAMEBUFFER, canvas_fbo_);
+  gl.BindFramebuffer(GL_READ_FRAMEBUFFER, canvas_.fbo);
   gl.BindFramebuffer(GL_DRAW_FRAMEBUFFER, 0);
   gl.BlitFramebuffer(0, 0, w, h, 0, 0, w, h, GL_COLOR_BUFFER_BIT, GL_NEAREST);
   gl.BindFramebuffer(GL_FRAMEBUFFER, 0);

@@ -18,6 +18,16 @@
 
 namespace saae::app {
 
+// An offscreen framebuffer with a colour and a depth-stencil renderbuffer.
+struct ColorDepthTarget {
+  GLuint fbo = 0, color = 0, depth = 0;
+  int width = 0, height = 0;
+};
+// (Re)creates t at w x h if its size differs; true when it did. Throws
+// saae::Error if the driver refuses the framebuffer.
+bool ensure_target(const GlApi& gl, ColorDepthTarget& t, int w, int h);
+void release_target(const GlApi& gl, ColorDepthTarget& t);
+
 struct GlWindow {
   // Throws saae::Error when the context cannot start (no display).
   GlWindow(int width, int height);
@@ -59,13 +69,10 @@ struct GlWindow {
   bool back_buffer_kept = false;
 
  private:
-  void ensure_canvas(int w, int h);
-  void ensure_view_target(int w, int h);
   bool probe_back_buffer_kept();
-  GLuint canvas_fbo_ = 0, canvas_color_ = 0, canvas_depth_ = 0;
-  int canvas_w_ = 0, canvas_h_ = 0;
-  GLuint view_fbo_ = 0, view_color_ = 0, view_depth_ = 0;
-  int view_w_ = 0, view_h_ = 0;
+  ColorDepthTarget canvas_;  // the last frame, when the back buffer does not keep it
+  ColorDepthTarget view_;    // the 3D view at viewport_scale
+  int direct_w_ = 0, direct_h_ = 0;  // the back buffer's size when drawing into it
 };
 
 }  // namespace saae::app
