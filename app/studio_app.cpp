@@ -118,8 +118,9 @@ void App::frame(double dt) {
     io.DeltaTime = static_cast<float>(std::max(dt, 1e-4));
   }
   map_age += dt;
-  progress_age += dt;
-  snapshot_age += dt;
+  tick_age += dt;
+  tick = tick_age >= 0.5;
+  if (tick) tick_age = 0;
   poll_trainer();
   poll_dataset();
   ImGui::NewFrame();
@@ -156,11 +157,9 @@ void App::frame(double dt) {
     });
   }
   const auto t1 = std::chrono::steady_clock::now();
-  // The status line's figure changes twice a second, not every frame, so it
+  // The status line's figure changes on the tick, not every frame, so it
   // does not make the menu bar repaint all the time.
-  status_age += dt;
-  if (status_age > 0.5) {
-    status_age = 0;
+  if (tick) {
     view.frame_ms = frame_ms.empty() ? std::chrono::duration<double, std::milli>(t1 - t0).count() : frame_ms.back();
   }
 }

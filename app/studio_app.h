@@ -109,8 +109,13 @@ struct App {
   ModelBundle train_template;         // normalisation and labels of the running training
   std::unique_ptr<Trainer> trainer;
   std::shared_ptr<const TrainerSnapshot> seen;  // the snapshot last copied into the view
-  double progress_age = 1e9;          // seconds since the progress atomics were read
-  double snapshot_age = 1e9;          // seconds since a trainer snapshot was taken in
+  // The UI's tick: twice a second the studio takes in the trainer's
+  // progress and newest snapshot and updates its status line, all on the
+  // same frame. Each of those repaints part of the window, which on
+  // software GL costs milliseconds; gathered on one frame in thirty they
+  // leave the other twenty-nine as cheap as the 3D view alone.
+  double tick_age = 1e9;              // seconds since the last tick
+  bool tick = false;                  // this frame is a tick
 
   // Repaint bookkeeping (window only): what ImGui drew last frame, and what
   // the 3D view showed, so unchanged parts of the window are not redrawn.
@@ -125,7 +130,6 @@ struct App {
   SceneKey last_scene;
   std::uint64_t motion_version = 0;   // bumped whenever `generated` or `reference` changes
   float last_w = 0, last_h = 0;
-  double status_age = 1e9;            // seconds since the status line's ms/frame was updated
 
  private:
   void browse(const std::string& dir);

@@ -189,11 +189,10 @@ void App::poll_trainer() {
   if (!trainer) return;
   std::shared_ptr<const TrainerSnapshot> snap = trainer->latest();
   ui::TrainingView& t = view.training;
-  // Progress from the atomics four times a second (often enough to look live,
+  // Progress from the atomics on the UI's tick (often enough to look live,
   // rarely enough that the panel is not repainted every frame); the rest only
   // when a new snapshot arrived.
-  if (progress_age > 0.25) {
-    progress_age = 0;
+  if (tick) {
     t.step = trainer->step();
     t.steps_per_s = trainer->steps_per_second();
   }
@@ -202,13 +201,12 @@ void App::poll_trainer() {
     return;
   }
   // A new snapshot rebuilds the curves and re-decodes the clip with the new
-  // weights; five times a second looks live, and on software GL repainting
-  // the panels at the trainer's pace (15+ snapshots a second) would cost the
+  // weights; on the tick that looks live, and on software GL repainting the
+  // panels at the trainer's pace (15+ snapshots a second) would cost the
   // viewport its frame rate. The end of training is taken in at once.
   const bool ended_now = snap->state == TrainerState::finished || snap->state == TrainerState::stopped ||
                          snap->state == TrainerState::failed;
-  if (!ended_now && snapshot_age < 0.2) return;
-  snapshot_age = 0;
+  if (!ended_now && !tick) return;
   seen = snap;
   t.step = std::max<long long>(t.step, snap->step);
   t.state = ui_state(snap->state);
