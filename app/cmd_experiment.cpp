@@ -228,7 +228,8 @@ int cmd_experiment(int argc, char** argv) {
     r << "# The SAAE paper's experiment, reproduced\n\n";
     r << "Command: `saae experiment paper --data " << data_dir << " --out " << out_dir << " --epochs " << epochs
       << (max_steps ? " --max-steps " + std::to_string(max_steps) : std::string()) << " --seed " << seed
-      << " --config " << preset << " --n-gen " << n_gen << " --seeds " << seeds << "`\n\n";
+      << " --config " << preset << " --stride " << stride << " --n-gen " << n_gen << " --n-metric " << n_metric
+      << " --seeds " << seeds << " --evaluator-epochs " << evaluator_epochs << "`\n\n";
     r << "Data: `" << ds.source << "` (" << ds.layout << "), " << ds.clips.size() << " clips, " << A
       << " activities, " << E << " emotions; dataset id `" << rep.dataset_id << "`. Windows of " << base.T
       << " frames, stride " << stride << ": train " << data.train.size() << ", validation " << data.val.size()
