@@ -17,7 +17,11 @@ function(saae_test_binary name dir)
   set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tests)
   saae_warnings(${name})
   saae_optimise(${name})
+  # `--warn NoTests` fails a CTest test whose name selects no TEST_CASE. A
+  # name with a ';' is split in two by catch_discover_tests, and each half
+  # used to "pass" by running nothing; now it fails, so keep ';' out of names.
   catch_discover_tests(${name} TEST_PREFIX "${dir}:" DISCOVERY_TIMEOUT 60
+                       EXTRA_ARGS --warn NoTests
                        WORKING_DIRECTORY ${PROJECT_BINARY_DIR})
 endfunction()
 

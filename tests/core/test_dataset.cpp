@@ -258,7 +258,7 @@ TEST_CASE("normalisation statistics: mean and std over the given clips' frames",
   CHECK_THROWS_AS(compute_norm_stats(d, std::vector<int>{}), Error);
 }
 
-TEST_CASE("windows are views into the clips; fill_batch normalises them", "[dataset]") {
+TEST_CASE("windows are views into the clips and fill_batch normalises them", "[dataset]") {
   const Dataset d = make_demo_corpus({.takes = 1});
   const std::vector<int> clips{2, 3};
   const int T = 16, stride = 8;

@@ -284,7 +284,7 @@ TEST_CASE("a shader that does not compile is reported with its name and the driv
   }
 }
 
-TEST_CASE("context backends are chosen by name; an unknown one is refused", "[render][errors]") {
+TEST_CASE("context backends are chosen by name and an unknown one is refused", "[render][errors]") {
   CHECK_THROWS_WITH(make_context("vulkan", 16, 16, false),
                     Catch::Contains("vulkan") && Catch::Contains("osmesa"));
   CHECK_THROWS_WITH(make_context("osmesa", 0, 16, false), Catch::Contains("out of range"));
