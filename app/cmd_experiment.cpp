@@ -20,6 +20,8 @@
 #include "core/error.h"
 #include "core/eval.h"
 #include "core/experiment.h"
+#include "core/model_file.h"
+#include "core/training_data.h"
 
 #ifdef SAAE_HAVE_RENDER
 #include "render/contact_sheet.h"
@@ -184,6 +186,22 @@ int cmd_experiment(int argc, char** argv) {
       b.seed = seed;
       b.progress = progress;
       trained.push_back(train_for_experiment(data, model_preset(preset, k, ds.dim(), A, E), b));
+      // Each model is kept beside the report, so that what the table says
+      // about it can be looked at (saae render, generate, the studio).
+      const TrainedModel& t = trained.back();
+      ModelBundle bundle = model_file_template(ds, t.stats);
+      bundle.model = t.model;
+      if (k == ModelKind::seq2seq) bundle.gaussian = t.gaussian;
+      bundle.training.epochs = epochs;
+      bundle.training.steps = t.steps;
+      bundle.training.L_rec = t.last_L_rec;
+      bundle.training.val_L_rec = t.val_L_rec;
+      bundle.training.lr = 1.0f;
+      bundle.training.seconds = t.seconds;
+      const std::string path =
+          (std::filesystem::path(out_dir) / (std::string(model_kind_name(k)) + ".safetensors")).string();
+      save_model_file(path, bundle);
+      progress("experiment: wrote " + path);
     }
     std::vector<EvalModel> models;
     for (const TrainedModel& t : trained) models.push_back(eval_model(t));
@@ -235,7 +253,11 @@ int cmd_experiment(int argc, char** argv) {
     r << "SAAE − Seq2Seq = " << fixed(gap.diff, 2) << ": " << fixed(gap.diff / std::max(1e-12, gap.unpaired_se), 1)
       << " combined standard errors (" << fixed(gap.diff / std::max(1e-12, gap.paired_se), 1)
       << " paired, on the same windows). The paper's claim (SAAE above Seq2Seq by more than 3 standard errors) "
-      << (gap.diff > 3 * gap.unpaired_se ? "**holds**" : "**does not hold**") << " in this run.\n\n";
+      << (gap.diff > 3 * gap.unpaired_se ? "**holds**" : "**does not hold**")
+      << " in this run against the two models' own standard errors combined, and "
+      << (gap.diff > 3 * gap.paired_se ? "**holds**" : "**does not hold**")
+      << " against the standard error of the per-window differences (the test for two models scored on the same "
+         "windows).\n\n";
     r << "## The field's metrics (evaluator features; " << seeds << " seeds, mean ± 1.96 std/√" << seeds << ")\n\n";
     r << "Evaluator: 2-layer GRU(128) on joint positions, trained on the real training windows only"
       << (reused ? " (reused from " + evaluator_path + ", same dataset id)" : " (" + fixed(evaluator_sec, 0) + " s)")
@@ -244,11 +266,24 @@ int cmd_experiment(int argc, char** argv) {
       << "floor. Multimodality of unconditional models uses the activity the evaluator recognises.\n\n";
     r << eval_report_markdown(rep) << "\n";
     if (cs.activity_acc && cs.emotion_acc) {
-      const double ra = rep.real.activity_acc > 0 ? cs.activity_acc->mean / rep.real.activity_acc : 0;
-      const double re = rep.real.emotion_acc > 0 ? cs.emotion_acc->mean / rep.real.emotion_acc : 0;
-      r << "Conditional generation recognised at " << fixed(100 * ra, 1) << "% of the evaluator's real accuracy "
-        << "for activity (goal ≥ 90%: " << (ra >= 0.9 ? "met" : "**not met**") << ") and " << fixed(100 * re, 1)
-        << "% for emotion (goal ≥ 80%: " << (re >= 0.8 ? "met" : "**not met**") << ").\n\n";
+      // A ratio to a ceiling of zero says nothing: the evaluator itself
+      // recognises none of the real test clips, so it cannot judge the model.
+      // Nor does one at or below chance (1/K): the evaluator then knows
+      // nothing of the label, and a generated clip scoring above it would say
+      // more about the evaluator's bias than about the model.
+      auto ratio = [&](const char* what, double model_acc, double ceiling, double goal, std::size_t K) {
+        const double chance = K > 0 ? 1.0 / double(K) : 0.0;
+        if (ceiling <= chance)
+          return std::string("not measurable for ") + what + " (the evaluator recognises " + fixed(100 * ceiling, 1) +
+                 "% of the real test windows' " + what + ", chance is " + fixed(100 * chance, 1) +
+                 "%, so it cannot judge generated ones: goal **not met**)";
+        const double q = model_acc / ceiling;
+        return fixed(100 * q, 1) + "% of the evaluator's real accuracy for " + what + " (goal ≥ " +
+               fixed(100 * goal, 0) + "%: " + (q >= goal ? "met" : "**not met**") + ")";
+      };
+      r << "Conditional generation recognised at "
+        << ratio("activity", cs.activity_acc->mean, rep.real.activity_acc, 0.9, ds.activities.size()) << "; "
+        << ratio("emotion", cs.emotion_acc->mean, rep.real.emotion_acc, 0.8, ds.emotions.size()) << ".\n\n";
     }
     r << "## Figure (after the paper's Fig. 2)\n\n";
     if (!figure.empty())

@@ -18,6 +18,16 @@
 
 namespace saae::app {
 
+// An offscreen framebuffer with a colour and a depth-stencil renderbuffer.
+struct ColorDepthTarget {
+  GLuint fbo = 0, color = 0, depth = 0;
+  int width = 0, height = 0;
+};
+// (Re)creates t at w x h if its size differs; true when it did. Throws
+// saae::Error if the driver refuses the framebuffer.
+bool ensure_target(const GlApi& gl, ColorDepthTarget& t, int w, int h);
+void release_target(const GlApi& gl, ColorDepthTarget& t);
+
 struct GlWindow {
   // Throws saae::Error when the context cannot start (no display).
   GlWindow(int width, int height);
@@ -52,14 +62,17 @@ struct GlWindow {
   // (0.25-1) overrides it.
   float viewport_scale = 1.0f;
   bool software_gl = false;
+  // True when the window's back buffer keeps its pixels across a swap (Mesa's
+  // software rasteriser copies it to the window instead of flipping): the
+  // frame is then drawn straight into it, saving a full-window copy per
+  // frame. Otherwise an offscreen canvas keeps the last frame.
+  bool back_buffer_kept = false;
 
  private:
-  void ensure_canvas(int w, int h);
-  void ensure_view_target(int w, int h);
-  GLuint canvas_fbo_ = 0, canvas_color_ = 0, canvas_depth_ = 0;
-  int canvas_w_ = 0, canvas_h_ = 0;
-  GLuint view_fbo_ = 0, view_color_ = 0, view_depth_ = 0;
-  int view_w_ = 0, view_h_ = 0;
+  bool probe_back_buffer_kept();
+  ColorDepthTarget canvas_;  // the last frame, when the back buffer does not keep it
+  ColorDepthTarget view_;    // the 3D view at viewport_scale
+  int direct_w_ = 0, direct_h_ = 0;  // the back buffer's size when drawing into it
 };
 
 }  // namespace saae::app
