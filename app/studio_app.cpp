@@ -60,6 +60,10 @@ ImGuiSession::~ImGuiSession() { ImGui::DestroyContext(context); }
 // ---------------------------------------------------------------- 2. App
 
 App::App(StudioOptions o) : options(std::move(o)) {
+  // Threads are set here, on the UI's thread and before any trainer exists,
+  // so that the process-wide part of the setting is made while no other
+  // thread computes (see set_threads). The UI decodes on one thread.
+  set_threads(1);
   config = config_dir(options.config_dir);
   std::string warning;
   settings = load_settings(config, warning);

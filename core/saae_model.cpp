@@ -7,6 +7,7 @@
 #include <Eigen/Cholesky>
 #include <algorithm>
 #include <cmath>
+#include <mutex>
 #include <thread>
 
 #include "core/error.h"
@@ -280,8 +281,12 @@ void sample(const LatentGaussian& g, std::mt19937_64& rng, int B, float* z) {
 
 void set_threads(int n) {
   // The model parallelises by itself over row blocks (core/parallel.h);
-  // Eigen's own GEMM threads stay off.
-  Eigen::setNbThreads(1);
+  // Eigen's own GEMM threads stay off. That setting is one global inside
+  // Eigen which every product reads, so it is written once only: a second
+  // write from the trainer's thread while the UI's thread multiplies would
+  // be a data race. OpenMP's thread count is per thread, set every time.
+  static std::once_flag eigen_single;  // NOLINT: the once-only guard of Eigen's own global
+  std::call_once(eigen_single, [] { Eigen::setNbThreads(1); });
   omp_set_num_threads(std::max(1, n));
 }
 

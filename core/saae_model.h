@@ -124,7 +124,8 @@ LatentGaussian fit_gaussian(const float* codes, int N, int Z);
 // Draws B codes into z (B,Z).
 void sample(const LatentGaussian&, std::mt19937_64&, int B, float* z);
 
-// Threads for Eigen's products and the model's OpenMP loops. The default is
+// Threads for the model's OpenMP loops (the calling thread's setting; Eigen's
+// own product threads are switched off once, process-wide). The default is
 // max(1, hardware threads - 1), which leaves one core for the UI.
 void set_threads(int n);
 int default_threads();
