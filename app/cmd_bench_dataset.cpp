@@ -13,6 +13,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "app/cli_parse.h"
 #include "app/commands.h"
 #include "core/dataset.h"
 #include "core/error.h"
@@ -33,11 +34,7 @@ int cmd_bench_dataset(int argc, char** argv) {
   cli.add_option("--windows", window_T, "Also cut training windows of T frames (stride T/4), as saae train does")
       ->check(CLI::PositiveNumber);
   cli.add_flag("--json", json, "Print the figures as JSON");
-  try {
-    cli.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    return cli.exit(e) == 0 ? 0 : 2;
-  }
+  if (const int rc = parse_or_exit(cli, argc, argv); rc >= 0) return rc;
   const auto t0 = std::chrono::steady_clock::now();
   Dataset d;
   try {

@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "app/cli_parse.h"
 #include "app/commands.h"
 #include "core/bvh.h"
 #include "core/error.h"
@@ -54,11 +55,7 @@ int cmd_bench_gltf(int argc, char** argv) {
   cli.add_option("--limit", limit, "Use at most this many clips")->check(CLI::Range(1, 100000));
   cli.add_option("--repeat", repeat, "Passes; the fastest counts")->check(CLI::Range(1, 1000));
   cli.add_flag("--json", json, "Print the figures as JSON");
-  try {
-    cli.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    return cli.exit(e) == 0 ? 0 : 2;
-  }
+  if (const int rc = parse_or_exit(cli, argc, argv); rc >= 0) return rc;
   using clock = std::chrono::steady_clock;
   auto seconds = [](clock::time_point a, clock::time_point b) { return std::chrono::duration<double>(b - a).count(); };
   std::vector<Motion> clips;

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "app/cli_parse.h"
 #include "app/commands.h"
 #include "core/atomic_file.h"
 #include "core/bvh.h"
@@ -27,11 +28,7 @@ int cmd_bench_io(int argc, char** argv) {
   cli.add_flag("--json", json, "Print the figures as JSON");
   cli.add_option("--repeat", repeat, "Parse every buffer this many times; the fastest pass counts")
       ->check(CLI::Range(1, 1000));
-  try {
-    cli.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    return cli.exit(e) == 0 ? 0 : 2;
-  }
+  if (const int rc = parse_or_exit(cli, argc, argv); rc >= 0) return rc;
   using clock = std::chrono::steady_clock;
   auto seconds = [](clock::time_point a, clock::time_point b) {
     return std::chrono::duration<double>(b - a).count();

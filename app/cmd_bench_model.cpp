@@ -19,6 +19,7 @@
 #include <string>
 #include <vector>
 
+#include "app/cli_parse.h"
 #include "app/commands.h"
 #include "core/error.h"
 #include "core/saae_model.h"
@@ -87,15 +88,6 @@ nlohmann::json run_peer(const std::string& script, const std::string& args) {
   }
   if (rc != 0 || last.empty()) throw Error("the peer failed (" + cmd + "):\n" + out);
   return nlohmann::json::parse(last);
-}
-
-int parse_or_exit(CLI::App& cli, int argc, char** argv) {
-  try {
-    cli.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    return cli.exit(e) == 0 ? 0 : 2;
-  }
-  return -1;
 }
 
 }  // namespace

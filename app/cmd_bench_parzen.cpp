@@ -8,6 +8,7 @@
 #include <random>
 #include <string>
 
+#include "app/cli_parse.h"
 #include "app/commands.h"
 #include "core/parzen.h"
 #include "core/saae_model.h"
@@ -25,11 +26,7 @@ int cmd_bench_parzen(int argc, char** argv) {
   cli.add_option("--grid", grid, "Bandwidths evaluated at once")->check(CLI::PositiveNumber);
   cli.add_option("--threads", threads, "Threads (0: default)");
   cli.add_flag("--single", single, "Also time one thread");
-  try {
-    cli.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    return cli.exit(e) == 0 ? 0 : 2;
-  }
+  if (const int rc = parse_or_exit(cli, argc, argv); rc >= 0) return rc;
   std::mt19937_64 rng(1);
   std::normal_distribution<float> nd;
   RowMatrixXf gen(N, d), test(n, d);

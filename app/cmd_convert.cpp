@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <string>
 
+#include "app/cli_parse.h"
 #include "app/commands.h"
 #include "core/bvh.h"
 #include "core/error.h"
@@ -36,11 +37,7 @@ int cmd_convert(int argc, char** argv) {
                  "units, else metres)")
       ->check(CLI::PositiveNumber);
   cli.add_flag("--no-mesh", no_mesh, "glTF output: the skeleton and animation only, no body mesh");
-  try {
-    cli.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    return cli.exit(e) == 0 ? 0 : 2;
-  }
+  if (const int rc = parse_or_exit(cli, argc, argv); rc >= 0) return rc;
   try {
     Motion m;
     if (is_gltf_path(in)) {

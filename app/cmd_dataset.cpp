@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "app/cli_parse.h"
 #include "app/commands.h"
 #include "core/dataset.h"
 #include "core/error.h"
@@ -34,11 +35,7 @@ int cmd_dataset(int argc, char** argv) {
   cli.add_flag("--json", json, "Print JSON (clips, frames, joints, fps, duration, activities, emotions, table)");
   cli.add_option("--fps", options.fps, "Resample every clip to this frame rate")->check(CLI::PositiveNumber);
   cli.add_option("--threads", options.threads, "Threads for loading (0: all cores)")->check(CLI::NonNegativeNumber);
-  try {
-    cli.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    return cli.exit(e) == 0 ? 0 : 2;
-  }
+  if (const int rc = parse_or_exit(cli, argc, argv); rc >= 0) return rc;
   Dataset d;
   try {
     d = load_dataset_or_demo(path, options);

@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <string>
 
+#include "app/cli_parse.h"
 #include "app/commands.h"
 #include "core/demo_corpus.h"
 #include "core/error.h"
@@ -20,11 +21,7 @@ int cmd_demo_corpus(int argc, char** argv) {
   cli.add_option("OUT_DIR", dir, "Folder to write (created if needed)")->required();
   cli.add_option("--seed", options.seed, "Seed of the corpus (the studio's built-in corpus is seed 1)");
   cli.add_option("--takes", options.takes, "Takes per activity and emotion")->check(CLI::Range(1, 100));
-  try {
-    cli.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    return cli.exit(e) == 0 ? 0 : 2;
-  }
+  if (const int rc = parse_or_exit(cli, argc, argv); rc >= 0) return rc;
   try {
     const int n = save_demo_corpus(dir, options);
     std::printf("wrote %d clips and labels.csv to %s (seed %llu)\n", n, dir.c_str(),

@@ -5,6 +5,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "app/cli_parse.h"
 #include "app/commands.h"
 #include "app/model_args.h"
 #include "core/bvh.h"
@@ -23,11 +24,7 @@ int cmd_encode(int argc, char** argv) {
   cli.add_option("--activity", activity, "The clip's activity (csaae models)");
   cli.add_option("--emotion", emotion, "The clip's emotion (csaae models)");
   cli.add_flag("--json", json, "Print JSON: window length, starts and codes");
-  try {
-    cli.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    return cli.exit(e) == 0 ? 0 : 2;
-  }
+  if (const int rc = parse_or_exit(cli, argc, argv); rc >= 0) return rc;
   const auto bundle = load_model_or_report("encode", model_path);
   if (!bundle) return 1;
   try {

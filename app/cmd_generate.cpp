@@ -5,6 +5,7 @@
 #include <sstream>
 #include <string>
 
+#include "app/cli_parse.h"
 #include "app/commands.h"
 #include "app/model_args.h"
 #include "core/bvh.h"
@@ -53,11 +54,7 @@ int cmd_generate(int argc, char** argv) {
   cli.add_option("--frames", frames, "Frames to generate (default: the model's window)")
       ->check(CLI::PositiveNumber);
   cli.add_option("-o,--out", out, "BVH file to write")->required();
-  try {
-    cli.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    return cli.exit(e) == 0 ? 0 : 2;
-  }
+  if (const int rc = parse_or_exit(cli, argc, argv); rc >= 0) return rc;
   const auto bundle = load_model_or_report("generate", model_path);
   if (!bundle) return 1;
   try {

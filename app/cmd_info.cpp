@@ -7,6 +7,7 @@
 #include <optional>
 #include <string>
 
+#include "app/cli_parse.h"
 #include "app/commands.h"
 #include "core/bvh.h"
 #include "core/error.h"
@@ -23,11 +24,7 @@ int cmd_info(int argc, char** argv) {
   cli.add_option("FILE", path, "BVH or glTF file (by extension: .glb and .gltf are glTF)")->required();
   cli.add_flag("--json", json, "Print JSON (joints, frames, frame_time, channels, root, rotation_orders)");
   cli.add_flag("--lenient", options.lenient, "Keep the complete frames of a truncated file");
-  try {
-    cli.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    return cli.exit(e) == 0 ? 0 : 2;
-  }
+  if (const int rc = parse_or_exit(cli, argc, argv); rc >= 0) return rc;
   BvhReadResult r;
   std::optional<GltfInfo> gltf;
   try {

@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "app/cli_parse.h"
 #include "app/commands.h"
 #include "app/model_args.h"
 #include "core/bvh.h"
@@ -201,11 +202,7 @@ int cmd_render(int argc, char** argv) {
       ->check(CLI::IsMember({"high", "fast"}));
   cli.add_option("--backend", backend, "GL context backend: osmesa (headless) or glfw")
       ->check(CLI::IsMember({"osmesa", "glfw"}));
-  try {
-    cli.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    return cli.exit(e) == 0 ? 0 : 2;
-  }
+  if (const int rc = parse_or_exit(cli, argc, argv); rc >= 0) return rc;
   try {
     const Size size = parse_size(size_arg.empty() ? (sheet > 0 ? "256x256" : "512x512") : size_arg);
     const CameraArg cam_arg = camera_arg.empty() ? CameraArg{} : parse_camera(camera_arg);
@@ -282,11 +279,7 @@ int cmd_bench_render(int argc, char** argv) {
   cli.add_option("--shadow-map", shadow_map, "Shadow-map size in texels (high quality; default 1024)")
       ->check(CLI::Range(64, 8192));
   cli.add_flag("--json", json, "Print the figures as JSON");
-  try {
-    cli.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    return cli.exit(e) == 0 ? 0 : 2;
-  }
+  if (const int rc = parse_or_exit(cli, argc, argv); rc >= 0) return rc;
   using clock = std::chrono::steady_clock;
   try {
     const Size size = parse_size(size_arg);

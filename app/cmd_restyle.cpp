@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <string>
 
+#include "app/cli_parse.h"
 #include "app/commands.h"
 #include "app/model_args.h"
 #include "core/bvh.h"
@@ -29,11 +30,7 @@ int cmd_restyle(int argc, char** argv) {
                  "ACTIVITY/EMOTION folders)");
   cli.add_option("--from-activity", from_activity, "The clip's activity (default: from its dataset folder)");
   cli.add_option("-o,--out", out, "BVH file to write")->required();
-  try {
-    cli.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    return cli.exit(e) == 0 ? 0 : 2;
-  }
+  if (const int rc = parse_or_exit(cli, argc, argv); rc >= 0) return rc;
   const auto bundle = load_model_or_report("restyle", model_path);
   if (!bundle) return 1;
   try {

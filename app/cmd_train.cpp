@@ -16,6 +16,7 @@
 #include <thread>
 #include <unistd.h>
 
+#include "app/cli_parse.h"
 #include "app/commands.h"
 #include "app/model_args.h"
 #include "core/atomic_file.h"
@@ -111,11 +112,7 @@ int cmd_train(int argc, char** argv) {
   cli.add_option("--prior", prior, "Latent prior: gaussian or mixture (one mode per label pair)")
       ->check(CLI::IsMember({"gaussian", "mixture"}));
   cli.add_option("--fps", fps, "Resample clips to this frame rate (0: keep)")->check(CLI::NonNegativeNumber);
-  try {
-    cli.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    return cli.exit(e) == 0 ? 0 : 2;
-  }
+  if (const int rc = parse_or_exit(cli, argc, argv); rc >= 0) return rc;
 
   try {
     DatasetOptions dopt;

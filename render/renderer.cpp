@@ -87,6 +87,28 @@ constexpr int kSkyRows = 16;
 
 glm::vec3 tint(const glm::vec3& c, float towards_white) { return glm::mix(c, glm::vec3(1.0f), towards_white); }
 
+// Uploads a static mesh of (x, y, z, w) vertices, attributes 0 (xyz) and
+// 1 (w), and its triangle indices into a new vertex array, which it leaves
+// bound so the caller can add per-instance attributes.
+template <typename Index>
+void upload_static_mesh(const GlApi& gl, const std::vector<float>& vertices, const std::vector<Index>& indices,
+                        GLuint& vao, GLuint& vbo, GLuint& ibo) {
+  gl.GenVertexArrays(1, &vao);
+  gl.BindVertexArray(vao);
+  gl.GenBuffers(1, &vbo);
+  gl.BindBuffer(GL_ARRAY_BUFFER, vbo);
+  gl.BufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(vertices.size() * sizeof(float)), vertices.data(),
+                GL_STATIC_DRAW);
+  gl.EnableVertexAttribArray(0);
+  gl.VertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, 4 * sizeof(float), nullptr);
+  gl.EnableVertexAttribArray(1);
+  gl.VertexAttribPointer(1, 1, GL_FLOAT, GL_FALSE, 4 * sizeof(float), reinterpret_cast<const void*>(3 * sizeof(float)));
+  gl.GenBuffers(1, &ibo);
+  gl.BindBuffer(GL_ELEMENT_ARRAY_BUFFER, ibo);
+  gl.BufferData(GL_ELEMENT_ARRAY_BUFFER, static_cast<GLsizeiptr>(indices.size() * sizeof(Index)), indices.data(),
+                GL_STATIC_DRAW);
+}
+
 }  // namespace
 
 struct Renderer::Resources {
@@ -364,22 +386,7 @@ Renderer::Renderer(GlContext& context, const RendererOptions& options)
     capsule_mesh(kCapsuleDetails[d].stacks, kCapsuleDetails[d].segments, vertices, indices);
     CapsuleMesh& m = r.capsules[d];
     m.index_count = static_cast<GLsizei>(indices.size());
-    gl.GenVertexArrays(1, &m.vao);
-    gl.BindVertexArray(m.vao);
-    gl.GenBuffers(1, &m.vbo);
-    gl.BindBuffer(GL_ARRAY_BUFFER, m.vbo);
-    gl.BufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(vertices.size() * sizeof(float)),
-                  vertices.data(), GL_STATIC_DRAW);
-    gl.EnableVertexAttribArray(0);
-    gl.VertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, 4 * sizeof(float), nullptr);
-    gl.EnableVertexAttribArray(1);
-    gl.VertexAttribPointer(1, 1, GL_FLOAT, GL_FALSE, 4 * sizeof(float),
-                           reinterpret_cast<const void*>(3 * sizeof(float)));
-    gl.GenBuffers(1, &m.ibo);
-    gl.BindBuffer(GL_ELEMENT_ARRAY_BUFFER, m.ibo);
-    gl.BufferData(GL_ELEMENT_ARRAY_BUFFER,
-                  static_cast<GLsizeiptr>(indices.size() * sizeof(unsigned short)), indices.data(),
-                  GL_STATIC_DRAW);
+    upload_static_mesh(gl, vertices, indices, m.vao, m.vbo, m.ibo);
     gl.BindBuffer(GL_ARRAY_BUFFER, r.instance_vbo);
     const GLsizei stride = sizeof(CapsuleInstance);
     const std::array<std::pair<GLint, size_t>, 3> attrs{
@@ -408,21 +415,7 @@ Renderer::Renderer(GlContext& context, const RendererOptions& options)
         indices.insert(indices.end(), {a, a + 1, a + n, a + 1, a + n + 1, a + n});
       }
     r.floor_index_count = static_cast<GLsizei>(indices.size());
-    gl.GenVertexArrays(1, &r.floor_vao);
-    gl.BindVertexArray(r.floor_vao);
-    gl.GenBuffers(1, &r.floor_vbo);
-    gl.BindBuffer(GL_ARRAY_BUFFER, r.floor_vbo);
-    gl.BufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(vertices.size() * sizeof(float)),
-                  vertices.data(), GL_STATIC_DRAW);
-    gl.EnableVertexAttribArray(0);
-    gl.VertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, 4 * sizeof(float), nullptr);
-    gl.EnableVertexAttribArray(1);
-    gl.VertexAttribPointer(1, 1, GL_FLOAT, GL_FALSE, 4 * sizeof(float),
-                           reinterpret_cast<const void*>(3 * sizeof(float)));
-    gl.GenBuffers(1, &r.floor_ibo);
-    gl.BindBuffer(GL_ELEMENT_ARRAY_BUFFER, r.floor_ibo);
-    gl.BufferData(GL_ELEMENT_ARRAY_BUFFER, static_cast<GLsizeiptr>(indices.size() * sizeof(unsigned int)),
-                  indices.data(), GL_STATIC_DRAW);
+    upload_static_mesh(gl, vertices, indices, r.floor_vao, r.floor_vbo, r.floor_ibo);
 
     gl.GenVertexArrays(1, &r.grid_vao);
     gl.BindVertexArray(r.grid_vao);
