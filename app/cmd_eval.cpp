@@ -8,11 +8,13 @@
 #include <string>
 #include <vector>
 
+#include "app/cli_parse.h"
 #include "app/commands.h"
 #include "core/atomic_file.h"
 #include "core/dataset.h"
 #include "core/error.h"
 #include "core/eval.h"
+#include "core/experiment.h"
 #include "core/model_file.h"
 
 namespace saae::app {
@@ -30,7 +32,7 @@ int cmd_eval(int argc, char** argv) {
       "accuracy, FID, diversity, multimodality, restyling and plausibility, against the same test windows."};
   cli.name("saae eval");
   std::vector<std::string> paths;
-  std::string data_dir, split = "test", out, evaluator_path;
+  std::string data_dir, split = "test", out, evaluator_path, latent = "both";
   bool json = false;
   int n_gen = 10000, n_metric = 1000, seeds = 20, stride = 0, evaluator_epochs = 30, threads = 0;
   std::uint64_t seed = 1;
@@ -48,12 +50,12 @@ int cmd_eval(int argc, char** argv) {
                  "Evaluator cache file (default: evaluator.safetensors beside the first model)");
   cli.add_option("--evaluator-epochs", evaluator_epochs, "Training epochs of the evaluator when it is (re)trained")
       ->check(CLI::PositiveNumber);
+  cli.add_option("--latent", latent,
+                 "csaae sampling: 'label' draws z around the asked label pair's training codes (fitted from the "
+                 "training split when the file has none), 'prior' from the prior, 'both' reports each")
+      ->check(CLI::IsMember({"label", "prior", "both"}));
   cli.add_option("--threads", threads, "Threads (0: default)");
-  try {
-    cli.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    return cli.exit(e) == 0 ? 0 : 2;
-  }
+  if (const int rc = parse_or_exit(cli, argc, argv); rc >= 0) return rc;
   try {
     if (threads > 0) set_threads(threads);
     std::vector<ModelBundle> bundles;
@@ -81,10 +83,29 @@ int cmd_eval(int argc, char** argv) {
       m.stats.mean = Eigen::Map<const Eigen::VectorXf>(b.norm_mean.data(), Eigen::Index(b.norm_mean.size()));
       m.stats.std = Eigen::Map<const Eigen::VectorXf>(b.norm_std.data(), Eigen::Index(b.norm_std.size()));
       m.gaussian = b.gaussian;
+      m.label_latents = b.label_latents;
       models.push_back(std::move(m));
     }
     if (stride <= 0) stride = std::max(1, T / 4);
     const EvalData data = make_eval_data(ds, T, stride, seed, split);
+    // csaae rows: with label latents, with the prior, or both (in that order).
+    for (std::size_t i = models.size(); i-- > 0;) {
+      EvalModel& m = models[i];
+      if (m.model->config.kind != ModelKind::csaae) continue;
+      if (latent != "prior" && !m.label_latents) {
+        progress("eval: " + m.name + ": fitting its label latents to the training windows' codes");
+        const WindowCodes wc = encode_windows_of(*m.model, m.stats, ds, data.train);
+        const ModelConfig& c = m.model->config;
+        m.label_latents = fit_label_latents(wc.z.data(), wc.activity.data(), wc.emotion.data(),
+                                            static_cast<int>(data.train.size()), c.A, c.E, c.Z);
+      }
+      if (latent == "label") continue;
+      EvalModel prior = m;
+      prior.label_latents.reset();
+      prior.name += ", z ~ prior";
+      if (latent == "prior") m = std::move(prior);
+      else models.insert(models.begin() + static_cast<std::ptrdiff_t>(i) + 1, std::move(prior));
+    }
     if (evaluator_path.empty())
       evaluator_path = (std::filesystem::path(paths[0]).parent_path() / "evaluator.safetensors").string();
     EvaluatorSetup es;

@@ -14,6 +14,7 @@
 #include <sstream>
 #include <string>
 
+#include "app/cli_parse.h"
 #include "app/commands.h"
 #include "core/atomic_file.h"
 #include "core/dataset.h"
@@ -149,11 +150,7 @@ int cmd_experiment(int argc, char** argv) {
   cli.add_option("--evaluator", evaluator_path, "Evaluator cache file (default OUT/evaluator.safetensors)");
   cli.add_option("--evaluator-epochs", evaluator_epochs, "Training epochs of the evaluator")->check(CLI::PositiveNumber);
   cli.add_option("--threads", threads, "Threads (0: default)");
-  try {
-    cli.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    return cli.exit(e) == 0 ? 0 : 2;
-  }
+  if (const int rc = parse_or_exit(cli, argc, argv); rc >= 0) return rc;
   try {
     if (threads > 0) set_threads(threads);
     std::filesystem::create_directories(out_dir);
@@ -192,6 +189,7 @@ int cmd_experiment(int argc, char** argv) {
       ModelBundle bundle = model_file_template(ds, t.stats);
       bundle.model = t.model;
       if (k == ModelKind::seq2seq) bundle.gaussian = t.gaussian;
+      bundle.label_latents = t.label_latents;
       bundle.training.epochs = epochs;
       bundle.training.steps = t.steps;
       bundle.training.L_rec = t.last_L_rec;
@@ -205,6 +203,10 @@ int cmd_experiment(int argc, char** argv) {
     }
     std::vector<EvalModel> models;
     for (const TrainedModel& t : trained) models.push_back(eval_model(t));
+    // The conditional SAAE once more with z drawn from the prior, as in the
+    // paper, beside its default of z drawn around the label pair's codes.
+    models.push_back(eval_model(trained[2], "csaae, z ~ prior"));
+    models.back().label_latents.reset();
     EvalOptions eo;
     eo.n_gen = n_gen;
     eo.n_metric = n_metric;
@@ -222,7 +224,7 @@ int cmd_experiment(int argc, char** argv) {
 #endif
 
     // The report.
-    const ModelMetrics &s2s = rep.models[0], &saae_m = rep.models[1], &cs = rep.models[2];
+    const ModelMetrics &s2s = rep.models[0], &saae_m = rep.models[1], &cs = rep.models[2], &cs_prior = rep.models[3];
     const Gap gap = parzen_gap(saae_m.parzen.test, s2s.parzen.test);
     std::ostringstream r;
     r << "# The SAAE paper's experiment, reproduced\n\n";
@@ -249,8 +251,10 @@ int cmd_experiment(int argc, char** argv) {
       << " | " << fixed(s2s.parzen.test.sigma, 3) << " | 1704.85 ± 5.117 |\n";
     r << "| SAAE | " << fixed(saae_m.parzen.test.mean_ll, 2) << " ± " << fixed(saae_m.parzen.test.std_error, 3)
       << " | " << fixed(saae_m.parzen.test.sigma, 3) << " | 1722.53 ± 3.344 |\n";
-    r << "| conditional SAAE | " << fixed(cs.parzen.test.mean_ll, 2) << " ± " << fixed(cs.parzen.test.std_error, 3)
-      << " | " << fixed(cs.parzen.test.sigma, 3) << " | – |\n\n";
+    r << "| conditional SAAE, z near the labels' codes | " << fixed(cs.parzen.test.mean_ll, 2) << " ± "
+      << fixed(cs.parzen.test.std_error, 3) << " | " << fixed(cs.parzen.test.sigma, 3) << " | – |\n";
+    r << "| conditional SAAE, z ~ prior | " << fixed(cs_prior.parzen.test.mean_ll, 2) << " ± "
+      << fixed(cs_prior.parzen.test.std_error, 3) << " | " << fixed(cs_prior.parzen.test.sigma, 3) << " | – |\n\n";
     r << "SAAE − Seq2Seq = " << fixed(gap.diff, 2) << ": " << fixed(gap.diff / std::max(1e-12, gap.unpaired_se), 1)
       << " combined standard errors (" << fixed(gap.diff / std::max(1e-12, gap.paired_se), 1)
       << " paired, on the same windows). The paper's claim (SAAE above Seq2Seq by more than 3 standard errors) "
@@ -266,7 +270,8 @@ int cmd_experiment(int argc, char** argv) {
       << fixed(rep.real.emotion_acc, 3) << " (the ceiling). FID of real training vs real test windows is the "
       << "floor. Multimodality of unconditional models uses the activity the evaluator recognises.\n\n";
     r << eval_report_markdown(rep) << "\n";
-    if (cs.activity_acc && cs.emotion_acc) {
+    for (const ModelMetrics* m : {&cs, &cs_prior}) {
+      if (!m->activity_acc || !m->emotion_acc) continue;
       // A ratio to a ceiling of zero says nothing: the evaluator itself
       // recognises none of the real test clips, so it cannot judge the model.
       // Nor does one at or below chance (1/K): the evaluator then knows
@@ -282,9 +287,10 @@ int cmd_experiment(int argc, char** argv) {
         return fixed(100 * q, 1) + "% of the evaluator's real accuracy for " + what + " (goal ≥ " +
                fixed(100 * goal, 0) + "%: " + (q >= goal ? "met" : "**not met**") + ")";
       };
-      r << "Conditional generation recognised at "
-        << ratio("activity", cs.activity_acc->mean, rep.real.activity_acc, 0.9, ds.activities.size()) << "; "
-        << ratio("emotion", cs.emotion_acc->mean, rep.real.emotion_acc, 0.8, ds.emotions.size()) << ".\n\n";
+      r << "Conditional generation (" << (m == &cs ? "z drawn near the label pair's training codes" : "z ~ prior")
+        << ") recognised at "
+        << ratio("activity", m->activity_acc->mean, rep.real.activity_acc, 0.9, ds.activities.size()) << "; "
+        << ratio("emotion", m->emotion_acc->mean, rep.real.emotion_acc, 0.8, ds.emotions.size()) << ".\n\n";
     }
     r << "## Figure (after the paper's Fig. 2)\n\n";
     if (!figure.empty())

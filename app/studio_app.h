@@ -99,6 +99,7 @@ struct App {
   std::string dataset_loading_path;
   std::optional<ModelBundle> bundle;  // the model the Generate panel uses
   bool bundle_from_trainer = false;   // follows the trainer's snapshots
+  bool bundle_has_own_label_latents = false;  // from its file or the trainer's end, not from the map
   LatentMap map;                      // codes of the dataset's clips under `bundle`
   Workspace ws;                       // decode / encode scratch of the UI thread
   Motion generated;                   // what plays

@@ -274,6 +274,9 @@ void App::set_model(ModelBundle b, bool from_trainer) {
   const bool same_shape = bundle && bundle->model.config.Z == b.model.config.Z &&
                           bundle->model.config.kind == b.model.config.kind && bundle->activities == b.activities &&
                           bundle->emotions == b.emotions;
+  bundle_has_own_label_latents = b.label_latents.has_value();
+  // A snapshot has no label latents; keep the last ones until the next map.
+  if (from_trainer && same_shape && !b.label_latents) b.label_latents = bundle->label_latents;
   bundle = std::move(b);
   bundle_from_trainer = from_trainer;
   ui::ModelView& m = view.model;
@@ -316,6 +319,7 @@ void App::refresh_map() {
     view.gen.error = e.what();
     return;
   }
+  if (!bundle_has_own_label_latents && map.label_latents) bundle->label_latents = map.label_latents;
   const LatentPca& p = map.pca;
   const int Z = bundle->model.config.Z;
   const int K = std::min<int>(static_cast<int>(p.axes.rows()), 8);
@@ -506,10 +510,17 @@ void App::apply(const ui::Command& command) {
           [&](const ui::cmd::SetLabels& c) {
             if (!need_model()) return;
             const ModelConfig& cfg = bundle->model.config;
+            const std::vector<float> from = label_centre(*bundle, g.activity, g.emotion_a, g.emotion_b, g.emotion_mix);
             g.activity = std::clamp(c.activity, 0, std::max(cfg.A - 1, 0));
             g.emotion_a = std::clamp(c.emotion_a, 0, std::max(cfg.E - 1, 0));
             g.emotion_b = std::clamp(c.emotion_b, 0, std::max(cfg.E - 1, 0));
             g.emotion_mix = std::clamp(c.mix, 0.0f, 1.0f);
+            // The code keeps its place relative to its labels' centre: where
+            // the model has label latents, new labels move it to theirs.
+            if (cfg.kind == ModelKind::csaae && bundle->label_latents && g.z.size() == from.size()) {
+              const std::vector<float> to = label_centre(*bundle, g.activity, g.emotion_a, g.emotion_b, g.emotion_mix);
+              for (std::size_t i = 0; i < g.z.size(); ++i) g.z[i] += to[i] - from[i];
+            }
             regenerate = true;
           },
           [&](const ui::cmd::SetZ& c) {
@@ -520,18 +531,16 @@ void App::apply(const ui::Command& command) {
           },
           [&](const ui::cmd::Randomise& c) {
             if (!need_model()) return;
-            g.z = sample_code(*bundle, g.activity, g.emotion_a, c.seed);
-            g.origin = "prior sample, seed " + std::to_string(c.seed);
+            g.z = sample_code(*bundle, g.activity, g.emotion_a, g.emotion_b, g.emotion_mix, c.seed);
+            g.origin = std::string(bundle->label_latents ? "sample near the labels' codes" : "prior sample") +
+                       ", seed " + std::to_string(c.seed);
             reference.reset();
             regenerate = true;
           },
           [&](const ui::cmd::ResetZ&) {
             if (!need_model()) return;
-            const ModelConfig& cfg = bundle->model.config;
-            g.z.assign(static_cast<std::size_t>(cfg.Z), 0.0f);
-            if (cfg.kind == ModelKind::seq2seq && bundle->gaussian)
-              g.z.assign(bundle->gaussian->mean.data(), bundle->gaussian->mean.data() + cfg.Z);
-            g.origin = "the prior's centre";
+            g.z = label_centre(*bundle, g.activity, g.emotion_a, g.emotion_b, g.emotion_mix);
+            g.origin = bundle->label_latents ? "the labels' centre" : "the prior's centre";
             reference.reset();
             regenerate = true;
           },
@@ -557,7 +566,14 @@ void App::apply(const ui::Command& command) {
               EncodedClip e = encode_clip(*bundle, *dataset, c.clip, ws);
               g.z = e.z;
               g.activity = dataset->clips[c.clip].activity;
+              const int source_emotion = dataset->clips[c.clip].emotion;
               g.emotion_a = g.emotion_b = std::clamp(c.emotion, 0, bundle->model.config.E - 1);
+              if (bundle->model.config.kind == ModelKind::csaae && bundle->label_latents) {
+                // The clip's style is in its code too: move it to the new pair's centre.
+                const std::vector<float> from = label_centre(*bundle, g.activity, source_emotion, source_emotion, 0.0f);
+                const std::vector<float> to = label_centre(*bundle, g.activity, g.emotion_a, g.emotion_a, 0.0f);
+                for (std::size_t i = 0; i < g.z.size(); ++i) g.z[i] += to[i] - from[i];
+              }
               g.emotion_mix = 0;
               g.origin = dataset->clips[c.clip].name + " restyled as " + bundle->emotions.at(g.emotion_a);
               reference = std::move(e.original);

@@ -106,14 +106,35 @@ EncodedClip encode_clip(const ModelBundle& bundle, const Dataset& dataset, int c
   return out;
 }
 
-std::vector<float> sample_code(const ModelBundle& bundle, int activity, int emotion, std::uint64_t seed) {
+std::vector<float> label_centre(const ModelBundle& bundle, int activity, int emotion_a, int emotion_b, float mix) {
+  const ModelConfig& cfg = bundle.model.config;
+  Eigen::VectorXf centre = Eigen::VectorXf::Zero(cfg.Z);
+  if (cfg.kind == ModelKind::csaae && bundle.label_latents) {
+    const LabelLatents& l = *bundle.label_latents;
+    centre = label_latent_mean(l, activity, emotion_a);
+    if (mix > 0.0f && emotion_b != emotion_a)
+      centre = (1.0f - mix) * centre + mix * label_latent_mean(l, activity, emotion_b);
+  } else if (cfg.kind == ModelKind::seq2seq && bundle.gaussian) {
+    centre = bundle.gaussian->mean;
+  }
+  return {centre.data(), centre.data() + centre.size()};
+}
+
+std::vector<float> sample_code(const ModelBundle& bundle, int activity, int emotion_a, int emotion_b, float mix,
+                               std::uint64_t seed) {
   const ModelConfig& cfg = bundle.model.config;
   std::mt19937_64 rng(seed);
   std::vector<float> z(static_cast<std::size_t>(cfg.Z));
-  if (cfg.kind == ModelKind::seq2seq && bundle.gaussian) {
+  if (cfg.kind == ModelKind::csaae && bundle.label_latents) {
+    sample_label_latents(*bundle.label_latents, rng, &activity, &emotion_a, 1, z.data());
+    // Drawn around (activity, emotion_a); move it to the blend's centre.
+    const std::vector<float> from = label_centre(bundle, activity, emotion_a, emotion_a, 0.0f);
+    const std::vector<float> to = label_centre(bundle, activity, emotion_a, emotion_b, mix);
+    for (int i = 0; i < cfg.Z; ++i) z[i] += to[i] - from[i];
+  } else if (cfg.kind == ModelKind::seq2seq && bundle.gaussian) {
     sample(*bundle.gaussian, rng, 1, z.data());
   } else {
-    sample_prior(cfg, rng, &activity, &emotion, 1, z.data());
+    sample_prior(cfg, rng, &activity, &emotion_a, 1, z.data());
   }
   return z;
 }
@@ -142,6 +163,9 @@ LatentMap latent_map(const ModelBundle& bundle, const Dataset& dataset) {
   map.codes = encode_windows(bundle.model, set);
   const std::vector<float>& codes = map.codes;
   map.pca = bundle.pca ? *bundle.pca : fit_latent_pca(codes.data(), static_cast<int>(usable.size()), cfg.Z);
+  if (cfg.kind == ModelKind::csaae && usable.size() >= 2)
+    map.label_latents = fit_label_latents(codes.data(), activity.data(), emotion.data(),
+                                          static_cast<int>(usable.size()), cfg.A, cfg.E, cfg.Z);
   return map;
 }
 

@@ -48,9 +48,16 @@ struct EncodedClip {
 };
 EncodedClip encode_clip(const ModelBundle& bundle, const Dataset& dataset, int clip, Workspace& ws);
 
-// A prior sample for labels (activity, emotion) from `seed`: the Seq2Seq
-// Gaussian when the model has one and is Seq2Seq, else the model's prior.
-std::vector<float> sample_code(const ModelBundle& bundle, int activity, int emotion, std::uint64_t seed);
+// Where the codes of the labels lie: for a csaae with label latents the
+// centre of the pair (activity, emotion_a), blended towards (activity,
+// emotion_b) by mix; the Seq2Seq Gaussian's mean; else the origin.
+std::vector<float> label_centre(const ModelBundle& bundle, int activity, int emotion_a, int emotion_b, float mix);
+
+// A sample for the labels from `seed`: around label_centre with the label
+// latents' spread for a csaae that has them, from the Seq2Seq Gaussian, or
+// from the model's prior.
+std::vector<float> sample_code(const ModelBundle& bundle, int activity, int emotion_a, int emotion_b, float mix,
+                               std::uint64_t seed);
 
 // One code per clip (its middle window) and, from them, principal axes
 // (when the bundle has none of its own).
@@ -58,6 +65,9 @@ struct LatentMap {
   std::vector<float> codes;  // (N, Z), one per clip long enough for the window
   std::vector<int> clips;    // (N) the clip of each code
   LatentPca pca;
+  // csaae: label latents fitted to these codes, for a model fresh from the
+  // trainer, which has none of its own until training ends.
+  std::optional<LabelLatents> label_latents;
 };
 LatentMap latent_map(const ModelBundle& bundle, const Dataset& dataset);
 

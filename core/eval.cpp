@@ -283,6 +283,8 @@ RowMatrixXf generate_rows(const EvalModel& m, int N, int T, const std::vector<in
     z.resize(std::size_t(B) * cfg.Z);
     if (cfg.kind == ModelKind::seq2seq)
       sample(*m.gaussian, rng, B, z.data());
+    else if (cfg.kind == ModelKind::csaae && m.label_latents)
+      sample_label_latents(*m.label_latents, rng, activity.data() + b0, emotion.data() + b0, B, z.data());
     else
       sample_prior(cfg, rng, activity.empty() ? nullptr : activity.data() + b0,
                    emotion.empty() ? nullptr : emotion.data() + b0, B, z.data());
@@ -311,6 +313,8 @@ namespace {
 
 // Encodes each window with (activity, emotion) and decodes it with
 // (activity, target_emotion); unconditional models ignore the labels.
+// A csaae with label latents also moves each code by the difference of the
+// two pairs' centres.
 RowMatrixXf encode_decode_rows(const EvalModel& m, const RowMatrixXf& rows, const std::vector<int>& activity,
                                const std::vector<int>& emotion, const std::vector<int>& target_emotion) {
   const ModelConfig& cfg = m.model->config;
@@ -325,6 +329,16 @@ RowMatrixXf encode_decode_rows(const EvalModel& m, const RowMatrixXf& rows, cons
     z.resize(std::size_t(B) * cfg.Z);
     encode(*m.model, rows.data() + std::size_t(b0) * rows.cols(), c_src.data() + std::size_t(b0) * cfg.C(), B, T,
            z.data(), ws);
+    // With label latents the codes move from the source pair's centre to
+    // the target's, as the clip's style is written in z as well as in c.
+    if (m.label_latents)
+      for (int i = 0; i < B; ++i) {
+        const int n = b0 + i;
+        if (target_emotion[n] == emotion[n]) continue;
+        Eigen::Map<Eigen::VectorXf>(z.data() + std::size_t(i) * cfg.Z, cfg.Z) +=
+            label_latent_mean(*m.label_latents, activity[n], target_emotion[n]) -
+            label_latent_mean(*m.label_latents, activity[n], emotion[n]);
+      }
     decode(*m.model, z.data(), c_dst.data() + std::size_t(b0) * cfg.C(), B, T,
            out.data() + std::size_t(b0) * out.cols(), ws);
   }

@@ -97,6 +97,9 @@ struct EvalModel {
   const SaaeModel* model = nullptr;
   NormStats stats;
   std::optional<LatentGaussian> gaussian;
+  // csaae: when present, codes are drawn around the asked label pair's
+  // training codes (core/saae_model.h) instead of from the prior.
+  std::optional<LabelLatents> label_latents;
 };
 
 // Labels for generation drawn from the training windows' label distribution.

@@ -23,6 +23,28 @@ void fill_condition(const ModelConfig& cfg, const int* a, const int* e, int B, s
 
 }  // namespace
 
+WindowCodes encode_windows_of(const SaaeModel& model, const NormStats& stats, const Dataset& ds,
+                              const std::vector<Window>& windows) {
+  const ModelConfig& cfg = model.config;
+  const int N = static_cast<int>(windows.size()), T = cfg.T, D = cfg.D;
+  WindowCodes out;
+  out.z.resize(std::size_t(N) * cfg.Z);
+  out.activity.resize(N);
+  out.emotion.resize(N);
+  const int chunk = 256;
+  std::vector<float> xb, cb;
+  Workspace ws;
+  for (int b0 = 0; b0 < N; b0 += chunk) {
+    const int nb = std::min(chunk, N - b0);
+    xb.resize(std::size_t(nb) * T * D);
+    fill_batch(ds, stats, std::span<const Window>(windows.data() + b0, nb), xb.data(), out.activity.data() + b0,
+               out.emotion.data() + b0);
+    fill_condition(cfg, out.activity.data() + b0, out.emotion.data() + b0, nb, cb);
+    encode(model, xb.data(), cb.empty() ? nullptr : cb.data(), nb, T, out.z.data() + std::size_t(b0) * cfg.Z, ws);
+  }
+  return out;
+}
+
 TrainedModel train_for_experiment(const EvalData& data, const ModelConfig& cfg, const TrainBudget& budget) {
   const Dataset& ds = *data.dataset;
   if (cfg.T != data.T) throw Error("experiment: model T differs from the windows' T");
@@ -72,22 +94,16 @@ TrainedModel train_for_experiment(const EvalData& data, const ModelConfig& cfg, 
         std::to_string(static_cast<int>(sec)) + " s)");
   }
 
-  // Codes of every training window, for the Seq2Seq sampling Gaussian.
-  std::vector<float> codes(std::size_t(N) * cfg.Z);
-  const int chunk = 256;
+  // Codes of every training window, for the Seq2Seq sampling Gaussian and
+  // the csaae's label latents.
+  const WindowCodes codes = encode_windows_of(out.model, out.stats, ds, data.train);
+  out.gaussian = fit_gaussian(codes.z.data(), N, cfg.Z);
+  if (cfg.kind == ModelKind::csaae)
+    out.label_latents =
+        fit_label_latents(codes.z.data(), codes.activity.data(), codes.emotion.data(), N, cfg.A, cfg.E, cfg.Z);
+
   std::vector<float> xb, cb;
   std::vector<int> ab, eb;
-  for (int b0 = 0; b0 < N; b0 += chunk) {
-    const int nb = std::min(chunk, N - b0);
-    xb.resize(std::size_t(nb) * T * D);
-    ab.resize(nb);
-    eb.resize(nb);
-    fill_batch(ds, out.stats, std::span<const Window>(data.train.data() + b0, nb), xb.data(), ab.data(), eb.data());
-    fill_condition(cfg, ab.data(), eb.data(), nb, cb);
-    encode(out.model, xb.data(), cb.empty() ? nullptr : cb.data(), nb, T, codes.data() + std::size_t(b0) * cfg.Z, ws);
-  }
-  out.gaussian = fit_gaussian(codes.data(), N, cfg.Z);
-
   // Validation reconstruction, a check that training did what it should.
   const int nv = std::min<int>(256, static_cast<int>(data.val.size()));
   xb.resize(std::size_t(nv) * T * D);
@@ -105,6 +121,7 @@ EvalModel eval_model(const TrainedModel& t, const std::string& name) {
   m.model = &t.model;
   m.stats = t.stats;
   m.gaussian = t.gaussian;
+  m.label_latents = t.label_latents;
   m.name = name.empty() ? std::string(model_kind_name(t.model.config.kind)) : name;
   return m;
 }

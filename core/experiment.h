@@ -29,11 +29,21 @@ struct TrainedModel {
   SaaeModel model;
   NormStats stats;
   LatentGaussian gaussian;
+  std::optional<LabelLatents> label_latents;  // csaae only
   long steps = 0;
   float last_L_rec = 0;    // mean over the last epoch
   float val_L_rec = 0;     // on the validation windows after training
   double seconds = 0;      // wall time
 };
+
+// The codes of windows (their labels beside them), encoded with the labels
+// for a conditional model.
+struct WindowCodes {
+  std::vector<float> z;               // (N, Z)
+  std::vector<int> activity, emotion;  // (N)
+};
+WindowCodes encode_windows_of(const SaaeModel& model, const NormStats& stats, const Dataset& ds,
+                              const std::vector<Window>& windows);
 
 // Trains a model of configuration cfg (cfg.T must equal data.T) on data.train.
 // Throws saae::Error when there are fewer training windows than cfg.B.

@@ -232,6 +232,17 @@ std::string model_file_bytes(const ModelBundle& b) {
     st.tensors["latent.pca_axes"] = mat_tensor(b.pca->axes);
     st.tensors["latent.pca_var"] = vec_tensor(b.pca->var.data(), b.pca->var.size());
   }
+  if (b.label_latents) {
+    const LabelLatents& l = *b.label_latents;
+    const Eigen::Index P = static_cast<Eigen::Index>(cfg.A) * cfg.E;
+    if (l.A != cfg.A || l.E != cfg.E || l.mean.rows() != P || l.mean.cols() != Z || l.std.size() != Z ||
+        static_cast<Eigen::Index>(l.count.size()) != P)
+      throw Error("model file: the label latents do not match the model's labels and Z");
+    std::vector<float> count(l.count.begin(), l.count.end());
+    st.tensors["latent.label_mean"] = mat_tensor(l.mean);
+    st.tensors["latent.label_std"] = vec_tensor(l.std.data(), cfg.Z);
+    st.tensors["latent.label_count"] = vec_tensor(count.data(), count.size());
+  }
   auto& m = st.metadata;
   m["format"] = "saae-model";
   m["format_version"] = std::to_string(kModelFileVersion);
@@ -337,6 +348,26 @@ ModelBundle parse_model_file(std::string_view bytes, const std::string& name) {
     const FloatTensor* var = take_vec("latent.pca_var", static_cast<std::size_t>(p.axes.rows()), true);
     p.var = Eigen::Map<const Eigen::VectorXf>(var->data.data(), p.axes.rows());
     b.pca = std::move(p);
+  }
+  if (st.tensors.count("latent.label_mean")) {
+    if (cfg.A < 1 || cfg.E < 1)
+      throw Error(name + ": not a usable SAAE model: label latents in a model without both label kinds");
+    const std::size_t P = static_cast<std::size_t>(cfg.A) * cfg.E;
+    LabelLatents l;
+    l.A = cfg.A;
+    l.E = cfg.E;
+    l.mean = take_mat("latent.label_mean", static_cast<long>(P), cfg.Z);
+    const FloatTensor* sd_l = take_vec("latent.label_std", cfg.Z, true);
+    l.std = Eigen::Map<const Eigen::VectorXf>(sd_l->data.data(), cfg.Z);
+    const FloatTensor* count = take_vec("latent.label_count", P, true);
+    for (float c : count->data) {
+      if (!(c >= 0) || c != std::floor(c) || c > 2e9f)
+        throw Error(name + ": not a usable SAAE model: latent.label_count holds a value that is not a count");
+      l.count.push_back(static_cast<int>(c));
+    }
+    if (!l.mean.allFinite() || !l.std.allFinite() || (l.std.array() <= 0).any())
+      throw Error(name + ": not a usable SAAE model: the label latents hold a non-finite or non-positive value");
+    b.label_latents = std::move(l);
   }
   for (const auto& [k, t] : st.tensors)
     if (!used.count(k)) throw Error(name + ": not a usable SAAE model: unknown tensor " + k);

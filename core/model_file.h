@@ -55,6 +55,7 @@ struct ModelBundle {
   std::vector<float> norm_mean, norm_std;  // (D) features are (x - mean) / std
   std::optional<LatentGaussian> gaussian;  // fitted after training (Seq2Seq sampling)
   std::optional<LatentPca> pca;
+  std::optional<LabelLatents> label_latents;  // csaae: where each label pair's training codes lie
   std::vector<std::string> activities, emotions;  // label names, index = label id
   Skeleton skeleton;                               // of the training clips
   float frame_time = 1.0f / 30.0f;

@@ -277,6 +277,91 @@ void sample(const LatentGaussian& g, std::mt19937_64& rng, int B, float* z) {
   }
 }
 
+LabelLatents fit_label_latents(const float* codes, const int* activity, const int* emotion, int N, int A,
+                               int E, int Z) {
+  if (N < 2 || A < 1 || E < 1 || Z < 1)
+    throw Error("fit_label_latents: need at least 2 labelled codes, got " + std::to_string(N));
+  const int P = A * E;
+  Eigen::MatrixXd pair_sum = Eigen::MatrixXd::Zero(P, Z), act_sum = Eigen::MatrixXd::Zero(A, Z),
+                  emo_sum = Eigen::MatrixXd::Zero(E, Z);
+  Eigen::VectorXd all_sum = Eigen::VectorXd::Zero(Z);
+  std::vector<int> pair_n(P, 0), act_n(A, 0), emo_n(E, 0);
+  auto code = [&](int n) {
+    return Eigen::Map<const Eigen::VectorXf>(codes + static_cast<std::size_t>(n) * Z, Z).cast<double>();
+  };
+  for (int n = 0; n < N; ++n) {
+    const int a = activity[n], e = emotion[n];
+    if (a < 0 || a >= A || e < 0 || e >= E)
+      throw Error("fit_label_latents: code " + std::to_string(n) + " has label (" + std::to_string(a) + ", " +
+                  std::to_string(e) + "), outside " + std::to_string(A) + " activities x " + std::to_string(E) +
+                  " emotions");
+    const Eigen::VectorXd z = code(n);
+    pair_sum.row(a * E + e) += z.transpose();
+    act_sum.row(a) += z.transpose();
+    emo_sum.row(e) += z.transpose();
+    all_sum += z;
+    ++pair_n[a * E + e];
+    ++act_n[a];
+    ++emo_n[e];
+  }
+  const Eigen::VectorXd all_mean = all_sum / N;
+  LabelLatents out;
+  out.A = A;
+  out.E = E;
+  out.count = pair_n;
+  out.mean.resize(P, Z);
+  for (int a = 0; a < A; ++a)
+    for (int e = 0; e < E; ++e) {
+      const int p = a * E + e;
+      if (pair_n[p] >= 2) {
+        out.mean.row(p) = (pair_sum.row(p) / pair_n[p]).cast<float>();
+        continue;
+      }
+      // Too few codes of its own: the activity's and the emotion's shifts from
+      // the overall mean, added (a label never seen contributes no shift).
+      Eigen::VectorXd m = all_mean;
+      if (act_n[a] > 0) m += act_sum.row(a).transpose() / act_n[a] - all_mean;
+      if (emo_n[e] > 0) m += emo_sum.row(e).transpose() / emo_n[e] - all_mean;
+      out.mean.row(p) = m.transpose().cast<float>();
+    }
+  // Pooled spread around the pair means, over pairs with at least 2 codes;
+  // the spread around the overall mean if no pair has two.
+  Eigen::VectorXd sq = Eigen::VectorXd::Zero(Z);
+  long dof = 0;
+  for (int n = 0; n < N; ++n) {
+    const int p = activity[n] * E + emotion[n];
+    if (pair_n[p] < 2) continue;
+    sq += (code(n) - out.mean.row(p).transpose().cast<double>()).array().square().matrix();
+    ++dof;
+  }
+  dof -= std::count_if(pair_n.begin(), pair_n.end(), [](int k) { return k >= 2; });
+  if (dof < 1) {
+    sq.setZero();
+    for (int n = 0; n < N; ++n) sq += (code(n) - all_mean).array().square().matrix();
+    dof = N - 1;
+  }
+  out.std = (sq / static_cast<double>(dof)).cwiseSqrt().cwiseMax(1e-4).cast<float>();
+  return out;
+}
+
+Eigen::VectorXf label_latent_mean(const LabelLatents& l, int activity, int emotion) {
+  if (activity < 0 || activity >= l.A || emotion < 0 || emotion >= l.E)
+    throw Error("label_latent_mean: label (activity " + std::to_string(activity) + ", emotion " +
+                std::to_string(emotion) + ") is outside the model's " + std::to_string(l.A) + " activities and " +
+                std::to_string(l.E) + " emotions");
+  return l.mean.row(activity * l.E + emotion).transpose();
+}
+
+void sample_label_latents(const LabelLatents& l, std::mt19937_64& rng, const int* activity, const int* emotion,
+                          int B, float* z) {
+  const int Z = static_cast<int>(l.std.size());
+  for (int b = 0; b < B; ++b) {
+    const Eigen::VectorXf mean = label_latent_mean(l, activity[b], emotion[b]);
+    float* zb = z + static_cast<std::size_t>(b) * Z;
+    for (int i = 0; i < Z; ++i) zb[i] = mean[i] + l.std[i] * static_cast<float>(standard_normal(rng));
+  }
+}
+
 // ---- threads and FLOPs ------------------------------------------------------------
 
 void set_threads(int n) {

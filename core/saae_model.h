@@ -124,6 +124,32 @@ LatentGaussian fit_gaussian(const float* codes, int N, int Z);
 // Draws B codes into z (B,Z).
 void sample(const LatentGaussian&, std::mt19937_64&, int B, float* z);
 
+// Conditional sampling: where the training codes of each (activity, emotion)
+// pair lie. The adversarial prior matches the codes of all labels together
+// to p(z), not those of each label, so the encoder, which sees the labels,
+// still writes them into z: on the demo corpus a pair's codes sit at a
+// distance of 3 to 4.5 from the origin, and a z drawn from N(0, I) carries
+// some other pair's style, which the decoder follows rather than c. Drawing
+// z around the asked pair's codes instead gives clips that show the labels.
+struct LabelLatents {
+  int A = 0, E = 0;
+  Eigen::MatrixXf mean;    // (A*E, Z): row a*E + e
+  Eigen::VectorXf std;     // (Z): spread of the codes around their pair's mean, pooled over pairs
+  std::vector<int> count;  // (A*E): training codes of each pair
+};
+// codes (N,Z) row-major with their labels. A pair with at least 2 codes gets
+// their mean; any other the additive estimate mean(a) + mean(e) - mean(all),
+// from the codes of its activity and of its emotion. Throws saae::Error on
+// fewer than 2 codes or a label outside [0, A) x [0, E).
+LabelLatents fit_label_latents(const float* codes, const int* activity, const int* emotion, int N, int A,
+                               int E, int Z);
+// The mean code of a label pair (row a*E + e); throws saae::Error outside.
+Eigen::VectorXf label_latent_mean(const LabelLatents&, int activity, int emotion);
+// Draws B codes into z (B,Z), code b around the pair (activity[b], emotion[b]):
+// mean + std * N(0, I).
+void sample_label_latents(const LabelLatents&, std::mt19937_64&, const int* activity, const int* emotion,
+                          int B, float* z);
+
 // Threads for the model's OpenMP loops (the calling thread's setting; Eigen's
 // own product threads are switched off once, process-wide). The default is
 // max(1, hardware threads - 1), which leaves one core for the UI.

@@ -1,5 +1,6 @@
 #include "core/synthesis.h"
 
+#include <optional>
 #include <algorithm>
 #include <cctype>
 #include <cmath>
@@ -109,10 +110,13 @@ std::vector<float> latent_path(const ModelBundle& bundle, std::mt19937_64& rng, 
     for (int i = 0; i < Z; ++i) a(i) = normal(rng);
   }
   Eigen::VectorXf mean = Eigen::VectorXf::Zero(Z);
-  float scale = 1.0f;
-  if (cfg.kind != ModelKind::seq2seq && cfg.prior == PriorKind::mixture) {
+  Eigen::VectorXf scale = Eigen::VectorXf::Ones(Z);
+  if (cfg.kind == ModelKind::csaae && bundle.label_latents) {
+    mean = label_latent_mean(*bundle.label_latents, activity, emotion);
+    scale = bundle.label_latents->std;
+  } else if (cfg.kind != ModelKind::seq2seq && cfg.prior == PriorKind::mixture) {
     mean = mixture_mode_mean(cfg, mixture_mode(cfg, activity, emotion));
-    scale = 0.5f;  // the mixture modes' standard deviation (core/saae_model.h)
+    scale.setConstant(0.5f);  // the mixture modes' standard deviation (core/saae_model.h)
   }
   std::vector<float> codes(static_cast<std::size_t>(n) * Z);
   for (int k = 0; k < n; ++k) {
@@ -121,7 +125,7 @@ std::vector<float> latent_path(const ModelBundle& bundle, std::mt19937_64& rng, 
     const Eigen::VectorXf eps = std::cos(phi) * e[j] + std::sin(phi) * e[j + 1];
     Eigen::VectorXf z;
     if (cfg.kind == ModelKind::seq2seq) z = bundle.gaussian->mean + bundle.gaussian->chol * eps;
-    else z = mean + scale * eps;
+    else z = mean + scale.cwiseProduct(eps);
     Eigen::Map<Eigen::VectorXf>(codes.data() + static_cast<std::size_t>(k) * Z, Z) = z;
   }
   return codes;
@@ -203,14 +207,19 @@ FeatureMatrix restyle_frames(const ModelBundle& bundle, const FeatureMatrix& x, 
                 " model with a Gaussian prior has no notion of labels to restyle with; train a "
                 "csaae model or use --prior mixture");
   ClipCodes codes = encode_frames(bundle, x, from_activity, from_emotion);
-  if (mixture && cfg.kind != ModelKind::csaae) {
-    // The codes of a label pair sit around its mode: move them by the
-    // difference of the two modes' means.
-    const Eigen::VectorXf shift = mixture_mode_mean(cfg, mixture_mode(cfg, to_activity, to_emotion)) -
-                                  mixture_mode_mean(cfg, mixture_mode(cfg, from_activity, from_emotion));
+  // The codes of a label pair sit around its centre (its mode, or for a
+  // csaae with label latents the mean of its training codes): move them by
+  // the difference of the two centres.
+  std::optional<Eigen::VectorXf> shift;
+  if (cfg.kind == ModelKind::csaae && bundle.label_latents)
+    shift = label_latent_mean(*bundle.label_latents, to_activity, to_emotion) -
+            label_latent_mean(*bundle.label_latents, from_activity, from_emotion);
+  else if (mixture && cfg.kind != ModelKind::csaae)
+    shift = mixture_mode_mean(cfg, mixture_mode(cfg, to_activity, to_emotion)) -
+            mixture_mode_mean(cfg, mixture_mode(cfg, from_activity, from_emotion));
+  if (shift)
     for (std::size_t k = 0; k < codes.starts.size(); ++k)
-      Eigen::Map<Eigen::VectorXf>(codes.z.data() + k * cfg.Z, cfg.Z) += shift;
-  }
+      Eigen::Map<Eigen::VectorXf>(codes.z.data() + k * cfg.Z, cfg.Z) += *shift;
   const int n = static_cast<int>(codes.starts.size());
   const std::vector<float> c = conditions(cfg, to_activity, to_emotion, n);
   std::vector<float> y(static_cast<std::size_t>(n) * cfg.T * cfg.D);

@@ -39,7 +39,8 @@ int stitch_overlap(int T);
 FeatureMatrix stitch_windows(const float* y, const std::vector<int>& starts, int T, int D, int frames);
 
 // n latent codes (n, Z) that move smoothly, drawn for the labels: from the
-// fitted Gaussian for Seq2Seq, from the label pair's mode for the mixture
+// fitted Gaussian for Seq2Seq, around the label pair's training codes for a
+// csaae with label latents, from the label pair's mode for the mixture
 // prior, from N(0, I) otherwise. Throws saae::Error for a Seq2Seq model
 // without its Gaussian.
 std::vector<float> latent_path(const ModelBundle& bundle, std::mt19937_64& rng, int activity,
@@ -69,7 +70,8 @@ FeatureMatrix clip_features(const ModelBundle& bundle, const Motion& motion, con
                             bool need_window);
 
 // Restyle: encode with the source labels, move the codes (decoder labels for
-// csaae; from the source to the target mode for a mixture prior), decode
+// csaae, and from the source pair's centre to the target's where it has
+// label latents; from the source to the target mode for a mixture prior), decode
 // and stitch. Throws saae::Error for models that have no notion of labels
 // (unconditional with a Gaussian prior, Seq2Seq).
 FeatureMatrix restyle_frames(const ModelBundle& bundle, const FeatureMatrix& normalised,

@@ -387,11 +387,14 @@ void Trainer::run() {
       publish(r, TrainerState::running, msg);
     }
 
-    // The finished bundle: weights, codes' Gaussian (Seq2Seq) and PCA.
+    // The finished bundle: weights, codes' Gaussian (Seq2Seq) or label latents (csaae), and PCA.
     ModelBundle b = options_.file_template;
     b.model = r.model;
     const std::vector<float> codes = encode_windows(r.model, train_);
     if (cfg.kind == ModelKind::seq2seq) b.gaussian = fit_gaussian(codes.data(), N, cfg.Z);
+    if (cfg.kind == ModelKind::csaae && N >= 2)
+      b.label_latents = fit_label_latents(codes.data(), train_.activity.data(), train_.emotion.data(), N, cfg.A,
+                                          cfg.E, cfg.Z);
     b.pca = fit_latent_pca(codes.data(), N, cfg.Z);
     const EpochRecord last_epoch = r.history.epochs.empty() ? EpochRecord{} : r.history.epochs.back();
     const StepRecord last_step = r.history.steps.empty() ? StepRecord{} : r.history.steps.back();

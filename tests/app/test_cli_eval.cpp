@@ -12,6 +12,7 @@
 
 #include "app/commands.h"
 #include "core/atomic_file.h"
+#include "core/model_file.h"
 #include "app/run_command.h"
 #include "test_paths.h"
 
@@ -44,9 +45,13 @@ TEST_CASE("saae eval prints a models list with the Parzen figures and reuses its
   INFO(r.err);
   REQUIRE(r.code == 0);
   const auto j = nlohmann::json::parse(r.out);
-  REQUIRE(j.at("models").size() == 2);
+  // The csaae twice (--latent both): z near its label pairs' codes, z ~ prior.
+  REQUIRE(j.at("models").size() == 3);
   CHECK(j["models"][0]["model"] == "seq2seq");
   CHECK(j["models"][1]["model"] == "csaae");
+  CHECK(j["models"][2]["model"] == "csaae");
+  CHECK(j["models"][2]["name"] == "csaae, z ~ prior");
+  CHECK(j["models"][1]["parzen_ll"].get<double>() != j["models"][2]["parzen_ll"].get<double>());
   for (const auto& m : j["models"]) {
     CHECK(std::isfinite(m.at("parzen_ll").get<double>()));
     CHECK(m.at("parzen_se").get<double>() > 0);
@@ -64,6 +69,31 @@ TEST_CASE("saae eval prints a models list with the Parzen figures and reuses its
   CHECK(again.err.find("evaluator: reusing") != std::string::npos);
   const auto j2 = nlohmann::json::parse(again.out);
   CHECK(j2["models"][0]["parzen_ll"].get<double>() == Approx(j["models"][0]["parzen_ll"].get<double>()));
+
+  // --latent picks one of the two; 'label' gives the first csaae row's figures.
+  std::vector<std::string> label_args = args;
+  label_args.insert(label_args.end(), {"--latent", "label"});
+  const Run one = run(saae::app::cmd_eval, label_args, dir);
+  REQUIRE(one.code == 0);
+  const auto j3 = nlohmann::json::parse(one.out);
+  REQUIRE(j3.at("models").size() == 2);
+  CHECK(j3["models"][1]["parzen_ll"].get<double>() == Approx(j["models"][1]["parzen_ll"].get<double>()));
+
+  // A csaae file without label latents (an earlier version's) gets them
+  // fitted to the training windows' codes, the same ones training fitted.
+  saae::ModelBundle bare = saae::load_model_file(cs);
+  REQUIRE(bare.label_latents);
+  bare.label_latents.reset();
+  const std::string bare_path = (dir / "bare.safetensors").string();
+  saae::save_model_file(bare_path, bare);
+  REQUIRE_FALSE(saae::load_model_file(bare_path).label_latents);
+  std::vector<std::string> bare_args = label_args;
+  bare_args[2] = bare_path;
+  const Run fitted = run(saae::app::cmd_eval, bare_args, dir);
+  REQUIRE(fitted.code == 0);
+  CHECK(fitted.err.find("fitting its label latents") != std::string::npos);
+  const auto j4 = nlohmann::json::parse(fitted.out);
+  CHECK(j4["models"][1]["parzen_ll"].get<double>() == Approx(j["models"][1]["parzen_ll"].get<double>()));
 }
 
 TEST_CASE("saae eval: usage errors and files that are not models", "[cli][eval]") {

@@ -51,19 +51,26 @@ TEST_CASE("saae experiment paper writes the report and the JSON on the demo corp
   CHECK(report.find("| Seq2Seq |") != std::string::npos);
   CHECK(report.find("| SAAE |") != std::string::npos);
   const auto j = nlohmann::json::parse(slurp(dir / "out" / "eval.json"));
-  REQUIRE(j.at("models").size() == 3);
+  // The conditional SAAE twice: z near its label pairs' codes, and z ~ prior.
+  REQUIRE(j.at("models").size() == 4);
   CHECK(j["models"][0]["model"] == "seq2seq");
   CHECK(j["models"][1]["model"] == "saae");
   CHECK(j["models"][2]["model"] == "csaae");
+  CHECK(j["models"][3]["model"] == "csaae");
   CHECK(j["models"][2].contains("emotion_acc"));
+  CHECK(j["models"][3].contains("emotion_acc"));
+  CHECK(j["models"][2]["parzen_ll"].get<double>() != j["models"][3]["parzen_ll"].get<double>());
+  CHECK(report.find("| conditional SAAE, z ~ prior |") != std::string::npos);
   CHECK(j["models"][1]["fid"]["n"] == 2);
   CHECK(std::filesystem::exists(dir / "out" / "evaluator.safetensors"));
   CHECK(report.find("reconstruction MSE") != std::string::npos);
-  // The three trained models are kept and load.
+  // The three trained models are kept and load; the csaae with its label latents.
   for (const char* kind : {"seq2seq", "saae", "csaae"}) {
     const auto path = dir / "out" / (std::string(kind) + ".safetensors");
     REQUIRE(std::filesystem::exists(path));
-    CHECK(saae::model_kind_name(saae::load_model_file(path.string()).model.config.kind) == std::string(kind));
+    const saae::ModelBundle b = saae::load_model_file(path.string());
+    CHECK(saae::model_kind_name(b.model.config.kind) == std::string(kind));
+    CHECK(b.label_latents.has_value() == (std::string(kind) == "csaae"));
   }
   CHECK((report.find("of the evaluator's real accuracy for activity") != std::string::npos ||
          report.find("not measurable for activity") != std::string::npos));

@@ -231,3 +231,43 @@ TEST_CASE("model file with a damaged skeleton hierarchy is refused naming the fi
   legacy.metadata["skeleton"] = skeleton_to_json(two_joints());
   CHECK(parse_model_file(safetensors_to_bytes(legacy), "m.safetensors").skeleton.joints[1].name == "Spine");
 }
+
+TEST_CASE("model file keeps a csaae's label latents and refuses damaged ones", "[model_file][label_latents]") {
+  ModelBundle b = tiny_bundle(ModelKind::csaae);
+  const int Z = b.model.config.Z, P = 3 * 2;
+  LabelLatents l;
+  l.A = 3;
+  l.E = 2;
+  l.mean = Eigen::MatrixXf::Zero(P, Z);
+  for (int p = 0; p < P; ++p) l.mean(p, p % Z) = 1.0f + p;  // a different row per pair
+  l.std = Eigen::VectorXf::LinSpaced(Z, 0.5f, 1.5f);
+  l.count = {4, 0, 7, 1, 2, 9};
+  b.label_latents = l;
+  const ModelBundle back = parse_model_file(model_file_bytes(b), "m.safetensors");
+  REQUIRE(back.label_latents);
+  CHECK(back.label_latents->A == 3);
+  CHECK(back.label_latents->E == 2);
+  CHECK(back.label_latents->mean == l.mean);
+  CHECK(back.label_latents->std == l.std);
+  CHECK(back.label_latents->count == l.count);
+  CHECK(label_latent_mean(*back.label_latents, 2, 1)(5 % Z) == 6.0f);
+
+  // A model without them still loads (files of earlier versions).
+  b.label_latents.reset();
+  CHECK_FALSE(parse_model_file(model_file_bytes(b), "m.safetensors").label_latents);
+
+  // Latents for other labels are refused when saving.
+  LabelLatents wrong = l;
+  wrong.mean = Eigen::MatrixXf::Zero(P + 1, Z);
+  b.label_latents = wrong;
+  CHECK_THROWS_WITH(model_file_bytes(b), Catch::Contains("label latents do not match"));
+
+  // A spread of zero or a count that is not one is refused on loading.
+  b.label_latents = l;
+  SafetensorsData st = parse_safetensors(model_file_bytes(b), "m.safetensors");
+  st.tensors["latent.label_std"].data[0] = 0.0f;
+  CHECK_THAT(load_error(safetensors_to_bytes(st)), Catch::Contains("latent") && Catch::Contains("non-positive"));
+  st.tensors["latent.label_std"].data[0] = 1.0f;
+  st.tensors["latent.label_count"].data[1] = 2.5f;
+  CHECK_THAT(load_error(safetensors_to_bytes(st)), Catch::Contains("latent.label_count"));
+}

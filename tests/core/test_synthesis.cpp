@@ -73,3 +73,27 @@ TEST_CASE("the latent path samples the model's own distribution", "[synthesis]")
   }
   CHECK(near < 0.6 * far);
 }
+
+TEST_CASE("a csaae with label latents draws its latent path around the asked pair", "[synthesis][label_latents]") {
+  ModelBundle b;
+  b.model.config = model_preset("tiny", ModelKind::csaae, 12, 2, 3);
+  const int Z = b.model.config.Z;
+  std::mt19937_64 rng(2);
+  // Without label latents: the prior, centred on the origin.
+  const std::vector<float> prior = latent_path(b, rng, 1, 2, 400);
+  Eigen::VectorXf prior_mean = Eigen::VectorXf::Zero(Z);
+  for (int k = 0; k < 400; ++k) prior_mean += Eigen::Map<const Eigen::VectorXf>(prior.data() + k * Z, Z) / 400;
+  CHECK(prior_mean.norm() < 0.5f);
+  LabelLatents l;
+  l.A = 2;
+  l.E = 3;
+  l.mean = Eigen::MatrixXf::Zero(6, Z);
+  for (int p = 0; p < 6; ++p) l.mean.row(p).setConstant(static_cast<float>(p));
+  l.std = Eigen::VectorXf::Constant(Z, 0.01f);
+  l.count.assign(6, 5);
+  b.label_latents = l;
+  // Pair (1, 2) is row 1*3 + 2 = 5: every code within a few spreads of 5.
+  const std::vector<float> codes = latent_path(b, rng, 1, 2, 7);
+  for (float v : codes) CHECK(std::abs(v - 5.0f) < 0.06f);
+  CHECK_THROWS_AS(latent_path(b, rng, 2, 0, 1), Error);  // activity outside the model's
+}

@@ -189,3 +189,40 @@ TEST_CASE("priors: mixture modes and the fitted latent Gaussian", "[model][prior
   CHECK_THROWS_AS(model_preset("huge", ModelKind::saae, 6, 1, 1), Error);
   CHECK_THROWS_AS(parse_model_kind("vae"), Error);
 }
+
+TEST_CASE("label latents: pair means, the additive estimate for a pair without codes, pooled spread",
+          "[training][label_latents]") {
+  // A = 2 activities, E = 2 emotions, Z = 2. Pair (0,0): codes (1,0), (3,0);
+  // pair (0,1): (0,2), (0,4); pair (1,0): (10,0), (10,2); pair (1,1): none.
+  const std::vector<float> codes{1, 0, 3, 0, 0, 2, 0, 4, 10, 0, 10, 2};
+  const std::vector<int> act{0, 0, 0, 0, 1, 1}, emo{0, 0, 1, 1, 0, 0};
+  const LabelLatents l = fit_label_latents(codes.data(), act.data(), emo.data(), 6, 2, 2, 2);
+  REQUIRE(l.mean.rows() == 4);
+  CHECK(l.count == std::vector<int>{2, 2, 2, 0});
+  CHECK(label_latent_mean(l, 0, 0).isApprox(Eigen::Vector2f(2, 0)));
+  CHECK(label_latent_mean(l, 0, 1).isApprox(Eigen::Vector2f(0, 3)));
+  CHECK(label_latent_mean(l, 1, 0).isApprox(Eigen::Vector2f(10, 1)));
+  // (1,1): mean(activity 1) + mean(emotion 1) - mean(all)
+  //      = (10, 1) + (0, 3) - (4, 4/3) = (6, 8/3).
+  CHECK(label_latent_mean(l, 1, 1).isApprox(Eigen::Vector2f(6, 8.0f / 3)));
+  // Squared deviations from the pair means: x: 1+1+0+0+0+0 = 2,
+  // y: 0+0+1+1+1+1 = 4, over 6 codes - 3 pairs = 3 degrees of freedom.
+  CHECK(l.std(0) == Approx(std::sqrt(2.0f / 3)));
+  CHECK(l.std(1) == Approx(std::sqrt(4.0f / 3)));
+  CHECK_THROWS_AS(label_latent_mean(l, 2, 0), Error);
+  const std::vector<int> bad{0, 0, 0, 0, 1, 2};
+  CHECK_THROWS_AS(fit_label_latents(codes.data(), act.data(), bad.data(), 6, 2, 2, 2), Error);
+  CHECK_THROWS_AS(fit_label_latents(codes.data(), act.data(), emo.data(), 1, 2, 2, 2), Error);
+
+  // Samples around a pair have its mean and the pooled spread.
+  std::mt19937_64 rng(5);
+  const int N = 20000;
+  std::vector<int> sa(N, 1), se(N, 1);
+  std::vector<float> z(std::size_t(N) * 2);
+  sample_label_latents(l, rng, sa.data(), se.data(), N, z.data());
+  const LatentGaussian g = fit_gaussian(z.data(), N, 2);
+  CHECK((g.mean - Eigen::Vector2f(6, 8.0f / 3)).norm() < 0.05f);
+  const Eigen::Matrix2f cov = g.chol * g.chol.transpose();
+  CHECK(cov(0, 0) == Approx(2.0f / 3).epsilon(0.05));
+  CHECK(cov(1, 1) == Approx(4.0f / 3).epsilon(0.05));
+}
