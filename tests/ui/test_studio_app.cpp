@@ -31,7 +31,7 @@ app::StudioOptions headless(const std::string& name) {
 
 // A small conditional model on the demo corpus, random weights: enough for
 // decoding to depend on z and on the labels.
-std::string write_model(const std::string& dir, std::uint64_t seed) {
+std::string write_model(const std::string& dir, std::uint64_t seed, bool label_latents = false) {
   const Dataset d = load_dataset_or_demo("demo");
   const Split split = split_by_clip(d, 1);
   const NormStats norm = compute_norm_stats(d, split.train);
@@ -39,7 +39,18 @@ std::string write_model(const std::string& dir, std::uint64_t seed) {
   ModelConfig cfg = model_preset("tiny", ModelKind::csaae, d.dim(), static_cast<int>(d.activities.size()),
                                  static_cast<int>(d.emotions.size()));
   b.model = make_model(cfg, seed);
-  const std::string path = dir + "/model-" + std::to_string(seed) + ".safetensors";
+  if (label_latents) {
+    // Pair p = a * E + e is centred on (p, p, ..., p), with a small spread.
+    LabelLatents l;
+    l.A = cfg.A;
+    l.E = cfg.E;
+    l.mean.resize(cfg.A * cfg.E, cfg.Z);
+    for (int p = 0; p < cfg.A * cfg.E; ++p) l.mean.row(p).setConstant(static_cast<float>(p));
+    l.std = Eigen::VectorXf::Constant(cfg.Z, 0.01f);
+    l.count.assign(static_cast<std::size_t>(cfg.A * cfg.E), 3);
+    b.label_latents = l;
+  }
+  const std::string path = dir + "/model-" + std::to_string(seed) + (label_latents ? "-ll" : "") + ".safetensors";
   save_model_file(path, b);
   return path;
 }
@@ -254,4 +265,37 @@ TEST_CASE("a headless run writes its statistics and a screenshot of the panels",
   const std::string png = read_file(o.screenshot);
   REQUIRE(png.size() > 1000);
   CHECK(png.substr(1, 3) == "PNG");
+}
+
+TEST_CASE("with label latents the code follows its labels' centre", "[ui][app][label_latents]") {
+  auto o = headless("app-label-latents");
+  o.model = write_model(o.config_dir, 4, true);
+  app::App app(o);
+  REQUIRE(app.bundle);
+  REQUIRE(app.bundle->label_latents);
+  const int E = 6;
+  auto all_near = [](const std::vector<float>& z, float v, float tol) {
+    for (float x : z)
+      if (std::abs(x - v) > tol) return false;
+    return !z.empty();
+  };
+  app.apply(ui::cmd::SetLabels{1, 2, 2, 0});  // pair 1 * E + 2 = 8
+  app.apply(ui::cmd::ResetZ{});
+  CHECK(all_near(app.view.gen.z, 8.0f, 1e-5f));
+  // An offset from the centre is kept when the labels change.
+  std::vector<float> z = app.view.gen.z;
+  z[0] += 0.5f;
+  app.apply(ui::cmd::SetZ{z});
+  app.apply(ui::cmd::SetLabels{1, 4, 4, 0});  // pair 1 * E + 4 = 10
+  CHECK(app.view.gen.z[0] == Approx(10.5f));
+  CHECK(app.view.gen.z[1] == Approx(10.0f));
+  // Half of emotion 4, half of 5: between the two centres.
+  app.apply(ui::cmd::ResetZ{});
+  app.apply(ui::cmd::SetLabels{1, 4, 5, 0.5f});
+  CHECK(all_near(app.view.gen.z, 10.5f, 1e-4f));
+  // Randomise draws within a few spreads of the centre.
+  app.apply(ui::cmd::SetLabels{2, 0, 0, 0});
+  app.apply(ui::cmd::Randomise{5});
+  CHECK(all_near(app.view.gen.z, 2.0f * E, 0.06f));
+  CHECK_FALSE(all_near(app.view.gen.z, 2.0f * E, 1e-6f));
 }
