@@ -18,53 +18,20 @@
 #include "core/atomic_file.h"
 #include "core/error.h"
 #include "core/model_file.h"
+#include "child_process.h"
 #include "test_paths.h"
 
 namespace {
 
 namespace fs = std::filesystem;
 
-fs::path saae_exe() { return fs::path(SAAE_BINARY_DIR) / "saae"; }
+using saae::test::saae_exe;
+using saae::test::wait_exit;
+using saae::test::wait_for_text;
 
-// Starts `saae ARGS...` with stdout and stderr sent to `log`; returns its pid.
+// Starts `saae ARGS...` with stdout and stderr sent to `log`.
 pid_t spawn(const std::vector<std::string>& args, const fs::path& log) {
-  const pid_t pid = ::fork();
-  REQUIRE(pid >= 0);
-  if (pid == 0) {
-    const std::string exe = saae_exe().string();
-    std::vector<char*> argv{const_cast<char*>(exe.c_str())};
-    for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-    argv.push_back(nullptr);
-    FILE* f = std::fopen(log.c_str(), "w");
-    if (f) {
-      ::dup2(::fileno(f), 1);
-      ::dup2(::fileno(f), 2);
-    }
-    ::execv(exe.c_str(), argv.data());
-    ::_exit(127);
-  }
-  return pid;
-}
-
-// Waits for the child; its exit code, or 128 + signal.
-int wait_for(pid_t pid) {
-  int status = 0;
-  while (::waitpid(pid, &status, 0) < 0) {
-  }
-  return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-}
-
-// Waits until `log` holds `text` (true) or the child ended or 120 s passed (false).
-bool wait_for_log(pid_t pid, const fs::path& log, const std::string& text) {
-  const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(120);
-  while (std::chrono::steady_clock::now() < until) {
-    std::error_code ec;
-    if (fs::exists(log, ec) && saae::read_file(log.string()).find(text) != std::string::npos) return true;
-    int status = 0;
-    if (::waitpid(pid, &status, WNOHANG) == pid) return false;
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
-  }
-  return false;
+  return saae::test::spawn_saae(args, log.string(), log.string());
 }
 
 std::vector<std::string> train_args(const std::string& model, int epochs, int seed = 1) {
@@ -80,7 +47,7 @@ TEST_CASE("saae train killed with SIGKILL at random moments always leaves a mode
   const auto dir = saae::test::scratch_dir("kill_during_save");
   const std::string model = (dir / "model.safetensors").string();
   // One complete run first, so that every kill has a previous file to spoil.
-  REQUIRE(wait_for(spawn(train_args(model, 1), dir / "first.log")) == 0);
+  REQUIRE(wait_exit(spawn(train_args(model, 1), dir / "first.log")) == 0);
   REQUIRE_NOTHROW(saae::load_model_file(model));
 
   std::mt19937 rng(20261214);
@@ -95,10 +62,10 @@ TEST_CASE("saae train killed with SIGKILL at random moments always leaves a mode
     // A log of its own, so that no earlier run's lines are mistaken for its.
     const fs::path log = dir / ("killed-" + std::to_string(kill) + ".log");
     const pid_t pid = spawn(train_args(model, 1000, 100 + kill), log);
-    REQUIRE(wait_for_log(pid, log, "epoch 2/"));
+    REQUIRE(wait_for_text(pid, log.string(), "epoch 2/"));
     std::this_thread::sleep_for(std::chrono::milliseconds(delay_ms(rng)));
     ::kill(pid, SIGKILL);
-    REQUIRE(wait_for(pid) == 128 + SIGKILL);
+    REQUIRE(wait_exit(pid) == 128 + SIGKILL);
     INFO("kill " << kill);
     REQUIRE(fs::exists(model));
     CHECK_NOTHROW(saae::load_model_file(model));
@@ -110,7 +77,7 @@ TEST_CASE("saae train killed with SIGKILL at random moments always leaves a mode
   // each kill spoiled a file that a save of that run had written.
   CHECK(replaced == 20);
   // The next complete run removes whatever temporary files the killed ones left.
-  REQUIRE(wait_for(spawn(train_args(model, 1), dir / "last.log")) == 0);
+  REQUIRE(wait_exit(spawn(train_args(model, 1), dir / "last.log")) == 0);
   for (const auto& e : fs::directory_iterator(dir))
     CHECK(e.path().filename().string().find(".tmp.") == std::string::npos);
 }
@@ -155,7 +122,7 @@ TEST_CASE("every command that takes a model refuses an empty or random file with
     for (const auto& args : commands) {
       INFO(args[0] << " " << bad);
       const fs::path log = dir / "cmd.log";
-      CHECK(wait_for(spawn(args, log)) == 1);
+      CHECK(wait_exit(spawn(args, log)) == 1);
       CHECK_THAT(saae::read_file(log.string()), Catch::Contains(bad));
     }
   }

@@ -16,60 +16,20 @@
 
 #include "core/atomic_file.h"
 #include "core/model_file.h"
+#include "child_process.h"
 #include "test_paths.h"
-
-extern char** environ;
 
 namespace {
 
 namespace fs = std::filesystem;
+using saae::test::wait_exit;
+using saae::test::wait_for_text;
 
-// Starts `saae train` on the demo corpus with stderr sent to `err` (not a
-// terminal, so it prints one line per epoch).
+// Starts `saae train` on the demo corpus with stderr sent to `err`.
 pid_t spawn_train(const std::string& model, const std::string& err) {
-  const std::string exe = (fs::path(SAAE_BINARY_DIR) / "saae").string();
-  std::vector<std::string> args = {exe,      "train",   "--data",    "demo", "--model", "saae",
-                                   "--config", "tiny",  "--epochs",  "500",  "--threads", "1",
-                                   "--seed",   "3",     "--out",     model};
-  std::vector<char*> argv;
-  for (auto& a : args) argv.push_back(a.data());
-  argv.push_back(nullptr);
-  posix_spawn_file_actions_t fa;
-  posix_spawn_file_actions_init(&fa);
-  posix_spawn_file_actions_addopen(&fa, 2, err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  posix_spawn_file_actions_addopen(&fa, 1, "/dev/null", O_WRONLY, 0);
-  pid_t pid = -1;
-  const int rc = posix_spawn(&pid, exe.c_str(), &fa, nullptr, argv.data(), environ);
-  posix_spawn_file_actions_destroy(&fa);
-  REQUIRE(rc == 0);
-  return pid;
-}
-
-// Waits until the child's stderr holds `text`; false if it ended or 60 s passed.
-bool wait_for_text(pid_t pid, const std::string& err, const std::string& text) {
-  const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(60);
-  while (std::chrono::steady_clock::now() < until) {
-    if (fs::exists(err) && saae::read_file(err).find(text) != std::string::npos) return true;
-    int status = 0;
-    if (waitpid(pid, &status, WNOHANG) == pid) return false;
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
-  }
-  return false;
-}
-
-// The child's exit code (or 128 + signal); kills it after 60 s and fails.
-int wait_exit(pid_t pid) {
-  const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(60);
-  int status = 0;
-  while (waitpid(pid, &status, WNOHANG) != pid) {
-    if (std::chrono::steady_clock::now() > until) {
-      kill(pid, SIGKILL);
-      waitpid(pid, &status, 0);
-      FAIL("saae train did not exit after the signal");
-    }
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
-  }
-  return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  return saae::test::spawn_saae({"train", "--data", "demo", "--model", "saae", "--config", "tiny", "--epochs", "500",
+                                 "--threads", "1", "--seed", "3", "--out", model},
+                                "/dev/null", err);
 }
 
 }  // namespace
@@ -78,12 +38,12 @@ TEST_CASE("saae train stops on SIGINT after the first epoch and saves a loadable
   const auto dir = saae::test::scratch_dir("train_sigint");
   const std::string model = (dir / "m.safetensors").string(), err = (dir / "stderr.txt").string();
   const pid_t pid = spawn_train(model, err);
-  const bool progressed = wait_for_text(pid, err, "epoch 1/500");
+  const bool progressed = wait_for_text(pid, err, "epoch 1/500", 60);
   if (!progressed) kill(pid, SIGKILL);
   INFO(saae::read_file(err));
   REQUIRE(progressed);
   REQUIRE(kill(pid, SIGINT) == 0);
-  const int code = wait_exit(pid);
+  const int code = wait_exit(pid, 60);
   const std::string log = saae::read_file(err);
   INFO(log);
   CHECK(code == 0);
@@ -104,14 +64,14 @@ TEST_CASE("saae train quits at once on a second signal, leaving the previous mod
   const std::string previous = "a previous model file";
   saae::write_file_atomic(model, previous);
   const pid_t pid = spawn_train(model, err);
-  const bool progressed = wait_for_text(pid, err, "epoch 1/500");
+  const bool progressed = wait_for_text(pid, err, "epoch 1/500", 60);
   if (!progressed) kill(pid, SIGKILL);
   REQUIRE(progressed);
   // Both signals before the wait loop can act on the first one; two kinds,
   // since a second SIGINT pending beside the first would be merged into it.
   REQUIRE(kill(pid, SIGINT) == 0);
   REQUIRE(kill(pid, SIGTERM) == 0);
-  const int code = wait_exit(pid);
+  const int code = wait_exit(pid, 60);
   INFO(saae::read_file(err));
   CHECK(code == 130);
   CHECK(saae::read_file(model) == previous);

@@ -18,6 +18,7 @@
 #include "core/model_file.h"
 #include "core/trainer.h"
 #include "test_paths.h"
+#include "trainer_fixtures.h"
 
 namespace {
 
@@ -35,18 +36,6 @@ struct TinyDisk {
   }
 };
 
-saae::WindowSet windows(int N, int T, int D) {
-  saae::WindowSet w;
-  w.T = T;
-  w.D = D;
-  for (int i = 0; i < N; ++i) {
-    w.add_window(static_cast<std::int64_t>(i) * T, i % 3, i % 2);
-    for (int t = 0; t < T; ++t)
-      for (int d = 0; d < D; ++d) w.frames.push_back(std::sin(0.2f * (i % 3 + 1) * t + 0.5f * d + 0.1f * i));
-  }
-  return w;
-}
-
 }  // namespace
 
 TEST_CASE("trainer saves on a full disk fail cleanly and leave the previous model intact", "[trainer][faults]") {
@@ -60,15 +49,9 @@ TEST_CASE("trainer saves on a full disk fail cleanly and leave the previous mode
   if (!disk.mounted) SAAE_SKIP("cannot mount a tmpfs here (needs root): " << std::strerror(errno));
 
   const saae::ModelConfig cfg = saae::model_preset("tiny", saae::ModelKind::csaae, 12, 3, 2);
-  const saae::WindowSet train = windows(24, cfg.T, 12), val = windows(6, cfg.T, 12);
-  saae::TrainerOptions o;
-  o.epochs = 1;
-  o.seed = 3;
-  o.threads = 1;
-  o.file_template.norm_mean.assign(12, 0.0f);
-  o.file_template.norm_std.assign(12, 1.0f);
-  o.file_template.activities = {"a0", "a1", "a2"};
-  o.file_template.emotions = {"e0", "e1"};
+  const saae::WindowSet train = saae::test::synthetic_windows(24, cfg.T, 12, 3, 2, 0),
+                        val = saae::test::synthetic_windows(6, cfg.T, 12, 3, 2, 1);
+  saae::TrainerOptions o = saae::test::tiny_options(1);
   o.save_path = (mnt / "model.safetensors").string();
   {
     saae::Trainer first(saae::make_model(cfg, 5), train, val, o);

@@ -17,51 +17,17 @@
 #include "core/model_file.h"
 #include "core/trainer.h"
 #include "test_paths.h"
+#include "trainer_fixtures.h"
 
 using namespace saae;
 using namespace std::chrono_literals;
 
 namespace {
 
-// N windows of smooth sinusoids whose frequency depends on the labels, so the
-// autoencoder has something learnable.
-WindowSet synthetic_windows(int N, int T, int D, int A, int E, int seed) {
-  WindowSet w;
-  w.T = T;
-  w.D = D;
-  for (int i = 0; i < N; ++i) {
-    const int a = (i + seed) % A, e = (i / A + seed) % E;
-    w.add_window(static_cast<std::int64_t>(i) * T, a, e);
-    for (int t = 0; t < T; ++t)
-      for (int d = 0; d < D; ++d)
-        w.frames.push_back(std::sin(0.2f * (a + 1) * t + 0.5f * d + 0.3f * e + 0.1f * i));
-  }
-  return w;
-}
-
-struct Setup {
-  SaaeModel model;
-  WindowSet train, val;
-};
-
-Setup tiny_setup(ModelKind kind, int N = 40) {
-  const ModelConfig cfg = model_preset("tiny", kind, 12, 3, 2);
-  return {make_model(cfg, 5), synthetic_windows(N, cfg.T, 12, 3, 2, 0),
-          synthetic_windows(12, cfg.T, 12, 3, 2, 1)};
-}
-
-TrainerOptions tiny_options(int epochs) {
-  TrainerOptions o;
-  o.epochs = epochs;
-  o.seed = 3;
-  o.threads = 1;
-  o.snapshot_every = 2;
-  o.file_template.norm_mean.assign(12, 0.0f);
-  o.file_template.norm_std.assign(12, 1.0f);
-  o.file_template.activities = {"a0", "a1", "a2"};
-  o.file_template.emotions = {"e0", "e1"};
-  return o;
-}
+using test::synthetic_windows;
+using test::tiny_options;
+using test::tiny_setup;
+using Setup = test::TinySetup;
 
 template <class F>
 bool wait_until(F done, std::chrono::milliseconds limit = 20s) {
