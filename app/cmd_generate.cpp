@@ -43,7 +43,7 @@ int cmd_generate(int argc, char** argv) {
   CLI::App cli{"Generate a BVH clip from a trained model. Clips longer than the model's window "
                "are stitched from overlapping windows with cross-fades."};
   cli.name("saae generate");
-  std::string model_path, activity, emotion, z_text, out;
+  std::string model_path, activity, emotion, z_text, out, latent = "label";
   std::uint64_t seed = 1;
   int frames = 0;
   cli.add_option("MODEL", model_path, "Model file (.safetensors)")->required();
@@ -53,10 +53,12 @@ int cmd_generate(int argc, char** argv) {
   cli.add_option("--z", z_text, "A latent code v1,v2,...,vZ used for every window")->excludes(seed_opt);
   cli.add_option("--frames", frames, "Frames to generate (default: the model's window)")
       ->check(CLI::PositiveNumber);
+  cli.add_option("--latent", latent, kLatentHelp)->check(CLI::IsMember({"label", "prior"}));
   cli.add_option("-o,--out", out, "BVH file to write")->required();
   if (const int rc = parse_or_exit(cli, argc, argv); rc >= 0) return rc;
-  const auto bundle = load_model_or_report("generate", model_path);
+  auto bundle = load_model_or_report("generate", model_path);
   if (!bundle) return 1;
+  apply_latent_choice(*bundle, latent);
   try {
     const std::vector<float> code = z_text.empty() ? std::vector<float>{}
                                                    : parse_code(z_text, bundle->model.config.Z);

@@ -62,7 +62,7 @@ CameraArg parse_camera(const std::string& s) {
 
 // What a model input generates (the options of `saae generate`).
 struct GenerateArgs {
-  std::string activity, emotion;
+  std::string activity, emotion, latent = "label";
   std::uint64_t seed = 1;
   int frames = 0;  // 0: the model's window
 };
@@ -130,7 +130,8 @@ std::vector<Motion> load_inputs(const std::vector<std::string>& paths, const std
   if (!data.empty()) load_dataset_clips(data, clips, motions);
   for (const std::string& p : paths) {
     if (is_model_file(p)) {
-      const ModelBundle bundle = load_model_file(p);
+      ModelBundle bundle = load_model_file(p);
+      apply_latent_choice(bundle, gen.latent);
       motions.push_back(generate_clip(who, bundle, p, gen.activity, gen.emotion, gen.seed, gen.frames));
       continue;
     }
@@ -181,6 +182,8 @@ int cmd_render(int argc, char** argv) {
   cli.add_option("--activity", gen.activity, "Model inputs: activity label (conditional models)");
   cli.add_option("--emotion", gen.emotion, "Model inputs: emotion / style label (conditional models)");
   cli.add_option("--seed", gen.seed, "Model inputs: seed of the latent path (default 1)");
+  cli.add_option("--latent", gen.latent, std::string("Model inputs: ") + kLatentHelp)
+      ->check(CLI::IsMember({"label", "prior"}));
   cli.add_option("--frames", gen.frames, "Model inputs: frames to generate (default: the model's window)")
       ->check(CLI::PositiveNumber);
   cli.add_option("-o,--output", out, "PNG file to write")->required();

@@ -18,6 +18,15 @@
 
 namespace saae::app {
 
+// How a csaae draws its codes, as `--latent` names it: "label" around the
+// asked pair's training codes (the default, where the file has them),
+// "prior" from the prior, as the paper does.
+inline void apply_latent_choice(ModelBundle& bundle, const std::string& latent) {
+  if (latent == "prior") bundle.label_latents.reset();
+}
+inline constexpr const char* kLatentHelp =
+    "csaae codes: 'label' drawn around the asked label pair's training codes (default), 'prior' from N(0, I)";
+
 // Loads a model file, printing "saae CMD: error: ..." on failure.
 inline std::optional<ModelBundle> load_model_or_report(const char* cmd, const std::string& path) {
   try {

@@ -142,6 +142,18 @@ TEST_CASE("saae generate writes a BVH clip of the requested length", "[cli][gene
                       dir);
   CHECK(bad.code == 1);
   CHECK_THAT(bad.err, Catch::Contains("Z = 8"));
+  // The trained csaae carries its label latents; --latent prior ignores them
+  // (another clip from the same seed), --latent label is the default.
+  REQUIRE(saae::load_model_file(model).label_latents);
+  gen("prior.bvh", {"--frames", "50", "--seed", "1", "--latent", "prior"});
+  gen("label.bvh", {"--frames", "50", "--seed", "1", "--latent", "label"});
+  CHECK(saae::read_file((dir / "label.bvh").string()) == saae::read_file((dir / "a.bvh").string()));
+  CHECK(saae::read_file((dir / "prior.bvh").string()) != saae::read_file((dir / "a.bvh").string()));
+  CHECK(run(saae::app::cmd_generate,
+            {"generate", model, "--activity", "walk", "--emotion", "happy", "--latent", "mode", "-o",
+             (dir / "x.bvh").string()},
+            dir)
+            .code == 2);
 }
 
 TEST_CASE("saae restyle changes the output when the emotion changes", "[cli][restyle]") {
