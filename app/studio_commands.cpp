@@ -288,11 +288,11 @@ void App::set_model(ModelBundle b, bool from_trainer) {
   m.emotions = cfg.C() > 0 ? bundle->emotions : std::vector<std::string>{};
   if (!same_shape) {
     ui::GenerateView& g = view.gen;
-    g.z.assign(static_cast<std::size_t>(cfg.Z), 0.0f);
     g.activity = g.emotion_a = g.emotion_b = 0;
     g.emotion_mix = 0;
+    g.z = label_centre(*bundle, 0, 0, 0, 0.0f);
     g.stored = {};
-    g.origin = "the prior's centre";
+    g.origin = bundle->label_latents ? "the labels' centre" : "the prior's centre";
     reference.reset();
     map_age = 1e9;
   }

@@ -274,12 +274,16 @@ TEST_CASE("with label latents the code follows its labels' centre", "[ui][app][l
   REQUIRE(app.bundle);
   REQUIRE(app.bundle->label_latents);
   const int E = 6;
+  // A model loaded from a file starts at the centre of its first labels, pair 0.
+  CHECK(app.view.gen.origin == "the labels' centre");
   auto all_near = [](const std::vector<float>& z, float v, float tol) {
     for (float x : z)
       if (std::abs(x - v) > tol) return false;
     return !z.empty();
   };
+  for (float v : app.view.gen.z) CHECK(v == 0.0f);
   app.apply(ui::cmd::SetLabels{1, 2, 2, 0});  // pair 1 * E + 2 = 8
+  CHECK(app.view.gen.z[3] == Approx(8.0f));  // moved with its labels
   app.apply(ui::cmd::ResetZ{});
   CHECK(all_near(app.view.gen.z, 8.0f, 1e-5f));
   // An offset from the centre is kept when the labels change.
