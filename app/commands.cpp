@@ -31,6 +31,8 @@ std::span<const Command> commands() {
       {"generate", "Generate a BVH clip for an activity and emotion from a model", cmd_generate},
       {"restyle", "Restyle a BVH clip to another emotion or activity with a model", cmd_restyle},
       {"encode", "Print the latent codes of a BVH clip (one per window; --json)", cmd_encode},
+      {"label-latents", "Fit a csaae's label latents to its training windows and save them in the model",
+       cmd_label_latents},
       {"eval", "Evaluate models: Parzen log-likelihood, accuracy, FID, diversity, restyle, skating", cmd_eval},
       {"experiment", "Reproduce the SAAE paper's comparison (experiment paper --data DIR --out DIR)", cmd_experiment},
       {"bench", "Benchmarks (saae bench --help lists them)", cmd_bench},

@@ -35,6 +35,7 @@ int cmd_train(int argc, char** argv);
 int cmd_generate(int argc, char** argv);
 int cmd_restyle(int argc, char** argv);
 int cmd_encode(int argc, char** argv);
+int cmd_label_latents(int argc, char** argv);
 // Benchmarks (rows of benchmarks()).
 int cmd_bench_io(int argc, char** argv);
 int cmd_bench_gltf(int argc, char** argv);

@@ -254,3 +254,31 @@ TEST_CASE("every command that takes a model refuses a corrupt model file", "[cli
              Catch::Contains("checksum mismatch: the file is damaged"));
   CHECK(!std::filesystem::exists(out));
 }
+
+TEST_CASE("saae label-latents fits a csaae's label latents as training did and refuses other kinds",
+          "[cli][label_latents]") {
+  const auto dir = saae::test::scratch_dir("cli_label_latents");
+  const std::string model = train_tiny(dir, "csaae");
+  const saae::ModelBundle trained = saae::load_model_file(model);
+  REQUIRE(trained.label_latents);
+  saae::ModelBundle bare = trained;
+  bare.label_latents.reset();
+  const std::string bare_path = (dir / "bare.safetensors").string(), out = (dir / "refit.safetensors").string();
+  saae::save_model_file(bare_path, bare);
+  const Run r = run(saae::app::cmd_label_latents, {"label-latents", bare_path, "--data", "demo", "--seed", "4", "-o", out}, dir);
+  INFO(r.err);
+  REQUIRE(r.code == 0);
+  CHECK_THAT(r.err, Catch::Contains("label pairs with codes of their own"));  // the split of --seed 4, as trained
+  const saae::ModelBundle refit = saae::load_model_file(out);
+  REQUIRE(refit.label_latents);
+  CHECK(refit.label_latents->count == trained.label_latents->count);
+  CHECK(refit.label_latents->mean.isApprox(trained.label_latents->mean, 1e-5f));
+  CHECK(refit.label_latents->std.isApprox(trained.label_latents->std, 1e-5f));
+  CHECK_FALSE(saae::load_model_file(bare_path).label_latents);  // -o leaves the input as it was
+
+  const Run wrong = run(saae::app::cmd_label_latents,
+                        {"label-latents", train_tiny(dir, "saae"), "--data", "demo"}, dir);
+  CHECK(wrong.code == 1);
+  CHECK_THAT(wrong.err, Catch::Contains("conditional (csaae)"));
+  CHECK(run(saae::app::cmd_label_latents, {"label-latents", model}, dir).code == 2);  // no --data
+}

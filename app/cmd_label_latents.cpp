@@ -1,0 +1,66 @@
+// saae label-latents MODEL --data DIR: fits a csaae's label latents (where
+// each label pair's training codes lie, core/saae_model.h) to the training
+// windows of its dataset and writes them into the model file, for models
+// saved before training fitted them. The split and windows are those of
+// training (same --seed and --stride); the file is replaced atomically.
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <string>
+
+#include "app/cli_parse.h"
+#include "app/commands.h"
+#include "core/dataset.h"
+#include "core/error.h"
+#include "core/eval.h"
+#include "core/experiment.h"
+#include "core/model_file.h"
+
+namespace saae::app {
+
+int cmd_label_latents(int argc, char** argv) {
+  CLI::App cli{"Fit a conditional SAAE's label latents (where each activity x emotion pair's training codes lie, "
+               "which generation samples around) to its dataset's training windows and save them in the model "
+               "file. Training does this itself; this is for files saved without them."};
+  cli.name("saae label-latents");
+  std::string model_path, data_dir, out;
+  std::uint64_t seed = 1;
+  int stride = 0;
+  cli.add_option("MODEL", model_path, "csaae model file (.safetensors)")->required()->check(CLI::ExistingFile);
+  cli.add_option("--data", data_dir, "The dataset it was trained on (folder, or 'demo')")->required();
+  cli.add_option("--seed", seed, "Seed of the split, as in training (default 1)");
+  cli.add_option("--stride", stride, "Window stride in frames, as in training (0: T/4)");
+  cli.add_option("-o,--out", out, "Write here instead of replacing MODEL");
+  if (const int rc = parse_or_exit(cli, argc, argv); rc >= 0) return rc;
+  try {
+    ModelBundle b = load_model_file(model_path);
+    const ModelConfig& cfg = b.model.config;
+    if (cfg.kind != ModelKind::csaae)
+      throw Error(model_path + ": a " + std::string(model_kind_name(cfg.kind)) +
+                  " model; label latents belong to conditional (csaae) models");
+    const Dataset ds = load_dataset_or_demo(data_dir);
+    if (b.activities != ds.activities || b.emotions != ds.emotions || cfg.D != ds.dim())
+      throw Error(model_path + ": its labels or features differ from " + data_dir + "'s");
+    if (stride <= 0) stride = std::max(1, cfg.T / 4);
+    const EvalData data = make_eval_data(ds, cfg.T, stride, seed);
+    NormStats stats;
+    stats.mean = Eigen::Map<const Eigen::VectorXf>(b.norm_mean.data(), Eigen::Index(b.norm_mean.size()));
+    stats.std = Eigen::Map<const Eigen::VectorXf>(b.norm_std.data(), Eigen::Index(b.norm_std.size()));
+    const WindowCodes wc = encode_windows_of(b.model, stats, ds, data.train);
+    const int N = static_cast<int>(data.train.size());
+    b.label_latents = fit_label_latents(wc.z.data(), wc.activity.data(), wc.emotion.data(), N, cfg.A, cfg.E, cfg.Z);
+    int pairs = 0;
+    for (int c : b.label_latents->count) pairs += c >= 2;
+    const std::string dest = out.empty() ? model_path : out;
+    save_model_file(dest, b);
+    std::fprintf(stderr,
+                 "saae label-latents: %d training windows, %d of %d label pairs with codes of their own; "
+                 "wrote %s\n",
+                 N, pairs, cfg.A * cfg.E, dest.c_str());
+    return 0;
+  } catch (const Error& e) {
+    std::fprintf(stderr, "saae label-latents: error: %s\n", e.what());
+    return 1;
+  }
+}
+
+}  // namespace saae::app
