@@ -231,7 +231,19 @@ Motion features_to_motion(const float* features, int frames, const FeatureRig& r
     const Vec3d pos(x, row[L.height_offset], z);
     const Quatd inv = parent_rot.conjugate();
     m.rotation(f, tj) = (inv * world).normalized().cast<float>();
-    m.translation(f, tj) = (inv * (pos - parent_pos)).cast<float>();
+    if (tj == 0 || rig.skeleton.has_position_channels(tj)) {
+      m.translation(f, tj) = (inv * (pos - parent_pos)).cast<float>();
+    } else {
+      // A skeleton whose trajectory joint has no position channels (a model's
+      // skeleton is stored in the conventional layout: positions on the root
+      // only) moves its root instead, so that the trajectory joint lands at
+      // the same place with its translation at rest. A moving translation on
+      // a joint that cannot carry one would be drawn as a bone stretching
+      // from its still parent.
+      const Vec3d rest_tj = parent_pos - rig.translations[0].cast<double>() +
+                            parent_rot * rig.translations[tj].cast<double>();
+      m.translation(f, 0) = (pos - rest_tj).cast<float>();
+    }
   }
   return m;
 }

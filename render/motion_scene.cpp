@@ -103,7 +103,8 @@ int body_root(const Motion& m) {
   int children = 0, child = -1;
   for (int j = 1; j < s.joint_count(); ++j)
     if (s.joints[j].parent == 0) ++children, child = j;
-  return children == 1 && s.has_position_channels(child) ? child : 0;
+  if (children != 1) return 0;
+  return s.has_position_channels(child) || s.joints[0].offset.isZero() ? child : 0;
 }
 
 std::vector<int> foot_joints(const Motion& m) {

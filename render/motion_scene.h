@@ -50,8 +50,10 @@ Scene make_scene(std::span<const Actor> actors, const Stage& stage, int frame, b
 
 // The joint the body hangs from: 0, except when joint 0 is a reference root
 // (an exporter's fixed "joint_Root" whose only child carries the position
-// channels and moves about). Such a root is neither drawn nor framed: a bone
-// from the world origin to the hips is no part of the character.
+// channels and moves about, or the same skeleton in the conventional layout,
+// with the positions on the root: a root at zero offset with one child).
+// Such a root is neither drawn nor framed: a bone from the world origin, or
+// from the floor, to the hips is no part of the character.
 int body_root(const Motion& motion);
 
 // The joints that act as feet: the leaves of the tree that stay lowest on

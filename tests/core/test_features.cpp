@@ -186,6 +186,37 @@ TEST_CASE("features -> motion round trip on real Bandai Namco clips", "[features
   }
 }
 
+TEST_CASE("a trajectory joint without position channels moves its root instead", "[features]") {
+  // Hips moves and turns under a still joint_Root, as in Bandai's files.
+  Motion m = make_rest_motion(rooted_chain(), 20, 1 / 30.f);
+  for (int f = 0; f < m.frames; ++f) {
+    m.translation(f, 1) = Eigen::Vector3f(3.0f * f, 90.0f + std::sin(0.5f * f), -2.0f * f);
+    m.rotation(f, 1) = yaw(0.05f * f);
+  }
+  const FeatureMatrix X = motion_to_features(m, 1);
+  const FeatureRig rig = make_feature_rig(m, 1);
+  const Motion same = features_to_motion(X, rig, trajectory_start(m, 1));
+  CHECK(max_joint_error(m, same) < 1e-3f);
+  // The same rig with the conventional layout (positions on the root only),
+  // as a model file stores its skeleton: same world poses, a still Hips
+  // translation and a moving root.
+  FeatureRig conventional = rig;
+  conventional.skeleton.joints[1].channels = {Channel::Zrotation, Channel::Xrotation, Channel::Yrotation};
+  conventional.skeleton.joints[2].channels = conventional.skeleton.joints[1].channels;
+  const Motion moved = features_to_motion(X, conventional, trajectory_start(m, 1));
+  // Every joint below the root is where it was; the root itself now
+  // follows under the Hips instead of staying at the origin.
+  for (int f = 0; f < moved.frames; ++f) {
+    std::vector<Eigen::Vector3f> a, b;
+    forward_kinematics(m, f, a);
+    forward_kinematics(moved, f, b);
+    for (int j = 1; j < 3; ++j) CHECK((a[j] - b[j]).norm() < 1e-3f);
+    CHECK((b[1] - b[0] - rig.translations[1]).norm() < 1e-3f);  // Hips at its rest offset from the unrotated root
+  }
+  for (int f = 0; f < moved.frames; ++f) CHECK((moved.translation(f, 1) - rig.translations[1]).norm() < 1e-5f);
+  CHECK((moved.translation(19, 0) - moved.translation(0, 0)).norm() > 50.0f);
+}
+
 TEST_CASE("features_to_motion refuses a rig of another size", "[features]") {
   Motion m = make_rest_motion(rooted_chain(), 3, 1 / 30.f);
   const FeatureMatrix X = motion_to_features(m, 0);

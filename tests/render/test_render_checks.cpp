@@ -329,4 +329,12 @@ TEST_CASE("a reference root at the origin is neither drawn nor framed", "[render
   CHECK(scene.figures[0].bones.size() == make_scene(a, sa, 5, false).figures[0].bones.size());
   for (const Bone& bone : scene.figures[0].bones) CHECK(glm::length(bone.start) > 100.0f);
   CHECK(foot_joints(ref) == std::vector<int>{ref.skeleton.find("LeftToe"), ref.skeleton.find("RightToe")});
+  // The same skeleton in the conventional layout (positions on the root
+  // only, as a model file keeps it): still a reference root, at zero offset.
+  Motion conventional = ref;
+  for (std::size_t j = 1; j < conventional.skeleton.joints.size(); ++j)
+    conventional.skeleton.joints[j].channels = {Channel::Zrotation, Channel::Xrotation, Channel::Yrotation};
+  CHECK(body_root(conventional) == 1);
+  conventional.skeleton.joints[0].offset = Eigen::Vector3f(0, 5, 0);  // a real bone: drawn
+  CHECK(body_root(conventional) == 0);
 }
