@@ -127,9 +127,10 @@ void sample(const LatentGaussian&, std::mt19937_64&, int B, float* z);
 // Conditional sampling: where the training codes of each (activity, emotion)
 // pair lie. The adversarial prior matches the codes of all labels together
 // to p(z), not those of each label, so the encoder, which sees the labels,
-// still writes them into z: on the demo corpus a pair's codes sit at a
-// distance of 3 to 4.5 from the origin, and a z drawn from N(0, I) carries
-// some other pair's style, which the decoder follows rather than c. Drawing
+// still writes them into z: on the demo corpus the pairs' mean codes lie
+// 2.9 to 6.0 from the origin (median 4.0) with a spread of 0.7 per
+// dimension around them, and a z drawn from N(0, I) carries some other
+// pair's style, which the decoder follows rather than c. Drawing
 // z around the asked pair's codes instead gives clips that show the labels.
 struct LabelLatents {
   int A = 0, E = 0;
