@@ -517,10 +517,8 @@ void App::apply(const ui::Command& command) {
             g.emotion_mix = std::clamp(c.mix, 0.0f, 1.0f);
             // The code keeps its place relative to its labels' centre: where
             // the model has label latents, new labels move it to theirs.
-            if (cfg.kind == ModelKind::csaae && bundle->label_latents && g.z.size() == from.size()) {
-              const std::vector<float> to = label_centre(*bundle, g.activity, g.emotion_a, g.emotion_b, g.emotion_mix);
-              for (std::size_t i = 0; i < g.z.size(); ++i) g.z[i] += to[i] - from[i];
-            }
+            if (cfg.kind == ModelKind::csaae && bundle->label_latents)
+              move_with_labels(g.z, from, label_centre(*bundle, g.activity, g.emotion_a, g.emotion_b, g.emotion_mix));
             regenerate = true;
           },
           [&](const ui::cmd::SetZ& c) {
@@ -568,12 +566,10 @@ void App::apply(const ui::Command& command) {
               g.activity = dataset->clips[c.clip].activity;
               const int source_emotion = dataset->clips[c.clip].emotion;
               g.emotion_a = g.emotion_b = std::clamp(c.emotion, 0, bundle->model.config.E - 1);
-              if (bundle->model.config.kind == ModelKind::csaae && bundle->label_latents) {
-                // The clip's style is in its code too: move it to the new pair's centre.
-                const std::vector<float> from = label_centre(*bundle, g.activity, source_emotion, source_emotion, 0.0f);
-                const std::vector<float> to = label_centre(*bundle, g.activity, g.emotion_a, g.emotion_a, 0.0f);
-                for (std::size_t i = 0; i < g.z.size(); ++i) g.z[i] += to[i] - from[i];
-              }
+              // The clip's style is in its code too: move it to the new pair's centre.
+              if (bundle->model.config.kind == ModelKind::csaae && bundle->label_latents)
+                move_with_labels(g.z, label_centre(*bundle, g.activity, source_emotion, source_emotion, 0.0f),
+                                 label_centre(*bundle, g.activity, g.emotion_a, g.emotion_a, 0.0f));
               g.emotion_mix = 0;
               g.origin = dataset->clips[c.clip].name + " restyled as " + bundle->emotions.at(g.emotion_a);
               reference = std::move(e.original);

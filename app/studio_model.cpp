@@ -120,6 +120,11 @@ std::vector<float> label_centre(const ModelBundle& bundle, int activity, int emo
   return {centre.data(), centre.data() + centre.size()};
 }
 
+void move_with_labels(std::vector<float>& z, const std::vector<float>& from, const std::vector<float>& to) {
+  if (from.size() != z.size() || to.size() != z.size()) return;
+  for (std::size_t i = 0; i < z.size(); ++i) z[i] += to[i] - from[i];
+}
+
 std::vector<float> sample_code(const ModelBundle& bundle, int activity, int emotion_a, int emotion_b, float mix,
                                std::uint64_t seed) {
   const ModelConfig& cfg = bundle.model.config;
@@ -128,9 +133,8 @@ std::vector<float> sample_code(const ModelBundle& bundle, int activity, int emot
   if (cfg.kind == ModelKind::csaae && bundle.label_latents) {
     sample_label_latents(*bundle.label_latents, rng, &activity, &emotion_a, 1, z.data());
     // Drawn around (activity, emotion_a); move it to the blend's centre.
-    const std::vector<float> from = label_centre(bundle, activity, emotion_a, emotion_a, 0.0f);
-    const std::vector<float> to = label_centre(bundle, activity, emotion_a, emotion_b, mix);
-    for (int i = 0; i < cfg.Z; ++i) z[i] += to[i] - from[i];
+    move_with_labels(z, label_centre(bundle, activity, emotion_a, emotion_a, 0.0f),
+                     label_centre(bundle, activity, emotion_a, emotion_b, mix));
   } else if (cfg.kind == ModelKind::seq2seq && bundle.gaussian) {
     sample(*bundle.gaussian, rng, 1, z.data());
   } else {

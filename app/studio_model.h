@@ -53,6 +53,10 @@ EncodedClip encode_clip(const ModelBundle& bundle, const Dataset& dataset, int c
 // emotion_b) by mix; the Seq2Seq Gaussian's mean; else the origin.
 std::vector<float> label_centre(const ModelBundle& bundle, int activity, int emotion_a, int emotion_b, float mix);
 
+// Moves z by (to - from): a code keeps its place relative to its labels'
+// centre when they change (centres from label_centre).
+void move_with_labels(std::vector<float>& z, const std::vector<float>& from, const std::vector<float>& to);
+
 // A sample for the labels from `seed`: around label_centre with the label
 // latents' spread for a csaae that has them, from the Seq2Seq Gaussian, or
 // from the model's prior.

@@ -336,8 +336,7 @@ RowMatrixXf encode_decode_rows(const EvalModel& m, const RowMatrixXf& rows, cons
         const int n = b0 + i;
         if (target_emotion[n] == emotion[n]) continue;
         Eigen::Map<Eigen::VectorXf>(z.data() + std::size_t(i) * cfg.Z, cfg.Z) +=
-            label_latent_mean(*m.label_latents, activity[n], target_emotion[n]) -
-            label_latent_mean(*m.label_latents, activity[n], emotion[n]);
+            label_latent_shift(*m.label_latents, activity[n], emotion[n], activity[n], target_emotion[n]);
       }
     decode(*m.model, z.data(), c_dst.data() + std::size_t(b0) * cfg.C(), B, T,
            out.data() + std::size_t(b0) * out.cols(), ws);

@@ -352,6 +352,11 @@ Eigen::VectorXf label_latent_mean(const LabelLatents& l, int activity, int emoti
   return l.mean.row(activity * l.E + emotion).transpose();
 }
 
+Eigen::VectorXf label_latent_shift(const LabelLatents& l, int from_activity, int from_emotion, int to_activity,
+                                   int to_emotion) {
+  return label_latent_mean(l, to_activity, to_emotion) - label_latent_mean(l, from_activity, from_emotion);
+}
+
 void sample_label_latents(const LabelLatents& l, std::mt19937_64& rng, const int* activity, const int* emotion,
                           int B, float* z) {
   const int Z = static_cast<int>(l.std.size());

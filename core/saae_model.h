@@ -146,6 +146,10 @@ LabelLatents fit_label_latents(const float* codes, const int* activity, const in
                                int E, int Z);
 // The mean code of a label pair (row a*E + e); throws saae::Error outside.
 Eigen::VectorXf label_latent_mean(const LabelLatents&, int activity, int emotion);
+// How far a code moves when its labels change from one pair to another:
+// the difference of the two pairs' means (restyling moves codes by it).
+Eigen::VectorXf label_latent_shift(const LabelLatents&, int from_activity, int from_emotion, int to_activity,
+                                   int to_emotion);
 // Draws B codes into z (B,Z), code b around the pair (activity[b], emotion[b]):
 // mean + std * N(0, I).
 void sample_label_latents(const LabelLatents&, std::mt19937_64&, const int* activity, const int* emotion,

@@ -212,8 +212,7 @@ FeatureMatrix restyle_frames(const ModelBundle& bundle, const FeatureMatrix& x, 
   // the difference of the two centres.
   std::optional<Eigen::VectorXf> shift;
   if (cfg.kind == ModelKind::csaae && bundle.label_latents)
-    shift = label_latent_mean(*bundle.label_latents, to_activity, to_emotion) -
-            label_latent_mean(*bundle.label_latents, from_activity, from_emotion);
+    shift = label_latent_shift(*bundle.label_latents, from_activity, from_emotion, to_activity, to_emotion);
   else if (mixture && cfg.kind != ModelKind::csaae)
     shift = mixture_mode_mean(cfg, mixture_mode(cfg, to_activity, to_emotion)) -
             mixture_mode_mean(cfg, mixture_mode(cfg, from_activity, from_emotion));

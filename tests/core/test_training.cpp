@@ -205,6 +205,7 @@ TEST_CASE("label latents: pair means, the additive estimate for a pair without c
   // (1,1): mean(activity 1) + mean(emotion 1) - mean(all)
   //      = (10, 1) + (0, 3) - (4, 4/3) = (6, 8/3).
   CHECK(label_latent_mean(l, 1, 1).isApprox(Eigen::Vector2f(6, 8.0f / 3)));
+  CHECK(label_latent_shift(l, 0, 0, 0, 1).isApprox(Eigen::Vector2f(-2, 3)));  // (0, 3) - (2, 0)
   // Squared deviations from the pair means: x: 1+1+0+0+0+0 = 2,
   // y: 0+0+1+1+1+1 = 4, over 6 codes - 3 pairs = 3 degrees of freedom.
   CHECK(l.std(0) == Approx(std::sqrt(2.0f / 3)));
