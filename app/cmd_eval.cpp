@@ -16,6 +16,7 @@
 #include "core/eval.h"
 #include "core/experiment.h"
 #include "core/model_file.h"
+#include "core/training_data.h"
 
 namespace saae::app {
 
@@ -80,8 +81,7 @@ int cmd_eval(int argc, char** argv) {
       EvalModel m;
       m.name = std::filesystem::path(paths[i]).stem().string();
       m.model = &b.model;
-      m.stats.mean = Eigen::Map<const Eigen::VectorXf>(b.norm_mean.data(), Eigen::Index(b.norm_mean.size()));
-      m.stats.std = Eigen::Map<const Eigen::VectorXf>(b.norm_std.data(), Eigen::Index(b.norm_std.size()));
+      m.stats = norm_stats(b);
       m.gaussian = b.gaussian;
       m.label_latents = b.label_latents;
       models.push_back(std::move(m));
@@ -94,10 +94,7 @@ int cmd_eval(int argc, char** argv) {
       if (m.model->config.kind != ModelKind::csaae) continue;
       if (latent != "prior" && !m.label_latents) {
         progress("eval: " + m.name + ": fitting its label latents to the training windows' codes");
-        const WindowCodes wc = encode_windows_of(*m.model, m.stats, ds, data.train);
-        const ModelConfig& c = m.model->config;
-        m.label_latents = fit_label_latents(wc.z.data(), wc.activity.data(), wc.emotion.data(),
-                                            static_cast<int>(data.train.size()), c.A, c.E, c.Z);
+        m.label_latents = label_latents_of(*m.model, m.stats, ds, data.train);
       }
       if (latent == "label") continue;
       EvalModel prior = m;

@@ -14,6 +14,7 @@
 #include "core/eval.h"
 #include "core/experiment.h"
 #include "core/model_file.h"
+#include "core/training_data.h"
 
 namespace saae::app {
 
@@ -42,12 +43,8 @@ int cmd_label_latents(int argc, char** argv) {
       throw Error(model_path + ": its labels or features differ from " + data_dir + "'s");
     if (stride <= 0) stride = std::max(1, cfg.T / 4);
     const EvalData data = make_eval_data(ds, cfg.T, stride, seed);
-    NormStats stats;
-    stats.mean = Eigen::Map<const Eigen::VectorXf>(b.norm_mean.data(), Eigen::Index(b.norm_mean.size()));
-    stats.std = Eigen::Map<const Eigen::VectorXf>(b.norm_std.data(), Eigen::Index(b.norm_std.size()));
-    const WindowCodes wc = encode_windows_of(b.model, stats, ds, data.train);
     const int N = static_cast<int>(data.train.size());
-    b.label_latents = fit_label_latents(wc.z.data(), wc.activity.data(), wc.emotion.data(), N, cfg.A, cfg.E, cfg.Z);
+    b.label_latents = label_latents_of(b.model, norm_stats(b), ds, data.train);
     int pairs = 0;
     for (int c : b.label_latents->count) pairs += c >= 2;
     const std::string dest = out.empty() ? model_path : out;

@@ -314,7 +314,7 @@ void App::refresh_map() {
   if (bundle_from_trainer && map_age < 1.0) return;
   map_age = 0;
   try {
-    map = latent_map(*bundle, *dataset);
+    map = latent_map(*bundle, *dataset, !bundle_has_own_label_latents);
   } catch (const std::exception& e) {
     view.gen.error = e.what();
     return;

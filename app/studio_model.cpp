@@ -78,13 +78,6 @@ Window middle_window(const Dataset& dataset, int clip, int T) {
                               " frames, shorter than the model's window of " + std::to_string(T));
   return Window{clip, (frames - T) / 2, T};
 }
-
-NormStats stats_of(const ModelBundle& b) {
-  NormStats s;
-  s.mean = Eigen::Map<const Eigen::VectorXf>(b.norm_mean.data(), static_cast<Eigen::Index>(b.norm_mean.size()));
-  s.std = Eigen::Map<const Eigen::VectorXf>(b.norm_std.data(), static_cast<Eigen::Index>(b.norm_std.size()));
-  return s;
-}
 }  // namespace
 
 EncodedClip encode_clip(const ModelBundle& bundle, const Dataset& dataset, int clip, Workspace& ws) {
@@ -94,7 +87,7 @@ EncodedClip encode_clip(const ModelBundle& bundle, const Dataset& dataset, int c
   const Window w = middle_window(dataset, clip, cfg.T);
   std::vector<float> x(static_cast<std::size_t>(cfg.T) * cfg.D);
   int a = 0, e = 0;
-  fill_batch(dataset, stats_of(bundle), std::span<const Window>(&w, 1), x.data(), &a, &e);
+  fill_batch(dataset, norm_stats(bundle), std::span<const Window>(&w, 1), x.data(), &a, &e);
   const std::vector<float> c = condition(cfg, a, e, e, 0);
   EncodedClip out;
   out.z.resize(static_cast<std::size_t>(cfg.Z));
@@ -143,7 +136,7 @@ std::vector<float> sample_code(const ModelBundle& bundle, int activity, int emot
   return z;
 }
 
-LatentMap latent_map(const ModelBundle& bundle, const Dataset& dataset) {
+LatentMap latent_map(const ModelBundle& bundle, const Dataset& dataset, bool fit_labels) {
   const ModelConfig& cfg = bundle.model.config;
   LatentMap map;
   if (!compatible(bundle, dataset)) return map;
@@ -161,13 +154,13 @@ LatentMap latent_map(const ModelBundle& bundle, const Dataset& dataset) {
   set.D = cfg.D;
   set.frames.resize(usable.size() * static_cast<std::size_t>(cfg.T) * cfg.D);
   std::vector<int> activity(usable.size()), emotion(usable.size());
-  fill_batch(dataset, stats_of(bundle), usable, set.frames.data(), activity.data(), emotion.data());
+  fill_batch(dataset, norm_stats(bundle), usable, set.frames.data(), activity.data(), emotion.data());
   for (std::size_t i = 0; i < usable.size(); ++i)
     set.add_window(static_cast<std::int64_t>(i) * cfg.T, activity[i], emotion[i]);
   map.codes = encode_windows(bundle.model, set);
   const std::vector<float>& codes = map.codes;
   map.pca = bundle.pca ? *bundle.pca : fit_latent_pca(codes.data(), static_cast<int>(usable.size()), cfg.Z);
-  if (cfg.kind == ModelKind::csaae && usable.size() >= 2)
+  if (fit_labels && cfg.kind == ModelKind::csaae && usable.size() >= 2)
     map.label_latents = fit_label_latents(codes.data(), activity.data(), emotion.data(),
                                           static_cast<int>(usable.size()), cfg.A, cfg.E, cfg.Z);
   return map;

@@ -69,11 +69,13 @@ struct LatentMap {
   std::vector<float> codes;  // (N, Z), one per clip long enough for the window
   std::vector<int> clips;    // (N) the clip of each code
   LatentPca pca;
-  // csaae: label latents fitted to these codes, for a model fresh from the
-  // trainer, which has none of its own until training ends.
+  // csaae, when asked: label latents fitted to these codes, for a model
+  // without its own (fresh from the trainer, which fits them when training
+  // ends, or an older file).
   std::optional<LabelLatents> label_latents;
 };
-LatentMap latent_map(const ModelBundle& bundle, const Dataset& dataset);
+// fit_labels: also fit label_latents (a csaae whose own are missing or stale).
+LatentMap latent_map(const ModelBundle& bundle, const Dataset& dataset, bool fit_labels = false);
 
 // A clip's full motion (as loaded, with its own bone lengths).
 Motion clip_motion(const Dataset& dataset, int clip);

@@ -45,6 +45,14 @@ WindowCodes encode_windows_of(const SaaeModel& model, const NormStats& stats, co
   return out;
 }
 
+LabelLatents label_latents_of(const SaaeModel& model, const NormStats& stats, const Dataset& ds,
+                              const std::vector<Window>& windows) {
+  const ModelConfig& cfg = model.config;
+  const WindowCodes wc = encode_windows_of(model, stats, ds, windows);
+  return fit_label_latents(wc.z.data(), wc.activity.data(), wc.emotion.data(), static_cast<int>(windows.size()),
+                           cfg.A, cfg.E, cfg.Z);
+}
+
 TrainedModel train_for_experiment(const EvalData& data, const ModelConfig& cfg, const TrainBudget& budget) {
   const Dataset& ds = *data.dataset;
   if (cfg.T != data.T) throw Error("experiment: model T differs from the windows' T");

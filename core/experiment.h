@@ -44,6 +44,10 @@ struct WindowCodes {
 };
 WindowCodes encode_windows_of(const SaaeModel& model, const NormStats& stats, const Dataset& ds,
                               const std::vector<Window>& windows);
+// A csaae's label latents fitted to the codes of `windows` (its training
+// windows, for the latents training would have fitted).
+LabelLatents label_latents_of(const SaaeModel& model, const NormStats& stats, const Dataset& ds,
+                              const std::vector<Window>& windows);
 
 // Trains a model of configuration cfg (cfg.T must equal data.T) on data.train.
 // Throws saae::Error when there are fewer training windows than cfg.B.

@@ -191,9 +191,7 @@ FeatureMatrix clip_features(const ModelBundle& bundle, const Motion& motion, con
     throw Error(name + ": the clip has " + std::to_string(motion.frames) +
                 " frames; the model's windows need " + std::to_string(bundle.model.config.T));
   FeatureMatrix x = motion_to_features(motion, rig.layout.trajectory_joint);
-  NormStats stats;
-  stats.mean = Eigen::Map<const Eigen::VectorXf>(bundle.norm_mean.data(), static_cast<Eigen::Index>(bundle.norm_mean.size()));
-  stats.std = Eigen::Map<const Eigen::VectorXf>(bundle.norm_std.data(), static_cast<Eigen::Index>(bundle.norm_std.size()));
+  const NormStats stats = norm_stats(bundle);
   normalise(x, stats);
   return x;
 }
@@ -230,9 +228,7 @@ FeatureMatrix restyle_frames(const ModelBundle& bundle, const FeatureMatrix& x, 
 Motion features_to_clip(const ModelBundle& bundle, const FeatureMatrix& normalised,
                         const FeatureRig& rig, const TrajectoryStart& start) {
   FeatureMatrix x = normalised;
-  NormStats stats;
-  stats.mean = Eigen::Map<const Eigen::VectorXf>(bundle.norm_mean.data(), static_cast<Eigen::Index>(bundle.norm_mean.size()));
-  stats.std = Eigen::Map<const Eigen::VectorXf>(bundle.norm_std.data(), static_cast<Eigen::Index>(bundle.norm_std.size()));
+  const NormStats stats = norm_stats(bundle);
   denormalise(x, stats);
   return features_to_motion(x, rig, start);
 }

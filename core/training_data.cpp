@@ -80,6 +80,13 @@ ModelBundle model_file_template(const Dataset& dataset, const NormStats& stats) 
   return b;
 }
 
+NormStats norm_stats(const ModelBundle& b) {
+  NormStats s;
+  s.mean = Eigen::Map<const Eigen::VectorXf>(b.norm_mean.data(), static_cast<Eigen::Index>(b.norm_mean.size()));
+  s.std = Eigen::Map<const Eigen::VectorXf>(b.norm_std.data(), static_cast<Eigen::Index>(b.norm_std.size()));
+  return s;
+}
+
 FeatureRig model_rig(const ModelBundle& b, const std::string& name) {
   FeatureRig rig;
   try {

@@ -41,4 +41,7 @@ ModelBundle model_file_template(const Dataset& dataset, const NormStats& stats);
 // saae::Error naming `name` if the file's feature layout is unusable.
 FeatureRig model_rig(const ModelBundle& bundle, const std::string& name);
 
+// The normalisation statistics a model file carries, as NormStats.
+NormStats norm_stats(const ModelBundle& bundle);
+
 }  // namespace saae

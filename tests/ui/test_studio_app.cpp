@@ -302,4 +302,18 @@ TEST_CASE("with label latents the code follows its labels' centre", "[ui][app][l
   app.apply(ui::cmd::Randomise{5});
   CHECK(all_near(app.view.gen.z, 2.0f * E, 0.06f));
   CHECK_FALSE(all_near(app.view.gen.z, 2.0f * E, 1e-6f));
+  // Frames (and their latent map) leave the file's own latents alone.
+  frames(app, 3);
+  CHECK(app.bundle->label_latents->mean(8, 0) == 8.0f);
+
+  // A csaae file without them gets them fitted to the latent map's codes.
+  auto o2 = headless("app-label-latents-fitted");
+  o2.model = write_model(o2.config_dir, 4, false);
+  app::App bare(o2);
+  frames(bare, 2);
+  REQUIRE(bare.bundle->label_latents);
+  CHECK(bare.bundle->label_latents->A == 6);
+  long counted = 0;
+  for (int c : bare.bundle->label_latents->count) counted += c;
+  CHECK(counted == static_cast<long>(bare.dataset->clips.size()));  // one code per clip
 }
