@@ -1,11 +1,13 @@
-# app: the `saae` command line (always) and `saae-studio` (with SAAE_BUILD_STUDIO).
+# app: the `saae` command line (cli/, always) and `saae-studio` (studio/, with
+# SAAE_BUILD_STUDIO). Neither includes the other.
 # The commands live in a library so that tests can call them in-process.
-file(GLOB SAAE_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cmd_*.cpp)
+file(GLOB_RECURSE SAAE_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cpp)
+list(FILTER SAAE_CLI_SOURCES EXCLUDE REGEX "/saae_main\\.cpp$")
 # Commands that draw need the renderer; without it commands.cpp says so.
 if(NOT SAAE_BUILD_STUDIO)
   list(FILTER SAAE_CLI_SOURCES EXCLUDE REGEX "/cmd_render\\.cpp$")
 endif()
-add_library(saae_cli STATIC ${SAAE_CLI_SOURCES} commands.cpp)
+add_library(saae_cli STATIC ${SAAE_CLI_SOURCES})
 target_link_libraries(saae_cli PUBLIC saae_core CLI11::CLI11)
 if(SAAE_BUILD_STUDIO)
   target_link_libraries(saae_cli PUBLIC saae_render)
@@ -16,7 +18,7 @@ target_compile_definitions(saae_cli PRIVATE SAAE_SHARED_DIR="${SAAE_SHARED_DIR}"
 saae_warnings(saae_cli)
 saae_optimise(saae_cli)
 
-add_executable(saae saae_main.cpp)
+add_executable(saae cli/saae_main.cpp)
 target_link_libraries(saae PRIVATE saae_cli)
 saae_warnings(saae)
 
@@ -24,13 +26,15 @@ saae_warnings(saae)
 # test_ui binary can drive it headless.
 if(SAAE_BUILD_STUDIO)
   find_package(glfw3 3.3 REQUIRED)
-  add_library(saae_studio_app STATIC studio_app.cpp studio_commands.cpp studio_model.cpp studio_settings.cpp gl_window.cpp)
+  file(GLOB SAAE_STUDIO_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/studio/*.cpp)
+  list(FILTER SAAE_STUDIO_SOURCES EXCLUDE REGEX "/studio_main\\.cpp$")
+  add_library(saae_studio_app STATIC ${SAAE_STUDIO_SOURCES})
   target_link_libraries(saae_studio_app PUBLIC saae_ui saae_core nlohmann_json::nlohmann_json
                                         PRIVATE glfw ${CMAKE_DL_LIBS})
   saae_warnings(saae_studio_app)
   saae_optimise(saae_studio_app)
 
-  add_executable(saae-studio studio_main.cpp)
+  add_executable(saae-studio studio/studio_main.cpp)
   target_link_libraries(saae-studio PRIVATE saae_studio_app CLI11::CLI11)
   saae_warnings(saae-studio)
 endif()

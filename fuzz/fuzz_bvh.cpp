@@ -1,4 +1,4 @@
-// fuzz/fuzz_bvh.cpp: libFuzzer target for the BVH reader (core/bvh.h).
+// fuzz/fuzz_bvh.cpp: libFuzzer target for the BVH reader (core/formats/bvh.h).
 //
 // Any input must either parse or throw saae::Error; anything else (a crash,
 // a sanitizer report, another exception) is a bug. A file that parses must
@@ -8,8 +8,8 @@
 #include <cstdlib>
 #include <string_view>
 
-#include "core/bvh.h"
-#include "core/error.h"
+#include "core/formats/bvh.h"
+#include "core/base/error.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string_view text(reinterpret_cast<const char*>(data), size);

@@ -1,13 +1,13 @@
 // fuzz/fuzz_safetensors.cpp: libFuzzer target for the safetensors reader
-// (core/safetensors.h), which loads every model file. Any input must parse or
+// (core/base/safetensors.h), which loads every model file. Any input must parse or
 // throw saae::Error; a file that parses is written again and must read back
 // with the same tensors, and every tensor's data matches its shape.
 #include <cstdint>
 #include <cstdlib>
 #include <string_view>
 
-#include "core/error.h"
-#include "core/safetensors.h"
+#include "core/base/error.h"
+#include "core/base/safetensors.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string_view bytes(reinterpret_cast<const char*>(data), size);

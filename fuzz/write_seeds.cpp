@@ -9,13 +9,13 @@
 #include <filesystem>
 #include <string>
 
-#include "core/atomic_file.h"
-#include "core/bvh.h"
-#include "core/demo_corpus.h"
-#include "core/error.h"
-#include "core/gltf.h"
-#include "core/safetensors.h"
-#include "core/bvh_fixtures.h"
+#include "core/base/atomic_file.h"
+#include "core/formats/bvh.h"
+#include "core/data/demo_corpus.h"
+#include "core/base/error.h"
+#include "core/formats/gltf.h"
+#include "core/base/safetensors.h"
+#include "tests/core/bvh_fixtures.h"
 
 namespace {
 

@@ -18,7 +18,7 @@ add_custom_command(
   COMMENT "Embedding shaders/*.glsl"
   VERBATIM)
 
-file(GLOB SAAE_RENDER_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+file(GLOB_RECURSE SAAE_RENDER_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 add_library(saae_render STATIC ${SAAE_RENDER_SOURCES} ${SAAE_EMBEDDED_SHADERS})
 target_include_directories(saae_render PUBLIC ${PROJECT_SOURCE_DIR})
 target_include_directories(saae_render SYSTEM PRIVATE ${SAAE_STB_INCLUDE_DIR})

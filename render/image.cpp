@@ -5,8 +5,8 @@
 #include <cctype>
 #include <cstdlib>
 
-#include "core/atomic_file.h"
-#include "core/error.h"
+#include "core/base/atomic_file.h"
+#include "core/base/error.h"
 
 // stb's implementations live in this one translation unit.
 #define STB_IMAGE_WRITE_IMPLEMENTATION

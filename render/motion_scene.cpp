@@ -5,8 +5,8 @@
 #include <cmath>
 #include <limits>
 
-#include "core/error.h"
-#include "core/kinematics.h"
+#include "core/base/error.h"
+#include "core/motion/kinematics.h"
 
 namespace saae {
 

@@ -11,7 +11,7 @@
 #include <span>
 #include <vector>
 
-#include "core/motion.h"
+#include "core/motion/motion.h"
 #include "render/camera.h"
 #include "render/scene.h"
 

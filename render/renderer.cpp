@@ -21,8 +21,8 @@
 #include <string>
 #include <vector>
 
-#include "core/error.h"
-#include "render/shader.h"
+#include "core/base/error.h"
+#include "render/gl/shader.h"
 
 namespace saae {
 

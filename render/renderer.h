@@ -24,7 +24,7 @@
 #include <string>
 
 #include "render/camera.h"
-#include "render/gl_context.h"
+#include "render/gl/gl_context.h"
 #include "render/image.h"
 #include "render/scene.h"
 

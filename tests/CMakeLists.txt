@@ -10,10 +10,9 @@ target_compile_definitions(saae_test_main PUBLIC
   SAAE_BINARY_DIR="${PROJECT_BINARY_DIR}")
 
 function(saae_test_binary name dir)
-  file(GLOB _srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/*.cpp)
+  file(GLOB_RECURSE _srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/*.cpp)
   add_executable(${name} ${_srcs})
   target_link_libraries(${name} PRIVATE saae_test_main ${ARGN})
-  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tests)
   saae_warnings(${name})
   saae_optimise(${name})
@@ -33,3 +32,14 @@ if(SAAE_BUILD_STUDIO)
   saae_test_binary(test_render render saae_render)
   saae_test_binary(test_ui ui saae_ui saae_studio_app)
 endif()
+
+# The layout rules of CONTRIBUTING.md (layers, core's folders in their order,
+# no GL in core, at most 15 sources a folder), on the real tree; and on a
+# small tree that breaks them, which the check must reject.
+add_test(NAME layout:includes
+         COMMAND ${CMAKE_COMMAND} -DSRC=${PROJECT_SOURCE_DIR} -P ${PROJECT_SOURCE_DIR}/cmake/SaaeCheckLayout.cmake)
+add_test(NAME layout:rejects-upward-include
+         COMMAND ${CMAKE_COMMAND} -DSRC=${CMAKE_CURRENT_SOURCE_DIR}/layout/broken
+                 -P ${PROJECT_SOURCE_DIR}/cmake/SaaeCheckLayout.cmake)
+set_tests_properties(layout:rejects-upward-include PROPERTIES
+                     PASS_REGULAR_EXPRESSION "core/motion includes \"core/eval/score.h\" of core/eval")

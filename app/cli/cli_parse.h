@@ -1,4 +1,4 @@
-// app/cli_parse.h: how every `saae` command parses its arguments.
+// app/cli/cli_parse.h: how every `saae` command parses its arguments.
 //
 // CLI11 reports --help and usage errors by exception; every command turns
 // them into the same exit codes (0 after --help, 2 on a usage error), so

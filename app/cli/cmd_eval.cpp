@@ -1,4 +1,4 @@
-// saae eval MODEL... --data DIR|demo: the evaluation of core/eval.h on model
+// saae eval MODEL... --data DIR|demo: the evaluation of core/eval/eval.h on model
 // files. Every model is measured on the same test windows of the dataset
 // with the same evaluator (trained on the real training windows only, cached
 // in --evaluator and reused while the dataset's fingerprint matches).
@@ -8,15 +8,15 @@
 #include <string>
 #include <vector>
 
-#include "app/cli_parse.h"
-#include "app/commands.h"
-#include "core/atomic_file.h"
-#include "core/dataset.h"
-#include "core/error.h"
-#include "core/eval.h"
-#include "core/experiment.h"
-#include "core/model_file.h"
-#include "core/training_data.h"
+#include "app/cli/cli_parse.h"
+#include "app/cli/commands.h"
+#include "core/base/atomic_file.h"
+#include "core/data/dataset.h"
+#include "core/base/error.h"
+#include "core/eval/eval.h"
+#include "core/eval/experiment.h"
+#include "core/model/model_file.h"
+#include "core/model/training_data.h"
 
 namespace saae::app {
 

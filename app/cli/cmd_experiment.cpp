@@ -1,7 +1,7 @@
 // saae experiment paper: the SAAE paper's comparison, reproduced end to end.
 // Trains Seq2Seq, SAAE and conditional SAAE on one dataset with the same
 // configuration, budget and seed, evaluates them on the same test windows
-// (core/eval.h) and writes a markdown report with the Parzen table beside the
+// (core/eval/eval.h) and writes a markdown report with the Parzen table beside the
 // paper's, the field's metrics, and (when built with the renderer) a figure
 // like the paper's Fig. 2: contact sheets of generated clips for two
 // activities and two emotions.
@@ -14,19 +14,19 @@
 #include <sstream>
 #include <string>
 
-#include "app/cli_parse.h"
-#include "app/commands.h"
-#include "core/atomic_file.h"
-#include "core/dataset.h"
-#include "core/error.h"
-#include "core/eval.h"
-#include "core/experiment.h"
-#include "core/model_file.h"
-#include "core/training_data.h"
+#include "app/cli/cli_parse.h"
+#include "app/cli/commands.h"
+#include "core/base/atomic_file.h"
+#include "core/data/dataset.h"
+#include "core/base/error.h"
+#include "core/eval/eval.h"
+#include "core/eval/experiment.h"
+#include "core/model/model_file.h"
+#include "core/model/training_data.h"
 
 #ifdef SAAE_HAVE_RENDER
 #include "render/contact_sheet.h"
-#include "render/gl_context.h"
+#include "render/gl/gl_context.h"
 #endif
 
 namespace saae::app {

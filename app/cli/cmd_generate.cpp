@@ -5,11 +5,11 @@
 #include <sstream>
 #include <string>
 
-#include "app/cli_parse.h"
-#include "app/commands.h"
-#include "app/model_args.h"
-#include "core/bvh.h"
-#include "core/error.h"
+#include "app/cli/cli_parse.h"
+#include "app/cli/commands.h"
+#include "app/cli/model_args.h"
+#include "core/formats/bvh.h"
+#include "core/base/error.h"
 
 namespace saae::app {
 

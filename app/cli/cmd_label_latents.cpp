@@ -1,5 +1,5 @@
 // saae label-latents MODEL --data DIR: fits a csaae's label latents (where
-// each label pair's training codes lie, core/saae_model.h) to the training
+// each label pair's training codes lie, core/model/saae_model.h) to the training
 // windows of its dataset and writes them into the model file, for models
 // saved before training fitted them. The split and windows are those of
 // training (same --seed and --stride); the file is replaced atomically.
@@ -7,14 +7,14 @@
 #include <cstdio>
 #include <string>
 
-#include "app/cli_parse.h"
-#include "app/commands.h"
-#include "core/dataset.h"
-#include "core/error.h"
-#include "core/eval.h"
-#include "core/experiment.h"
-#include "core/model_file.h"
-#include "core/training_data.h"
+#include "app/cli/cli_parse.h"
+#include "app/cli/commands.h"
+#include "core/data/dataset.h"
+#include "core/base/error.h"
+#include "core/eval/eval.h"
+#include "core/eval/experiment.h"
+#include "core/model/model_file.h"
+#include "core/model/training_data.h"
 
 namespace saae::app {
 

@@ -14,15 +14,15 @@
 #include <string>
 #include <vector>
 
-#include "app/cli_parse.h"
-#include "app/commands.h"
-#include "app/model_args.h"
-#include "core/bvh.h"
-#include "core/dataset.h"
-#include "core/demo_corpus.h"
-#include "core/error.h"
+#include "app/cli/cli_parse.h"
+#include "app/cli/commands.h"
+#include "app/cli/model_args.h"
+#include "core/formats/bvh.h"
+#include "core/data/dataset.h"
+#include "core/data/demo_corpus.h"
+#include "core/base/error.h"
 #include "render/contact_sheet.h"
-#include "render/gl_context.h"
+#include "render/gl/gl_context.h"
 #include "render/motion_scene.h"
 #include "render/renderer.h"
 

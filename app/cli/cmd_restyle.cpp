@@ -5,14 +5,14 @@
 #include <cstdio>
 #include <string>
 
-#include "app/cli_parse.h"
-#include "app/commands.h"
-#include "app/model_args.h"
-#include "core/bvh.h"
-#include "core/dataset.h"
-#include "core/error.h"
-#include "core/synthesis.h"
-#include "core/training_data.h"
+#include "app/cli/cli_parse.h"
+#include "app/cli/commands.h"
+#include "app/cli/model_args.h"
+#include "core/formats/bvh.h"
+#include "core/data/dataset.h"
+#include "core/base/error.h"
+#include "core/synthesis/synthesis.h"
+#include "core/model/training_data.h"
 
 namespace saae::app {
 

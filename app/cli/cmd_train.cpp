@@ -16,14 +16,14 @@
 #include <thread>
 #include <unistd.h>
 
-#include "app/cli_parse.h"
-#include "app/commands.h"
-#include "app/model_args.h"
-#include "core/atomic_file.h"
-#include "core/dataset.h"
-#include "core/error.h"
-#include "core/trainer.h"
-#include "core/training_data.h"
+#include "app/cli/cli_parse.h"
+#include "app/cli/commands.h"
+#include "app/cli/model_args.h"
+#include "core/base/atomic_file.h"
+#include "core/data/dataset.h"
+#include "core/base/error.h"
+#include "core/model/trainer.h"
+#include "core/model/training_data.h"
 
 namespace saae::app {
 

@@ -1,4 +1,4 @@
-// app/commands.h: the subcommands of the `saae` command line.
+// app/cli/commands.h: the subcommands of the `saae` command line.
 //
 // Each command is a free function taking its own argv (argv[0] is the
 // command's name) and returning the process exit code: 0 on success, 1 on bad

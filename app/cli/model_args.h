@@ -1,4 +1,4 @@
-// app/model_args.h: what the commands that use a model share: loading the
+// app/cli/model_args.h: what the commands that use a model share: loading the
 // model file with a clear message, looking labels up, and writing a clip.
 // Header-only: each helper is a few lines that the commands call once.
 #pragma once
@@ -10,11 +10,11 @@
 #include <string>
 #include <vector>
 
-#include "core/bvh.h"
-#include "core/error.h"
-#include "core/model_file.h"
-#include "core/synthesis.h"
-#include "core/training_data.h"
+#include "core/formats/bvh.h"
+#include "core/base/error.h"
+#include "core/model/model_file.h"
+#include "core/synthesis/synthesis.h"
+#include "core/model/training_data.h"
 
 namespace saae::app {
 

@@ -1,11 +1,11 @@
-// app/saae_main.cpp: entry point of the `saae` command line. It only
+// app/cli/saae_main.cpp: entry point of the `saae` command line. It only
 // dispatches to a subcommand; every command lives in its own app/cmd_*.cpp.
 #include <cstdio>
 #include <cstring>
 #include <exception>
 #include <string_view>
 
-#include "app/commands.h"
+#include "app/cli/commands.h"
 
 namespace {
 

@@ -1,4 +1,4 @@
-#include "app/gl_window.h"
+#include "app/studio/gl_window.h"
 
 #include <backends/imgui_impl_glfw.h>
 #include <backends/imgui_impl_opengl3.h>
@@ -9,7 +9,7 @@
 #include <cstdlib>
 #include <string>
 
-#include "core/error.h"
+#include "core/base/error.h"
 
 struct GLFWwindow;
 

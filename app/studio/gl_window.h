@@ -1,4 +1,4 @@
-// app/gl_window.h: the studio's window: the renderer's "glfw" context (an
+// app/studio/gl_window.h: the studio's window: the renderer's "glfw" context (an
 // OpenGL 3.3 core window) with the ImGui GLFW and OpenGL3 backends bound to it.
 //
 // This is the edge of the program: the ImGui backends are touched here and
@@ -12,7 +12,7 @@
 
 #include <functional>
 
-#include "render/gl_context.h"
+#include "render/gl/gl_context.h"
 #include "render/renderer.h"
 #include "ui/damage.h"
 

@@ -1,4 +1,4 @@
-// app/studio_app.cpp: the studio's wiring.
+// app/studio/studio_app.cpp: the studio's wiring.
 //
 // Sections:
 //   1. ImGui session (context, fonts, style, ini file)
@@ -6,7 +6,7 @@
 //   3. The frame loop, statistics and screenshots
 //   4. The viewport's scene and camera
 //   5. Commands (browse; the rest is app/studio_commands.cpp)
-#include "app/studio_app.h"
+#include "app/studio/studio_app.h"
 
 #include <imgui.h>
 #include <stb_image_write.h>
@@ -18,10 +18,10 @@
 #include <nlohmann/json.hpp>
 #include <thread>
 
-#include "app/gl_window.h"
-#include "core/atomic_file.h"
-#include "core/error.h"
-#include "core/kinematics.h"
+#include "app/studio/gl_window.h"
+#include "core/base/atomic_file.h"
+#include "core/base/error.h"
+#include "core/motion/kinematics.h"
 #include "render/motion_scene.h"
 #include "ui/keys.h"
 #include "ui/panels.h"
@@ -36,6 +36,11 @@ namespace fs = std::filesystem;
 ImGuiSession::ImGuiSession(int width, int height, const std::string& ini) : ini_path(ini) {
   IMGUI_CHECKVERSION();
   context = ImGui::CreateContext();
+  // CreateContext makes the new context current only when none is; with
+  // another one current (a second App, a test harness) GetIO() would set up
+  // that other context and leave it pointing at this session's ini path
+  // after this session is gone (it once wrote imgui.ini to a garbage name).
+  ImGui::SetCurrentContext(context);
   ImGuiIO& io = ImGui::GetIO();
   io.IniFilename = ini_path.empty() ? nullptr : ini_path.c_str();
   io.DisplaySize = ImVec2(static_cast<float>(width), static_cast<float>(height));
@@ -114,6 +119,7 @@ App::~App() {
 
 void App::frame(double dt) {
   const auto t0 = std::chrono::steady_clock::now();
+  ImGui::SetCurrentContext(imgui->context);  // this App's, whichever was current
   ImGuiIO& io = ImGui::GetIO();
   if (window) {
     window->begin_frame();

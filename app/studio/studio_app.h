@@ -1,4 +1,4 @@
-// app/studio_app.h: the studio application, one object that owns everything.
+// app/studio/studio_app.h: the studio application, one object that owns everything.
 //
 // App owns, in this order, the ImGui context, the window (absent when
 // headless), the UI state, the dataset, the model and the trainer; members
@@ -20,9 +20,9 @@
 #include <string>
 #include <vector>
 
-#include "app/studio_model.h"
-#include "app/studio_settings.h"
-#include "core/saae_workspace.h"
+#include "app/studio/studio_model.h"
+#include "app/studio/studio_settings.h"
+#include "core/nn/saae_workspace.h"
 #include "render/renderer.h"
 #include "ui/damage.h"
 #include "ui/studio_state.h"

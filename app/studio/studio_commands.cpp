@@ -1,4 +1,4 @@
-// app/studio_commands.cpp: what the App does with the panels' commands, and
+// app/studio/studio_commands.cpp: what the App does with the panels' commands, and
 // the per-frame work on the core side (trainer snapshots, decoding, playback).
 //
 // Every failure on user input (a bad folder, a corrupt model file, a NaN in
@@ -9,10 +9,10 @@
 #include <cstdio>
 #include <filesystem>
 
-#include "app/studio_app.h"
-#include "core/bvh.h"
-#include "core/gltf.h"
-#include "core/error.h"
+#include "app/studio/studio_app.h"
+#include "core/formats/bvh.h"
+#include "core/formats/gltf.h"
+#include "core/base/error.h"
 
 namespace saae::app {
 

@@ -1,11 +1,11 @@
-// app/studio_main.cpp: entry point of saae-studio. Parses the options and
+// app/studio/studio_main.cpp: entry point of saae-studio. Parses the options and
 // hands over to App; everything else lives in app/studio_app.cpp.
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <exception>
 #include <regex>
 
-#include "app/studio_app.h"
+#include "app/studio/studio_app.h"
 
 int main(int argc, char** argv) {
   saae::app::StudioOptions o;

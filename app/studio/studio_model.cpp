@@ -1,10 +1,10 @@
-#include "app/studio_model.h"
+#include "app/studio/studio_model.h"
 
 #include <algorithm>
 #include <nlohmann/json.hpp>
 #include <random>
 
-#include "core/error.h"
+#include "core/base/error.h"
 
 namespace saae::app {
 

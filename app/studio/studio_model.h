@@ -1,4 +1,4 @@
-// app/studio_model.h: the studio's use of the core, without any UI: turning
+// app/studio/studio_model.h: the studio's use of the core, without any UI: turning
 // a dataset into training windows, a model bundle into playable motion, and
 // a model plus dataset into the latent map.
 //
@@ -14,16 +14,16 @@
 #include <string>
 #include <vector>
 
-#include "core/dataset.h"
-#include "core/model_file.h"
-#include "core/trainer.h"
-#include "core/training_data.h"
+#include "core/data/dataset.h"
+#include "core/model/model_file.h"
+#include "core/model/trainer.h"
+#include "core/model/training_data.h"
 
 namespace saae::app {
 
 
 // The rig of a bundle's feature_layout JSON (written by model_file_template,
-// core/training_data.h). A bundle without it (written by another tool) gets a
+// core/model/training_data.h). A bundle without it (written by another tool) gets a
 // rig from its skeleton's offsets, with the first joint that has position
 // channels as trajectory, rather than an error: the studio still shows it.
 FeatureRig rig_of(const ModelBundle& bundle);

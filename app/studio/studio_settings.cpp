@@ -1,12 +1,12 @@
-#include "app/studio_settings.h"
+#include "app/studio/studio_settings.h"
 
 #include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
-#include "core/atomic_file.h"
-#include "core/error.h"
+#include "core/base/atomic_file.h"
+#include "core/base/error.h"
 
 namespace saae::app {
 

@@ -1,4 +1,4 @@
-// app/studio_settings.h: what the studio remembers between runs.
+// app/studio/studio_settings.h: what the studio remembers between runs.
 //
 // The settings file is settings.json in the studio's configuration folder,
 // beside ImGui's imgui.ini (window layout). The folder is, in order: the

@@ -1,4 +1,4 @@
-// core/aligned.h: vectors whose data start on Eigen's widest packet boundary.
+// core/base/aligned.h: vectors whose data start on Eigen's widest packet boundary.
 //
 // Eigen's vectorised reductions (sums, dot products, matrix-vector products)
 // peel a different number of leading scalars depending on where the data

@@ -1,4 +1,4 @@
-// core/atomic_file.h: write a file so that readers see the old or the new
+// core/base/atomic_file.h: write a file so that readers see the old or the new
 // contents, never a mix: write a temporary file beside it, fsync, rename over
 // the target, fsync the folder. On any failure the target is untouched and
 // the temporary file is removed. After a success, temporary files of the same

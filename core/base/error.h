@@ -1,4 +1,4 @@
-// core/error.h: the one exception type of the core.
+// core/base/error.h: the one exception type of the core.
 //
 // Every function of core/ that can fail on user input throws saae::Error with
 // a message meant for a person: it names the file (and, for text formats, the

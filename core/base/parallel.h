@@ -1,4 +1,4 @@
-// core/parallel.h: the model's thread count and its one parallel pattern.
+// core/base/parallel.h: the model's thread count and its one parallel pattern.
 //
 // All the model's parallelism is one pattern: split independent rows into one
 // contiguous block per thread and let each thread run serial Eigen code on its

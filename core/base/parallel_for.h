@@ -1,4 +1,4 @@
-// core/parallel_for.h: a parallel loop over independent items that reports the
+// core/base/parallel_for.h: a parallel loop over independent items that reports the
 // failure of the first failing item.
 //
 // OpenMP regions must not let exceptions escape, so each item's error is
@@ -12,7 +12,7 @@
 #include <string>
 #include <vector>
 
-#include "core/error.h"
+#include "core/base/error.h"
 
 namespace saae {
 

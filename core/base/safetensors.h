@@ -1,4 +1,4 @@
-// core/safetensors.h: read and write Hugging Face safetensors files (F32).
+// core/base/safetensors.h: read and write Hugging Face safetensors files (F32).
 //
 // The format: an 8-byte little-endian header length N, N bytes of JSON
 //   {"name": {"dtype": "F32", "shape": [..], "data_offsets": [begin, end]}, ...,

@@ -1,20 +1,20 @@
-// core/dataset.cpp: motions -> dataset, splits, statistics, windows and
-// batches of core/dataset.h (reading folders is core/dataset_load.cpp).
+// core/data/dataset.cpp: motions -> dataset, splits, statistics, windows and
+// batches of core/data/dataset.h (reading folders is core/data/dataset_load.cpp).
 //
 // Sections:
 //   1. random numbers
 //   2. motions -> dataset (skeleton check, trajectory joint, features)
 //   3. splits, normalisation, windows, batches
-#include "core/dataset.h"
+#include "core/data/dataset.h"
 
 #include <algorithm>
 #include <array>
 #include <cmath>
 #include <random>
 
-#include "core/error.h"
-#include "core/parallel_for.h"
-#include "core/resample.h"
+#include "core/base/error.h"
+#include "core/base/parallel_for.h"
+#include "core/motion/resample.h"
 
 namespace saae {
 

@@ -1,4 +1,4 @@
-// core/dataset.h: labelled clips as features, cut into windows for training.
+// core/data/dataset.h: labelled clips as features, cut into windows for training.
 //
 // A dataset is a folder of BVH clips that share one skeleton (same joint
 // names and parents; bone lengths may differ), each labelled with an
@@ -29,7 +29,7 @@
 #include <string_view>
 #include <vector>
 
-#include "core/features.h"
+#include "core/data/features.h"
 
 namespace saae {
 
@@ -100,7 +100,7 @@ std::vector<LabelsCsvRow> parse_labels_csv(std::string_view text, const std::str
 // a clip whose skeleton differs from the first clip's.
 Dataset load_dataset(const std::string& dir, const DatasetOptions& options = {});
 
-// "demo" names the built-in procedural corpus (core/demo_corpus.h, seed 1);
+// "demo" names the built-in procedural corpus (core/data/demo_corpus.h, seed 1);
 // anything else is a folder for load_dataset.
 Dataset load_dataset_or_demo(const std::string& path_or_demo, const DatasetOptions& options = {});
 

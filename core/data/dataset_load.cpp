@@ -1,4 +1,4 @@
-// core/dataset_load.cpp: the three folder layouts of core/dataset.h and the
+// core/data/dataset_load.cpp: the three folder layouts of core/data/dataset.h and the
 // parallel loading of their clips.
 //
 // Sections:
@@ -13,12 +13,12 @@
 #include <nlohmann/json.hpp>
 #include <set>
 
-#include "core/atomic_file.h"
-#include "core/bvh.h"
-#include "core/dataset.h"
-#include "core/demo_corpus.h"
-#include "core/error.h"
-#include "core/parallel_for.h"
+#include "core/base/atomic_file.h"
+#include "core/formats/bvh.h"
+#include "core/data/dataset.h"
+#include "core/data/demo_corpus.h"
+#include "core/base/error.h"
+#include "core/base/parallel_for.h"
 
 namespace saae {
 

@@ -1,4 +1,4 @@
-// core/demo_corpus.cpp: the procedural corpus of core/demo_corpus.h.
+// core/data/demo_corpus.cpp: the procedural corpus of core/data/demo_corpus.h.
 //
 // Sections:
 //   1. skeleton and random numbers
@@ -6,7 +6,7 @@
 //   3. pose angles -> joint rotations
 //   4. one function per activity: time -> pose angles
 //   5. placing the root from the feet, assembling a clip
-#include "core/demo_corpus.h"
+#include "core/data/demo_corpus.h"
 
 #include <algorithm>
 #include <array>
@@ -14,10 +14,10 @@
 #include <filesystem>
 #include <random>
 
-#include "core/atomic_file.h"
-#include "core/bvh.h"
-#include "core/error.h"
-#include "core/kinematics.h"
+#include "core/base/atomic_file.h"
+#include "core/formats/bvh.h"
+#include "core/base/error.h"
+#include "core/motion/kinematics.h"
 
 namespace saae {
 

@@ -1,4 +1,4 @@
-// core/demo_corpus.h: a procedural labelled mocap corpus, so that the studio
+// core/data/demo_corpus.h: a procedural labelled mocap corpus, so that the studio
 // and the command line work on a fresh machine without any data.
 //
 // A 21-joint humanoid (Bandai-like names, Y up, Z forward, centimetres, Hips
@@ -29,7 +29,7 @@
 #include <string>
 #include <vector>
 
-#include "core/dataset.h"
+#include "core/data/dataset.h"
 
 namespace saae {
 

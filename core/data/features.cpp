@@ -1,9 +1,9 @@
-#include "core/features.h"
+#include "core/data/features.h"
 
 #include <cmath>
 #include <string>
 
-#include "core/error.h"
+#include "core/base/error.h"
 
 namespace saae {
 

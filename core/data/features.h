@@ -1,4 +1,4 @@
-// core/features.h: per-frame feature vectors of a motion, and back.
+// core/data/features.h: per-frame feature vectors of a motion, and back.
 //
 // A frame x_t (dimension D = 6 J + 4) is what the model sees, as defined in
 // ../shared/design/saae-model.md:
@@ -45,7 +45,7 @@
 #include <array>
 #include <vector>
 
-#include "core/motion.h"
+#include "core/motion/motion.h"
 
 namespace saae {
 

@@ -1,6 +1,6 @@
-// core/eval.cpp: see eval.h. Sections: statistics, data, evaluator, models,
+// core/eval/eval.cpp: see eval.h. Sections: statistics, data, evaluator, models,
 // the whole evaluation, reports.
-#include "core/eval.h"
+#include "core/eval/eval.h"
 
 #include <algorithm>
 #include <cmath>
@@ -11,8 +11,8 @@
 #include <random>
 #include <sstream>
 
-#include "core/error.h"
-#include "core/metrics.h"
+#include "core/base/error.h"
+#include "core/eval/metrics.h"
 
 namespace saae {
 

@@ -1,4 +1,4 @@
-// core/eval.h: the evaluation of generative motion models, as the SAAE paper
+// core/eval/eval.h: the evaluation of generative motion models, as the SAAE paper
 // did it (Parzen log-likelihood, Table 1) and as the field does it now
 // (recognition accuracy, FID, diversity, multimodality; Action2Motion, ACTOR),
 // plus restyling and plausibility (foot skating, jerk).
@@ -23,11 +23,11 @@
 #include <string>
 #include <vector>
 
-#include "core/dataset.h"
-#include "core/evaluator.h"
-#include "core/metrics.h"
-#include "core/parzen.h"
-#include "core/saae_model.h"
+#include "core/data/dataset.h"
+#include "core/eval/evaluator.h"
+#include "core/eval/metrics.h"
+#include "core/eval/parzen.h"
+#include "core/model/saae_model.h"
 
 namespace saae {
 
@@ -98,7 +98,7 @@ struct EvalModel {
   NormStats stats;
   std::optional<LatentGaussian> gaussian;
   // csaae: when present, codes are drawn around the asked label pair's
-  // training codes (core/saae_model.h) instead of from the prior.
+  // training codes (core/model/saae_model.h) instead of from the prior.
   std::optional<LabelLatents> label_latents;
 };
 

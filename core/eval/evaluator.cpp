@@ -1,4 +1,4 @@
-#include "core/evaluator.h"
+#include "core/eval/evaluator.h"
 
 #include <algorithm>
 #include <cmath>
@@ -6,12 +6,12 @@
 #include <numeric>
 #include <random>
 
-#include "core/adam.h"
-#include "core/error.h"
-#include "core/gru.h"
-#include "core/kinematics.h"
-#include "core/linear.h"
-#include "core/safetensors.h"
+#include "core/nn/adam.h"
+#include "core/base/error.h"
+#include "core/nn/gru.h"
+#include "core/motion/kinematics.h"
+#include "core/nn/linear.h"
+#include "core/base/safetensors.h"
 
 namespace saae {
 

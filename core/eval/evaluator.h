@@ -1,10 +1,10 @@
-// core/evaluator.h: an independent evaluator network for generated motion.
+// core/eval/evaluator.h: an independent evaluator network for generated motion.
 //
 // The recognition accuracy, FID, diversity and multimodality of generated
 // clips are measured in the feature space of a classifier trained on real
 // clips only (Action2Motion, ACTOR): a 2-layer GRU(128) over per-frame joint
 // positions, h_0 = 0, a 30-D tanh feature layer on the last state and two
-// heads, activity and emotion. It reuses the model's GRU layer (core/gru.h),
+// heads, activity and emotion. It reuses the model's GRU layer (core/nn/gru.h),
 // and its parameters sit in one flat buffer that Adam walks.
 //
 // Input of a frame (evaluator_input): every joint's position relative to the
@@ -18,7 +18,7 @@
 #include <string>
 #include <vector>
 
-#include "core/motion.h"
+#include "core/motion/motion.h"
 
 namespace saae {
 

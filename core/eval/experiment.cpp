@@ -1,11 +1,11 @@
-#include "core/experiment.h"
+#include "core/eval/experiment.h"
 
 #include <algorithm>
 #include <chrono>
 #include <numeric>
 #include <random>
 
-#include "core/error.h"
+#include "core/base/error.h"
 
 namespace saae {
 

@@ -1,4 +1,4 @@
-// core/experiment.h: trains the models of the paper's comparison with one
+// core/eval/experiment.h: trains the models of the paper's comparison with one
 // budget and one seed, so that the comparison measures the model and not the
 // training run.
 //
@@ -13,8 +13,8 @@
 #include <optional>
 #include <string>
 
-#include "core/eval.h"
-#include "core/saae_model.h"
+#include "core/eval/eval.h"
+#include "core/model/saae_model.h"
 
 namespace saae {
 

@@ -1,4 +1,4 @@
-#include "core/metrics.h"
+#include "core/eval/metrics.h"
 
 #include <Eigen/Eigenvalues>
 #include <algorithm>
@@ -6,8 +6,8 @@
 #include <map>
 #include <random>
 
-#include "core/error.h"
-#include "core/kinematics.h"
+#include "core/base/error.h"
+#include "core/motion/kinematics.h"
 
 namespace saae {
 

@@ -1,16 +1,16 @@
-// core/metrics.h: the sample-quality numbers of the motion-generation
+// core/eval/metrics.h: the sample-quality numbers of the motion-generation
 // literature that need no network: Fréchet distance between feature sets (the
 // FID formula), diversity and multimodality (Action2Motion, ACTOR), and the
 // plausibility measures foot skating and jerk on joint trajectories.
 // The evaluator network that produces the features lives elsewhere
-// (core/evaluator.h); these functions take its features as plain matrices.
+// (core/eval/evaluator.h); these functions take its features as plain matrices.
 #pragma once
 
 #include <Eigen/Core>
 #include <cstdint>
 #include <vector>
 
-#include "core/motion.h"
+#include "core/motion/motion.h"
 
 namespace saae {
 

@@ -1,10 +1,10 @@
-#include "core/parzen.h"
+#include "core/eval/parzen.h"
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
 
-#include "core/error.h"
+#include "core/base/error.h"
 
 namespace saae {
 

@@ -1,4 +1,4 @@
-// core/parzen.h: the Gaussian Parzen-window log-likelihood of the SAAE paper
+// core/eval/parzen.h: the Gaussian Parzen-window log-likelihood of the SAAE paper
 // (Table 1), after Goodfellow et al. and Denton et al.
 //
 // Given N generated samples g_i and test samples x (each flattened to d

@@ -1,11 +1,11 @@
-// core/bvh.cpp: the BVH reader (recursive descent over a whole-file buffer)
+// core/formats/bvh.cpp: the BVH reader (recursive descent over a whole-file buffer)
 // and writer.
 //
 // Sections: 1. Cursor (line/column tracking and messages)
 //           2. Hierarchy (recursive descent, caps checked before allocating)
 //           3. Motion (line-based frame reading with std::from_chars)
 //           4. Writer
-#include "core/bvh.h"
+#include "core/formats/bvh.h"
 
 #include <algorithm>
 #include <array>
@@ -14,9 +14,9 @@
 #include <cstdint>
 #include <cstdio>
 
-#include "core/atomic_file.h"
-#include "core/error.h"
-#include "core/kinematics.h"
+#include "core/base/atomic_file.h"
+#include "core/base/error.h"
+#include "core/motion/kinematics.h"
 
 namespace saae {
 

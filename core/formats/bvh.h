@@ -1,4 +1,4 @@
-// core/bvh.h: BVH import and export.
+// core/formats/bvh.h: BVH import and export.
 //
 // The importer reads the dialects real exporters write (any channel count and
 // order per joint, position channels below the root, CRLF or LF, End Site or
@@ -11,7 +11,7 @@
 #include <string_view>
 #include <vector>
 
-#include "core/motion.h"
+#include "core/motion/motion.h"
 
 namespace saae {
 

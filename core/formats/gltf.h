@@ -1,4 +1,4 @@
-// core/gltf.h: glTF 2.0 export and import of skeletal motion (tinygltf).
+// core/formats/gltf.h: glTF 2.0 export and import of skeletal motion (tinygltf).
 //
 // Export writes what Blender, three.js and game engines open as they are: the
 // skeleton as a node hierarchy with a skin (every joint, inverse bind matrices
@@ -21,7 +21,7 @@
 #include <string>
 #include <string_view>
 
-#include "core/motion.h"
+#include "core/motion/motion.h"
 
 namespace saae {
 

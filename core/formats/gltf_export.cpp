@@ -1,5 +1,5 @@
-// core/gltf_export.cpp: Motion -> glTF 2.0 (see core/gltf.h).
-#include "core/tinygltf_config.h"
+// core/formats/gltf_export.cpp: Motion -> glTF 2.0 (see core/formats/gltf.h).
+#include "core/formats/tinygltf_config.h"
 
 #include <algorithm>
 #include <cmath>
@@ -8,10 +8,10 @@
 #include <limits>
 #include <sstream>
 
-#include "core/atomic_file.h"
-#include "core/bone_mesh.h"
-#include "core/error.h"
-#include "core/gltf.h"
+#include "core/base/atomic_file.h"
+#include "core/motion/bone_mesh.h"
+#include "core/base/error.h"
+#include "core/formats/gltf.h"
 
 namespace saae {
 

@@ -1,9 +1,9 @@
-// core/gltf_import.cpp: glTF 2.0 -> Motion (see core/gltf.h).
+// core/formats/gltf_import.cpp: glTF 2.0 -> Motion (see core/formats/gltf.h).
 //
 // Sections: reading accessors; node transforms; the skeleton (which nodes
 // are joints, in what order); animation tracks and their sampling; the
 // Motion; loading bytes and files.
-#include "core/tinygltf_config.h"
+#include "core/formats/tinygltf_config.h"
 
 #include <algorithm>
 #include <cmath>
@@ -13,9 +13,9 @@
 #include <optional>
 #include <set>
 
-#include "core/atomic_file.h"
-#include "core/error.h"
-#include "core/gltf.h"
+#include "core/base/atomic_file.h"
+#include "core/base/error.h"
+#include "core/formats/gltf.h"
 
 namespace saae {
 

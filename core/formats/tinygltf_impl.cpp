@@ -1,8 +1,8 @@
-// core/tinygltf_impl.cpp: the one translation unit that compiles tinygltf.
+// core/formats/tinygltf_impl.cpp: the one translation unit that compiles tinygltf.
 //
 // Debian ships tinygltf as a header whose implementation is switched on by
 // TINYGLTF_IMPLEMENTATION in exactly one .cpp; the image codecs are compiled
-// out by core/tinygltf_config.h. A file with images still loads, its images
+// out by core/formats/tinygltf_config.h. A file with images still loads, its images
 // are simply not decoded.
 #define TINYGLTF_IMPLEMENTATION
-#include "core/tinygltf_config.h"
+#include "core/formats/tinygltf_config.h"

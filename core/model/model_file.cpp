@@ -1,14 +1,14 @@
-#include "core/model_file.h"
+#include "core/model/model_file.h"
 
 #include <cmath>
 #include <cstring>
 #include <nlohmann/json.hpp>
 #include <set>
 
-#include "core/atomic_file.h"
-#include "core/bvh.h"
-#include "core/error.h"
-#include "core/safetensors.h"
+#include "core/base/atomic_file.h"
+#include "core/formats/bvh.h"
+#include "core/base/error.h"
+#include "core/base/safetensors.h"
 
 namespace saae {
 
@@ -161,7 +161,7 @@ Skeleton skeleton_from_json(const std::string& text, const std::string& name) {
         jt.has_end_site = true;
         jt.end_site = {e[0], e[1], e[2]};
       }
-      // Parents come before children (core/skeleton.h), which also rules out cycles.
+      // Parents come before children (core/motion/skeleton.h), which also rules out cycles.
       if (jt.parent < -1 || jt.parent >= s.joint_count() || (jt.parent == -1) != s.joints.empty())
         throw Error(name + ": skeleton joint " + jt.name + " has an invalid parent");
       s.joints.push_back(std::move(jt));

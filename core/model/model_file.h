@@ -1,8 +1,8 @@
-// core/model_file.h: a trained model and everything needed to use it, as one
+// core/model/model_file.h: a trained model and everything needed to use it, as one
 // safetensors file.
 //
 // A model file is what `saae train` writes and what generate, restyle, encode
-// and the studio read. It is a plain safetensors file (core/safetensors.h), so
+// and the studio read. It is a plain safetensors file (core/base/safetensors.h), so
 // PyTorch users can load the weights by the peer's parameter names
 // (enc.weight_ih_l0, dec_y.bias, disc.4.weight, ...; shapes as in PyTorch).
 // Besides the weights it holds:
@@ -12,7 +12,7 @@
 //                                            principal axes of the training codes
 //   metadata format = "saae-model", format_version, model_kind, config (JSON),
 //            activities, emotions (JSON arrays), skeleton (the HIERARCHY section
-//            of a BVH file, as core/bvh.h writes it, readable by any BVH tool),
+//            of a BVH file, as core/formats/bvh.h writes it, readable by any BVH tool),
 //            frame_time, feature_layout (JSON from the feature code), training
 //            (JSON summary: epochs, steps, final losses), saae.checksum.
 // Loading refuses a damaged, truncated or foreign file with a message naming
@@ -25,8 +25,8 @@
 #include <string>
 #include <vector>
 
-#include "core/saae_model.h"
-#include "core/skeleton.h"
+#include "core/model/saae_model.h"
+#include "core/motion/skeleton.h"
 
 namespace saae {
 
@@ -74,7 +74,7 @@ ModelBundle load_model_file(const std::string& path);
 
 // The skeleton as a BVH HIERARCHY section (no MOTION part) and back: the
 // metadata's "skeleton". The root's OFFSET is written as zero and non-root
-// joints keep three rotation channels, as write_bvh does (core/bvh.h).
+// joints keep three rotation channels, as write_bvh does (core/formats/bvh.h).
 // An empty skeleton is empty text. Reading throws saae::Error naming `name`
 // and the line:col of the damage.
 std::string skeleton_to_bvh_hierarchy(const Skeleton& skeleton);

@@ -1,6 +1,6 @@
-// core/saae_model.cpp: the float SAAE model: presets, initialisation, named
+// core/model/saae_model.cpp: the float SAAE model: presets, initialisation, named
 // views, the three-phase training step, inference, priors, threads.
-#include "core/saae_model.h"
+#include "core/model/saae_model.h"
 
 #include <omp.h>
 
@@ -10,8 +10,8 @@
 #include <mutex>
 #include <thread>
 
-#include "core/error.h"
-#include "core/saae_net.h"
+#include "core/base/error.h"
+#include "core/model/saae_net.h"
 
 namespace saae {
 
@@ -370,7 +370,7 @@ void sample_label_latents(const LabelLatents& l, std::mt19937_64& rng, const int
 // ---- threads and FLOPs ------------------------------------------------------------
 
 void set_threads(int n) {
-  // The model parallelises by itself over row blocks (core/parallel.h);
+  // The model parallelises by itself over row blocks (core/base/parallel.h);
   // Eigen's own GEMM threads stay off. That setting is one global inside
   // Eigen which every product reads, so it is written once only: a second
   // write from the trainer's thread while the UI's thread multiplies would

@@ -1,4 +1,4 @@
-// core/saae_model.h: the SAAE model of ../shared/design/saae-model.md in Eigen.
+// core/model/saae_model.h: the SAAE model of ../shared/design/saae-model.md in Eigen.
 //
 // What it is: a GRU encoder x -> z, a GRU decoder z -> y and an MLP
 // discriminator on z, each network's parameters in ONE flat float32 buffer
@@ -9,8 +9,8 @@
 // all walk one contiguous array per network, and there is no per-tensor
 // bookkeeping to get out of sync (llm.c).
 //
-// The layer code lives in core/linear.h and core/gru.h and the network code in
-// core/saae_net.h, all templated on the scalar type, so that the double-
+// The layer code lives in core/nn/linear.h and core/nn/gru.h and the network code in
+// core/model/saae_net.h, all templated on the scalar type, so that the double-
 // precision gradient checks exercise the very code the model runs in float.
 // This header is the public API that the trainer, the CLI and the studio use.
 #pragma once
@@ -22,8 +22,8 @@
 #include <string_view>
 #include <vector>
 
-#include "core/adam.h"
-#include "core/saae_workspace.h"
+#include "core/nn/adam.h"
+#include "core/nn/saae_workspace.h"
 
 namespace saae {
 

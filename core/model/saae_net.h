@@ -1,10 +1,10 @@
-// core/saae_net.h: the SAAE's three networks and its three losses, forward
+// core/model/saae_net.h: the SAAE's three networks and its three losses, forward
 // and backward, templated on the scalar type.
 //
-// The model (core/saae_model.cpp) instantiates these in float; the gradient
+// The model (core/model/saae_model.cpp) instantiates these in float; the gradient
 // checks (tests/core/test_gradcheck_*.cpp) instantiate the same code in
 // double. Parameter views are carved out of one flat buffer per network in
-// PyTorch's order (see SaaeModel in core/saae_model.h). Shapes: B rows of the
+// PyTorch's order (see SaaeModel in core/model/saae_model.h). Shapes: B rows of the
 // batch, T steps, D features, H hidden units, Z latent, C condition, W the
 // discriminator's width. Buffers of the Workspace are time-major (T, B, ...).
 #pragma once
@@ -13,10 +13,10 @@
 #include <array>
 #include <cmath>
 
-#include "core/gru.h"
-#include "core/linear.h"
-#include "core/saae_model.h"
-#include "core/saae_workspace.h"
+#include "core/nn/gru.h"
+#include "core/nn/linear.h"
+#include "core/model/saae_model.h"
+#include "core/nn/saae_workspace.h"
 
 namespace saae {
 
@@ -108,7 +108,7 @@ void encoder_forward(const S* enc, const NetDims& d, const S* x, const S* c, int
       std::copy_n(x + (static_cast<long>(b) * T + t) * d.D, d.D,
                   ws.x_tm.data() + (static_cast<long>(t) * B + b) * d.D);
   // The condition is copied too, so that every buffer the products read is
-  // aligned alike (core/aligned.h) and the step is reproducible.
+  // aligned alike (core/base/aligned.h) and the step is reproducible.
   if (d.C > 0) std::copy_n(c, static_cast<long>(B) * d.C, ws.c_in.data());
   std::fill_n(ws.enc.h.data(), static_cast<long>(B) * d.H, S(0));  // h_0 = 0
   gru_forward<S>(ws.enc, ws.x_tm.data(), ws.c_in.data(), {L.W_ih, L.W_hh, L.b_ih, L.b_hh, d.D, d.C, d.H}, B, T);

@@ -1,4 +1,4 @@
-// core/step_series.h: an append-only series whose copies share their past.
+// core/model/step_series.h: an append-only series whose copies share their past.
 //
 // The trainer publishes its loss history in every snapshot. Copying a plain
 // vector would make each publish cost as much as the whole run so far; here

@@ -1,4 +1,4 @@
-#include "core/trainer.h"
+#include "core/model/trainer.h"
 
 #include <Eigen/Eigenvalues>
 #include <algorithm>
@@ -13,7 +13,7 @@
 #include <unistd.h>
 #endif
 
-#include "core/error.h"
+#include "core/base/error.h"
 
 namespace saae {
 

@@ -1,4 +1,4 @@
-// core/trainer.h: trains a model in a background thread and publishes its
+// core/model/trainer.h: trains a model in a background thread and publishes its
 // progress without ever blocking on its readers.
 //
 // The trainer thread owns the model, the optimisers and the data (Tracy's
@@ -32,9 +32,9 @@
 #include <thread>
 #include <vector>
 
-#include "core/model_file.h"
-#include "core/saae_model.h"
-#include "core/step_series.h"
+#include "core/model/model_file.h"
+#include "core/model/saae_model.h"
+#include "core/model/step_series.h"
 
 namespace saae {
 
@@ -97,7 +97,7 @@ struct EpochRecord {
 
 // Every step's and every epoch's losses. Snapshots copy it on each publish:
 // the per-step series shares its full chunks between copies (see
-// core/step_series.h), so a publish copies fewer than StepSeries::kChunk step
+// core/model/step_series.h), so a publish copies fewer than StepSeries::kChunk step
 // records however long the run; the per-epoch list is small and copied whole.
 struct LossHistory {
   StepSeries<StepRecord> steps;

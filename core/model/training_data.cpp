@@ -1,8 +1,8 @@
-#include "core/training_data.h"
+#include "core/model/training_data.h"
 
 #include <nlohmann/json.hpp>
 
-#include "core/error.h"
+#include "core/base/error.h"
 
 namespace saae {
 

@@ -1,7 +1,7 @@
-// core/training_data.h: from a labelled dataset to what the trainer and the
+// core/model/training_data.h: from a labelled dataset to what the trainer and the
 // model file need.
 //
-// The trainer (core/trainer.h) takes windows of normalised features and
+// The trainer (core/model/trainer.h) takes windows of normalised features and
 // knows nothing of clips or skeletons; the model file must carry the
 // normalisation, labels and rig so that a model can be used without its
 // dataset. This module does both conversions, so that `saae train` and the
@@ -11,9 +11,9 @@
 #include <cstdint>
 #include <span>
 
-#include "core/dataset.h"
-#include "core/model_file.h"
-#include "core/trainer.h"
+#include "core/data/dataset.h"
+#include "core/model/model_file.h"
+#include "core/model/trainer.h"
 
 namespace saae {
 

@@ -1,4 +1,4 @@
-#include "core/bone_mesh.h"
+#include "core/motion/bone_mesh.h"
 
 #include <cmath>
 

@@ -1,4 +1,4 @@
-// core/bone_mesh.h: a body mesh of one octahedral "bone" per bone of a
+// core/motion/bone_mesh.h: a body mesh of one octahedral "bone" per bone of a
 // skeleton, rigidly skinned, for exports that viewers should show as a figure.
 //
 // Each bone (parent joint -> child joint, or joint -> End Site) becomes the
@@ -15,7 +15,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "core/skeleton.h"
+#include "core/motion/skeleton.h"
 
 namespace saae {
 

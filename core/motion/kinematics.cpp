@@ -1,4 +1,4 @@
-#include "core/kinematics.h"
+#include "core/motion/kinematics.h"
 
 #include <cmath>
 #include <limits>

@@ -1,4 +1,4 @@
-// core/kinematics.h: forward kinematics and Euler-angle conversions.
+// core/motion/kinematics.h: forward kinematics and Euler-angle conversions.
 //
 // World transforms are composed parent-first: world_rot[j] = world_rot[p] *
 // local_rot[j] and world_pos[j] = world_pos[p] + world_rot[p] * local_t[j].
@@ -11,7 +11,7 @@
 #include <array>
 #include <vector>
 
-#include "core/motion.h"
+#include "core/motion/motion.h"
 
 namespace saae {
 

@@ -1,4 +1,4 @@
-#include "core/motion.h"
+#include "core/motion/motion.h"
 
 namespace saae {
 

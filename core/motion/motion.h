@@ -1,4 +1,4 @@
-// core/motion.h: a skeleton animated over frames.
+// core/motion/motion.h: a skeleton animated over frames.
 //
 // A Motion stores, per frame and joint, the joint's local rotation as a unit
 // quaternion and its local translation. The translation of a joint without
@@ -12,7 +12,7 @@
 #include <Eigen/Geometry>
 #include <vector>
 
-#include "core/skeleton.h"
+#include "core/motion/skeleton.h"
 
 namespace saae {
 

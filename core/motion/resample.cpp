@@ -1,9 +1,9 @@
-#include "core/resample.h"
+#include "core/motion/resample.h"
 
 #include <cmath>
 #include <string>
 
-#include "core/error.h"
+#include "core/base/error.h"
 
 namespace saae {
 

@@ -1,4 +1,4 @@
-// core/resample.h: change a motion's frame rate.
+// core/motion/resample.h: change a motion's frame rate.
 //
 // Rotations are interpolated with slerp between the two nearest source
 // frames and translations linearly, so a clip can be brought to the frame
@@ -7,7 +7,7 @@
 // times past the last source frame hold that frame.
 #pragma once
 
-#include "core/motion.h"
+#include "core/motion/motion.h"
 
 namespace saae {
 

@@ -1,4 +1,4 @@
-#include "core/skeleton.h"
+#include "core/motion/skeleton.h"
 
 namespace saae {
 

@@ -1,4 +1,4 @@
-// core/skeleton.h: a joint tree with its offsets and BVH channel layout.
+// core/motion/skeleton.h: a joint tree with its offsets and BVH channel layout.
 //
 // Joints are stored in depth-first order as they appear in a BVH file, so a
 // parent always comes before its children (parent index < own index) and

@@ -1,5 +1,5 @@
-// core/adam.cpp: Adam and global-norm clipping over flat buffers (see adam.h).
-#include "core/adam.h"
+// core/nn/adam.cpp: Adam and global-norm clipping over flat buffers (see adam.h).
+#include "core/nn/adam.h"
 
 #include <cassert>
 #include <cmath>

@@ -1,4 +1,4 @@
-// core/adam.h: Adam over flat parameter buffers, with global-norm clipping.
+// core/nn/adam.h: Adam over flat parameter buffers, with global-norm clipping.
 //
 // The moments m and v are flat buffers parallel to the parameters of one
 // optimiser group (possibly several networks laid end to end, e.g. encoder

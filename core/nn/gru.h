@@ -1,4 +1,4 @@
-// core/gru.h: a GRU layer over a whole sequence, forward and backward.
+// core/nn/gru.h: a GRU layer over a whole sequence, forward and backward.
 //
 // PyTorch's gate convention (rows of W_ih and W_hh are stacked [r; u; n]):
 //   r = sigm(W_ir x + b_ir + W_hr h + b_hr);  u = sigm(W_iu x + b_iu + W_hu h + b_hu)
@@ -13,14 +13,14 @@
 // the weight gradients are single GEMMs over the stacked (T*B) rows, e.g.
 // dW_hh = sum_t dgh_t^T h_{t-1} = dgh^T H_prev. Only the recurrent products
 // h_{t-1} W_hh^T (forward) and dgh_t W_hh (backward) run step by step, on
-// per-thread row blocks (core/parallel.h).
+// per-thread row blocks (core/base/parallel.h).
 #pragma once
 
 #include <cassert>
 
-#include "core/linear.h"
-#include "core/parallel.h"
-#include "core/saae_workspace.h"
+#include "core/nn/linear.h"
+#include "core/base/parallel.h"
+#include "core/nn/saae_workspace.h"
 
 namespace saae {
 

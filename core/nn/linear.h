@@ -1,4 +1,4 @@
-// core/linear.h: the dense layer and LeakyReLU, forward and backward.
+// core/nn/linear.h: the dense layer and LeakyReLU, forward and backward.
 //
 // Conventions shared by all layers (llm.c style): matrices are row-major, a
 // weight W is (out, in) as in PyTorch, activations are (N, features) with one
@@ -9,7 +9,7 @@
 
 #include <Eigen/Core>
 
-#include "core/parallel.h"
+#include "core/base/parallel.h"
 
 namespace saae {
 

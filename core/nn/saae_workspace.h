@@ -1,4 +1,4 @@
-// core/saae_workspace.h: every scratch buffer of the model's passes.
+// core/nn/saae_workspace.h: every scratch buffer of the model's passes.
 //
 // A Workspace is allocated once and reused: each entry point calls
 // `reserve(config, B, T)`, which grows the buffers only when a larger batch or
@@ -14,7 +14,7 @@
 #include <cstddef>
 #include <vector>
 
-#include "core/aligned.h"
+#include "core/base/aligned.h"
 
 namespace saae {
 

@@ -1,4 +1,4 @@
-#include "core/synthesis.h"
+#include "core/synthesis/synthesis.h"
 
 #include <optional>
 #include <algorithm>
@@ -6,9 +6,9 @@
 #include <cmath>
 #include <numbers>
 
-#include "core/dataset.h"
-#include "core/error.h"
-#include "core/training_data.h"
+#include "core/data/dataset.h"
+#include "core/base/error.h"
+#include "core/model/training_data.h"
 
 namespace saae {
 
@@ -116,7 +116,7 @@ std::vector<float> latent_path(const ModelBundle& bundle, std::mt19937_64& rng, 
     scale = bundle.label_latents->std;
   } else if (cfg.kind != ModelKind::seq2seq && cfg.prior == PriorKind::mixture) {
     mean = mixture_mode_mean(cfg, mixture_mode(cfg, activity, emotion));
-    scale.setConstant(0.5f);  // the mixture modes' standard deviation (core/saae_model.h)
+    scale.setConstant(0.5f);  // the mixture modes' standard deviation (core/model/saae_model.h)
   }
   std::vector<float> codes(static_cast<std::size_t>(n) * Z);
   for (int k = 0; k < n; ++k) {

@@ -1,4 +1,4 @@
-// core/synthesis.h: using a trained model: generate clips of any length,
+// core/synthesis/synthesis.h: using a trained model: generate clips of any length,
 // encode a clip to latent codes, restyle a clip to other labels.
 //
 // The decoder produces windows of T frames. A longer clip is several
@@ -17,8 +17,8 @@
 #include <string>
 #include <vector>
 
-#include "core/features.h"
-#include "core/model_file.h"
+#include "core/data/features.h"
+#include "core/model/model_file.h"
 
 namespace saae {
 

@@ -1,4 +1,4 @@
-// render/context_glfw.cpp: the "glfw" backend, a window with a GL 3.3 core
+// render/gl/context_glfw.cpp: the "glfw" backend, a window with a GL 3.3 core
 // context for the studio. GLFW is process-wide state, so one window context
 // owns glfwInit/glfwTerminate; the studio creates exactly one.
 #define GLFW_INCLUDE_NONE
@@ -7,8 +7,8 @@
 #include <memory>
 #include <string>
 
-#include "core/error.h"
-#include "render/gl_context.h"
+#include "core/base/error.h"
+#include "render/gl/gl_context.h"
 
 namespace saae {
 

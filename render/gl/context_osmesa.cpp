@@ -1,11 +1,11 @@
-// render/context_osmesa.cpp: the "osmesa" backend, a headless GL 3.3 core
+// render/gl/context_osmesa.cpp: the "osmesa" backend, a headless GL 3.3 core
 // context rendered by Mesa's llvmpipe into a buffer in memory. The renderer
 // draws into its own framebuffer objects, so the OSMesa buffer itself is only
 // the required default framebuffer.
 // <GL/glcorearb.h> (through gl_context.h) must come before <GL/osmesa.h>:
 // osmesa.h pulls in the legacy <GL/gl.h>, which would hide glcorearb's
 // function-pointer types of OpenGL 1.x.
-#include "render/gl_context.h"
+#include "render/gl/gl_context.h"
 // clang-format off
 #include <GL/osmesa.h>
 // clang-format on
@@ -14,7 +14,7 @@
 #include <string>
 #include <vector>
 
-#include "core/error.h"
+#include "core/base/error.h"
 
 namespace saae {
 

@@ -1,9 +1,9 @@
-#include "render/gl_api.h"
+#include "render/gl/gl_api.h"
 
 #include <cstdio>
 #include <string>
 
-#include "core/error.h"
+#include "core/base/error.h"
 
 namespace saae {
 

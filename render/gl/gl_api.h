@@ -1,4 +1,4 @@
-// render/gl_api.h: the OpenGL 3.3 core functions the renderer calls, as a
+// render/gl/gl_api.h: the OpenGL 3.3 core functions the renderer calls, as a
 // table of function pointers filled from the context's get-proc-address.
 //
 // Why not GLEW or glad: OSMesa and GLX hand out different function pointers

@@ -1,10 +1,10 @@
-#include "render/gl_context.h"
+#include "render/gl/gl_context.h"
 
 #include <array>
 #include <cstdlib>
 #include <string>
 
-#include "core/error.h"
+#include "core/base/error.h"
 
 namespace saae {
 

@@ -1,4 +1,4 @@
-// render/gl_context.h: an OpenGL 3.3 core context from one of two backends,
+// render/gl/gl_context.h: an OpenGL 3.3 core context from one of two backends,
 // chosen by name at start-up: "glfw" (a window, for the studio) or "osmesa"
 // (headless, software llvmpipe: tests, the command line, machines without a
 // display). The renderer only sees this interface and the context's own
@@ -10,7 +10,7 @@
 #include <string>
 #include <string_view>
 
-#include "render/gl_api.h"
+#include "render/gl/gl_api.h"
 
 namespace saae {
 

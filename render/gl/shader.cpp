@@ -1,10 +1,10 @@
-#include "render/shader.h"
+#include "render/gl/shader.h"
 
 #include <cstdio>
 #include <vector>
 
-#include "core/error.h"
-#include "render/shader_sources.h"
+#include "core/base/error.h"
+#include "render/gl/shader_sources.h"
 
 namespace saae {
 

@@ -1,4 +1,4 @@
-// render/shader.h: GL programs built from the embedded GLSL files.
+// render/gl/shader.h: GL programs built from the embedded GLSL files.
 //
 // Each stage's source is "#version 330 core", the shared constants below,
 // shaders/common.glsl and then the file itself (with #line 1, so the driver's
@@ -9,7 +9,7 @@
 #include <string>
 #include <string_view>
 
-#include "render/gl_api.h"
+#include "render/gl/gl_api.h"
 
 namespace saae {
 

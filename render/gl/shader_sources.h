@@ -1,4 +1,4 @@
-// render/shader_sources.h: the GLSL files of shaders/, embedded into the
+// render/gl/shader_sources.h: the GLSL files of shaders/, embedded into the
 // binary at build time (cmake/SaaeEmbedShaders.cmake writes the table), so
 // the renderer reads no files at run time and cannot find a stale copy.
 #pragma once

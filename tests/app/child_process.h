@@ -16,8 +16,8 @@
 #include <thread>
 #include <vector>
 
-#include "core/atomic_file.h"
-#include "test_paths.h"
+#include "core/base/atomic_file.h"
+#include "tests/test_paths.h"
 
 extern char** environ;
 

@@ -9,8 +9,8 @@
 #include <string>
 #include <vector>
 
-#include "app/commands.h"
-#include "core/atomic_file.h"
+#include "app/cli/commands.h"
+#include "core/base/atomic_file.h"
 
 namespace saae::test {
 

@@ -12,8 +12,8 @@
 #include <string>
 #include <vector>
 
-#include "app/commands.h"
-#include "test_paths.h"
+#include "app/cli/commands.h"
+#include "tests/test_paths.h"
 
 namespace {
 int run(std::vector<std::string> args) {

@@ -3,7 +3,7 @@
 #include <string>
 #include <vector>
 
-#include "app/commands.h"
+#include "app/cli/commands.h"
 
 namespace {
 int run(std::vector<std::string> args) {

@@ -10,13 +10,13 @@
 #include <unistd.h>
 #include <vector>
 
-#include "app/commands.h"
-#include "core/atomic_file.h"
-#include "core/bvh.h"
-#include "core/bvh_fixtures.h"
-#include "core/kinematics.h"
-#include "app/run_command.h"
-#include "test_paths.h"
+#include "app/cli/commands.h"
+#include "core/base/atomic_file.h"
+#include "core/formats/bvh.h"
+#include "tests/core/bvh_fixtures.h"
+#include "core/motion/kinematics.h"
+#include "tests/app/run_command.h"
+#include "tests/test_paths.h"
 
 namespace {
 

@@ -9,11 +9,11 @@
 #include <unistd.h>
 #include <vector>
 
-#include "app/commands.h"
-#include "core/atomic_file.h"
-#include "core/demo_corpus.h"
-#include "app/run_command.h"
-#include "test_paths.h"
+#include "app/cli/commands.h"
+#include "core/base/atomic_file.h"
+#include "core/data/demo_corpus.h"
+#include "tests/app/run_command.h"
+#include "tests/test_paths.h"
 
 namespace {
 

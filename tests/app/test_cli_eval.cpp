@@ -10,11 +10,11 @@
 #include <unistd.h>
 #include <vector>
 
-#include "app/commands.h"
-#include "core/atomic_file.h"
-#include "core/model_file.h"
-#include "app/run_command.h"
-#include "test_paths.h"
+#include "app/cli/commands.h"
+#include "core/base/atomic_file.h"
+#include "core/model/model_file.h"
+#include "tests/app/run_command.h"
+#include "tests/test_paths.h"
 
 namespace {
 

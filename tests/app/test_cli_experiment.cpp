@@ -8,12 +8,12 @@
 #include <string>
 #include <vector>
 
-#include "app/commands.h"
-#include "core/model_file.h"
+#include "app/cli/commands.h"
+#include "core/model/model_file.h"
 #ifdef SAAE_HAVE_RENDER
 #include "render/image.h"
 #endif
-#include "test_paths.h"
+#include "tests/test_paths.h"
 
 namespace {
 int run_experiment(std::vector<std::string> args) {

@@ -9,13 +9,13 @@
 #include <string>
 #include <vector>
 
-#include "app/commands.h"
-#include "core/atomic_file.h"
-#include "core/bvh.h"
-#include "core/demo_corpus.h"
+#include "app/cli/commands.h"
+#include "core/base/atomic_file.h"
+#include "core/formats/bvh.h"
+#include "core/data/demo_corpus.h"
 #include "render/image.h"
-#include "render/test_motions.h"
-#include "test_paths.h"
+#include "tests/render/test_motions.h"
+#include "tests/test_paths.h"
 
 namespace {
 

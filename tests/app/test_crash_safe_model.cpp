@@ -15,11 +15,11 @@
 #include <thread>
 #include <vector>
 
-#include "core/atomic_file.h"
-#include "core/error.h"
-#include "core/model_file.h"
-#include "child_process.h"
-#include "test_paths.h"
+#include "core/base/atomic_file.h"
+#include "core/base/error.h"
+#include "core/model/model_file.h"
+#include "tests/app/child_process.h"
+#include "tests/test_paths.h"
 
 namespace {
 

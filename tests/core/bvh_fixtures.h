@@ -115,7 +115,7 @@ inline std::string dialect_bvh(const DialectOptions& o) {
   return out;
 }
 
-// A deliberately small reference reader, independent of core/bvh.cpp, for
+// A deliberately small reference reader, independent of core/formats/bvh.cpp, for
 // the simple files of these tests: whitespace tokens, no error handling.
 // `add_positions` picks the interpretation of position channels on non-root
 // joints: true adds them to OFFSET (three.js), false replaces it (Blender,

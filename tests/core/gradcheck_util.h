@@ -9,7 +9,7 @@
 #include <random>
 #include <vector>
 
-#include "core/saae_model.h"
+#include "core/model/saae_model.h"
 
 namespace saae::test {
 

@@ -5,8 +5,8 @@
 #include <cmath>
 #include <cstdint>
 
-#include "core/model_file.h"
-#include "core/trainer.h"
+#include "core/model/model_file.h"
+#include "core/model/trainer.h"
 
 namespace saae::test {
 

@@ -16,10 +16,10 @@
 #include <memory>
 #include <string>
 
-#include "render/gl_context.h"
+#include "render/gl/gl_context.h"
 #include "render/image.h"
 #include "render/renderer.h"
-#include "test_paths.h"
+#include "tests/test_paths.h"
 
 namespace saae::test {
 

@@ -3,11 +3,11 @@
 
 #include <filesystem>
 
-#include "core/error.h"
+#include "core/base/error.h"
 #include "render/camera.h"
 #include "render/image.h"
 #include "render/motion_scene.h"
-#include "test_paths.h"
+#include "tests/test_paths.h"
 
 using namespace saae;
 

@@ -4,11 +4,11 @@
 
 #include <algorithm>
 
-#include "core/demo_corpus.h"
-#include "golden.h"
+#include "core/data/demo_corpus.h"
+#include "tests/render/golden.h"
 #include "render/contact_sheet.h"
 #include "render/motion_scene.h"
-#include "test_motions.h"
+#include "tests/render/test_motions.h"
 
 using namespace saae;
 using saae::test::check_golden;

@@ -6,8 +6,8 @@
 #include <cmath>
 #include <string>
 
-#include "core/kinematics.h"
-#include "core/motion.h"
+#include "core/motion/kinematics.h"
+#include "core/motion/motion.h"
 
 namespace saae::test {
 

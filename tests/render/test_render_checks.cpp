@@ -5,11 +5,11 @@
 #include <glm/gtc/matrix_transform.hpp>
 #include <string>
 
-#include "core/error.h"
-#include "golden.h"
+#include "core/base/error.h"
+#include "tests/render/golden.h"
 #include "render/motion_scene.h"
-#include "render/shader.h"
-#include "test_motions.h"
+#include "render/gl/shader.h"
+#include "tests/render/test_motions.h"
 
 using namespace saae;
 

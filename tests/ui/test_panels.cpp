@@ -5,9 +5,9 @@
 
 #include "ui/damage.h"
 #include "ui/latent_math.h"
-#include "ui/loss_plot.h"
+#include "ui/panels/loss_plot.h"
 #include "ui/panels.h"
-#include "ui_harness.h"
+#include "tests/ui/ui_harness.h"
 
 using namespace saae;
 

@@ -9,11 +9,11 @@
 #include <nlohmann/json.hpp>
 #include <thread>
 
-#include "app/studio_app.h"
-#include "core/atomic_file.h"
-#include "core/bvh.h"
-#include "core/gltf.h"
-#include "test_paths.h"
+#include "app/studio/studio_app.h"
+#include "core/base/atomic_file.h"
+#include "core/formats/bvh.h"
+#include "core/formats/gltf.h"
+#include "tests/test_paths.h"
 #include "ui/panels.h"
 
 using namespace saae;

@@ -2,11 +2,11 @@
 
 #include <filesystem>
 
-#include "app/studio_settings.h"
-#include "core/atomic_file.h"
-#include "test_paths.h"
+#include "app/studio/studio_settings.h"
+#include "core/base/atomic_file.h"
+#include "tests/test_paths.h"
 #include "ui/soft_raster.h"
-#include "ui_harness.h"
+#include "tests/ui/ui_harness.h"
 
 using namespace saae;
 

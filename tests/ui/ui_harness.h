@@ -17,6 +17,7 @@ namespace saae::test {
 struct ImGuiHarness {
   ImGuiHarness(float w = 1280, float h = 800) {
     ctx = ImGui::CreateContext();
+    ImGui::SetCurrentContext(ctx);  // CreateContext does so only when none is current
     ImGuiIO& io = ImGui::GetIO();
     io.IniFilename = nullptr;
     io.DisplaySize = ImVec2(w, h);

@@ -1,4 +1,4 @@
-#include "ui/loss_plot.h"
+#include "ui/panels/loss_plot.h"
 
 #include <imgui.h>
 

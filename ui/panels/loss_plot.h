@@ -1,4 +1,4 @@
-// ui/loss_plot.h: a line plot of loss curves drawn with ImGui's draw lists.
+// ui/panels/loss_plot.h: a line plot of loss curves drawn with ImGui's draw lists.
 //
 // ImGui 1.86 has only PlotLines (one series, no axes); the training panel
 // needs several series (train solid, validation faint) on a shared step axis,

@@ -8,7 +8,7 @@
 #include <cmath>
 #include <cstdio>
 
-#include "ui/loss_plot.h"
+#include "ui/panels/loss_plot.h"
 #include "ui/panels.h"
 
 namespace saae::ui {

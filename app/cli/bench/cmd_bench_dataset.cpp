@@ -13,11 +13,11 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
-#include "app/cli_parse.h"
-#include "app/commands.h"
-#include "core/dataset.h"
-#include "core/error.h"
-#include "core/training_data.h"
+#include "app/cli/cli_parse.h"
+#include "app/cli/commands.h"
+#include "core/data/dataset.h"
+#include "core/base/error.h"
+#include "core/model/training_data.h"
 
 namespace saae::app {
 

@@ -10,11 +10,11 @@
 #include <string>
 #include <vector>
 
-#include "app/cli_parse.h"
-#include "app/commands.h"
-#include "core/atomic_file.h"
-#include "core/bvh.h"
-#include "core/error.h"
+#include "app/cli/cli_parse.h"
+#include "app/cli/commands.h"
+#include "core/base/atomic_file.h"
+#include "core/formats/bvh.h"
+#include "core/base/error.h"
 
 namespace saae::app {
 

@@ -19,10 +19,10 @@
 #include <string>
 #include <vector>
 
-#include "app/cli_parse.h"
-#include "app/commands.h"
-#include "core/error.h"
-#include "core/saae_model.h"
+#include "app/cli/cli_parse.h"
+#include "app/cli/commands.h"
+#include "core/base/error.h"
+#include "core/model/saae_model.h"
 
 namespace saae::app {
 

@@ -8,10 +8,10 @@
 #include <random>
 #include <string>
 
-#include "app/cli_parse.h"
-#include "app/commands.h"
-#include "core/parzen.h"
-#include "core/saae_model.h"
+#include "app/cli/cli_parse.h"
+#include "app/cli/commands.h"
+#include "core/eval/parzen.h"
+#include "core/model/saae_model.h"
 
 namespace saae::app {
 

@@ -7,12 +7,12 @@
 #include <cstdio>
 #include <string>
 
-#include "app/cli_parse.h"
-#include "app/commands.h"
-#include "core/bvh.h"
-#include "core/error.h"
-#include "core/gltf.h"
-#include "core/resample.h"
+#include "app/cli/cli_parse.h"
+#include "app/cli/commands.h"
+#include "core/formats/bvh.h"
+#include "core/base/error.h"
+#include "core/formats/gltf.h"
+#include "core/motion/resample.h"
 
 namespace saae::app {
 

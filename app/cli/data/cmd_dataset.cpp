@@ -7,10 +7,10 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
-#include "app/cli_parse.h"
-#include "app/commands.h"
-#include "core/dataset.h"
-#include "core/error.h"
+#include "app/cli/cli_parse.h"
+#include "app/cli/commands.h"
+#include "core/data/dataset.h"
+#include "core/base/error.h"
 
 namespace saae::app {
 

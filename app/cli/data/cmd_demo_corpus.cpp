@@ -6,10 +6,10 @@
 #include <cstdio>
 #include <string>
 
-#include "app/cli_parse.h"
-#include "app/commands.h"
-#include "core/demo_corpus.h"
-#include "core/error.h"
+#include "app/cli/cli_parse.h"
+#include "app/cli/commands.h"
+#include "core/data/demo_corpus.h"
+#include "core/base/error.h"
 
 namespace saae::app {
 

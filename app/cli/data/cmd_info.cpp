@@ -7,11 +7,11 @@
 #include <optional>
 #include <string>
 
-#include "app/cli_parse.h"
-#include "app/commands.h"
-#include "core/bvh.h"
-#include "core/error.h"
-#include "core/gltf.h"
+#include "app/cli/cli_parse.h"
+#include "app/cli/commands.h"
+#include "core/formats/bvh.h"
+#include "core/base/error.h"
+#include "core/formats/gltf.h"
 
 namespace saae::app {
 

@@ -9,9 +9,9 @@
 #include <filesystem>
 #include <string>
 
-#include "core/atomic_file.h"
-#include "core/error.h"
-#include "test_paths.h"
+#include "core/base/atomic_file.h"
+#include "core/base/error.h"
+#include "tests/test_paths.h"
 
 namespace fs = std::filesystem;
 

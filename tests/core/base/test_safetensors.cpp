@@ -6,10 +6,10 @@
 #include <random>
 #include <string>
 
-#include "core/atomic_file.h"
-#include "core/error.h"
-#include "core/safetensors.h"
-#include "test_paths.h"
+#include "core/base/atomic_file.h"
+#include "core/base/error.h"
+#include "core/base/safetensors.h"
+#include "tests/test_paths.h"
 
 using namespace saae;
 

@@ -2,9 +2,9 @@
 // default for --from-activity / --from-emotion).
 #include <catch2/catch.hpp>
 
-#include "core/atomic_file.h"
-#include "core/dataset.h"
-#include "test_paths.h"
+#include "core/base/atomic_file.h"
+#include "core/data/dataset.h"
+#include "tests/test_paths.h"
 
 using namespace saae;
 

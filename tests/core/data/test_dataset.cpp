@@ -4,14 +4,14 @@
 #include <functional>
 #include <set>
 
-#include "core/atomic_file.h"
-#include "core/bvh.h"
-#include "core/dataset.h"
-#include "core/error.h"
-#include "core/kinematics.h"
-#include "core/demo_corpus.h"
-#include "core/resample.h"
-#include "test_paths.h"
+#include "core/base/atomic_file.h"
+#include "core/formats/bvh.h"
+#include "core/data/dataset.h"
+#include "core/base/error.h"
+#include "core/motion/kinematics.h"
+#include "core/data/demo_corpus.h"
+#include "core/motion/resample.h"
+#include "tests/test_paths.h"
 
 using namespace saae;
 namespace fs = std::filesystem;

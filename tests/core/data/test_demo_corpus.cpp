@@ -3,8 +3,8 @@
 #include <cmath>
 #include <map>
 
-#include "core/demo_corpus.h"
-#include "core/kinematics.h"
+#include "core/data/demo_corpus.h"
+#include "core/motion/kinematics.h"
 
 using namespace saae;
 

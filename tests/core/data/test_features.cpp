@@ -3,12 +3,12 @@
 #include <cmath>
 #include <random>
 
-#include "core/bvh.h"
-#include "core/demo_corpus.h"
-#include "core/error.h"
-#include "core/features.h"
-#include "core/kinematics.h"
-#include "test_paths.h"
+#include "core/formats/bvh.h"
+#include "core/data/demo_corpus.h"
+#include "core/base/error.h"
+#include "core/data/features.h"
+#include "core/motion/kinematics.h"
+#include "tests/test_paths.h"
 
 using namespace saae;
 

@@ -5,8 +5,8 @@
 #include <cmath>
 #include <numeric>
 
-#include "core/demo_corpus.h"
-#include "core/training_data.h"
+#include "core/data/demo_corpus.h"
+#include "core/model/training_data.h"
 
 using namespace saae;
 

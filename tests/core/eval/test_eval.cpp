@@ -1,5 +1,5 @@
-// Tests of the evaluation pipeline (core/eval.h) and the experiment's
-// training loop (core/experiment.h), on tiny models and the demo corpus.
+// Tests of the evaluation pipeline (core/eval/eval.h) and the experiment's
+// training loop (core/eval/experiment.h), on tiny models and the demo corpus.
 #include <catch2/catch.hpp>
 
 #include <cmath>
@@ -7,11 +7,11 @@
 #include <nlohmann/json.hpp>
 #include <random>
 
-#include "core/demo_corpus.h"
-#include "core/error.h"
-#include "core/eval.h"
-#include "core/experiment.h"
-#include "test_paths.h"
+#include "core/data/demo_corpus.h"
+#include "core/base/error.h"
+#include "core/eval/eval.h"
+#include "core/eval/experiment.h"
+#include "tests/test_paths.h"
 
 using namespace saae;
 

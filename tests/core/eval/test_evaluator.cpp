@@ -3,9 +3,9 @@
 #include <cmath>
 #include <random>
 
-#include "core/error.h"
-#include "core/evaluator.h"
-#include "test_paths.h"
+#include "core/base/error.h"
+#include "core/eval/evaluator.h"
+#include "tests/test_paths.h"
 
 using namespace saae;
 

@@ -3,8 +3,8 @@
 #include <cmath>
 #include <random>
 
-#include "core/kinematics.h"
-#include "core/metrics.h"
+#include "core/motion/kinematics.h"
+#include "core/eval/metrics.h"
 
 using namespace saae;
 

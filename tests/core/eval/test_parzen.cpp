@@ -3,7 +3,7 @@
 #include <cmath>
 #include <random>
 
-#include "core/parzen.h"
+#include "core/eval/parzen.h"
 
 using namespace saae;
 

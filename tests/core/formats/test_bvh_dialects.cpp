@@ -2,9 +2,9 @@
 // generator wrote.
 #include <catch2/catch.hpp>
 
-#include "core/bvh.h"
-#include "core/bvh_fixtures.h"
-#include "core/kinematics.h"
+#include "core/formats/bvh.h"
+#include "tests/core/bvh_fixtures.h"
+#include "core/motion/kinematics.h"
 
 using saae::test::DialectOptions;
 using saae::test::dialect_bvh;

@@ -5,9 +5,9 @@
 
 #include <cstdint>
 
-#include "core/bvh.h"
-#include "core/bvh_fixtures.h"
-#include "core/error.h"
+#include "core/formats/bvh.h"
+#include "tests/core/bvh_fixtures.h"
+#include "core/base/error.h"
 
 namespace {
 

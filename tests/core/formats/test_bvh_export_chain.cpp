@@ -10,9 +10,9 @@
 #include <filesystem>
 #include <string>
 
-#include "core/bvh.h"
-#include "core/kinematics.h"
-#include "test_paths.h"
+#include "core/formats/bvh.h"
+#include "core/motion/kinematics.h"
+#include "tests/test_paths.h"
 
 namespace {
 

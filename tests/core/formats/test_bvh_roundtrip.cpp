@@ -5,11 +5,11 @@
 #include <algorithm>
 #include <filesystem>
 
-#include "core/atomic_file.h"
-#include "core/bvh.h"
-#include "core/bvh_fixtures.h"
-#include "core/kinematics.h"
-#include "test_paths.h"
+#include "core/base/atomic_file.h"
+#include "core/formats/bvh.h"
+#include "tests/core/bvh_fixtures.h"
+#include "core/motion/kinematics.h"
+#include "tests/test_paths.h"
 
 using saae::test::DialectOptions;
 using saae::test::dialect_bvh;

@@ -1,4 +1,4 @@
-// Tests of core/gltf.h: export structure, import sampling, round trips, bad
+// Tests of core/formats/gltf.h: export structure, import sampling, round trips, bad
 // input, and (when Node and tools/node are installed) the Khronos validator
 // and three.js's GLTFLoader on real exports, and (when blender is on PATH)
 // Blender's own glTF importer.
@@ -12,14 +12,14 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
-#include "core/atomic_file.h"
-#include "core/bone_mesh.h"
-#include "core/bvh.h"
-#include "core/bvh_fixtures.h"
-#include "core/error.h"
-#include "core/gltf.h"
-#include "core/kinematics.h"
-#include "test_paths.h"
+#include "core/base/atomic_file.h"
+#include "core/motion/bone_mesh.h"
+#include "core/formats/bvh.h"
+#include "tests/core/bvh_fixtures.h"
+#include "core/base/error.h"
+#include "core/formats/gltf.h"
+#include "core/motion/kinematics.h"
+#include "tests/test_paths.h"
 
 using namespace saae;
 using nlohmann::json;

@@ -7,11 +7,11 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
-#include "core/bvh.h"
-#include "core/dataset.h"
-#include "core/error.h"
-#include "core/gltf.h"
-#include "core/motion.h"
+#include "core/formats/bvh.h"
+#include "core/data/dataset.h"
+#include "core/base/error.h"
+#include "core/formats/gltf.h"
+#include "core/motion/motion.h"
 
 namespace {
 

@@ -13,12 +13,12 @@
 #include <cstring>
 #include <filesystem>
 
-#include "core/atomic_file.h"
-#include "core/error.h"
-#include "core/model_file.h"
-#include "core/trainer.h"
-#include "test_paths.h"
-#include "trainer_fixtures.h"
+#include "core/base/atomic_file.h"
+#include "core/base/error.h"
+#include "core/model/model_file.h"
+#include "core/model/trainer.h"
+#include "tests/test_paths.h"
+#include "tests/core/trainer_fixtures.h"
 
 namespace {
 

@@ -2,7 +2,7 @@
 // in double by central differences: the templated code the model runs in float.
 #include <catch2/catch.hpp>
 
-#include "core/saae_net.h"
+#include "core/model/saae_net.h"
 #include "tests/core/gradcheck_util.h"
 
 using namespace saae;

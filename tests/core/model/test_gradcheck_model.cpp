@@ -4,7 +4,7 @@
 // code that train_step runs in float.
 #include <catch2/catch.hpp>
 
-#include "core/saae_net.h"
+#include "core/model/saae_net.h"
 #include "tests/core/gradcheck_util.h"
 
 using namespace saae;

@@ -3,12 +3,12 @@
 #include <cmath>
 #include <string>
 
-#include "core/atomic_file.h"
-#include "core/bvh.h"
-#include "core/error.h"
-#include "core/model_file.h"
-#include "core/safetensors.h"
-#include "test_paths.h"
+#include "core/base/atomic_file.h"
+#include "core/formats/bvh.h"
+#include "core/base/error.h"
+#include "core/model/model_file.h"
+#include "core/base/safetensors.h"
+#include "tests/test_paths.h"
 
 using namespace saae;
 

@@ -11,9 +11,9 @@
 #include <map>
 #include <nlohmann/json.hpp>
 
-#include "core/atomic_file.h"
-#include "core/saae_model.h"
-#include "core/saae_net.h"
+#include "core/base/atomic_file.h"
+#include "core/model/saae_model.h"
+#include "core/model/saae_net.h"
 
 using namespace saae;
 

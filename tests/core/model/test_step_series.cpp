@@ -5,7 +5,7 @@
 
 #include <chrono>
 
-#include "core/trainer.h"
+#include "core/model/trainer.h"
 
 using namespace saae;
 

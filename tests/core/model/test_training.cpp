@@ -7,10 +7,10 @@
 #include <cstring>
 #include <random>
 
-#include "core/atomic_file.h"
-#include "core/error.h"
-#include "core/saae_model.h"
-#include "test_paths.h"
+#include "core/base/atomic_file.h"
+#include "core/base/error.h"
+#include "core/model/saae_model.h"
+#include "tests/test_paths.h"
 
 using namespace saae;
 

@@ -1,6 +1,6 @@
 #include <catch2/catch.hpp>
 
-#include "core/kinematics.h"
+#include "core/motion/kinematics.h"
 
 using namespace saae;
 

@@ -2,10 +2,10 @@
 // duration kept.
 #include <catch2/catch.hpp>
 
-#include "core/bvh.h"
-#include "core/bvh_fixtures.h"
-#include "core/error.h"
-#include "core/resample.h"
+#include "core/formats/bvh.h"
+#include "tests/core/bvh_fixtures.h"
+#include "core/base/error.h"
+#include "core/motion/resample.h"
 
 namespace {
 

@@ -2,8 +2,8 @@
 
 #include <random>
 
-#include "core/error.h"
-#include "core/synthesis.h"
+#include "core/base/error.h"
+#include "core/synthesis/synthesis.h"
 
 using namespace saae;
 

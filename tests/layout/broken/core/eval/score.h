@@ -1,0 +1,2 @@
+// The target of the broken include in ../motion/pose.h.
+#pragma once
