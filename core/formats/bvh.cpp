@@ -579,11 +579,26 @@ BvhWriteResult write_bvh(const Motion& m, const BvhWriteOptions& options) {
   Eigen::Quaternionf chain_rotation;
   const int carried =
       options.keep_varying_positions || sk.joints[0].parent >= 0 ? -1 : movable_through_static_chain(m, chain_rotation);
+  // The root also moves, once, to stand under the carried joint on the first
+  // frame (its height kept, the ground for such sources): carrying the
+  // joint's displacement alone would leave the root wherever the source's
+  // first frame had the joint relative to it, which for Bandai Namco is 4.6 m
+  // behind the body, and a game engine or Blender would show a root bone
+  // trailing metres behind the character. The joint's OFFSET takes the
+  // opposite shift, so every joint from it down keeps its world position.
+  Eigen::Vector3f root_shift = Eigen::Vector3f::Zero();
+  if (carried >= 0) {
+    std::vector<Eigen::Vector3f> first;
+    forward_kinematics(m, 0, first);
+    root_shift = first[carried] - m.translation(0, 0);
+    root_shift.y() = 0;
+  }
   std::vector<Eigen::Vector3f> root_positions(static_cast<size_t>(m.frames));
   for (int f = 0; f < m.frames; ++f) {
     root_positions[f] = m.translation(f, 0);
     if (carried >= 0)
-      root_positions[f] += chain_rotation * (m.translation(f, carried) - m.translation(0, carried));
+      root_positions[f] +=
+          chain_rotation * (m.translation(f, carried) - m.translation(0, carried)) + root_shift;
   }
   for (int j = 0; j < J; ++j) {
     if (sk.joints[j].parent < 0) {
@@ -592,6 +607,7 @@ BvhWriteResult write_bvh(const Motion& m, const BvhWriteOptions& options) {
       continue;
     }
     offsets[j] = m.frames > 0 ? m.translation(0, j) : sk.joints[j].offset;
+    if (j == carried) offsets[j] -= chain_rotation.conjugate() * root_shift;
     if (j == carried || !translation_varies(m, j)) continue;
     if (options.keep_varying_positions)
       positions[j] = 1;

@@ -53,9 +53,11 @@ struct BvhWriteOptions {
 // translations, one child each) above a joint that moves, such as Bandai
 // Namco's still `joint_Root` above its moving `Hips`. The joint's motion is
 // then carried by the root's position channels (composed through the chain's
-// constant rotations) and its first frame's translation becomes its OFFSET,
-// so the joint and everything below it keep their world positions; the static
-// chain travels with them. Any other varying non-root translation is
+// constant rotations), the root is placed under the joint on the first frame
+// (at the root's own height: the ground of such sources) and the joint's
+// OFFSET is what is left of its first frame's translation, so the joint and
+// everything below it keep their world positions and the static chain
+// travels with them, the root on the ground below the hips on every frame. Any other varying non-root translation is
 // flattened to its first frame with a warning.
 BvhWriteResult write_bvh(const Motion& motion, const BvhWriteOptions& options = {});
 // write_bvh to a file, atomically. Returns the warnings.

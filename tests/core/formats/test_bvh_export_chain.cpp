@@ -81,17 +81,29 @@ TEST_CASE("BVH export carries a moving hips below a static root chain on the roo
   const auto back = saae::parse_bvh(w.text, "chain-out.bvh").motion;
   // Hips (2) and everything below it keep their world positions.
   CHECK(max_error_from(src, back, 2) < 1e-3);
-  // The hips' OFFSET is its first frame, and it has no position channels.
+  // The hips have no position channels; the static chain travels with them:
+  // Root moves by the hips' displacement turned by the chain's constant
+  // rotation, from a start under the hips on the first frame.
   CHECK(back.skeleton.joints[2].channels.size() == 3);
-  CHECK((back.skeleton.joints[2].offset - src.translation(0, 2)).norm() < 1e-4);
-  // The static chain travels with the hips: Root moves by the hips'
-  // displacement turned by the chain's constant rotation.
   const Eigen::Quaternionf chain = src.rotation(0, 0) * src.rotation(0, 1);
+  const auto src_world = saae::world_positions(src);
+  const int J = src.joint_count();
+  Eigen::Vector3f shift = src_world[2] - src.translation(0, 0);
+  shift.y() = 0;
+  REQUIRE(shift.norm() > 10);  // the source's root is far from its hips
   for (int f : {0, 5, 11}) {
     const Eigen::Vector3f want =
-        src.translation(f, 0) + chain * (src.translation(f, 2) - src.translation(0, 2));
+        src.translation(f, 0) + chain * (src.translation(f, 2) - src.translation(0, 2)) + shift;
     CHECK((back.translation(f, 0) - want).norm() < 1e-3);
   }
+  // So the root stays on the ground under the hips on every frame, where the
+  // source kept it at the origin.
+  const auto back_world = saae::world_positions(back);
+  for (int f = 0; f < back.frames; ++f) {
+    const Eigen::Vector3f d = back_world[f * J + 2] - back_world[f * J + 0];
+    CHECK(std::hypot(d.x(), d.z()) < 1e-3);
+  }
+  CHECK(std::abs(back_world[0].y() - src.translation(0, 0).y()) < 1e-4);  // on the source root's ground
 }
 
 TEST_CASE("BVH export still flattens and warns when the root has two children or rotates", "[bvh]") {
@@ -126,6 +138,16 @@ TEST_CASE("BVH default export of real Bandai-Namco clips keeps the whole-body mo
     const auto back = saae::parse_bvh(w.text, "bandai-out.bvh").motion;
     CHECK(max_error_from(src, back, 1) < 1e-3);  // Hips and every joint below it
     CHECK(back.skeleton.joints[1].channels.size() == 3);
+    // The root bone stays with the body: on the ground under the hips on
+    // every frame (the source's OFFSET put it 4.6 m behind them).
+    const auto world = saae::world_positions(back);
+    const int J = back.joint_count();
+    double worst = 0;
+    for (int f = 0; f < back.frames; ++f) {
+      const Eigen::Vector3f d = world[f * J + 1] - world[f * J];
+      worst = std::max(worst, std::hypot(double(d.x()), double(d.z())));
+    }
+    CHECK(worst < 1e-2);
   }
 }
 
