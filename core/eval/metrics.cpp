@@ -83,44 +83,6 @@ double multimodality(const Eigen::MatrixXf& features, const std::vector<int>& la
   return total / used;
 }
 
-std::vector<int> foot_joints(const Skeleton& skeleton) {
-  std::vector<int> feet;
-  for (int j = 0; j < skeleton.joint_count(); ++j) {
-    const std::string& n = skeleton.joints[j].name;
-    const bool is_leaf = [&] {
-      for (const Joint& c : skeleton.joints)
-        if (c.parent == j) return false;
-      return true;
-    }();
-    const bool named = n.find("Toe") != std::string::npos || n.find("toe") != std::string::npos ||
-                       n.find("Foot") != std::string::npos || n.find("foot") != std::string::npos ||
-                       n.find("Ankle") != std::string::npos || n.find("ankle") != std::string::npos;
-    // Prefer the ends of named foot chains (toes over ankles).
-    if (named && is_leaf) feet.push_back(j);
-  }
-  if (!feet.empty()) return feet;
-  for (int j = 0; j < skeleton.joint_count(); ++j) {
-    const std::string& n = skeleton.joints[j].name;
-    if (n.find("Foot") != std::string::npos || n.find("foot") != std::string::npos ||
-        n.find("Ankle") != std::string::npos || n.find("ankle") != std::string::npos)
-      feet.push_back(j);
-  }
-  if (!feet.empty()) return feet;
-  // No names to go by: the two leaves lowest in the rest pose.
-  Motion rest = make_rest_motion(skeleton, 1, 1.0f);
-  std::vector<Eigen::Vector3f> pos;
-  forward_kinematics(rest, 0, pos);
-  std::vector<int> leaves;
-  for (int j = 0; j < skeleton.joint_count(); ++j) {
-    bool leaf = true;
-    for (const Joint& c : skeleton.joints) leaf = leaf && c.parent != j;
-    if (leaf) leaves.push_back(j);
-  }
-  std::sort(leaves.begin(), leaves.end(), [&](int a, int b) { return pos[a].y() < pos[b].y(); });
-  leaves.resize(std::min<size_t>(2, leaves.size()));
-  return leaves;
-}
-
 Plausibility plausibility(const Motion& motion, double contact_height) {
   Plausibility out;
   if (motion.frames < 4) return out;

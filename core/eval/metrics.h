@@ -10,6 +10,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "core/motion/foot_contacts.h"  // foot_joints, the feet measured here
 #include "core/motion/motion.h"
 
 namespace saae {
@@ -34,10 +35,6 @@ struct Plausibility {
   double contact_fraction = 0;  // fraction of foot-frames judged in contact
   double jerk = 0;          // mean |d^3 p / dt^3| over joints and frames, units per s^3
 };
-
-// Joints used as feet: names with Toe/Foot/Ankle (the lowest two chains'
-// ends otherwise).
-std::vector<int> foot_joints(const Skeleton& skeleton);
 
 // Foot skating as in Holden et al. / Zhang et al. (mode-adaptive networks): a
 // foot is in contact when its height is under H; its skating on a frame is its

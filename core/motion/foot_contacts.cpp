@@ -1,0 +1,166 @@
+#include "core/motion/foot_contacts.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <string>
+
+#include "core/motion/kinematics.h"
+
+namespace saae {
+
+namespace {
+
+bool has_any(const std::string& n, std::initializer_list<const char*> words) {
+  for (const char* w : words)
+    if (n.find(w) != std::string::npos) return true;
+  return false;
+}
+
+bool toe_name(const std::string& n) {
+  return has_any(n, {"Toe", "toe"});
+}
+bool ankle_name(const std::string& n) {
+  return has_any(n, {"Foot", "foot", "Ankle", "ankle"});
+}
+
+bool is_leaf(const Skeleton& s, int j) {
+  for (const Joint& c : s.joints)
+    if (c.parent == j) return false;
+  return true;
+}
+
+float horizontal_speed(const Eigen::Vector3f& a, const Eigen::Vector3f& b, float fps) {
+  return std::hypot(b.x() - a.x(), b.z() - a.z()) * fps;
+}
+
+// Keeps the runs of `on` that survive gap filling and the minimum length,
+// and rewrites `on` to match them.
+std::vector<ContactRun> clean_runs(std::vector<bool>& on, int max_gap, int min_length) {
+  std::vector<ContactRun> runs;
+  const int n = static_cast<int>(on.size());
+  for (int f = 0; f < n;) {
+    if (!on[f]) {
+      ++f;
+      continue;
+    }
+    int last = f;
+    while (last + 1 < n && on[last + 1]) ++last;
+    // A gap this short is jitter inside one plant: merge it into the previous run.
+    if (!runs.empty() && f - runs.back().last - 1 <= max_gap)
+      runs.back().last = last;
+    else
+      runs.push_back({f, last});
+    f = last + 1;
+  }
+  std::erase_if(runs, [&](const ContactRun& r) { return r.length() < min_length; });
+  std::fill(on.begin(), on.end(), false);
+  for (const ContactRun& r : runs) std::fill(on.begin() + r.first, on.begin() + r.last + 1, true);
+  return runs;
+}
+
+}  // namespace
+
+std::vector<int> foot_joints(const Skeleton& skeleton) {
+  std::vector<int> feet;
+  // Prefer the ends of named foot chains (toes over ankles).
+  for (int j = 0; j < skeleton.joint_count(); ++j) {
+    const std::string& n = skeleton.joints[j].name;
+    if ((toe_name(n) || ankle_name(n)) && is_leaf(skeleton, j)) feet.push_back(j);
+  }
+  if (!feet.empty()) return feet;
+  for (int j = 0; j < skeleton.joint_count(); ++j)
+    if (ankle_name(skeleton.joints[j].name)) feet.push_back(j);
+  if (!feet.empty()) return feet;
+  // No names to go by: the two leaves lowest in the rest pose.
+  Motion rest = make_rest_motion(skeleton, 1, 1.0f);
+  std::vector<Eigen::Vector3f> pos;
+  forward_kinematics(rest, 0, pos);
+  std::vector<int> leaves;
+  for (int j = 0; j < skeleton.joint_count(); ++j)
+    if (is_leaf(skeleton, j)) leaves.push_back(j);
+  std::sort(leaves.begin(), leaves.end(), [&](int a, int b) { return pos[a].y() < pos[b].y(); });
+  leaves.resize(std::min<size_t>(2, leaves.size()));
+  return leaves;
+}
+
+std::vector<Leg> find_legs(const Skeleton& skeleton) {
+  std::vector<Leg> legs;
+  const auto parent = [&](int j) { return j < 0 ? -1 : skeleton.joints[j].parent; };
+  for (int end : foot_joints(skeleton)) {
+    const std::string& n = skeleton.joints[end].name;
+    Leg leg;
+    leg.toe = end;
+    if (ankle_name(n) && !toe_name(n) && !has_any(n, {"End", "end"})) {
+      leg.ankle = end;
+    } else {
+      for (int j = parent(end); j >= 0 && leg.ankle < 0; j = parent(j)) {
+        const std::string& pn = skeleton.joints[j].name;
+        if (ankle_name(pn) && !toe_name(pn)) leg.ankle = j;
+      }
+      if (leg.ankle < 0) leg.ankle = parent(end);
+    }
+    leg.knee = parent(leg.ankle);
+    leg.hip = parent(leg.knee);
+    // A hip at the root would turn the whole body with the leg.
+    if (leg.ankle < 0 || leg.knee < 0 || leg.hip < 0 || parent(leg.hip) < 0) continue;
+    const bool taken =
+        std::any_of(legs.begin(), legs.end(), [&](const Leg& l) { return l.ankle == leg.ankle; });
+    if (!taken) legs.push_back(leg);
+  }
+  return legs;
+}
+
+float rest_height(const Skeleton& skeleton) {
+  if (skeleton.joint_count() == 0) return 0.0f;
+  Eigen::Vector3f lo, hi;
+  motion_bounds(make_rest_motion(skeleton, 1, 1.0f), lo, hi);
+  return hi.y() - lo.y();
+}
+
+FootContacts find_contacts(const Motion& motion, const std::vector<int>& feet,
+                           const ContactOptions& options) {
+  FootContacts out;
+  out.feet = feet;
+  const int F = motion.frames;
+  const int J = motion.joint_count();
+  const std::vector<Eigen::Vector3f> p = world_positions(motion);
+  const auto at = [&](int f, int j) -> const Eigen::Vector3f& { return p[size_t(f) * J + j]; };
+
+  if (options.ground) {
+    out.ground = *options.ground;
+  } else {
+    float ground = std::numeric_limits<float>::max();
+    for (int f = 0; f < F; ++f)
+      for (int j : feet) ground = std::min(ground, at(f, j).y());
+    out.ground = F > 0 && !feet.empty() ? ground : 0.0f;
+  }
+
+  // Defaults are given for a 170 cm person and scaled, so they hold in any unit.
+  const float scale = std::max(1e-6f, rest_height(motion.skeleton)) / 170.0f;
+  const float enter_h = options.height > 0 ? options.height : 3.0f * scale;
+  const float enter_v = options.speed > 0 ? options.speed : 50.0f * scale;
+  const float factor = std::max(1.0f, options.exit_factor);
+  const float exit_h = enter_h * factor, exit_v = enter_v * factor;
+  const float fps = motion.fps() > 0 ? motion.fps() : 30.0f;
+  const int min_length = std::max(1, static_cast<int>(std::lround(options.min_seconds * fps)));
+  const int max_gap = std::max(0, static_cast<int>(std::lround(options.max_gap_seconds * fps)));
+
+  for (int j : feet) {
+    std::vector<bool> on(F, false);
+    bool in = false;
+    for (int f = 0; f < F; ++f) {
+      float v = F > 1 ? std::numeric_limits<float>::max() : 0.0f;  // one frame: height alone
+      if (f > 0) v = std::min(v, horizontal_speed(at(f - 1, j), at(f, j), fps));
+      if (f + 1 < F) v = std::min(v, horizontal_speed(at(f, j), at(f + 1, j), fps));
+      const float h = at(f, j).y() - out.ground;
+      in = in ? (h <= exit_h && v <= exit_v) : (h < enter_h && v < enter_v);
+      on[f] = in;
+    }
+    out.runs.push_back(clean_runs(on, max_gap, min_length));
+    out.in_contact.push_back(std::move(on));
+  }
+  return out;
+}
+
+}  // namespace saae

@@ -1,0 +1,86 @@
+// core/motion/foot_contacts.h: the feet and legs of a skeleton, and the
+// frames on which each foot stands on the ground.
+//
+// Contacts are what a foot-locking pass (core/motion/foot_lock.h) pins down
+// and what the foot-skating metric (core/eval/metrics.h) measures, so both
+// find the feet with the same rule. The world is Y up, as everywhere in the
+// project. Every threshold scales with the skeleton's rest height (given for
+// a 170 cm person) and speeds are in units per second, so the defaults work
+// in centimetres or metres and at any frame rate.
+#pragma once
+
+#include <optional>
+#include <vector>
+
+#include "core/motion/motion.h"
+
+namespace saae {
+
+// Joints used as feet: the leaves whose names have Toe/Foot/Ankle (the ends
+// of foot chains, so toes rather than ankles); else the joints named
+// Foot/Ankle; else, with no names to go by, the two leaves lowest in the
+// rest pose.
+std::vector<int> foot_joints(const Skeleton& skeleton);
+
+// One leg as the two-bone IK of a foot lock sees it. The toe is the foot's
+// end joint (the one foot_joints returns); on a rig without toes it is the
+// ankle itself.
+struct Leg {
+  int hip = -1;  // the upper leg: the joint the thigh hangs from
+  int knee = -1;
+  int ankle = -1;
+  int toe = -1;  // == ankle when the foot has no joint below the ankle
+};
+
+// The legs of the feet of foot_joints, found by walking parents up from each
+// foot's end joint: the ankle is the first joint above it named Foot/Ankle
+// (the end joint itself when it is named so and not a toe), else its parent;
+// the knee is the ankle's parent and the hip the knee's. A leg whose hip
+// would be the root, or whose chain runs out of parents, is left out, since
+// locking it would move the whole body; so is a second foot on an ankle
+// already taken.
+std::vector<Leg> find_legs(const Skeleton& skeleton);
+
+// How contacts are decided. A foot enters contact when its height above the
+// ground is under `height` and its horizontal speed under `speed`, and leaves
+// it only when one of them exceeds exit_factor times its threshold
+// (hysteresis, so a foot at the threshold does not flicker). Gaps of at most
+// `max_gap_seconds` between two contacts are then filled (a jittery plant is
+// one plant) and contacts shorter than `min_seconds` dropped (a foot grazing
+// the ground in a swing is not a step).
+struct ContactOptions {
+  float height = -1;              // skeleton units; <= 0: 3 cm for a 170 cm skeleton
+  float speed = -1;               // units per second; <= 0: 50 cm/s for a 170 cm skeleton
+  float exit_factor = 1.5f;       // exit thresholds = enter thresholds * this (>= 1)
+  float min_seconds = 0.1f;       // shorter contacts are dropped (3 frames at 30 fps)
+  float max_gap_seconds = 0.07f;  // shorter gaps are filled (2 frames at 30 fps)
+  std::optional<float> ground;    // ground height; unset: the lowest foot height of the clip
+};
+
+// A contact: frames first..last, inclusive.
+struct ContactRun {
+  int first = 0;
+  int last = 0;
+  int length() const { return last - first + 1; }
+};
+
+struct FootContacts {
+  float ground = 0;                           // the ground height used
+  std::vector<int> feet;                      // the joint judged, per foot
+  std::vector<std::vector<ContactRun>> runs;  // per foot, in frame order
+  std::vector<std::vector<bool>> in_contact;  // per foot, per frame
+};
+
+// The rest-pose height of a skeleton (its bounding box along Y), the scale
+// that the default thresholds are given for at 170 cm.
+float rest_height(const Skeleton& skeleton);
+
+// Contacts of the given joints (e.g. foot_joints, or each Leg's toe) over the
+// clip, judged on their world positions. The speed of a frame is the
+// smaller of its backward and forward differences: the foot is at rest on
+// the frame it lands on and on the one it lifts from, and a central
+// difference would leave both out. A one-frame clip is judged on height alone.
+FootContacts find_contacts(const Motion& motion, const std::vector<int>& feet,
+                           const ContactOptions& options = {});
+
+}  // namespace saae
