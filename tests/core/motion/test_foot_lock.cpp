@@ -1,0 +1,393 @@
+#include <catch2/catch.hpp>
+#include <cmath>
+
+#include "core/eval/metrics.h"
+#include "core/motion/foot_contacts.h"
+#include "core/motion/foot_lock.h"
+#include "core/motion/kinematics.h"
+
+using namespace saae;
+
+namespace {
+
+const std::vector<Channel> kRootChannels{Channel::Xposition, Channel::Yposition,
+                                         Channel::Zposition, Channel::Zrotation,
+                                         Channel::Xrotation, Channel::Yrotation};
+const std::vector<Channel> kRotChannels{Channel::Zrotation, Channel::Xrotation, Channel::Yrotation};
+
+// A biped 170 units tall at scale 1 (centimetres): hips 85 up, legs of a
+// 42 thigh, a 40 shin, an ankle 5 over the toe and a toe 12 ahead of it.
+Skeleton biped(float s = 1.0f, bool toes = true) {
+  Skeleton k;
+  k.joints.push_back({"Hips", -1, Eigen::Vector3f(0, 85, 0) * s, kRootChannels});
+  k.joints.push_back({"Spine", 0, Eigen::Vector3f(0, 10, 0) * s, kRotChannels});
+  k.joints.push_back({"Neck", 1, Eigen::Vector3f(0, 40, 0) * s, kRotChannels});
+  k.joints.push_back({"Head", 2, Eigen::Vector3f(0, 28, 0) * s, kRotChannels});
+  for (int side = 0; side < 2; ++side) {
+    const float x = side == 0 ? 10.0f : -10.0f;
+    const std::string tag = side == 0 ? "_L" : "_R";
+    const int base = k.joint_count();
+    k.joints.push_back({"UpperLeg" + tag, 0, Eigen::Vector3f(x, -5, 0) * s, kRotChannels});
+    k.joints.push_back({"LowerLeg" + tag, base, Eigen::Vector3f(0, -42, 0) * s, kRotChannels});
+    k.joints.push_back({"Foot" + tag, base + 1, Eigen::Vector3f(0, -40, 0) * s, kRotChannels});
+    if (toes)
+      k.joints.push_back({"Toes" + tag, base + 2, Eigen::Vector3f(0, -5, 12) * s, kRotChannels});
+  }
+  return k;
+}
+
+Eigen::Quaternionf rot_x(float radians) {
+  return Eigen::Quaternionf(Eigen::AngleAxisf(radians, Eigen::Vector3f::UnitX()));
+}
+
+// Poses one leg of `biped` in its sagittal plane so that the ankle reaches
+// (y, z) with the knee bent forward and the foot flat (world rotation
+// identity). Written out in 2D here so the fixture does not rest on the
+// IK under test.
+void pose_leg(Motion& m, int f, int hip, float y, float z, float s) {
+  const float l1 = 42 * s, l2 = 40 * s;
+  std::vector<Eigen::Vector3f> p;
+  forward_kinematics(m, f, p);
+  const float dy = y - p[hip].y(), dz = z - p[hip].z();
+  const float d = std::min(std::hypot(dy, dz), 0.999f * (l1 + l2));
+  const float alpha = std::atan2(dz, -dy);  // the hip-ankle line's angle forward of straight down
+  const float beta = std::acos(std::clamp((l1 * l1 + d * d - l2 * l2) / (2 * l1 * d), -1.0f, 1.0f));
+  const float thigh = alpha + beta;
+  const Eigen::Vector2f knee(-l1 * std::cos(thigh), l1 * std::sin(thigh));  // (y, z) from the hip
+  const Eigen::Vector2f ankle(-d * std::cos(alpha), d * std::sin(alpha));
+  const Eigen::Vector2f shin_v = ankle - knee;
+  const float shin = std::atan2(shin_v.y(), -shin_v.x());
+  // R_x(-a) turns the down-pointing bone forward by a.
+  m.rotation(f, hip) = rot_x(-thigh);
+  m.rotation(f, hip + 1) = rot_x(thigh - shin);
+  m.rotation(f, hip + 2) = rot_x(shin);
+}
+
+// A walk whose stance feet slide forward at `slide` (cm/s at scale 1): the
+// hips advance at 100 cm/s, each foot stands for 60% of a 1 s cycle, lifts
+// 12 cm in its swing and is posed with pose_leg. `s` scales every length
+// (0.01 for metres).
+Motion sliding_walk(float s, float fps, float slide, float seconds = 4.0f) {
+  Motion m = make_rest_motion(biped(s), static_cast<int>(seconds * fps), 1.0f / fps);
+  const float speed = 100 * s, duty = 0.6f;
+  const float half =
+      0.5f * (speed - slide * s) * duty;  // how far the stance foot passes under the hip
+  for (int f = 0; f < m.frames; ++f) {
+    const float t = f / fps;
+    const float hips_z = speed * t;
+    m.translation(f, 0) = Eigen::Vector3f(0, 85 * s, hips_z);
+    for (int side = 0; side < 2; ++side) {
+      const float phase = std::fmod(t + 0.5f * side, 1.0f);
+      float rel, y = 5 * s;
+      if (phase < duty) {
+        rel = half - 2 * half * phase / duty;
+      } else {
+        const float u = (phase - duty) / (1 - duty);
+        rel = -half + 2 * half * 0.5f * (1 - std::cos(float(M_PI) * u));
+        y += 12 * s * std::sin(float(M_PI) * u);
+      }
+      pose_leg(m, f, 4 + 4 * side, y, hips_z + rel, s);
+    }
+  }
+  return m;
+}
+
+// A three-joint leg under a fixed pelvis, for the IK alone.
+Skeleton leg_chain() {
+  Skeleton k;
+  k.joints.push_back({"Pelvis", -1, {0, 100, 0}, kRootChannels});
+  k.joints.push_back({"Thigh", 0, {0, -45, 0}, kRotChannels});
+  k.joints.push_back({"Shin", 1, {0, -40, 0}, kRotChannels});
+  k.joints.push_back({"Ankle", 2, {0, -35, 0}, kRotChannels});
+  return k;
+}
+
+// Applies a two_bone_ik answer to frame 0 of a leg_chain motion, through
+// its documented contract (world deltas pre-multiplying world rotations).
+void apply(Motion& m, const TwoBoneIk& ik) {
+  std::vector<Eigen::Vector3f> p;
+  std::vector<Eigen::Quaternionf> r;
+  forward_kinematics(m, 0, p, &r);
+  const Eigen::Quaternionf thigh = ik.hip * r[1], shin = ik.knee * r[2];
+  m.rotation(0, 1) = r[0].conjugate() * thigh;
+  m.rotation(0, 2) = thigh.conjugate() * shin;
+}
+
+// The knee's offset across the hip-ankle line, as a direction.
+Eigen::Vector3f bend(const std::vector<Eigen::Vector3f>& p) {
+  const Eigen::Vector3f ab = p[2] - p[1], ac = (p[3] - p[1]).normalized();
+  return (ab - ab.dot(ac) * ac).normalized();
+}
+
+bool finite(const TwoBoneIk& ik) {
+  return ik.hip.coeffs().allFinite() && ik.knee.coeffs().allFinite() &&
+         ik.knee_position.allFinite() && ik.ankle_position.allFinite();
+}
+
+}  // namespace
+
+TEST_CASE("two-bone IK puts the ankle on a reachable target", "[foot_lock]") {
+  Motion m = make_rest_motion(leg_chain(), 1, 1 / 30.f);
+  m.rotation(0, 1) = rot_x(-0.4f);  // thigh forward
+  m.rotation(0, 2) = rot_x(0.9f);   // knee bent
+  std::vector<Eigen::Vector3f> p;
+  forward_kinematics(m, 0, p);
+  const Eigen::Vector3f pole = bend(p);
+  for (const Eigen::Vector3f& target : {Eigen::Vector3f(10, 40, 15), Eigen::Vector3f(-20, 30, -10),
+                                        Eigen::Vector3f(0, 90, 30), Eigen::Vector3f(5, 20, 2)}) {
+    Motion out = m;
+    const TwoBoneIk ik = two_bone_ik(p[1], p[2], p[3], target, pole);
+    REQUIRE(ik.reached);
+    apply(out, ik);
+    std::vector<Eigen::Vector3f> q;
+    forward_kinematics(out, 0, q);
+    // 75 is the leg's length: within 1e-4 of it, relative.
+    CHECK((q[3] - target).norm() < 1e-4f * 75);
+    CHECK((ik.ankle_position - target).norm() < 1e-4f * 75);
+    CHECK((q[2] - ik.knee_position).norm() < 1e-4f * 75);
+    CHECK((q[1] - p[1]).norm() < 1e-6f);  // the hip does not move
+  }
+}
+
+TEST_CASE("two-bone IK keeps the knee bending towards the pole", "[foot_lock]") {
+  Motion m = make_rest_motion(leg_chain(), 1, 1 / 30.f);
+  m.rotation(0, 1) = rot_x(-0.3f);
+  m.rotation(0, 2) = rot_x(0.6f);
+  std::vector<Eigen::Vector3f> p;
+  forward_kinematics(m, 0, p);
+  const Eigen::Vector3f before = bend(p);
+  REQUIRE(before.z() > 0.5f);  // the knee points forward
+  const Eigen::Vector3f target(8, 35, -12);
+  for (float sign : {1.0f, -1.0f}) {
+    Motion out = m;
+    apply(out, two_bone_ik(p[1], p[2], p[3], target, sign * before));
+    std::vector<Eigen::Vector3f> q;
+    forward_kinematics(out, 0, q);
+    CHECK((q[3] - target).norm() < 1e-4f * 75);
+    // The knee lies in the plane of the hip, the target and the pole, on the pole's side.
+    const Eigen::Vector3f ac = (target - p[1]).normalized();
+    Eigen::Vector3f want = sign * before;
+    want = (want - want.dot(ac) * ac).normalized();
+    CHECK(bend(q).dot(want) > 0.999f);
+  }
+}
+
+TEST_CASE("two-bone IK straightens the leg towards a target out of reach", "[foot_lock]") {
+  Motion m = make_rest_motion(leg_chain(), 1, 1 / 30.f);
+  m.rotation(0, 1) = rot_x(-0.5f);
+  m.rotation(0, 2) = rot_x(1.0f);
+  std::vector<Eigen::Vector3f> p;
+  forward_kinematics(m, 0, p);
+  const Eigen::Vector3f target(40, -300, 80);
+  const TwoBoneIk ik = two_bone_ik(p[1], p[2], p[3], target, bend(p));
+  REQUIRE(finite(ik));
+  CHECK_FALSE(ik.reached);
+  apply(m, ik);
+  std::vector<Eigen::Vector3f> q;
+  forward_kinematics(m, 0, q);
+  const Eigen::Vector3f dir = (target - p[1]).normalized();
+  CHECK((q[3] - p[1]).norm() == Approx(75).epsilon(1e-5));  // full length
+  CHECK((q[3] - p[1]).normalized().dot(dir) > 1 - 1e-6f);   // towards the target
+  CHECK((q[2] - p[1]).normalized().dot(dir) > 1 - 1e-6f);   // knee on the line
+}
+
+TEST_CASE("two-bone IK gives no NaN on degenerate legs", "[foot_lock]") {
+  const Eigen::Vector3f hip(0, 100, 0), knee(0, 55, 0), ankle(0, 15, 0);
+  // Straight leg with a pole along it, no pole, a target on the hip.
+  CHECK(finite(two_bone_ik(hip, knee, ankle, {0, 30, 5}, {0, -1, 0})));
+  CHECK(finite(two_bone_ik(hip, knee, ankle, {0, 30, 5}, {0, 0, 0})));
+  CHECK(finite(two_bone_ik(hip, knee, ankle, hip, {0, 0, 1})));
+  // A straight leg bent by a target closer than its length bends towards the pole.
+  const TwoBoneIk bent = two_bone_ik(hip, knee, ankle, {0, 30, 0}, {0, 0, 1});
+  CHECK(bent.reached);
+  CHECK(bent.knee_position.z() > 10);
+  // Zero-length bones: the remaining bone points at the target.
+  const TwoBoneIk no_thigh = two_bone_ik(hip, hip, ankle, {30, 100, 0}, {0, 0, 1});
+  REQUIRE(finite(no_thigh));
+  CHECK((no_thigh.ankle_position - Eigen::Vector3f(85, 100, 0)).norm() < 1e-3f);
+  CHECK(finite(two_bone_ik(hip, knee, knee, {30, 100, 0}, {0, 0, 1})));
+  CHECK(finite(two_bone_ik(hip, hip, hip, {30, 100, 0}, {0, 0, 1})));
+  // A fully folded leg (ankle on the hip).
+  CHECK(finite(two_bone_ik(hip, knee, hip, {0, 30, 0}, {0, 0, 1})));
+}
+
+TEST_CASE("legs are found from the feet up, with or without toes", "[foot_lock]") {
+  const Skeleton k = biped();
+  const std::vector<Leg> legs = find_legs(k);
+  REQUIRE(legs.size() == 2);
+  CHECK(legs[0].hip == k.find("UpperLeg_L"));
+  CHECK(legs[0].knee == k.find("LowerLeg_L"));
+  CHECK(legs[0].ankle == k.find("Foot_L"));
+  CHECK(legs[0].toe == k.find("Toes_L"));
+  CHECK(legs[1].toe == k.find("Toes_R"));
+  // Without toes the foot's end joint is the ankle.
+  const Skeleton no_toes = biped(1.0f, false);
+  const std::vector<Leg> bare = find_legs(no_toes);
+  REQUIRE(bare.size() == 2);
+  CHECK(bare[0].ankle == no_toes.find("Foot_L"));
+  CHECK(bare[0].toe == bare[0].ankle);
+  CHECK(bare[1].knee == no_toes.find("LowerLeg_R"));
+  // A chain hanging from the root has no hip that could turn alone.
+  Skeleton short_leg;
+  short_leg.joints.push_back({"Hips", -1, {0, 50, 0}, kRootChannels});
+  short_leg.joints.push_back({"Knee", 0, {0, -25, 0}, kRotChannels});
+  short_leg.joints.push_back({"Foot", 1, {0, -25, 0}, kRotChannels});
+  CHECK(find_legs(short_leg).empty());
+}
+
+TEST_CASE("contacts of a stepping foot follow hysteresis and a minimum length", "[foot_lock]") {
+  for (float s : {1.0f, 0.01f}) {  // centimetres and metres
+    Motion m = make_rest_motion(biped(s), 90, 1 / 30.f);
+    // Toes are at hips - 92 on a straight leg; the ground is at 0.
+    const auto put = [&](int f, float toe_y, float z) {
+      m.translation(f, 0) = Eigen::Vector3f(0, (92 + toe_y) * s, z * s);
+    };
+    float z = 0;
+    for (int f = 0; f < 90; ++f) {
+      float y = 0;
+      if (f >= 15 && f < 20) y = 3.5f;              // hovers between enter (3) and exit (4.5)
+      if (f >= 20 && f < 40) y = f == 30 ? 0 : 15;  // a swing, with a one-frame dip to the ground
+      if (f >= 40 && f < 45) y = 3.5f;              // hovers again, but not after a contact
+      if (f == 50 || f == 51) y = 6;                // a two-frame gap inside a plant
+      if (f >= 60 && f < 75) z += 100.0f / 30;      // on the ground, but sliding at 100 cm/s
+      put(f, y, z);
+    }
+    const FootContacts c = find_contacts(m, foot_joints(m.skeleton));
+    CHECK(c.ground == Approx(0).margin(1e-4 * s));
+    REQUIRE(c.runs.size() == 2);
+    for (const std::vector<ContactRun>& runs : c.runs) {
+      REQUIRE(runs.size() == 3);
+      CHECK(runs[0].first == 0);
+      CHECK(runs[0].last == 19);   // hysteresis keeps the hovering foot down
+      CHECK(runs[1].first == 45);  // the dip at 30 and the hover at 40 are no contacts
+      CHECK(runs[1].last == 59);   // the gap at 50 is filled; sliding from 60 on ends it
+      CHECK(runs[2].first == 74);  // the first frame still after the slide
+      CHECK(runs[2].last == 89);
+    }
+    CHECK_FALSE(c.in_contact[0][30]);
+    CHECK(c.in_contact[0][50]);
+    // Without hysteresis the hover at 15..19 is lost.
+    ContactOptions strict;
+    strict.exit_factor = 1.0f;
+    CHECK(find_contacts(m, foot_joints(m.skeleton), strict).runs[0][0].last == 14);
+  }
+}
+
+namespace {
+
+// The lowest ankle or toe height of the clip over its legs.
+float lowest_foot(const Motion& m) {
+  const std::vector<Eigen::Vector3f> p = world_positions(m);
+  float low = 1e30f;
+  for (int f = 0; f < m.frames; ++f)
+    for (const Leg& leg : find_legs(m.skeleton))
+      for (int j : {leg.ankle, leg.toe})
+        low = std::min(low, p[size_t(f) * m.joint_count() + j].y());
+  return low;
+}
+
+}  // namespace
+
+TEST_CASE("foot lock stops a sliding walk's feet in any unit and frame rate", "[foot_lock]") {
+  struct Case {
+    float scale, fps;
+  };
+  for (const Case c :
+       {Case{1.0f, 30.0f}, Case{0.01f, 30.0f}, Case{0.01f, 120.0f}, Case{1.0f, 60.0f}}) {
+    INFO("scale " << c.scale << " fps " << c.fps);
+    const Motion in = sliding_walk(c.scale, c.fps, 30);
+    FootLockStats stats;
+    const Motion out = foot_lock(in, {}, &stats);
+    const Plausibility before = plausibility(in), after = plausibility(out);
+    const Plausibility clean = plausibility(sliding_walk(c.scale, c.fps, 0));
+    INFO("foot_skating " << before.foot_skating << " -> " << after.foot_skating << " (no slide "
+                         << clean.foot_skating << "), jerk " << before.jerk << " -> " << after.jerk
+                         << " (no slide " << clean.jerk << "), contacts " << stats.contacts);
+    CHECK(stats.legs == 2);
+    CHECK(stats.contacts == 9);  // 4 stances of the left foot, 5 of the right (two cut by the clip)
+    CHECK(stats.unreachable == 0);
+    // 30 cm/s of slide in stance: what is left is the metric's floor, the
+    // frames where a foot lifts off or lands still low but moving, which the
+    // same walk without any slide has as well.
+    CHECK(before.foot_skating > 25 * c.scale);
+    CHECK(after.foot_skating < 0.25 * before.foot_skating);
+    CHECK(after.foot_skating < 1.1 * clean.foot_skating);
+    // The slide's distance has to be made up in the swing, so the jerk rises
+    // over the sliding input's (by about 1.6x here); what it must not do is
+    // exceed that of the walk that never slid, as popping into and out of
+    // the locks would (2.4x at 30 fps without blends).
+    CHECK(after.jerk < 1.15 * clean.jerk);
+    CHECK(lowest_foot(out) >= lowest_foot(in) - 1e-4f * c.scale);
+
+    // Nothing above the legs changes: skeleton, translations, and every
+    // local rotation but those of the hips, knees and ankles.
+    REQUIRE(out.frames == in.frames);
+    CHECK(out.translations == in.translations);
+    CHECK(out.skeleton.joint_count() == in.skeleton.joint_count());
+    const std::vector<Leg> legs = find_legs(in.skeleton);
+    for (int j = 0; j < in.joint_count(); ++j) {
+      bool leg = false;
+      for (const Leg& l : legs) leg = leg || j == l.hip || j == l.knee || j == l.ankle;
+      if (leg) continue;
+      for (int f = 0; f < in.frames; ++f)
+        CHECK(out.rotation(f, j).coeffs() == in.rotation(f, j).coeffs());
+    }
+    const std::vector<Eigen::Vector3f> p = world_positions(in), q = world_positions(out);
+    for (int f = 0; f < in.frames; ++f)
+      for (int j = 0; j < 4; ++j)
+        CHECK(p[size_t(f) * in.joint_count() + j] == q[size_t(f) * in.joint_count() + j]);
+
+    // Inside a contact the toe holds still.
+    const FootContacts contacts = find_contacts(in, {legs[0].toe});
+    REQUIRE(!contacts.runs[0].empty());
+    const ContactRun run = contacts.runs[0][contacts.runs[0].size() / 2];
+    const Eigen::Vector3f held = q[size_t(run.first) * in.joint_count() + legs[0].toe];
+    for (int f = run.first; f <= run.last; ++f)
+      CHECK((q[size_t(f) * in.joint_count() + legs[0].toe] - held).norm() < 1e-3f * c.scale);
+  }
+}
+
+TEST_CASE("foot lock keeps every foot above a given ground", "[foot_lock]") {
+  const Motion in = sliding_walk(1.0f, 30.0f, 30);
+  const float ground = lowest_foot(in) + 2.0f;  // 2 cm above the lowest foot
+  FootLockOptions options;
+  options.contacts.ground = ground;
+  FootLockStats stats;
+  const Motion out = foot_lock(in, options, &stats);
+  CHECK(lowest_foot(in) < ground - 1.9f);
+  CHECK(lowest_foot(out) >= ground - 1e-3f);
+  CHECK(stats.lifted_frames > 0);
+  // Switching it off lets the feet through again.
+  options.keep_above_ground = false;
+  CHECK(lowest_foot(foot_lock(in, options)) < ground - 1.0f);
+}
+
+TEST_CASE("foot lock leaves a clip without legs unchanged", "[foot_lock]") {
+  // A knee hanging from the root: no hip could turn without the body.
+  Skeleton k;
+  k.joints.push_back({"Hips", -1, {0, 50, 0}, kRootChannels});
+  k.joints.push_back({"Knee", 0, {0, -25, 0}, kRotChannels});
+  k.joints.push_back({"Foot", 1, {0, -25, 0}, kRotChannels});
+  Motion m = make_rest_motion(k, 10, 1 / 30.f);
+  for (int f = 0; f < m.frames; ++f) {
+    m.translation(f, 0).z() = 10.0f * f;
+    m.rotation(f, 1) = rot_x(0.05f * f);
+  }
+  FootLockStats stats;
+  const Motion out = foot_lock(m, {}, &stats);
+  CHECK(stats.legs == 0);
+  CHECK(out.rotations.size() == m.rotations.size());
+  for (size_t i = 0; i < m.rotations.size(); ++i)
+    CHECK(out.rotations[i].coeffs() == m.rotations[i].coeffs());
+}
+
+TEST_CASE("foot lock leaves a walk that does not slide as it was", "[foot_lock]") {
+  const Motion in = sliding_walk(1.0f, 30.0f, 0);
+  FootLockStats stats;
+  const Motion out = foot_lock(in, {}, &stats);
+  CHECK(stats.contacts == 9);
+  const std::vector<Eigen::Vector3f> p = world_positions(in), q = world_positions(out);
+  float worst = 0;
+  for (size_t i = 0; i < p.size(); ++i) worst = std::max(worst, (p[i] - q[i]).norm());
+  CHECK(worst < 1e-3f);  // a thousandth of a centimetre
+}
