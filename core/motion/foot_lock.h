@@ -73,16 +73,21 @@ struct FootLockStats {
 // The clip with its feet locked. For each leg (find_legs) and contact run,
 // the foot holds one world position (the ankle's mean over the run, raised
 // so neither ankle nor toe is under the ground) and one world orientation
-// (the ankle's at the run's middle frame, so the toe stays put too). The
-// target blends from the raw foot to the held one and back over
-// blend_seconds before and after the run (positions lerped, rotations
-// slerped, smoothstep weights), so nothing pops. The hip and knee are solved
-// with two_bone_ik keeping the knee's bend direction, and the ankle's local
-// rotation is set so that the foot's world rotation is the target one. Only
-// the local rotations of hips, knees and ankles change: the skeleton,
-// translations, root, upper body and toes' local rotations are kept, and a
-// frame with nothing to do is left bit for bit. The world is Y up. Without
-// legs (or frames) the input comes back unchanged.
+// (the ankle's at the run's middle frame, so the toe stays put too). Around
+// the run, over blend_seconds, the correction that the lock made on its
+// first (last) frame fades in (out) with quintic smootherstep weights, on
+// top of the raw foot's own motion (offset lerped, turn slerped): nothing
+// pops, and a foot that did not slide is left where it was. The hip and
+// knee are solved with two_bone_ik keeping the knee's bend direction, and
+// the ankle's local rotation is set so that the foot's world rotation is the
+// target one. Only the local rotations of hips, knees and ankles change: the
+// skeleton, translations, root, upper body and toes' local rotations are
+// kept, and a frame with nothing to do is left bit for bit. The world is Y
+// up. Without legs (or frames) the input comes back unchanged.
+//
+// The slide a lock removes is made up in the swing, so the jerk rises over
+// the sliding input's: on a test walk sliding 30% of its speed, to that of
+// the same walk without any slide (1.6x the input's).
 Motion foot_lock(const Motion& in, const FootLockOptions& options = {},
                  FootLockStats* stats = nullptr);
 
