@@ -62,14 +62,20 @@ struct LossSeries {
 enum class TrainState : int { Idle, Running, Paused, Finished, Failed };
 const char* train_state_name(TrainState state);
 
+// What Start trains. The App fills it from core's training defaults
+// (kTrainingDefaults and the default network, app/studio/studio_settings.h),
+// the same that `saae train` starts from; the values here only stand in
+// until it does.
 struct TrainSettings {
   ModelKind kind = ModelKind::ConditionalSaae;
-  int epochs = 30;
-  int batch = 16;
-  int window = 32;
-  int hidden = 64;
-  int latent = 8;
-  float lr = 1e-3f;
+  int epochs = 50;
+  int min_steps = 600;   // at least this many steps, with as many epochs as that takes
+  bool cosine = true;    // cosine learning-rate schedule (else constant)
+  int batch = 64;
+  int window = 64;
+  int hidden = 256;
+  int latent = 32;
+  float lr = 3e-3f;
   std::uint64_t seed = 1;
 };
 
@@ -172,7 +178,8 @@ struct UiState {
   std::string data_path;
   std::string model_path = "model.safetensors";
   std::string export_path = "generated.bvh";
-  int export_frames = 0;  // 0: all frames
+  float export_seconds = 10;  // length of an exported generated clip; 0: the frames that play
+  bool foot_lock = true;      // planted feet on generated clips (off: the model's raw output)
   float export_fps = 30;
   bool browser_open = false;
   TrainSettings train;

@@ -40,19 +40,15 @@ std::vector<float> parse_code(const std::string& text, int Z) {
 }  // namespace
 
 int cmd_generate(int argc, char** argv) {
-  CLI::App cli{"Generate a BVH clip from a trained model. Clips longer than the model's window "
-               "are stitched from overlapping windows with cross-fades."};
+  CLI::App cli{"Generate a BVH clip from a trained model: any length (stitched from overlapping "
+               "windows with cross-fades), a loop, or a sequence of labelled segments; feet planted "
+               "by foot locking unless --no-foot-lock."};
   cli.name("saae generate");
-  std::string model_path, activity, emotion, z_text, out, latent = "label";
-  std::uint64_t seed = 1;
-  int frames = 0;
+  std::string model_path, z_text, out, latent = "label";
+  ClipArgs clip;
   cli.add_option("MODEL", model_path, "Model file (.safetensors)")->required();
-  cli.add_option("--activity", activity, "Activity label (conditional models)");
-  cli.add_option("--emotion", emotion, "Emotion / style label (conditional models)");
-  auto* seed_opt = cli.add_option("--seed", seed, "Seed of the latent path");
+  auto* seed_opt = add_clip_options(cli, clip);
   cli.add_option("--z", z_text, "A latent code v1,v2,...,vZ used for every window")->excludes(seed_opt);
-  cli.add_option("--frames", frames, "Frames to generate (default: the model's window)")
-      ->check(CLI::PositiveNumber);
   cli.add_option("--latent", latent, kLatentHelp)->check(CLI::IsMember({"label", "prior"}));
   cli.add_option("-o,--out", out, "BVH file to write")->required();
   if (const int rc = parse_or_exit(cli, argc, argv); rc >= 0) return rc;
@@ -62,7 +58,7 @@ int cmd_generate(int argc, char** argv) {
   try {
     const std::vector<float> code = z_text.empty() ? std::vector<float>{}
                                                    : parse_code(z_text, bundle->model.config.Z);
-    const Motion m = generate_clip("generate", *bundle, model_path, activity, emotion, seed, frames, code);
+    const Motion m = generate_clip("generate", *bundle, model_path, clip, code);
     for (const auto& w : save_bvh(out, m))
       std::fprintf(stderr, "saae generate: warning: %s\n", w.c_str());
     std::fprintf(stderr, "saae generate: wrote %s (%d frames at %.3g fps)\n", out.c_str(), m.frames,

@@ -62,9 +62,8 @@ CameraArg parse_camera(const std::string& s) {
 
 // What a model input generates (the options of `saae generate`).
 struct GenerateArgs {
-  std::string activity, emotion, latent = "label";
-  std::uint64_t seed = 1;
-  int frames = 0;  // 0: the model's window
+  ClipArgs clip;
+  std::string latent = "label";
 };
 
 bool is_model_file(const std::string& p) {
@@ -132,7 +131,7 @@ std::vector<Motion> load_inputs(const std::vector<std::string>& paths, const std
     if (is_model_file(p)) {
       ModelBundle bundle = load_model_file(p);
       apply_latent_choice(bundle, gen.latent);
-      motions.push_back(generate_clip(who, bundle, p, gen.activity, gen.emotion, gen.seed, gen.frames));
+      motions.push_back(generate_clip(who, bundle, p, gen.clip));
       continue;
     }
     BvhReadResult r = load_bvh(p);
@@ -179,13 +178,9 @@ int cmd_render(int argc, char** argv) {
   cli.add_option("--data", data, "Dataset folder, or 'demo' for the built-in corpus (with --clip)");
   cli.add_option("--clip", clips, "Clip of the --data dataset by name, e.g. walk_happy_1 (repeat for "
                                   "side by side)");
-  cli.add_option("--activity", gen.activity, "Model inputs: activity label (conditional models)");
-  cli.add_option("--emotion", gen.emotion, "Model inputs: emotion / style label (conditional models)");
-  cli.add_option("--seed", gen.seed, "Model inputs: seed of the latent path (default 1)");
+  add_clip_options(cli, gen.clip, "Model inputs");
   cli.add_option("--latent", gen.latent, std::string("Model inputs: ") + kLatentHelp)
       ->check(CLI::IsMember({"label", "prior"}));
-  cli.add_option("--frames", gen.frames, "Model inputs: frames to generate (default: the model's window)")
-      ->check(CLI::PositiveNumber);
   cli.add_option("-o,--output", out, "PNG file to write")->required();
   auto* frame_opt = cli.add_option("--frame", frame, "Frame to render (default 0)")->check(CLI::NonNegativeNumber);
   auto* sheet_opt = cli.add_option("--sheet", sheet, "Contact sheet of N frames spread over the clip")

@@ -8,6 +8,7 @@
 #include "app/cli/cli_parse.h"
 #include "app/cli/commands.h"
 #include "app/cli/model_args.h"
+#include "core/motion/foot_lock.h"
 #include "core/formats/bvh.h"
 #include "core/data/dataset.h"
 #include "core/base/error.h"
@@ -29,6 +30,8 @@ int cmd_restyle(int argc, char** argv) {
                  "The clip's emotion (default: from its dataset folder: labels.csv, Bandai file name or "
                  "ACTIVITY/EMOTION folders)");
   cli.add_option("--from-activity", from_activity, "The clip's activity (default: from its dataset folder)");
+  bool no_foot_lock = false;
+  cli.add_flag("--no-foot-lock", no_foot_lock, "Keep the model's raw output (no foot locking)");
   cli.add_option("-o,--out", out, "BVH file to write")->required();
   if (const int rc = parse_or_exit(cli, argc, argv); rc >= 0) return rc;
   const auto bundle = load_model_or_report("restyle", model_path);
@@ -70,6 +73,7 @@ int cmd_restyle(int argc, char** argv) {
     Motion m = features_to_clip(*bundle, y, rig,
                                 trajectory_start(clip.motion, base.layout.trajectory_joint));
     m.frame_time = clip.motion.frame_time;
+    if (!no_foot_lock) m = foot_lock(m);
     for (const auto& w : save_bvh(out, m))
       std::fprintf(stderr, "saae restyle: warning: %s\n", w.c_str());
     std::fprintf(stderr, "saae restyle: wrote %s (%d frames, %s/%s -> %s/%s)\n", out.c_str(),

@@ -93,22 +93,36 @@ int cmd_train(int argc, char** argv) {
                "corpus). Writes MODEL.safetensors and its loss history MODEL.csv."};
   cli.name("saae train");
   std::string data, kind_name = "saae", out, config = "default", prior = "gaussian";
-  int epochs = 10, threads = 0, save_every = 0;
+  int epochs = kTrainingDefaults.epochs, threads = 0, save_every = 0;
+  long min_steps = kTrainingDefaults.min_steps;
+  std::string schedule = lr_schedule_name(kTrainingDefaults.schedule);
   std::uint64_t seed = 1;
-  float lr = 1e-3f, fps = 0;
+  float lr = kTrainingDefaults.lr, fps = 0;
   cli.add_option("--data", data, "Dataset folder, or demo")->required();
   cli.add_option("--model", kind_name, "seq2seq, saae or csaae")
       ->check(CLI::IsMember({"seq2seq", "saae", "csaae"}));
   cli.add_option("--out,-o", out, "Model file to write (MODEL.safetensors)")->required();
   cli.add_option("--config", config, "Network sizes: default or tiny")
       ->check(CLI::IsMember({"default", "tiny", "bench"}));
-  cli.add_option("--epochs", epochs, "Passes over the training windows")->check(CLI::PositiveNumber);
+  cli.add_option("--epochs", epochs, "Passes over the training windows (at least --min-steps steps)")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  cli.add_option("--min-steps", min_steps,
+                 "Train at least this many steps, with as many epochs as that takes (0: --epochs alone)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  cli.add_option("--schedule", schedule,
+                 "Learning rate over the run: cosine (warm-up, then a cosine decay from --lr) or constant "
+                 "(the reference model's)")
+      ->check(CLI::IsMember({"cosine", "constant"}))
+      ->capture_default_str();
   cli.add_option("--threads", threads, "Compute threads (0: all cores but one)")->check(CLI::NonNegativeNumber);
   cli.add_option("--seed", seed, "Seed of the split, initial weights, batch order and prior samples");
   cli.add_option("--save-every", save_every, "Also save every N epochs (0: only at the end)")
       ->check(CLI::NonNegativeNumber);
-  cli.add_option("--lr", lr, "Autoencoder learning rate (adversarial ones are lr/10)")
-      ->check(CLI::PositiveNumber);
+  cli.add_option("--lr", lr, "Autoencoder learning rate, the schedule's peak (adversarial ones are lr/10)")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
   cli.add_option("--prior", prior, "Latent prior: gaussian or mixture (one mode per label pair)")
       ->check(CLI::IsMember({"gaussian", "mixture"}));
   cli.add_option("--fps", fps, "Resample clips to this frame rate (0: keep)")->check(CLI::NonNegativeNumber);
@@ -137,6 +151,8 @@ int cmd_train(int argc, char** argv) {
 
     TrainerOptions opt;
     opt.epochs = epochs;
+    opt.min_steps = min_steps;
+    opt.lr_schedule = parse_lr_schedule(schedule);
     opt.seed = seed;
     opt.threads = threads;
     opt.lr = lr;

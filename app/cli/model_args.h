@@ -3,6 +3,7 @@
 // Header-only: each helper is a few lines that the commands call once.
 #pragma once
 
+#include <CLI/CLI.hpp>
 #include <cstdint>
 #include <cstdio>
 #include <optional>
@@ -13,6 +14,7 @@
 #include "core/formats/bvh.h"
 #include "core/base/error.h"
 #include "core/model/model_file.h"
+#include "core/synthesis/clip_plan.h"
 #include "core/synthesis/synthesis.h"
 #include "core/model/training_data.h"
 
@@ -62,26 +64,73 @@ inline int label_index(const char* cmd, const ModelBundle& b, const std::string&
   return find_label(names, value, kind);
 }
 
-// A generated clip, as `saae generate` makes it: the labels looked up by
-// name (unknown ones throw saae::Error listing the known ones), `frames`
-// frames (0: the model's window) decoded from the seed's latent path, or
-// from `code` (Z values) for every window when it is not empty, and rebuilt
-// with the model's rig. Shared by generate and render so both give the same
-// clip for the same arguments.
-inline Motion generate_clip(const char* cmd, const ModelBundle& bundle, const std::string& model_path,
-                            const std::string& activity, const std::string& emotion,
-                            std::uint64_t seed, int frames, const std::vector<float>& code = {}) {
-  const ModelConfig& cfg = bundle.model.config;
-  const int a = label_index(cmd, bundle, activity, true, true);
-  const int e = label_index(cmd, bundle, emotion, false, true);
-  if (frames <= 0) frames = cfg.T;
-  std::vector<float> codes = code;
-  if (codes.empty()) {
-    std::mt19937_64 rng(seed);
-    codes = latent_path(bundle, rng, a, e, window_count(bundle, frames));
+// What the commands that generate share: labels, length, loop, sequence and
+// the foot lock, as options of their CLI11 parser, turned into a ClipPlan.
+struct ClipArgs {
+  std::string activity, emotion, sequence;
+  std::uint64_t seed = 1;
+  int frames = 0;  // 0: the model's window
+  double seconds = 0;
+  bool loop = false;
+  double transition = 0.5;
+  bool no_foot_lock = false;
+};
+
+// Adds --activity, --emotion, --seed, --frames, --seconds, --loop,
+// --sequence, --transition and --no-foot-lock (each help text says
+// "`what`: ..." so that commands with other inputs can say which apply).
+// Returns the --seed option (generate excludes it with --z).
+inline CLI::Option* add_clip_options(CLI::App& cli, ClipArgs& a, const std::string& what = "") {
+  const std::string pre = what.empty() ? "" : what + ": ";
+  cli.add_option("--activity", a.activity, pre + "activity label (conditional models)");
+  cli.add_option("--emotion", a.emotion, pre + "emotion / style label (conditional models)");
+  CLI::Option* seed = cli.add_option("--seed", a.seed, pre + "seed of the latent path");
+  auto* frames = cli.add_option("--frames", a.frames, pre + "frames to generate, any number (default: the model's window)")
+                     ->check(CLI::PositiveNumber);
+  cli.add_option("--seconds", a.seconds, pre + "length in seconds at the model's frame rate, instead of --frames")
+      ->check(CLI::Range(0.01, 36000.0))
+      ->excludes(frames);
+  cli.add_flag("--loop", a.loop, pre + "make the last frame flow into the first (game loops)");
+  cli.add_option("--sequence", a.sequence,
+                 pre + "labelled segments joined by smooth transitions, activity:emotion:seconds,... "
+                       "(e.g. walk:neutral:3,run:angry:2,bow:sad:2)")
+      ->excludes(frames);
+  cli.add_option("--transition", a.transition, pre + "--sequence: seconds of each transition (default 0.5)")
+      ->check(CLI::Range(0.0, 60.0));
+  cli.add_flag("--no-foot-lock", a.no_foot_lock, pre + "keep the model's raw output (no foot locking)");
+  return seed;
+}
+
+// The plan of a generated clip, as `saae generate` makes it: the labels
+// looked up by name (unknown ones throw saae::Error listing the known ones),
+// the length, loop or sequence, and `code` (Z values) for every window when
+// it is not empty.
+inline ClipPlan clip_plan(const char* cmd, const ModelBundle& bundle, const ClipArgs& a,
+                          const std::vector<float>& code = {}) {
+  ClipPlan plan;
+  plan.seed = a.seed;
+  plan.code = code;
+  plan.loop = a.loop;
+  plan.transition_s = a.transition;
+  plan.foot_lock = !a.no_foot_lock;
+  if (!a.sequence.empty()) {
+    if (a.loop) throw Error("--loop and --sequence cannot be combined");
+    if (!a.activity.empty() || !a.emotion.empty())
+      throw Error("--sequence names its own labels; leave out --activity and --emotion");
+    plan.segments = parse_sequence(bundle, a.sequence);
+    return plan;
   }
-  const FeatureMatrix x = decode_frames(bundle, codes, a, e, frames);
-  return features_to_clip(bundle, x, model_rig(bundle, model_path));
+  plan.activity = label_index(cmd, bundle, a.activity, true, true);
+  plan.emotion = label_index(cmd, bundle, a.emotion, false, true);
+  plan.frames = a.seconds > 0 ? segment_frames(bundle, a.seconds) : a.frames;
+  return plan;
+}
+
+// A generated clip: the plan made with the model's rig. Shared by generate
+// and render so both give the same clip for the same arguments.
+inline Motion generate_clip(const char* cmd, const ModelBundle& bundle, const std::string& model_path,
+                            const ClipArgs& a, const std::vector<float>& code = {}) {
+  return make_clip(bundle, model_rig(bundle, model_path), clip_plan(cmd, bundle, a, code));
 }
 
 inline std::string csv_path_for(const std::string& model_path) {

@@ -10,6 +10,7 @@
 #include <filesystem>
 
 #include "app/studio/studio_app.h"
+#include "core/motion/foot_lock.h"
 #include "core/formats/bvh.h"
 #include "core/formats/gltf.h"
 #include "core/base/error.h"
@@ -167,6 +168,8 @@ void App::start_training(const ui::TrainSettings& s) {
     train_template = model_file_template(*dataset, norm);
     TrainerOptions o;
     o.epochs = s.epochs;
+    o.min_steps = s.min_steps;
+    o.lr_schedule = s.cosine ? LrSchedule::cosine : LrSchedule::constant;
     o.seed = s.seed;
     o.threads = 1;  // one core for the trainer, one for the UI
     o.nice = 10;    // and the UI's threads first when they want both
@@ -353,6 +356,8 @@ void App::decode_current() {
     // Twice the training window: the decoder's input is the same at every
     // step, so it runs on past T without drifting, and the loop is longer.
     Motion m = decode_motion(*bundle, g.z, c, 2 * cfg.T, bundle->frame_time, ws);
+    shown_foot_lock = ui.foot_lock;
+    if (ui.foot_lock) m = foot_lock(m);
     std::string title = "generated";
     if (cfg.C() > 0) {
       title = bundle->activities.at(g.activity) + ", " + bundle->emotions.at(g.emotion_a);
@@ -421,6 +426,7 @@ void App::export_motion(const std::string& path, int frames, float fps, bool glt
       const ui::GenerateView& g = view.gen;
       m = decode_motion(*bundle, g.z, condition(cfg, g.activity, g.emotion_a, g.emotion_b, g.emotion_mix),
                         frames > 0 ? frames : generated.frames, 1.0f / fps, ws);
+      if (ui.foot_lock) m = foot_lock(m);  // what the view shows
     } else {
       // A dataset clip: its frames, the first `frames` of them if asked.
       m = generated;

@@ -7,6 +7,8 @@
 
 #include "core/base/atomic_file.h"
 #include "core/base/error.h"
+#include "core/model/saae_model.h"
+#include "core/model/trainer.h"
 
 namespace saae::app {
 
@@ -30,8 +32,30 @@ void read(const json& j, const char* key, T& value) {
 
 }  // namespace
 
-StudioSettings load_settings(const std::string& dir, std::string& warning) {
+ui::TrainSettings default_train_settings() {
+  const ModelConfig net = model_preset("default", ModelKind::csaae, 1, 1, 1);
+  ui::TrainSettings t;
+  t.epochs = kTrainingDefaults.epochs;
+  t.min_steps = static_cast<int>(kTrainingDefaults.min_steps);
+  t.cosine = kTrainingDefaults.schedule == LrSchedule::cosine;
+  t.lr = kTrainingDefaults.lr;
+  t.batch = net.B;
+  t.window = net.T;
+  t.hidden = net.H;
+  t.latent = net.Z;
+  return t;
+}
+
+namespace {
+StudioSettings default_settings() {
   StudioSettings s;
+  s.ui.train = default_train_settings();
+  return s;
+}
+}  // namespace
+
+StudioSettings load_settings(const std::string& dir, std::string& warning) {
+  StudioSettings s = default_settings();
   warning.clear();
   const std::string path = (fs::path(dir) / "settings.json").string();
   if (!fs::exists(path)) return s;
@@ -47,17 +71,24 @@ StudioSettings load_settings(const std::string& dir, std::string& warning) {
     read(j, "log_scale", u.log_scale);
     read(j, "show_validation", u.show_validation);
     read(j, "side_by_side", u.side_by_side);
+    read(j, "foot_lock", u.foot_lock);
+    read(j, "export_seconds", u.export_seconds);
     read(j, "seed", u.seed);
     int mode = static_cast<int>(u.slider_mode), by = static_cast<int>(u.colour_by);
     read(j, "slider_mode", mode);
     read(j, "colour_by", by);
     u.slider_mode = mode == 1 ? ui::SliderMode::Raw : ui::SliderMode::Principal;
     u.colour_by = by == 0 ? ui::ColourBy::Activity : ui::ColourBy::Emotion;
-    if (auto t = j.find("train"); t != j.end() && t->is_object()) {
+    // Training settings saved before the training defaults had a step
+    // budget and a schedule (no "min_steps") were the defaults of their day,
+    // which trained a statue: the current defaults replace them.
+    if (auto t = j.find("train"); t != j.end() && t->is_object() && t->contains("min_steps")) {
       int kind = static_cast<int>(u.train.kind);
       read(*t, "kind", kind);
       u.train.kind = static_cast<ui::ModelKind>(std::clamp(kind, 0, 2));
       read(*t, "epochs", u.train.epochs);
+      read(*t, "min_steps", u.train.min_steps);
+      read(*t, "cosine", u.train.cosine);
       read(*t, "batch", u.train.batch);
       read(*t, "window", u.train.window);
       read(*t, "hidden", u.train.hidden);
@@ -73,7 +104,7 @@ StudioSettings load_settings(const std::string& dir, std::string& warning) {
     }
   } catch (const std::exception& e) {
     warning = path + ": ignored (" + e.what() + ")";
-    return StudioSettings{};
+    return default_settings();
   }
   return s;
 }
@@ -89,12 +120,16 @@ void save_settings(const std::string& dir, const StudioSettings& s) {
             {"log_scale", u.log_scale},
             {"show_validation", u.show_validation},
             {"side_by_side", u.side_by_side},
+            {"foot_lock", u.foot_lock},
+            {"export_seconds", u.export_seconds},
             {"seed", u.seed},
             {"slider_mode", static_cast<int>(u.slider_mode)},
             {"colour_by", static_cast<int>(u.colour_by)},
             {"train",
              {{"kind", static_cast<int>(u.train.kind)},
               {"epochs", u.train.epochs},
+              {"min_steps", u.train.min_steps},
+              {"cosine", u.train.cosine},
               {"batch", u.train.batch},
               {"window", u.train.window},
               {"hidden", u.train.hidden},

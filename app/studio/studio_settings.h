@@ -21,6 +21,10 @@ struct StudioSettings {
   ui::UiState ui;                   // the persistent part: paths, hyperparameters, toggles, camera
 };
 
+// What the Training panel starts from: the training defaults of `saae train`
+// (kTrainingDefaults, core/model/trainer.h) and its default network.
+ui::TrainSettings default_train_settings();
+
 // The configuration folder for a --config-dir value (empty: the environment's).
 std::string config_dir(const std::string& flag);
 

@@ -13,6 +13,7 @@
 
 #include "core/base/error.h"
 #include "core/eval/metrics.h"
+#include "core/motion/foot_lock.h"
 
 namespace saae {
 
@@ -129,13 +130,17 @@ std::vector<float> evaluator_inputs(const Dataset& dataset, const NormStats& sta
   return out;
 }
 
-Plausibility mean_plausibility(const Dataset& dataset, const NormStats& stats, const RowMatrixXf& rows) {
+Plausibility mean_plausibility(const Dataset& dataset, const NormStats& stats, const RowMatrixXf& rows,
+                               bool lock) {
   check_rows(dataset, stats, rows);
   const int D = dataset.dim(), T = rows.rows() ? static_cast<int>(rows.cols() / D) : 0;
   const int N = static_cast<int>(rows.rows());
   std::vector<Plausibility> each(N);
 #pragma omp parallel for schedule(dynamic, 8)
-  for (int n = 0; n < N; ++n) each[n] = plausibility(row_motion(dataset, stats, rows.row(n).data(), T));
+  for (int n = 0; n < N; ++n) {
+    const Motion m = row_motion(dataset, stats, rows.row(n).data(), T);
+    each[n] = plausibility(lock ? foot_lock(m) : m);
+  }
   Plausibility mean;
   for (const Plausibility& p : each) {
     mean.foot_skating += p.foot_skating / N;
@@ -470,7 +475,7 @@ EvalReport evaluate_models(const EvalData& data, const Evaluator& evaluator, con
     mm.reconstruction = reconstruction_error(m, test_rows, test_act, test_emo);
     say("eval: " + mm.name + ": test reconstruction MSE " + std::to_string(mm.reconstruction.mse) +
         " (predicting the mean pose: " + std::to_string(mm.reconstruction.mse_mean_pose) + ")");
-    std::vector<double> fid, div, mmod, acc_a, acc_e, re_e, re_a, skate, jerk;
+    std::vector<double> fid, div, mmod, acc_a, acc_e, re_e, re_a, skate, jerk, skate_raw, jerk_raw;
     for (int s = 0; s < o.seeds; ++s) {
       const std::uint64_t seed = o.seed + 1000 + std::uint64_t(s);
       std::mt19937_64 rng(seed);
@@ -495,9 +500,12 @@ EvalReport evaluate_models(const EvalData& data, const Evaluator& evaluator, con
         re_e.push_back(agreement(ro.emotion, target));
         re_a.push_back(agreement(ro.activity, test_act));
       }
-      const Plausibility p = mean_plausibility(ds, m.stats, rows);
+      const Plausibility p = mean_plausibility(ds, m.stats, rows, true);
       skate.push_back(p.foot_skating);
       jerk.push_back(p.jerk);
+      const Plausibility raw = mean_plausibility(ds, m.stats, rows, false);
+      skate_raw.push_back(raw.foot_skating);
+      jerk_raw.push_back(raw.jerk);
       if ((s + 1) % 5 == 0 || s + 1 == o.seeds)
         say("eval: " + mm.name + ": seed " + std::to_string(s + 1) + "/" + std::to_string(o.seeds));
     }
@@ -506,6 +514,8 @@ EvalReport evaluate_models(const EvalData& data, const Evaluator& evaluator, con
     mm.multimodality = mean_ci(mmod);
     mm.foot_skating = mean_ci(skate);
     mm.jerk = mean_ci(jerk);
+    mm.foot_skating_raw = mean_ci(skate_raw);
+    mm.jerk_raw = mean_ci(jerk_raw);
     if (cond) {
       mm.activity_acc = mean_ci(acc_a);
       mm.emotion_acc = mean_ci(acc_e);
@@ -561,7 +571,9 @@ std::string eval_report_json(const EvalReport& r) {
                      {"diversity", ci_json(m.diversity)},
                      {"multimodality", ci_json(m.multimodality)},
                      {"foot_skating", ci_json(m.foot_skating)},
-                     {"jerk", ci_json(m.jerk)}};
+                     {"jerk", ci_json(m.jerk)},
+                     {"foot_skating_raw", ci_json(m.foot_skating_raw)},
+                     {"jerk_raw", ci_json(m.jerk_raw)}};
     if (m.activity_acc) o["activity_acc"] = ci_json(*m.activity_acc);
     if (m.emotion_acc) o["emotion_acc"] = ci_json(*m.emotion_acc);
     if (m.restyle_emotion) o["restyle_emotion_acc"] = ci_json(*m.restyle_emotion);
@@ -575,7 +587,7 @@ std::string eval_report_json(const EvalReport& r) {
 std::string eval_report_markdown(const EvalReport& r) {
   std::ostringstream s;
   s << "| model | Parzen LL ± s.e. | reconstruction MSE (mean pose) | activity acc | emotion acc | FID | diversity | multimodality | "
-       "restyle: emotion | restyle: activity kept | foot skating | jerk |\n";
+       "restyle: emotion | restyle: activity kept | foot skating (raw) | jerk (raw) |\n";
   s << "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n";
   s << "| real (test) | – | – | " << fmt(r.real.activity_acc, 3) << " | " << fmt(r.real.emotion_acc, 3) << " | "
     << fmt_ci(r.real.fid_train_test, 3) << " (train vs test) | " << fmt_ci(r.real.diversity, 3) << " | "
@@ -587,7 +599,8 @@ std::string eval_report_markdown(const EvalReport& r) {
       << " | " << fmt_opt(m.activity_acc, 3) << " | " << fmt_opt(m.emotion_acc, 3) << " | " << fmt_ci(m.fid, 3)
       << " | " << fmt_ci(m.diversity, 3) << " | " << fmt_ci(m.multimodality, 3) << " | "
       << fmt_opt(m.restyle_emotion, 3) << " | " << fmt_opt(m.restyle_activity, 3) << " | "
-      << fmt_ci(m.foot_skating, 3) << " | " << fmt_ci(m.jerk, 1) << " |\n";
+      << fmt_ci(m.foot_skating, 3) << " (" << fmt(m.foot_skating_raw.mean, 3) << ") | " << fmt_ci(m.jerk, 1) << " ("
+      << fmt(m.jerk_raw.mean, 1) << ") |\n";
   }
   return s.str();
 }

@@ -68,8 +68,10 @@ RowMatrixXf window_rows(const Dataset& dataset, const NormStats& stats, const st
 // window is denormalised and rebuilt as a motion with the dataset's rig.
 std::vector<float> evaluator_inputs(const Dataset& dataset, const NormStats& stats, const RowMatrixXf& rows);
 
-// Plausibility averaged over the windows' rebuilt motions.
-Plausibility mean_plausibility(const Dataset& dataset, const NormStats& stats, const RowMatrixXf& rows);
+// Plausibility averaged over the windows' rebuilt motions; with `lock`, of
+// the motions after the foot lock, as `saae generate` writes them.
+Plausibility mean_plausibility(const Dataset& dataset, const NormStats& stats, const RowMatrixXf& rows,
+                               bool lock = false);
 
 // ---- the evaluator --------------------------------------------------------
 
@@ -151,7 +153,8 @@ struct ModelMetrics {
   MeanCI fid, diversity, multimodality;
   std::optional<MeanCI> activity_acc, emotion_acc;  // csaae: recognised label == conditioned label
   std::optional<MeanCI> restyle_emotion, restyle_activity;  // csaae
-  MeanCI foot_skating, jerk;
+  MeanCI foot_skating, jerk;          // of the clips as generate writes them (feet locked)
+  MeanCI foot_skating_raw, jerk_raw;  // of the model's raw output
 };
 
 // The real-data references: evaluator accuracy (ceiling), FID of real train

@@ -7,6 +7,7 @@
 #include <random>
 
 #include "core/base/error.h"
+#include "core/data/features.h"
 #include "core/motion/kinematics.h"
 
 namespace saae {
@@ -129,6 +130,71 @@ Plausibility plausibility(const Motion& motion, double contact_height) {
     }
   }
   out.jerk = n ? jerk / double(n) : 0.0;
+  return out;
+}
+
+namespace {
+
+// The angle between two unit quaternions (radians, in [0, pi]).
+double angle_between(const Eigen::Quaternionf& a, const Eigen::Quaternionf& b) {
+  const double d = std::abs(double(a.normalized().dot(b.normalized())));
+  return 2.0 * std::acos(std::min(1.0, d));
+}
+
+// The rotation vector (axis * angle) of the step from a to b, in a's frame.
+Eigen::Vector3d step_vector(const Eigen::Quaternionf& a, const Eigen::Quaternionf& b) {
+  Eigen::Quaterniond q = (a.normalized().conjugate() * b.normalized()).cast<double>();
+  if (q.w() < 0) q.coeffs() = -q.coeffs();
+  const double s = q.vec().norm();
+  if (s < 1e-12) return 2.0 * q.vec();
+  return q.vec() / s * (2.0 * std::atan2(s, q.w()));
+}
+
+double quantile(std::vector<double> v, double q) {
+  if (v.empty()) return 0;
+  const std::size_t k = std::min(v.size() - 1, static_cast<std::size_t>(q * double(v.size() - 1) + 0.5));
+  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(k), v.end());
+  return v[k];
+}
+
+}  // namespace
+
+MotionStats motion_stats(const Motion& m) {
+  MotionStats out;
+  const int J = m.joint_count();
+  if (m.frames < 3 || J == 0 || !(m.frame_time > 0)) return out;
+  int root_children = 0;
+  for (int j = 1; j < J; ++j) root_children += m.skeleton.joints[j].parent == 0;
+  std::vector<double> speed, accel;
+  std::vector<Eigen::Vector3d> prev(static_cast<std::size_t>(J));
+  for (int f = 1; f < m.frames; ++f) {
+    double s = 0, a = 0;
+    for (int j = 0; j < J; ++j) {
+      const Eigen::Vector3d v = step_vector(m.rotation(f - 1, j), m.rotation(f, j));
+      s += v.norm();
+      if (f > 1) a += (v - prev[j]).norm();
+      prev[j] = v;
+    }
+    speed.push_back(s / J);
+    if (f > 1) accel.push_back(a / J);
+  }
+  const double step = quantile(speed, 0.5);
+  out.median_angular_speed = step / m.frame_time;
+  const double a50 = quantile(accel, 0.5);
+  out.accel_p99_over_median = a50 > 0 ? quantile(accel, 0.99) / a50 : 0;
+  // The loop's gap ignores where the body faces: a loop may turn, as it may
+  // travel (root motion), and its heading is carried by the root or, under
+  // a still reference root, by the root's only child (Bandai's Hips).
+  auto pose = [&](int f, int j) {
+    const Eigen::Quaternionf q = m.rotation(f, j).normalized();
+    const int p = m.skeleton.joints[j].parent;
+    const bool carries_heading = p < 0 || (p == 0 && root_children == 1);
+    if (!carries_heading) return q;
+    return Eigen::Quaternionf(Eigen::AngleAxisf(-heading_of(q), Eigen::Vector3f::UnitY())) * q;
+  };
+  double gap = 0;
+  for (int j = 0; j < J; ++j) gap += angle_between(pose(m.frames - 1, j), pose(0, j));
+  out.loop_gap_over_step = step > 0 ? gap / J / step : 0;
   return out;
 }
 

@@ -43,4 +43,22 @@ struct Plausibility {
 // The ground is the lowest foot height of the clip.
 Plausibility plausibility(const Motion& motion, double contact_height = -1);
 
+// How a clip moves, from its joints' local rotations: what an animator sees
+// as "it moves", "it pops" and "the loop jumps".
+struct MotionStats {
+  // Median over frames of the joints' mean angular speed (radians per
+  // second): near 0 for a statue.
+  double median_angular_speed = 0;
+  // Angular acceleration per frame (the joints' mean |v_f - v_{f-1}|, with v
+  // the rotation-vector velocity in radians per frame): its 99th percentile
+  // over its median. A seam or a pop shows as a high ratio.
+  double accel_p99_over_median = 0;
+  // The pose gap from the last frame to the first (the joints' mean angle
+  // between them, the body's heading left out) over the median
+  // frame-to-frame step: about 1 for a clip that loops, large for one that
+  // does not.
+  double loop_gap_over_step = 0;
+};
+MotionStats motion_stats(const Motion& motion);
+
 }  // namespace saae

@@ -29,6 +29,8 @@ void apply_lr(Optimizers& opt, float lr) {
   opt.g.lr = lr * kAdversarialLrRatio;
 }
 
+constexpr double kPi = 3.14159265358979323846;
+
 // One-hot conditions for windows idx[0..B) into c (B, A+E).
 void fill_conditions(const ModelConfig& cfg, const WindowSet& w, const int* idx, int B,
                      std::vector<float>& c) {
@@ -102,7 +104,10 @@ struct Trainer::Run {
   Optimizers good_opt;
   Workspace ws;
   LossHistory history;
-  float lr = 0;
+  float lr = 0;       // the learning rate of the current step
+  float base_lr = 0;  // the schedule's peak (set_lr and NaN recovery move it)
+  long total_steps = 0;
+  int epochs_total = 0;
   int nan_recoveries = 0, save_failures = 0;
   bool saved = false;
   std::vector<std::string> events;
@@ -111,6 +116,33 @@ struct Trainer::Run {
   long steps_per_epoch = 0;
   double steps_per_second = 0;
 };
+
+namespace {
+// The run's epochs: the asked number, or more when min_steps needs them.
+int run_epochs(const TrainerOptions& o, long steps_per_epoch) {
+  long e = o.epochs;
+  if (o.min_steps > 0) e = std::max(e, (o.min_steps + steps_per_epoch - 1) / steps_per_epoch);
+  return static_cast<int>(std::min<long>(e, 1000000));
+}
+}  // namespace
+
+const char* lr_schedule_name(LrSchedule s) { return s == LrSchedule::cosine ? "cosine" : "constant"; }
+
+LrSchedule parse_lr_schedule(const std::string& name) {
+  if (name == "constant") return LrSchedule::constant;
+  if (name == "cosine") return LrSchedule::cosine;
+  throw Error("unknown learning-rate schedule '" + name + "'; known: constant, cosine");
+}
+
+float scheduled_lr(LrSchedule schedule, float lr, long step, long total, float warmup, float floor) {
+  if (schedule == LrSchedule::constant || total <= 1) return lr;
+  const double t = std::clamp(static_cast<double>(step) / static_cast<double>(total - 1), 0.0, 1.0);
+  const double w = std::clamp(static_cast<double>(warmup), 0.0, 0.5);
+  if (t < w) return static_cast<float>(lr * (0.1 + 0.9 * t / w));
+  const double u = w < 1.0 ? (t - w) / (1.0 - w) : 1.0;
+  const double f = std::clamp(static_cast<double>(floor), 0.0, 1.0);
+  return static_cast<float>(lr * (f + (1.0 - f) * 0.5 * (1.0 + std::cos(kPi * u))));
+}
 
 Trainer::Trainer(SaaeModel model, WindowSet train, WindowSet val, TrainerOptions options)
     : initial_model_(std::move(model)),
@@ -124,12 +156,13 @@ Trainer::Trainer(SaaeModel model, WindowSet train, WindowSet val, TrainerOptions
   if (cfg.kind == ModelKind::seq2seq && train_.count() < 2)
     throw Error("trainer: a Seq2Seq model needs at least 2 training windows to fit its Gaussian");
   if (options_.epochs < 1) throw Error("trainer: epochs must be at least 1");
+  if (options_.min_steps < 0) throw Error("trainer: min_steps must not be negative");
   if (!(options_.lr > 0) || !std::isfinite(options_.lr))
     throw Error("trainer: the learning rate must be positive");
   if (options_.snapshot_every < 1) options_.snapshot_every = 1;
   auto first = std::make_shared<TrainerSnapshot>();
   first->model = initial_model_;
-  first->epochs_total = options_.epochs;
+  first->epochs_total = run_epochs(options_, std::max(1, train_.count() / cfg.B));
   first->lr = options_.lr;
   snapshot_ = std::move(first);
 }
@@ -187,7 +220,7 @@ void Trainer::publish(Run& r, TrainerState s, const std::string& message) {
   snap->state = s;
   snap->step = r.step;
   snap->epoch = r.epoch;
-  snap->epochs_total = options_.epochs;
+  snap->epochs_total = r.epochs_total;
   snap->steps_per_epoch = r.steps_per_epoch;
   snap->steps_per_second = r.steps_per_second;
   snap->lr = r.lr;
@@ -217,9 +250,12 @@ bool Trainer::drain_commands(Run& r) {
         case Command::pause: paused = true; break;
         case Command::resume: paused = false; break;
         case Command::set_lr:
-          r.lr = q.value;
+          // The schedule keeps its shape around the new peak.
+          r.base_lr = q.value;
+          r.lr = scheduled_lr(options_.lr_schedule, r.base_lr, r.step, r.total_steps, options_.lr_warmup,
+                              options_.lr_floor);
           apply_lr(r.opt, r.lr);
-          r.events.push_back("learning rate set to " + std::to_string(r.lr));
+          r.events.push_back("learning rate set to " + std::to_string(r.base_lr));
           break;
       }
     }
@@ -256,6 +292,7 @@ void Trainer::run() {
     const ModelConfig& cfg = initial_model_.config;
     r.model = initial_model_;
     r.opt = make_optimizers(r.model);
+    r.base_lr = options_.lr;
     r.lr = options_.lr;
     apply_lr(r.opt, r.lr);
     r.good_model = r.model;
@@ -263,6 +300,8 @@ void Trainer::run() {
     const int B = cfg.B;
     const int N = train_.count();
     r.steps_per_epoch = std::max(1, N / B);
+    r.epochs_total = run_epochs(options_, r.steps_per_epoch);
+    r.total_steps = r.steps_per_epoch * r.epochs_total;
     // Two generators so that the prior samples do not depend on how many
     // numbers the shuffles drew (and vice versa).
     std::mt19937_64 batch_rng(options_.seed);
@@ -276,7 +315,7 @@ void Trainer::run() {
     long rate_step = 0;
     publish(r, TrainerState::running, "training started");
     bool stopped = false;
-    for (int e = 0; e < options_.epochs && !stopped; ++e) {
+    for (int e = 0; e < r.epochs_total && !stopped; ++e) {
       for (int i = 0; i < N; ++i) order[i] = i;
       // Fisher-Yates with our own index draw: std::shuffle's use of the
       // generator differs between standard libraries.
@@ -298,6 +337,11 @@ void Trainer::run() {
         }
         sample_prior(cfg, prior_rng, act.data(), emo.data(), B, z_real.data());
         if (options_.batch_hook) options_.batch_hook(r.step, x);
+        if (options_.lr_schedule != LrSchedule::constant) {
+          r.lr = scheduled_lr(options_.lr_schedule, r.base_lr, r.step, r.total_steps, options_.lr_warmup,
+                              options_.lr_floor);
+          apply_lr(r.opt, r.lr);
+        }
         const StepLosses l = train_step(r.model, r.opt, x.data(), c.empty() ? nullptr : c.data(),
                                         z_real.data(), r.ws);
         if (!finite(l, r.model)) {
@@ -305,6 +349,7 @@ void Trainer::run() {
           // learning rates halved (the current lr survives the restore).
           r.model = r.good_model;
           r.opt = r.good_opt;
+          r.base_lr *= 0.5f;
           r.lr *= 0.5f;
           apply_lr(r.opt, r.lr);
           ++r.nan_recoveries;
@@ -367,7 +412,7 @@ void Trainer::run() {
       }
       r.history.epochs.push_back(er);
       std::string msg = "epoch " + std::to_string(r.epoch) + " done";
-      const bool last = r.epoch == options_.epochs;
+      const bool last = r.epoch == r.epochs_total;
       if (!options_.save_path.empty() && options_.save_every > 0 && !last &&
           r.epoch % options_.save_every == 0) {
         try {

@@ -60,11 +60,45 @@ struct WindowSet {
   }
 };
 
+// How the learning rate moves over a run. `constant` is the reference
+// model's (the spec's lr throughout). `cosine` warms up linearly from lr/10
+// over the first `lr_warmup` of the run's steps, then follows a half cosine
+// from lr down to lr * lr_floor at the last step: a high peak learns the
+// motion's rhythm early, the decay settles the details, so a short run ends
+// where a long constant one would.
+enum class LrSchedule { constant, cosine };
+const char* lr_schedule_name(LrSchedule);
+// "constant" or "cosine"; throws saae::Error naming the known ones.
+LrSchedule parse_lr_schedule(const std::string& name);
+
+// The learning rate of step `step` (0-based) of a run of `total` steps.
+float scheduled_lr(LrSchedule schedule, float lr, long step, long total, float warmup, float floor);
+
+// The training recipe that `saae train` and the studio's Training panel
+// start from (both show it). A run is `epochs` passes over the training
+// windows but at least `min_steps` steps, with a cosine schedule from a peak
+// of `lr`: the demo corpus (5 steps an epoch) then trains for min_steps,
+// and a larger dataset such as Bandai's for its epochs. The README's
+// Measured section gives what it reaches and how long it takes.
+struct TrainingDefaults {
+  int epochs = 50;
+  long min_steps = 600;
+  float lr = 3e-3f;
+  LrSchedule schedule = LrSchedule::cosine;
+};
+inline constexpr TrainingDefaults kTrainingDefaults{};
+
 struct TrainerOptions {
   int epochs = 1;
+  // At least this many steps: on a small dataset an epoch is a few steps, so
+  // the run gets as many epochs as it takes to reach it (0: epochs alone).
+  long min_steps = 0;
   std::uint64_t seed = 1;
   int threads = 0;            // Eigen/OpenMP threads; 0 = default_threads() (leaves a core for the UI)
   float lr = 1e-3f;           // autoencoder lr; discriminator and regulariser get lr/10 (the spec's ratio)
+  LrSchedule lr_schedule = LrSchedule::constant;
+  float lr_warmup = 0.05f;    // cosine: fraction of the steps spent warming up
+  float lr_floor = 0.05f;     // cosine: the last step's lr as a fraction of lr
   int snapshot_every = 10;    // steps between published snapshots
   // Niceness added to the trainer's thread (Linux; 0 leaves it alone). The
   // studio sets it so that its own threads (UI, software GL) always win a

@@ -24,7 +24,7 @@ using saae::test::run;
 std::string train_tiny(const std::filesystem::path& dir, const std::string& kind) {
   const std::string model = (dir / (kind + ".safetensors")).string();
   const Run r = run(saae::app::cmd_train,
-                    {"train", "--data", "demo", "--model", kind, "--config", "tiny", "--epochs", "1", "--threads",
+                    {"train", "--data", "demo", "--model", kind, "--config", "tiny", "--epochs", "1", "--min-steps", "0", "--threads",
                      "1", "--seed", "1", "--out", model},
                     dir);
   INFO(r.err);

@@ -106,7 +106,7 @@ TEST_CASE("saae render draws a model's generated clip as saae generate makes it"
   const auto dir = saae::test::scratch_dir("cli-render-model");
   const std::string model = (dir / "tiny.safetensors").string();
   REQUIRE(run(saae::app::cmd_train, {"train", "--data", "demo", "--model", "csaae", "--config", "tiny",
-                                     "--epochs", "1", "--threads", "1", "--seed", "4", "--out", model}) == 0);
+                                     "--epochs", "1", "--min-steps", "0", "--threads", "1", "--seed", "4", "--out", model}) == 0);
   // The generated clip through saae generate, then drawn from its BVH.
   const std::string bvh = (dir / "gen.bvh").string();
   REQUIRE(run(saae::app::cmd_generate, {"generate", model, "--activity", "walk", "--emotion", "sad", "--seed",

@@ -35,7 +35,7 @@ pid_t spawn(const std::vector<std::string>& args, const fs::path& log) {
 }
 
 std::vector<std::string> train_args(const std::string& model, int epochs, int seed = 1) {
-  return {"train", "--data", "demo", "--model", "csaae", "--config", "tiny", "--epochs", std::to_string(epochs),
+  return {"train", "--data", "demo", "--model", "csaae", "--config", "tiny", "--min-steps", "0", "--epochs", std::to_string(epochs),
           "--threads", "1", "--save-every", "1", "--seed", std::to_string(seed), "--out", model};
 }
 

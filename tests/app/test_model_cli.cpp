@@ -12,6 +12,7 @@
 
 #include "app/cli/commands.h"
 #include "core/base/atomic_file.h"
+#include "core/eval/metrics.h"
 #include "core/formats/bvh.h"
 #include "core/data/demo_corpus.h"
 #include "core/model/model_file.h"
@@ -28,7 +29,7 @@ std::string train_tiny(const std::filesystem::path& dir, const std::string& kind
                        const std::string& prior = "gaussian") {
   const std::string model = (dir / (kind + ".safetensors")).string();
   const Run r = run(saae::app::cmd_train,
-                    {"train", "--data", "demo", "--model", kind, "--config", "tiny", "--epochs", "1",
+                    {"train", "--data", "demo", "--model", kind, "--config", "tiny", "--epochs", "1", "--min-steps", "0",
                      "--threads", "1", "--seed", "4", "--prior", prior, "--out", model},
                     dir);
   INFO(r.err);
@@ -154,6 +155,42 @@ TEST_CASE("saae generate writes a BVH clip of the requested length", "[cli][gene
              (dir / "x.bvh").string()},
             dir)
             .code == 2);
+}
+
+TEST_CASE("saae generate makes seconds, loops and sequences, feet locked unless asked not to", "[cli][generate]") {
+  const auto dir = saae::test::scratch_dir("cli_generate_plan");
+  const std::string model = train_tiny(dir, "csaae");
+  auto gen = [&](const std::string& name, std::vector<std::string> args, int want_code = 0) {
+    const std::string out = (dir / name).string();
+    args.insert(args.begin(), {"generate", model});
+    args.insert(args.end(), {"-o", out});
+    const Run r = run(saae::app::cmd_generate, args, dir);
+    INFO(r.err);
+    REQUIRE(r.code == want_code);
+    return std::make_pair(r.err, want_code == 0 ? saae::load_bvh(out).motion : saae::Motion{});
+  };
+  // 30 fps: 2.5 s is 75 frames; the sequence's 3 + 2 + 2 s are 210.
+  CHECK(gen("s.bvh", {"--activity", "walk", "--emotion", "sad", "--seconds", "2.5"}).second.frames == 75);
+  const saae::Motion seq = gen("q.bvh", {"--sequence", "walk:neutral:3,run:angry:2,bow:sad:2"}).second;
+  CHECK(seq.frames == 210);
+  const saae::Motion loop =
+      gen("l.bvh", {"--activity", "walk", "--emotion", "happy", "--frames", "90", "--loop", "--no-foot-lock"}).second;
+  CHECK(loop.frames == 90);
+  CHECK(saae::motion_stats(loop).loop_gap_over_step < 1.5);
+  // The lock moves legs only (a one-epoch model's feet may find no contact
+  // to lock, so the lock itself is tested in core/motion): the root is the
+  // same with and without it.
+  const saae::Motion locked = gen("k.bvh", {"--activity", "run", "--emotion", "angry", "--frames", "60"}).second;
+  const saae::Motion raw =
+      gen("r.bvh", {"--activity", "run", "--emotion", "angry", "--frames", "60", "--no-foot-lock"}).second;
+  REQUIRE(locked.frames == raw.frames);
+  for (int f = 0; f < 60; f += 7) CHECK((locked.translation(f, 0) - raw.translation(f, 0)).norm() < 1e-3f);
+  // Bad plans exit 1 naming what is wrong; conflicting options exit 2.
+  CHECK_THAT(gen("x.bvh", {"--sequence", "walk:neutral:3,swim:sad:2"}, 1).first, Catch::Contains("swim"));
+  CHECK_THAT(gen("x.bvh", {"--sequence", "walk:neutral"}, 1).first, Catch::Contains("activity:emotion:seconds"));
+  CHECK_THAT(gen("x.bvh", {"--sequence", "walk:neutral:2", "--activity", "run"}, 1).first,
+             Catch::Contains("leave out --activity"));
+  gen("x.bvh", {"--sequence", "walk:neutral:2", "--frames", "20"}, 2);
 }
 
 TEST_CASE("saae restyle changes the output when the emotion changes", "[cli][restyle]") {

@@ -1,9 +1,12 @@
 #include <catch2/catch.hpp>
 
 #include <filesystem>
+#include <fstream>
 
 #include "app/studio/studio_settings.h"
 #include "core/base/atomic_file.h"
+#include "core/model/saae_model.h"
+#include "core/model/trainer.h"
 #include "tests/test_paths.h"
 #include "ui/soft_raster.h"
 #include "tests/ui/ui_harness.h"
@@ -69,4 +72,30 @@ TEST_CASE("studio settings survive a round trip and a damaged file gives the def
   std::vector<std::string> recent{"a", "b", "c"};
   app::remember_recent(recent, "b");
   CHECK(recent == std::vector<std::string>{"b", "a", "c"});
+}
+
+TEST_CASE("the studio trains with saae train's defaults, also over settings saved before them", "[ui]") {
+  const ui::TrainSettings t = app::default_train_settings();
+  CHECK(t.epochs == kTrainingDefaults.epochs);
+  CHECK(t.min_steps == kTrainingDefaults.min_steps);
+  CHECK(t.lr == kTrainingDefaults.lr);
+  CHECK(t.cosine == (kTrainingDefaults.schedule == LrSchedule::cosine));
+  const ModelConfig net = model_preset("default", ModelKind::csaae, 10, 2, 2);
+  CHECK(t.hidden == net.H);
+  CHECK(t.window == net.T);
+  // A settings file of an older studio (epochs 30, lr 1e-3, no step budget)
+  // is read for everything but its training recipe.
+  const auto dir = test::scratch_dir("studio-settings-old").string();
+  std::filesystem::create_directories(dir);
+  {
+    std::ofstream f(dir + "/settings.json");
+    f << R"({"model_path": "old.safetensors", "train": {"kind": 2, "epochs": 30, "lr": 0.001, "hidden": 64}})";
+  }
+  std::string warning;
+  const app::StudioSettings back = app::load_settings(dir, warning);
+  CHECK(warning.empty());
+  CHECK(back.ui.model_path == "old.safetensors");
+  CHECK(back.ui.train.epochs == kTrainingDefaults.epochs);
+  CHECK(back.ui.train.hidden == net.H);
+  CHECK(back.ui.train.lr == kTrainingDefaults.lr);
 }

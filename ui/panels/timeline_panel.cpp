@@ -51,6 +51,10 @@ void timeline_panel(const StudioView& view, UiState& ui, std::vector<Command>& o
     out.push_back(cmd::SetSpeed{std::clamp(speed, 0.1f, 4.0f)});
   ImGui::SameLine();
   ImGui::Checkbox("follow", &ui.camera.follow);
+  ImGui::SameLine();
+  ImGui::Checkbox("planted feet", &ui.foot_lock);
+  if (ImGui::IsItemHovered())
+    ImGui::SetTooltip("Foot locking on generated clips: feet in contact hold still. Off shows the model's raw output.");
   if (p.has_reference) {
     ImGui::SameLine();
     ImGui::Checkbox("original beside it", &ui.side_by_side);
@@ -71,17 +75,19 @@ void export_panel(const StudioView& view, UiState& ui, std::vector<Command>& out
   ImGui::SetNextItemWidth(-70);
   ImGui::InputText("file", &ui.export_path);
   ImGui::SetNextItemWidth(80);
-  ImGui::InputInt("frames", &ui.export_frames, 0);
-  if (ImGui::IsItemHovered()) ImGui::SetTooltip("0 exports every frame of the clip.");
-  ui.export_frames = std::clamp(ui.export_frames, 0, 1000000);
+  ImGui::InputFloat("seconds", &ui.export_seconds, 0, 0, "%.1f");
+  if (ImGui::IsItemHovered())
+    ImGui::SetTooltip("Length of an exported generated clip; 0 exports the frames that play (a dataset clip: all of it).");
+  if (!(ui.export_seconds >= 0 && ui.export_seconds <= 36000)) ui.export_seconds = 10;
   ImGui::SameLine();
   ImGui::SetNextItemWidth(60);
   ImGui::InputFloat("fps", &ui.export_fps, 0, 0, "%.0f");
   if (!(ui.export_fps >= 1 && ui.export_fps <= 1000)) ui.export_fps = view.play.fps > 0 ? view.play.fps : 30;
-  if (ImGui::Button("Export BVH (Ctrl+E)")) out.push_back(cmd::ExportBvh{ui.export_path, ui.export_frames, ui.export_fps});
+  const int export_frames = static_cast<int>(std::lround(ui.export_seconds * ui.export_fps));
+  if (ImGui::Button("Export BVH (Ctrl+E)")) out.push_back(cmd::ExportBvh{ui.export_path, export_frames, ui.export_fps});
   ImGui::SameLine();
   ImGui::BeginDisabled(!e.gltf_available);
-  if (ImGui::Button("Export glTF (.glb)")) out.push_back(cmd::ExportGltf{ui.export_path, ui.export_frames, ui.export_fps});
+  if (ImGui::Button("Export glTF (.glb)")) out.push_back(cmd::ExportGltf{ui.export_path, export_frames, ui.export_fps});
   ImGui::EndDisabled();
   if (!e.error.empty())
     ImGui::TextColored(ImVec4(1, 0.4f, 0.35f, 1), "%s", e.error.c_str());
@@ -99,7 +105,9 @@ void shortcuts(const StudioView& view, UiState& ui, std::vector<Command>& out) {
   if (io.KeyCtrl && ImGui::IsKeyPressed(key::S, false)) {
     if (view.model.loaded) out.push_back(cmd::SaveModel{ui.model_path});
   } else if (io.KeyCtrl && ImGui::IsKeyPressed(key::E, false)) {
-    if (view.play.has_motion) out.push_back(cmd::ExportBvh{ui.export_path, ui.export_frames, ui.export_fps});
+    if (view.play.has_motion)
+      out.push_back(cmd::ExportBvh{ui.export_path, static_cast<int>(std::lround(ui.export_seconds * ui.export_fps)),
+                                   ui.export_fps});
   } else if (!io.KeyCtrl && ImGui::IsKeyPressed(key::R, false) && view.model.loaded) {
     out.push_back(cmd::Randomise{ui.seed});
     ++ui.seed;

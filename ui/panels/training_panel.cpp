@@ -40,6 +40,10 @@ void settings_editor(UiState& ui, bool editable) {
   ImGui::InputInt("epochs", &t.epochs, 0);
   ImGui::SameLine();
   ImGui::SetNextItemWidth(w);
+  ImGui::InputInt("min steps", &t.min_steps, 0);
+  if (ImGui::IsItemHovered())
+    ImGui::SetTooltip("Train at least this many steps: a small dataset gets as many epochs as that takes.");
+  ImGui::SetNextItemWidth(w);
   ImGui::InputInt("batch", &t.batch, 0);
   ImGui::SetNextItemWidth(w);
   ImGui::InputInt("window", &t.window, 0);
@@ -51,11 +55,16 @@ void settings_editor(UiState& ui, bool editable) {
   ImGui::SameLine();
   ImGui::SetNextItemWidth(w);
   ImGui::InputFloat("lr", &t.lr, 0, 0, "%.1e");
+  ImGui::SameLine();
+  ImGui::Checkbox("cosine", &t.cosine);
+  if (ImGui::IsItemHovered())
+    ImGui::SetTooltip("Warm up, then decay the learning rate from lr along a cosine (off: constant lr).");
   ImGui::SetNextItemWidth(w);
   ImGui::InputScalar("seed", ImGuiDataType_U64, &t.seed);
   ImGui::EndDisabled();
   // Keep the values in the ranges the trainer accepts, so Start never fails on them.
   t.epochs = std::clamp(t.epochs, 1, 100000);
+  t.min_steps = std::clamp(t.min_steps, 0, 10000000);
   t.batch = std::clamp(t.batch, 1, 1024);
   t.window = std::clamp(t.window, 2, 1024);
   t.hidden = std::clamp(t.hidden, 2, 2048);

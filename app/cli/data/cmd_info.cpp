@@ -9,6 +9,7 @@
 
 #include "app/cli/cli_parse.h"
 #include "app/cli/commands.h"
+#include "core/eval/metrics.h"
 #include "core/formats/bvh.h"
 #include "core/base/error.h"
 #include "core/formats/gltf.h"
@@ -22,7 +23,7 @@ int cmd_info(int argc, char** argv) {
   bool json = false;
   BvhReadOptions options;
   cli.add_option("FILE", path, "BVH or glTF file (by extension: .glb and .gltf are glTF)")->required();
-  cli.add_flag("--json", json, "Print JSON (joints, frames, frame_time, channels, root, rotation_orders)");
+  cli.add_flag("--json", json, "Print JSON (joints, frames, frame_time, channels, root, rotation_orders, motion)");
   cli.add_flag("--lenient", options.lenient, "Keep the complete frames of a truncated file");
   if (const int rc = parse_or_exit(cli, argc, argv); rc >= 0) return rc;
   BvhReadResult r;
@@ -55,6 +56,14 @@ int cmd_info(int argc, char** argv) {
     for (int i = 0; i < sk.joint_count(); ++i) orders.push_back(sk.rotation_order_name(i));
     j["rotation_orders"] = orders;
     j["warnings"] = r.warnings;
+    const MotionStats ms = motion_stats(m);
+    const Plausibility pl = plausibility(m);
+    j["motion"] = {{"median_angular_speed", ms.median_angular_speed},
+                   {"accel_p99_over_median", ms.accel_p99_over_median},
+                   {"loop_gap_over_step", ms.loop_gap_over_step},
+                   {"foot_skating", pl.foot_skating},
+                   {"contact_fraction", pl.contact_fraction},
+                   {"jerk", pl.jerk}};
     if (gltf) {
       j["format"] = "glTF";
       j["generator"] = gltf->generator;
@@ -90,6 +99,12 @@ int cmd_info(int argc, char** argv) {
       std::printf("source units: %s (scale %g to metres); joint positions are in metres\n",
                   gltf->source_units.c_str(), gltf->source_scale);
   }
+  const MotionStats ms = motion_stats(m);
+  const Plausibility pl = plausibility(m);
+  std::printf("motion: median angular speed %.3f rad/s, acceleration p99/median %.2f, loop gap %.2f frame steps\n",
+              ms.median_angular_speed, ms.accel_p99_over_median, ms.loop_gap_over_step);
+  std::printf("feet: skating %.3g units/s over %.0f%% contact frames, jerk %.4g units/s^3\n", pl.foot_skating,
+              100 * pl.contact_fraction, pl.jerk);
   std::printf("warnings: %zu\n", r.warnings.size());
   for (const auto& w : r.warnings) std::printf("  %s\n", w.c_str());
   return 0;

@@ -1,0 +1,140 @@
+#include "core/synthesis/clip_plan.h"
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+#include <sstream>
+
+#include "core/base/error.h"
+#include "core/motion/foot_lock.h"
+#include "core/synthesis/synthesis.h"
+
+namespace saae {
+
+namespace {
+
+float smoothstep(float t) {
+  t = std::clamp(t, 0.0f, 1.0f);
+  return t * t * (3.0f - 2.0f * t);
+}
+
+// Frames of one labelled piece: decoded along its own latent path (or the
+// fixed code) for its labels.
+FeatureMatrix piece_features(const ModelBundle& bundle, const ClipPlan& plan, int activity, int emotion,
+                             int frames, std::uint64_t seed) {
+  std::vector<float> codes = plan.code;
+  if (codes.empty()) {
+    std::mt19937_64 rng(seed);
+    codes = latent_path(bundle, rng, activity, emotion, window_count(bundle, frames));
+  }
+  return decode_frames(bundle, codes, activity, emotion, frames);
+}
+
+// The loop's cross-fade length for a clip of n frames and windows of T.
+int loop_blend(int n, int T) { return std::clamp(T / 4, 4, std::max(1, n / 2)); }
+
+}  // namespace
+
+double model_fps(const ModelBundle& bundle) {
+  return bundle.frame_time > 0 ? 1.0 / static_cast<double>(bundle.frame_time) : 30.0;
+}
+
+int segment_frames(const ModelBundle& bundle, double seconds) {
+  return std::max(1, static_cast<int>(std::lround(seconds * model_fps(bundle))));
+}
+
+std::vector<ClipSegment> parse_sequence(const ModelBundle& bundle, const std::string& text) {
+  std::vector<ClipSegment> out;
+  std::stringstream ss(text);
+  std::string piece;
+  int index = 0;
+  while (std::getline(ss, piece, ',')) {
+    ++index;
+    const std::string where = "--sequence piece " + std::to_string(index) + " '" + piece + "'";
+    const auto a = piece.find(':');
+    const auto b = a == std::string::npos ? a : piece.find(':', a + 1);
+    if (b == std::string::npos || piece.find(':', b + 1) != std::string::npos)
+      throw Error(where + ": expected activity:emotion:seconds, e.g. walk:neutral:3");
+    ClipSegment s;
+    s.activity = find_label(bundle.activities, piece.substr(0, a), "activity");
+    s.emotion = find_label(bundle.emotions, piece.substr(a + 1, b - a - 1), "emotion");
+    const std::string secs = piece.substr(b + 1);
+    std::size_t used = 0;
+    try {
+      s.seconds = std::stod(secs, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used == 0 || used != secs.size() || !(s.seconds > 0) || !std::isfinite(s.seconds) || s.seconds > 3600)
+      throw Error(where + ": '" + secs + "' is not a length in seconds (more than 0, at most 3600)");
+    out.push_back(s);
+  }
+  if (out.empty()) throw Error("--sequence is empty; expected e.g. walk:neutral:3,run:angry:2");
+  return out;
+}
+
+FeatureMatrix close_loop(const FeatureMatrix& x, int k) {
+  const int rows = static_cast<int>(x.rows());
+  if (k < 1 || k >= rows) throw Error("close_loop: the blend must be shorter than the clip");
+  const int n = rows - k;
+  FeatureMatrix out = x.topRows(n);
+  for (int i = 0; i < k; ++i) {
+    // w runs from 0 (row 0 is x[n], the frame after x[n-1]) to 1 (row k-1
+    // is x[k-1], the frame before x[k]), so both joins are the clip's own
+    // steps and only the middle of the blend is new.
+    const float w = k > 1 ? smoothstep(static_cast<float>(i) / static_cast<float>(k - 1)) : 1.0f;
+    out.row(i) = (1.0f - w) * x.row(n + i) + w * x.row(i);
+  }
+  return out;
+}
+
+FeatureMatrix plan_features(const ModelBundle& bundle, const ClipPlan& plan) {
+  const ModelConfig& cfg = bundle.model.config;
+  if (plan.segments.empty()) {
+    const int frames = plan.frames > 0 ? plan.frames : cfg.T;
+    if (frames > 1000000) throw Error("at most 1,000,000 frames can be generated at once");
+    if (!plan.loop) return piece_features(bundle, plan, plan.activity, plan.emotion, frames, plan.seed);
+    if (frames < 8) throw Error("a loop needs at least 8 frames");
+    const int k = loop_blend(frames, cfg.T);
+    return close_loop(piece_features(bundle, plan, plan.activity, plan.emotion, frames + k, plan.seed), k);
+  }
+  std::vector<int> lengths;
+  long total = 0;
+  for (const ClipSegment& s : plan.segments) {
+    lengths.push_back(segment_frames(bundle, s.seconds));
+    total += lengths.back();
+  }
+  if (total > 1000000) throw Error("at most 1,000,000 frames can be generated at once");
+  const int wanted = std::max(0, static_cast<int>(std::lround(plan.transition_s * model_fps(bundle))));
+  FeatureMatrix out(total, cfg.D);
+  long at = 0;
+  FeatureMatrix tail;  // the previous segment's extra frames, to cross-fade
+  for (std::size_t i = 0; i < plan.segments.size(); ++i) {
+    const ClipSegment& s = plan.segments[i];
+    const int n = lengths[i];
+    // The overlap with the next segment: the transition, but never more than
+    // half of either segment, so each keeps a stretch of its own labels.
+    const int k = i + 1 < plan.segments.size() ? std::min({wanted, n / 2, lengths[i + 1] / 2}) : 0;
+    const FeatureMatrix piece = piece_features(bundle, plan, s.activity, s.emotion, n + k,
+                                               plan.seed + 0x9e3779b97f4a7c15ull * i);
+    FeatureMatrix own = piece.topRows(n);
+    for (int t = 0; t < tail.rows(); ++t) {
+      // From the previous segment's own next frame (t = 0) to this one's.
+      const float w = tail.rows() > 1 ? smoothstep(static_cast<float>(t) / static_cast<float>(tail.rows() - 1)) : 1.0f;
+      own.row(t) = (1.0f - w) * tail.row(t) + w * own.row(t);
+    }
+    out.middleRows(at, n) = own;
+    at += n;
+    tail = piece.bottomRows(k);
+  }
+  return out;
+}
+
+Motion make_clip(const ModelBundle& bundle, const FeatureRig& rig, const ClipPlan& plan) {
+  const FeatureMatrix x = plan_features(bundle, plan);
+  Motion m = features_to_clip(bundle, x, rig);
+  if (plan.foot_lock) m = foot_lock(m);
+  return m;
+}
+
+}  // namespace saae

@@ -1,0 +1,79 @@
+// core/synthesis/clip_plan.h: the clip a user asks a model for, from labels
+// to a finished Motion: any length, looped, or a sequence of labelled
+// segments, with the feet planted.
+//
+// One function makes every generated clip (`saae generate`, `saae render
+// MODEL`, the studio's view and exports, `saae eval`), so that what is
+// looked at, what is scored and what is exported are the same motion.
+//
+// - Length: the decoder makes windows of T frames; longer clips are
+//   stitched from overlapping windows (core/synthesis/synthesis.h) along a
+//   latent path that keeps moving, so a clip of any length keeps changing.
+// - Loop: the clip is decoded K frames longer and its last K frames are
+//   cross-faded into its first K (in normalised feature space, before the
+//   inverse feature transform), so the last frame flows into the first; K
+//   is a quarter of the window, at least 4 frames, at most half the clip.
+// - Sequence: each segment is decoded on its own latent path for its labels,
+//   `transition` frames longer, and each segment's extra frames are
+//   cross-faded (smoothstep) into the next segment's first frames. The
+//   clip's length is the sum of the segments'. The root's trajectory is
+//   integrated over the whole clip, so it stays continuous across segments.
+// - Feet: the foot-locking pass of core/motion/foot_lock.h, unless
+//   `foot_lock` is off (to see the model's raw output).
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "core/data/features.h"
+#include "core/model/model_file.h"
+
+namespace saae {
+
+// One labelled piece of a sequence.
+struct ClipSegment {
+  int activity = 0;
+  int emotion = 0;
+  double seconds = 1;
+};
+
+struct ClipPlan {
+  int activity = 0;
+  int emotion = 0;
+  int frames = 0;  // 0: the model's window; ignored when `segments` is set
+  std::vector<ClipSegment> segments;  // a sequence when not empty
+  std::uint64_t seed = 1;             // of the latent path(s)
+  std::vector<float> code;            // a fixed code (Z values) for every window, instead of a path
+  bool loop = false;
+  double transition_s = 0.5;  // sequences: cross-fade between segments, seconds
+  bool foot_lock = true;
+};
+
+// The frame rate of the model's clips (its training data's).
+double model_fps(const ModelBundle& bundle);
+
+// Frames of a segment of `seconds` at the model's rate (at least 1).
+int segment_frames(const ModelBundle& bundle, double seconds);
+
+// Parses "walk:neutral:3,run:angry:2,bow:sad:2" (activity:emotion:seconds,
+// labels by name, case-insensitive). Throws saae::Error naming the piece
+// that is wrong (an unknown label lists the known ones).
+std::vector<ClipSegment> parse_sequence(const ModelBundle& bundle, const std::string& text);
+
+// Normalised features (frames, D) of the planned clip, before the inverse
+// feature transform and the foot lock.
+FeatureMatrix plan_features(const ModelBundle& bundle, const ClipPlan& plan);
+
+// The planned clip as a motion with `rig` (model_rig of the bundle), feet
+// locked unless plan.foot_lock is off. Throws saae::Error on labels outside
+// the model's classes, a bad length or a code of the wrong size.
+Motion make_clip(const ModelBundle& bundle, const FeatureRig& rig, const ClipPlan& plan);
+
+// Cross-fades the last `k` rows of x into its first k and drops them: row i
+// < k becomes a smoothstep blend from x[n + i] (exactly, at i = 0) to x[i]
+// (exactly, at i = k - 1), where n = rows - k. The result has n rows and
+// x[n-1] -> result[0] is the clip's own step x[n-1] -> x[n]. Exposed for tests.
+FeatureMatrix close_loop(const FeatureMatrix& x, int k);
+
+}  // namespace saae

@@ -1,0 +1,167 @@
+// Tests of the clip plan (core/synthesis/clip_plan.h): any length, loops and
+// sequences from a model, on a tiny csaae of the demo corpus with random
+// weights (the properties here hold for any weights).
+#include <catch2/catch.hpp>
+
+#include <cmath>
+
+#include "core/base/error.h"
+#include "core/data/demo_corpus.h"
+#include "core/eval/metrics.h"
+#include "core/model/training_data.h"
+#include "core/synthesis/clip_plan.h"
+#include "core/synthesis/synthesis.h"
+
+using namespace saae;
+
+namespace {
+
+struct TinyDemoModel {
+  ModelBundle bundle;
+  FeatureRig rig;
+};
+
+const TinyDemoModel& tiny_demo_model() {
+  static const TinyDemoModel m = [] {
+    DemoCorpusOptions o;
+    o.takes = 1;
+    const Dataset d = make_demo_corpus(o);
+    const TrainingData td = make_training_data(d, 16, 4, 1);
+    TinyDemoModel out;
+    out.bundle = model_file_template(d, td.stats);
+    out.bundle.model = make_model(model_preset("tiny", ModelKind::csaae, d.dim(),
+                                               static_cast<int>(d.activities.size()),
+                                               static_cast<int>(d.emotions.size())),
+                                  3);
+    out.rig = model_rig(out.bundle, "tiny");
+    return out;
+  }();
+  return m;
+}
+
+// Mean absolute difference of two feature rows.
+double row_step(const FeatureMatrix& x, int a, int b) { return (x.row(a) - x.row(b)).cwiseAbs().mean(); }
+
+double median_step(const FeatureMatrix& x) {
+  std::vector<double> s;
+  for (int f = 1; f < x.rows(); ++f) s.push_back(row_step(x, f - 1, f));
+  std::nth_element(s.begin(), s.begin() + s.size() / 2, s.end());
+  return s[s.size() / 2];
+}
+
+}  // namespace
+
+TEST_CASE("a clip plan makes any number of frames", "[clip_plan]") {
+  const TinyDemoModel& m = tiny_demo_model();
+  for (int frames : {1, 7, 16, 17, 100, 333}) {
+    ClipPlan p;
+    p.frames = frames;
+    p.foot_lock = false;
+    CHECK(plan_features(m.bundle, p).rows() == frames);
+    CHECK(make_clip(m.bundle, m.rig, p).frames == frames);
+  }
+  ClipPlan p;
+  p.frames = 2000000;
+  CHECK_THROWS_AS(plan_features(m.bundle, p), Error);
+}
+
+TEST_CASE("a looped clip's last frame flows into its first", "[clip_plan]") {
+  const TinyDemoModel& m = tiny_demo_model();
+  ClipPlan p;
+  p.frames = 90;
+  p.activity = 1;
+  p.emotion = 2;
+  p.loop = true;
+  const FeatureMatrix loop = plan_features(m.bundle, p);
+  REQUIRE(loop.rows() == 90);
+  const double typical = median_step(loop);
+  REQUIRE(typical > 0);
+  // The wrap-around step is a step like the others.
+  CHECK(row_step(loop, 89, 0) < 1.5 * typical);
+  // The loop is the open clip of 90 + K frames (K = 4 for windows of 16)
+  // with its last K frames blended into its first K.
+  ClipPlan open = p;
+  open.loop = false;
+  open.frames = 94;
+  const FeatureMatrix longer = plan_features(m.bundle, open);
+  CHECK((loop.bottomRows(86) - longer.middleRows(4, 86)).cwiseAbs().maxCoeff() == 0);
+  CHECK((loop.topRows(4) - longer.topRows(4)).cwiseAbs().maxCoeff() > 0);
+}
+
+TEST_CASE("close_loop cross-fades the tail into the head", "[clip_plan]") {
+  FeatureMatrix x(10, 1);
+  for (int f = 0; f < 10; ++f) x(f, 0) = static_cast<float>(f);
+  const FeatureMatrix y = close_loop(x, 4);
+  REQUIRE(y.rows() == 6);
+  // Row 0 is mostly x[6] (the frame after x[5]), row 3 mostly x[3].
+  CHECK(y(0, 0) > 5.0f);
+  CHECK(y(3, 0) < 4.0f);
+  for (int f = 4; f < 6; ++f) CHECK(y(f, 0) == x(f, 0));
+  CHECK_THROWS_AS(close_loop(x, 10), Error);
+}
+
+TEST_CASE("a sequence is as long as its segments and takes each segment's labels", "[clip_plan]") {
+  const TinyDemoModel& m = tiny_demo_model();
+  const ModelBundle& b = m.bundle;
+  const std::vector<ClipSegment> segs = parse_sequence(b, "walk:neutral:3,Run:ANGRY:2,bow:sad:2");
+  REQUIRE(segs.size() == 3);
+  CHECK(b.activities[segs[1].activity] == "run");
+  CHECK(b.emotions[segs[1].emotion] == "angry");
+  CHECK(segs[2].seconds == 2);
+  ClipPlan p;
+  p.segments = segs;
+  p.foot_lock = false;
+  const FeatureMatrix x = plan_features(b, p);
+  const int fps = static_cast<int>(std::lround(model_fps(b)));
+  CHECK(x.rows() == 7 * fps);
+  // Away from the transitions, each segment is its own labels' clip.
+  ClipPlan one;
+  one.activity = segs[0].activity;
+  one.emotion = segs[0].emotion;
+  one.frames = 3 * fps;
+  one.seed = p.seed;
+  const FeatureMatrix first = plan_features(b, one);
+  CHECK((x.topRows(2 * fps) - first.topRows(2 * fps)).cwiseAbs().maxCoeff() == 0);
+  // The joins are steps like the others (no jump where a segment starts).
+  const double typical = median_step(x);
+  CHECK(row_step(x, 3 * fps - 1, 3 * fps) < 3 * typical);
+  CHECK(row_step(x, 5 * fps - 1, 5 * fps) < 3 * typical);
+  CHECK(make_clip(b, m.rig, p).frames == 7 * fps);
+}
+
+TEST_CASE("a sequence with a bad piece is refused naming it", "[clip_plan]") {
+  const ModelBundle& b = tiny_demo_model().bundle;
+  CHECK_THROWS_WITH(parse_sequence(b, "walk:neutral:3,run:angry"), Catch::Contains("piece 2 'run:angry'"));
+  CHECK_THROWS_WITH(parse_sequence(b, "walk:neutral:x"), Catch::Contains("'x' is not a length"));
+  CHECK_THROWS_WITH(parse_sequence(b, "walk:neutral:-1"), Catch::Contains("not a length"));
+  CHECK_THROWS_WITH(parse_sequence(b, "swim:neutral:2"), Catch::Contains("unknown activity 'swim'"));
+  CHECK_THROWS_AS(parse_sequence(b, ""), Error);
+}
+
+TEST_CASE("motion stats see a statue, a seam and a loop", "[clip_plan][metrics]") {
+  const TinyDemoModel& m = tiny_demo_model();
+  const DemoCorpusOptions o;
+  const Dataset d = make_demo_corpus(o, [] {
+    DatasetOptions k;
+    k.keep_motions = true;
+    return k;
+  }());
+  const Motion& walk = *d.clips.front().motion;
+  const MotionStats s = motion_stats(walk);
+  CHECK(s.median_angular_speed > 0.1);
+  // A statue: the first frame held.
+  Motion statue = make_rest_motion(walk.skeleton, 60, walk.frame_time);
+  CHECK(motion_stats(statue).median_angular_speed == 0);
+  // A seam: the second half of the walk jumps back to its start.
+  Motion seam = walk;
+  const int J = walk.joint_count(), half = walk.frames / 2;
+  for (int f = half; f < walk.frames; ++f)
+    for (int j = 0; j < J; ++j) seam.rotation(f, j) = walk.rotation(f - half + 7, j);
+  CHECK(motion_stats(seam).accel_p99_over_median > 2 * s.accel_p99_over_median);
+  // A looped generated clip closes; the same clip open does not.
+  ClipPlan p;
+  p.frames = 120;
+  p.foot_lock = false;
+  p.loop = true;
+  CHECK(motion_stats(make_clip(m.bundle, m.rig, p)).loop_gap_over_step < 1.5);
+}
