@@ -1,0 +1,48 @@
+// Tests of the learning-rate schedule and the step budget of the trainer
+// (core/model/trainer.h), which the training defaults use.
+#include <catch2/catch.hpp>
+
+#include "core/base/error.h"
+#include "core/model/trainer.h"
+#include "tests/core/trainer_fixtures.h"
+
+using namespace saae;
+
+TEST_CASE("the cosine schedule warms up, peaks and decays to its floor", "[trainer][schedule]") {
+  const float lr = 3e-3f;
+  const long total = 1001;  // steps 0..1000
+  auto at = [&](long step) { return scheduled_lr(LrSchedule::cosine, lr, step, total, 0.1f, 0.05f); };
+  CHECK(at(0) == Approx(lr / 10));
+  CHECK(at(50) == Approx(lr * (0.1 + 0.9 * 0.5)));  // half way through the warm-up
+  CHECK(at(100) == Approx(lr));                     // the peak, where the warm-up ends
+  CHECK(at(550) == Approx(lr * (0.05 + 0.95 * 0.5)));  // half way down the cosine
+  CHECK(at(1000) == Approx(lr * 0.05));
+  for (long s = 101; s <= 1000; ++s) CHECK(at(s) <= at(s - 1));
+  CHECK(scheduled_lr(LrSchedule::constant, lr, 500, total, 0.1f, 0.05f) == lr);
+  CHECK(parse_lr_schedule("cosine") == LrSchedule::cosine);
+  CHECK_THROWS_WITH(parse_lr_schedule("step"), Catch::Contains("known: constant, cosine"));
+}
+
+TEST_CASE("min_steps gives a small dataset as many epochs as it needs", "[trainer][schedule]") {
+  test::TinySetup s = test::tiny_setup(ModelKind::saae, 40);  // 40 windows, B = 8: 5 steps an epoch
+  TrainerOptions o = test::tiny_options(2);
+  o.min_steps = 23;
+  o.lr_schedule = LrSchedule::cosine;
+  Trainer t(s.model, s.train, s.val, o);
+  CHECK(t.latest()->epochs_total == 5);  // ceil(23 / 5)
+  t.start();
+  t.join();
+  const auto snap = t.latest();
+  CHECK(snap->state == TrainerState::finished);
+  CHECK(snap->step == 25);
+  CHECK(snap->epoch == 5);
+  // The last step ran at the schedule's floor.
+  CHECK(snap->lr == Approx(o.lr * o.lr_floor).epsilon(1e-3));
+  // Without min_steps the epochs alone count.
+  TrainerOptions plain = test::tiny_options(2);
+  Trainer u(s.model, s.train, s.val, plain);
+  u.start();
+  u.join();
+  CHECK(u.latest()->step == 10);
+  CHECK(u.latest()->lr == plain.lr);
+}
