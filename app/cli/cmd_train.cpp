@@ -103,7 +103,7 @@ int cmd_train(int argc, char** argv) {
       ->check(CLI::IsMember({"seq2seq", "saae", "csaae"}));
   cli.add_option("--out,-o", out, "Model file to write (MODEL.safetensors)")->required();
   cli.add_option("--config", config, "Network sizes: default or tiny")
-      ->check(CLI::IsMember({"default", "tiny", "bench"}));
+      ->check(CLI::IsMember({"default", "small", "tiny", "bench"}));
   cli.add_option("--epochs", epochs, "Passes over the training windows (at least --min-steps steps)")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();

@@ -468,6 +468,16 @@ EvalReport evaluate_models(const EvalData& data, const Evaluator& evaluator, con
     const RowMatrixXf gen = generate_rows(m, o.n_gen, T, ga, ge, o.seed);
     mm.parzen = parzen_evaluate(window_rows(ds, m.stats, data.val), window_rows(ds, m.stats, data.test), gen,
                                 o.sigma_grid);
+    {
+      // Novelty, in the model's normalisation, on at most 2,000 of the windows.
+      const RowMatrixXf train_rows = window_rows(ds, m.stats, data.train);
+      const Eigen::Index n = std::min<Eigen::Index>(gen.rows(), 2000);
+      const double real_d = median_nearest_distance(window_rows(ds, m.stats, data.test), train_rows);
+      const double gen_d = median_nearest_distance(gen.topRows(n), train_rows);
+      mm.novelty = real_d > 0 ? gen_d / real_d : 0;
+      say("eval: " + mm.name + ": novelty " + std::to_string(mm.novelty) + " (median distance to the nearest "
+          "training window " + std::to_string(gen_d) + ", real test windows " + std::to_string(real_d) + ")");
+    }
     say("eval: " + mm.name + ": parzen " + std::to_string(mm.parzen.test.mean_ll) + " +- " +
         std::to_string(mm.parzen.test.std_error) + " (sigma " + std::to_string(mm.parzen.test.sigma) + ")");
 
@@ -566,6 +576,7 @@ std::string eval_report_json(const EvalReport& r) {
                      {"parzen_se", m.parzen.test.std_error},
                      {"parzen_sigma", m.parzen.test.sigma},
                      {"recon_mse", m.reconstruction.mse},
+                     {"novelty", m.novelty},
                      {"recon_mse_mean_pose", m.reconstruction.mse_mean_pose},
                      {"fid", ci_json(m.fid)},
                      {"diversity", ci_json(m.diversity)},
@@ -587,12 +598,12 @@ std::string eval_report_json(const EvalReport& r) {
 std::string eval_report_markdown(const EvalReport& r) {
   std::ostringstream s;
   s << "| model | Parzen LL ± s.e. | reconstruction MSE (mean pose) | activity acc | emotion acc | FID | diversity | multimodality | "
-       "restyle: emotion | restyle: activity kept | foot skating (raw) | jerk (raw) |\n";
-  s << "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n";
+       "restyle: emotion | restyle: activity kept | foot skating (raw) | jerk (raw) | novelty |\n";
+  s << "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n";
   s << "| real (test) | – | – | " << fmt(r.real.activity_acc, 3) << " | " << fmt(r.real.emotion_acc, 3) << " | "
     << fmt_ci(r.real.fid_train_test, 3) << " (train vs test) | " << fmt_ci(r.real.diversity, 3) << " | "
     << fmt_ci(r.real.multimodality, 3) << " | – | – | " << fmt(r.real.foot_skating.mean, 3) << " | "
-    << fmt(r.real.jerk.mean, 1) << " |\n";
+    << fmt(r.real.jerk.mean, 1) << " | 1 |\n";
   for (const ModelMetrics& m : r.models) {
     s << "| " << m.name << " | " << fmt(m.parzen.test.mean_ll, 2) << " ± " << fmt(m.parzen.test.std_error, 3)
       << " | " << fmt(m.reconstruction.mse, 3) << " (" << fmt(m.reconstruction.mse_mean_pose, 3) << ")"
@@ -600,7 +611,7 @@ std::string eval_report_markdown(const EvalReport& r) {
       << " | " << fmt_ci(m.diversity, 3) << " | " << fmt_ci(m.multimodality, 3) << " | "
       << fmt_opt(m.restyle_emotion, 3) << " | " << fmt_opt(m.restyle_activity, 3) << " | "
       << fmt_ci(m.foot_skating, 3) << " (" << fmt(m.foot_skating_raw.mean, 3) << ") | " << fmt_ci(m.jerk, 1) << " ("
-      << fmt(m.jerk_raw.mean, 1) << ") |\n";
+      << fmt(m.jerk_raw.mean, 1) << ") | " << fmt(m.novelty, 2) << " |\n";
   }
   return s.str();
 }

@@ -155,6 +155,10 @@ struct ModelMetrics {
   std::optional<MeanCI> restyle_emotion, restyle_activity;  // csaae
   MeanCI foot_skating, jerk;          // of the clips as generate writes them (feet locked)
   MeanCI foot_skating_raw, jerk_raw;  // of the model's raw output
+  // Median distance of generated windows to their nearest training window
+  // over the same for real test windows (median_nearest_distance): 1 is as
+  // new as unseen takes, near 0 copies.
+  double novelty = 0;
 };
 
 // The real-data references: evaluator accuracy (ceiling), FID of real train

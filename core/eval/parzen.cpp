@@ -93,4 +93,29 @@ std::vector<double> log_grid(double lo, double hi, int n) {
   return g;
 }
 
+double median_nearest_distance(const RowMatrixXf& rows, const RowMatrixXf& reference) {
+  if (rows.rows() == 0 || reference.rows() == 0) throw Error("median_nearest_distance: no rows");
+  if (rows.cols() != reference.cols()) throw Error("median_nearest_distance: rows of different widths");
+  const Eigen::VectorXf ref_sq = reference.rowwise().squaredNorm();
+  std::vector<double> nearest(static_cast<std::size_t>(rows.rows()));
+  const Eigen::Index block = 256;
+  for (Eigen::Index first = 0; first < rows.rows(); first += block) {
+    const Eigen::Index n = std::min(block, rows.rows() - first);
+    const RowMatrixXf dots = rows.middleRows(first, n) * reference.transpose();
+    for (Eigen::Index i = 0; i < n; ++i) {
+      const float a = rows.row(first + i).squaredNorm();
+      const float d2 = ((-2.0f * dots.row(i)).transpose() + ref_sq).minCoeff() + a;
+      nearest[static_cast<std::size_t>(first + i)] = std::sqrt(std::max(0.0, static_cast<double>(d2)));
+    }
+  }
+  const std::size_t mid = nearest.size() / 2;
+  std::nth_element(nearest.begin(), nearest.begin() + static_cast<std::ptrdiff_t>(mid), nearest.end());
+  double med = nearest[mid];
+  if (nearest.size() % 2 == 0) {
+    const double below = *std::max_element(nearest.begin(), nearest.begin() + static_cast<std::ptrdiff_t>(mid));
+    med = 0.5 * (med + below);
+  }
+  return med;
+}
+
 }  // namespace saae

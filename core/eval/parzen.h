@@ -41,4 +41,12 @@ ParzenEvaluation parzen_evaluate(const RowMatrixXf& validation, const RowMatrixX
 // A log-spaced grid of n bandwidths from lo to hi.
 std::vector<double> log_grid(double lo, double hi, int n);
 
+// The median over the rows of `rows` of the Euclidean distance to the
+// nearest row of `reference` (same width). Novelty (`saae eval`) divides
+// this median for generated windows by the one for real test windows, both
+// against the training windows: 1 means as new as unseen takes, near 0
+// copies of the training set. Distances come from one float GEMM
+// (|a|^2 + |b|^2 - 2 a.b, clamped at 0), blocked over `rows`.
+double median_nearest_distance(const RowMatrixXf& rows, const RowMatrixXf& reference);
+
 }  // namespace saae

@@ -25,12 +25,14 @@ ModelConfig model_preset(std::string_view name, ModelKind kind, int D, int A, in
   c.E = E;
   if (name == "default") {
     c.B = 64, c.T = 64, c.H = 256, c.Z = 32;
+  } else if (name == "small") {
+    c.B = 64, c.T = 64, c.H = 128, c.Z = 32;
   } else if (name == "tiny") {
     c.B = 8, c.T = 16, c.H = 32, c.Z = 8;
   } else if (name == "bench") {
     c.B = 64, c.T = 64, c.D = 136, c.H = 256, c.Z = 32, c.A = 17, c.E = 15;
   } else {
-    throw Error("unknown model preset '" + std::string(name) + "' (expected default, tiny or bench)");
+    throw Error("unknown model preset '" + std::string(name) + "' (expected default, small, tiny or bench)");
   }
   return c;
 }

@@ -1,7 +1,9 @@
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
+#include <vector>
 
 #include "core/eval/parzen.h"
 
@@ -64,4 +66,23 @@ TEST_CASE("Parzen bandwidth search prefers the generator closer to the data", "[
   // The chosen bandwidth is an interior maximum of the validation curve.
   CHECK(eg.test.sigma > grid.front());
   CHECK(eg.test.sigma < grid.back());
+}
+
+TEST_CASE("median nearest distance matches a brute-force search and sees copies as 0", "[parzen][novelty]") {
+  std::mt19937 rng(5);
+  std::normal_distribution<float> n01(0, 1);
+  saae::RowMatrixXf ref(300, 17), rows(301, 17);
+  for (int i = 0; i < ref.size(); ++i) ref.data()[i] = n01(rng);
+  for (int i = 0; i < rows.size(); ++i) rows.data()[i] = 2 * n01(rng);
+  std::vector<double> d;
+  for (int i = 0; i < rows.rows(); ++i) {
+    double best = 1e300;
+    for (int j = 0; j < ref.rows(); ++j) best = std::min(best, double((rows.row(i) - ref.row(j)).norm()));
+    d.push_back(best);
+  }
+  std::sort(d.begin(), d.end());
+  CHECK(saae::median_nearest_distance(rows, ref) == Approx(d[150]).epsilon(1e-4));
+  // Copies of reference rows are at distance 0.
+  CHECK(saae::median_nearest_distance(ref.topRows(40), ref) == Approx(0).margin(1e-3));
+  CHECK_THROWS(saae::median_nearest_distance(rows.leftCols(3), ref));
 }
