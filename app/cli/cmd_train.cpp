@@ -102,7 +102,11 @@ int cmd_train(int argc, char** argv) {
   cli.add_option("--model", kind_name, "seq2seq, saae or csaae")
       ->check(CLI::IsMember({"seq2seq", "saae", "csaae"}));
   cli.add_option("--out,-o", out, "Model file to write (MODEL.safetensors)")->required();
-  cli.add_option("--config", config, "Network sizes: default or tiny")
+  int batch = 0, hidden = 0, latent = 0;
+  cli.add_option("--batch", batch, "Windows per step, instead of the configuration's")->check(CLI::Range(1, 4096));
+  cli.add_option("--hidden", hidden, "GRU width H, instead of the configuration's")->check(CLI::Range(2, 4096));
+  cli.add_option("--latent", latent, "Latent size Z, instead of the configuration's")->check(CLI::Range(1, 1024));
+  cli.add_option("--config", config, "Network sizes: default (B 64, T 64, H 256, Z 32), small (H 128) or tiny")
       ->check(CLI::IsMember({"default", "small", "tiny", "bench"}));
   cli.add_option("--epochs", epochs, "Passes over the training windows (at least --min-steps steps)")
       ->check(CLI::PositiveNumber)
@@ -137,6 +141,9 @@ int cmd_train(int argc, char** argv) {
     ModelConfig cfg = model_preset(config, kind, dataset.dim(),
                                    static_cast<int>(dataset.activities.size()),
                                    static_cast<int>(dataset.emotions.size()));
+    if (batch > 0) cfg.B = batch;
+    if (hidden > 0) cfg.H = hidden;
+    if (latent > 0) cfg.Z = latent;
     cfg.prior = prior == "mixture" ? PriorKind::mixture : PriorKind::gaussian;
     if (kind == ModelKind::seq2seq && cfg.prior == PriorKind::mixture)
       throw Error("--prior mixture needs an adversarial model (saae or csaae)");

@@ -257,6 +257,23 @@ Motion foot_lock(const Motion& in, const FootLockOptions& options, FootLockStats
       if (h.weight <= 0 && !lifted) continue;  // nothing to do: the frame stays as it was
       st.lifted_frames += under && options.keep_above_ground;
 
+      // Soft reach: a held foot the hip has moved away from would pull the
+      // leg straight, and a knee snapping straight is a pop. Past 95% of the
+      // leg's length (or the raw pose's own extension, if more) the target
+      // comes closer along an exponential that never quite reaches full
+      // extension, as Holden's IK softening does; the raw pose (weight 0)
+      // is never changed by it, so the blends stay continuous.
+      {
+        const Eigen::Vector3f& hip = pos(f, leg.hip);
+        const float L = (pos(f, leg.knee) - hip).norm() + (ankle - pos(f, leg.knee)).norm();
+        const float start = std::max(0.95f * L, (ankle - hip).norm());
+        const Eigen::Vector3f d = target - hip;
+        const float r = d.norm();
+        if (r > start && L > 0) {
+          const float room = std::max(L - start, 1e-4f * L);
+          target = hip + d * ((start + room * (1.0f - std::exp(-(r - start) / room))) / r);
+        }
+      }
       const TwoBoneIk ik = two_bone_ik(pos(f, leg.hip), pos(f, leg.knee), ankle, target, pole[f]);
       st.unreachable += !ik.reached;
       const Eigen::Quaternionf hip_world = (ik.hip * rot(f, leg.hip)).normalized();

@@ -337,13 +337,16 @@ TEST_CASE("foot lock stops a sliding walk's feet in any unit and frame rate", "[
       for (int j = 0; j < 4; ++j)
         CHECK(p[size_t(f) * in.joint_count() + j] == q[size_t(f) * in.joint_count() + j]);
 
-    // Inside a contact the toe holds still.
+    // Inside a contact the toe holds still: exactly where the leg reaches
+    // easily, within 1% of the body's height where the held foot is near the
+    // leg's full extension and the soft reach keeps the knee from snapping
+    // straight (this walk's stance legs are nearly straight).
     const FootContacts contacts = find_contacts(in, {legs[0].toe});
     REQUIRE(!contacts.runs[0].empty());
     const ContactRun run = contacts.runs[0][contacts.runs[0].size() / 2];
     const Eigen::Vector3f held = q[size_t(run.first) * in.joint_count() + legs[0].toe];
     for (int f = run.first; f <= run.last; ++f)
-      CHECK((q[size_t(f) * in.joint_count() + legs[0].toe] - held).norm() < 1e-3f * c.scale);
+      CHECK((q[size_t(f) * in.joint_count() + legs[0].toe] - held).norm() < 0.01f * rest_height(in.skeleton));
   }
 }
 
