@@ -103,7 +103,10 @@ int cmd_train(int argc, char** argv) {
       ->check(CLI::IsMember({"seq2seq", "saae", "csaae"}));
   cli.add_option("--out,-o", out, "Model file to write (MODEL.safetensors)")->required();
   int batch = 0, hidden = 0, latent = 0;
-  cli.add_option("--batch", batch, "Windows per step, instead of the configuration's")->check(CLI::Range(1, 4096));
+  cli.add_option("--batch", batch,
+                 "Windows per step (default: " + std::to_string(kTrainingDefaults.batch) +
+                     " with --config default, else the configuration's own)")
+      ->check(CLI::Range(1, 4096));
   cli.add_option("--hidden", hidden, "GRU width H, instead of the configuration's")->check(CLI::Range(2, 4096));
   cli.add_option("--latent", latent, "Latent size Z, instead of the configuration's")->check(CLI::Range(1, 1024));
   cli.add_option("--config", config, "Network sizes: default (B 64, T 64, H 256, Z 32), small (H 128) or tiny")
@@ -142,6 +145,7 @@ int cmd_train(int argc, char** argv) {
                                    static_cast<int>(dataset.activities.size()),
                                    static_cast<int>(dataset.emotions.size()));
     if (batch > 0) cfg.B = batch;
+    else if (config == "default") cfg.B = kTrainingDefaults.batch;
     if (hidden > 0) cfg.H = hidden;
     if (latent > 0) cfg.Z = latent;
     cfg.prior = prior == "mixture" ? PriorKind::mixture : PriorKind::gaussian;

@@ -39,7 +39,7 @@ ui::TrainSettings default_train_settings() {
   t.min_steps = static_cast<int>(kTrainingDefaults.min_steps);
   t.cosine = kTrainingDefaults.schedule == LrSchedule::cosine;
   t.lr = kTrainingDefaults.lr;
-  t.batch = net.B;
+  t.batch = kTrainingDefaults.batch;
   t.window = net.T;
   t.hidden = net.H;
   t.latent = net.Z;

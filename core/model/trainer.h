@@ -75,16 +75,20 @@ LrSchedule parse_lr_schedule(const std::string& name);
 float scheduled_lr(LrSchedule schedule, float lr, long step, long total, float warmup, float floor);
 
 // The training recipe that `saae train` and the studio's Training panel
-// start from (both show it). A run is `epochs` passes over the training
-// windows but at least `min_steps` steps, with a cosine schedule from a peak
-// of `lr`: the demo corpus (5 steps an epoch) then trains for min_steps,
-// and a larger dataset such as Bandai's for its epochs. The README's
-// Measured section gives what it reaches and how long it takes.
+// start from (both show it): the default network with batches of 32 windows,
+// `epochs` passes over the training windows but at least `min_steps` steps,
+// and a cosine schedule from a peak of `lr`. The demo corpus (10 steps an
+// epoch) then trains for min_steps, a larger dataset such as Bandai's for
+// its epochs. Measured on the demo (README, "Measured"): the reference
+// recipe (lr 1e-3, constant, batches of 64) needed 1,500 steps, 6 minutes, to
+// walk and run; this one walks, runs and shows the emotions in 640 steps of
+// half the cost, 85 s on 2 threads.
 struct TrainingDefaults {
   int epochs = 50;
-  long min_steps = 600;
-  float lr = 3e-3f;
+  long min_steps = 640;
+  float lr = 5e-3f;
   LrSchedule schedule = LrSchedule::cosine;
+  int batch = 32;
 };
 inline constexpr TrainingDefaults kTrainingDefaults{};
 

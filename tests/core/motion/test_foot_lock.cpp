@@ -124,14 +124,20 @@ bool finite(const TwoBoneIk& ik) {
          ik.knee_position.allFinite() && ik.ankle_position.allFinite();
 }
 
+// The leg chain on one frame with the thigh and the knee turned about X (radians), and its world positions.
+Motion bent_leg(float thigh, float knee, std::vector<Eigen::Vector3f>& p) {
+  Motion m = make_rest_motion(leg_chain(), 1, 1 / 30.f);
+  m.rotation(0, 1) = rot_x(thigh);
+  m.rotation(0, 2) = rot_x(knee);
+  forward_kinematics(m, 0, p);
+  return m;
+}
+
 }  // namespace
 
 TEST_CASE("two-bone IK puts the ankle on a reachable target", "[foot_lock]") {
-  Motion m = make_rest_motion(leg_chain(), 1, 1 / 30.f);
-  m.rotation(0, 1) = rot_x(-0.4f);  // thigh forward
-  m.rotation(0, 2) = rot_x(0.9f);   // knee bent
   std::vector<Eigen::Vector3f> p;
-  forward_kinematics(m, 0, p);
+  const Motion m = bent_leg(-0.4f, 0.9f, p);
   const Eigen::Vector3f pole = bend(p);
   for (const Eigen::Vector3f& target : {Eigen::Vector3f(10, 40, 15), Eigen::Vector3f(-20, 30, -10),
                                         Eigen::Vector3f(0, 90, 30), Eigen::Vector3f(5, 20, 2)}) {
@@ -150,11 +156,8 @@ TEST_CASE("two-bone IK puts the ankle on a reachable target", "[foot_lock]") {
 }
 
 TEST_CASE("two-bone IK keeps the knee bending towards the pole", "[foot_lock]") {
-  Motion m = make_rest_motion(leg_chain(), 1, 1 / 30.f);
-  m.rotation(0, 1) = rot_x(-0.3f);
-  m.rotation(0, 2) = rot_x(0.6f);
   std::vector<Eigen::Vector3f> p;
-  forward_kinematics(m, 0, p);
+  const Motion m = bent_leg(-0.3f, 0.6f, p);
   const Eigen::Vector3f before = bend(p);
   REQUIRE(before.z() > 0.5f);  // the knee points forward
   const Eigen::Vector3f target(8, 35, -12);
@@ -173,11 +176,8 @@ TEST_CASE("two-bone IK keeps the knee bending towards the pole", "[foot_lock]") 
 }
 
 TEST_CASE("two-bone IK straightens the leg towards a target out of reach", "[foot_lock]") {
-  Motion m = make_rest_motion(leg_chain(), 1, 1 / 30.f);
-  m.rotation(0, 1) = rot_x(-0.5f);
-  m.rotation(0, 2) = rot_x(1.0f);
   std::vector<Eigen::Vector3f> p;
-  forward_kinematics(m, 0, p);
+  Motion m = bent_leg(-0.5f, 1.0f, p);
   const Eigen::Vector3f target(40, -300, 80);
   const TwoBoneIk ik = two_bone_ik(p[1], p[2], p[3], target, bend(p));
   REQUIRE(finite(ik));
