@@ -222,6 +222,7 @@ struct StepFrames { int delta = 0; };
 struct Seek { int frame = 0; };
 struct SetSpeed { float speed = 1; };
 struct SetLoop { bool loop = true; };
+struct SetFootLock { bool on = true; };  // planted feet on generated clips (decodes again)
 struct ExportBvh { std::string path; int frames = 0; float fps = 30; };
 struct ExportGltf { std::string path; int frames = 0; float fps = 30; };
 }  // namespace cmd
@@ -231,6 +232,6 @@ using Command =
                  cmd::ResumeTraining, cmd::StopTraining, cmd::SaveModel, cmd::LoadModel, cmd::SetLabels,
                  cmd::SetZ, cmd::Randomise, cmd::ResetZ, cmd::EncodeClip, cmd::Restyle, cmd::StoreCode,
                  cmd::Interpolate, cmd::Play, cmd::StepFrames, cmd::Seek, cmd::SetSpeed, cmd::SetLoop,
-                 cmd::ExportBvh, cmd::ExportGltf>;
+                 cmd::SetFootLock, cmd::ExportBvh, cmd::ExportGltf>;
 
 }  // namespace saae::ui

@@ -138,7 +138,6 @@ void App::frame(double dt) {
   ui::studio_frame(view, ui, pending);
   ImGui::Render();
   for (const ui::Command& c : pending) apply(c);
-  if (ui.foot_lock != shown_foot_lock) regenerate = true;
   if (regenerate) decode_current();
   advance(dt);
   if (window) {

@@ -106,7 +106,6 @@ struct App {
   std::optional<Motion> reference;    // the original beside it (encode, restyle)
   double play_clock = 0;              // seconds into `generated`
   bool regenerate = false;            // labels or z changed: decode before drawing
-  bool shown_foot_lock = true;        // whether the clip in view had its feet locked
   double map_age = 1e9;               // seconds since the map was computed
   ModelBundle train_template;         // normalisation and labels of the running training
   std::unique_ptr<Trainer> trainer;

@@ -356,7 +356,6 @@ void App::decode_current() {
     // Twice the training window: the decoder's input is the same at every
     // step, so it runs on past T without drifting, and the loop is longer.
     Motion m = decode_motion(*bundle, g.z, c, 2 * cfg.T, bundle->frame_time, ws);
-    shown_foot_lock = ui.foot_lock;
     if (ui.foot_lock) m = foot_lock(m);
     std::string title = "generated";
     if (cfg.C() > 0) {
@@ -613,6 +612,11 @@ void App::apply(const ui::Command& command) {
           },
           [&](const ui::cmd::SetSpeed& c) { play_view.speed = std::clamp(c.speed, 0.1f, 4.0f); },
           [&](const ui::cmd::SetLoop& c) { play_view.loop = c.loop; },
+          [&](const ui::cmd::SetFootLock& c) {
+            ui.foot_lock = c.on;
+            // Only a generated clip is locked; a dataset clip in view stays as it is.
+            if (bundle && view.gen.origin.rfind("clip ", 0) != 0) regenerate = true;
+          },
           [&](const ui::cmd::ExportBvh& c) { export_motion(c.path, c.frames, c.fps, false); },
           [&](const ui::cmd::ExportGltf& c) { export_motion(c.path, c.frames, c.fps, true); },
       },

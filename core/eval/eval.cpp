@@ -131,23 +131,28 @@ std::vector<float> evaluator_inputs(const Dataset& dataset, const NormStats& sta
 }
 
 Plausibility mean_plausibility(const Dataset& dataset, const NormStats& stats, const RowMatrixXf& rows,
-                               bool lock) {
+                               Plausibility* locked) {
   check_rows(dataset, stats, rows);
   const int D = dataset.dim(), T = rows.rows() ? static_cast<int>(rows.cols() / D) : 0;
   const int N = static_cast<int>(rows.rows());
-  std::vector<Plausibility> each(N);
+  std::vector<Plausibility> each(N), each_locked(locked ? N : 0);
 #pragma omp parallel for schedule(dynamic, 8)
   for (int n = 0; n < N; ++n) {
     const Motion m = row_motion(dataset, stats, rows.row(n).data(), T);
-    each[n] = plausibility(lock ? foot_lock(m) : m);
+    each[n] = plausibility(m);
+    if (locked) each_locked[n] = plausibility(foot_lock(m));
   }
-  Plausibility mean;
-  for (const Plausibility& p : each) {
-    mean.foot_skating += p.foot_skating / N;
-    mean.contact_fraction += p.contact_fraction / N;
-    mean.jerk += p.jerk / N;
-  }
-  return mean;
+  auto mean_of = [N](const std::vector<Plausibility>& all) {
+    Plausibility mean;
+    for (const Plausibility& p : all) {
+      mean.foot_skating += p.foot_skating / N;
+      mean.contact_fraction += p.contact_fraction / N;
+      mean.jerk += p.jerk / N;
+    }
+    return mean;
+  };
+  if (locked) *locked = mean_of(each_locked);
+  return mean_of(each);
 }
 
 // ---- the evaluator ------------------------------------------------------------
@@ -466,13 +471,15 @@ EvalReport evaluate_models(const EvalData& data, const Evaluator& evaluator, con
     std::vector<int> ga, ge;
     draw_labels(data, lrng, o.n_gen, ga, ge);
     const RowMatrixXf gen = generate_rows(m, o.n_gen, T, ga, ge, o.seed);
-    mm.parzen = parzen_evaluate(window_rows(ds, m.stats, data.val), window_rows(ds, m.stats, data.test), gen,
-                                o.sigma_grid);
+    // The test windows in the model's normalisation, for Parzen, novelty,
+    // reconstruction and restyling.
+    const RowMatrixXf test_rows = window_rows(ds, m.stats, data.test);
+    mm.parzen = parzen_evaluate(window_rows(ds, m.stats, data.val), test_rows, gen, o.sigma_grid);
     {
       // Novelty, in the model's normalisation, on at most 2,000 of the windows.
       const RowMatrixXf train_rows = window_rows(ds, m.stats, data.train);
       const Eigen::Index n = std::min<Eigen::Index>(gen.rows(), 2000);
-      const double real_d = median_nearest_distance(window_rows(ds, m.stats, data.test), train_rows);
+      const double real_d = median_nearest_distance(test_rows, train_rows);
       const double gen_d = median_nearest_distance(gen.topRows(n), train_rows);
       mm.novelty = real_d > 0 ? gen_d / real_d : 0;
       say("eval: " + mm.name + ": novelty " + std::to_string(mm.novelty) + " (median distance to the nearest "
@@ -481,7 +488,6 @@ EvalReport evaluate_models(const EvalData& data, const Evaluator& evaluator, con
     say("eval: " + mm.name + ": parzen " + std::to_string(mm.parzen.test.mean_ll) + " +- " +
         std::to_string(mm.parzen.test.std_error) + " (sigma " + std::to_string(mm.parzen.test.sigma) + ")");
 
-    const RowMatrixXf test_rows = window_rows(ds, m.stats, data.test);
     mm.reconstruction = reconstruction_error(m, test_rows, test_act, test_emo);
     say("eval: " + mm.name + ": test reconstruction MSE " + std::to_string(mm.reconstruction.mse) +
         " (predicting the mean pose: " + std::to_string(mm.reconstruction.mse_mean_pose) + ")");
@@ -510,10 +516,10 @@ EvalReport evaluate_models(const EvalData& data, const Evaluator& evaluator, con
         re_e.push_back(agreement(ro.emotion, target));
         re_a.push_back(agreement(ro.activity, test_act));
       }
-      const Plausibility p = mean_plausibility(ds, m.stats, rows, true);
+      Plausibility p;
+      const Plausibility raw = mean_plausibility(ds, m.stats, rows, &p);
       skate.push_back(p.foot_skating);
       jerk.push_back(p.jerk);
-      const Plausibility raw = mean_plausibility(ds, m.stats, rows, false);
       skate_raw.push_back(raw.foot_skating);
       jerk_raw.push_back(raw.jerk);
       if ((s + 1) % 5 == 0 || s + 1 == o.seeds)

@@ -68,10 +68,11 @@ RowMatrixXf window_rows(const Dataset& dataset, const NormStats& stats, const st
 // window is denormalised and rebuilt as a motion with the dataset's rig.
 std::vector<float> evaluator_inputs(const Dataset& dataset, const NormStats& stats, const RowMatrixXf& rows);
 
-// Plausibility averaged over the windows' rebuilt motions; with `lock`, of
-// the motions after the foot lock, as `saae generate` writes them.
+// Plausibility averaged over the windows' rebuilt motions. With `locked`,
+// also that of the same motions after the foot lock, as `saae generate`
+// writes them (each motion is rebuilt once for both).
 Plausibility mean_plausibility(const Dataset& dataset, const NormStats& stats, const RowMatrixXf& rows,
-                               bool lock = false);
+                               Plausibility* locked = nullptr);
 
 // ---- the evaluator --------------------------------------------------------
 

@@ -150,14 +150,14 @@ Eigen::Vector3d step_vector(const Eigen::Quaternionf& a, const Eigen::Quaternion
   return q.vec() / s * (2.0 * std::atan2(s, q.w()));
 }
 
+}  // namespace
+
 double quantile(std::vector<double> v, double q) {
   if (v.empty()) return 0;
   const std::size_t k = std::min(v.size() - 1, static_cast<std::size_t>(q * double(v.size() - 1) + 0.5));
   std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(k), v.end());
   return v[k];
 }
-
-}  // namespace
 
 MotionStats motion_stats(const Motion& m) {
   MotionStats out;

@@ -43,6 +43,9 @@ struct Plausibility {
 // The ground is the lowest foot height of the clip.
 Plausibility plausibility(const Motion& motion, double contact_height = -1);
 
+// The q-quantile of `values` (nearest rank; 0.5 is the median), 0 when empty.
+double quantile(std::vector<double> values, double q);
+
 // How a clip moves, from its joints' local rotations: what an animator sees
 // as "it moves", "it pops" and "the loop jumps".
 struct MotionStats {

@@ -3,8 +3,10 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <utility>
 
 #include "core/base/error.h"
+#include "core/eval/metrics.h"
 
 namespace saae {
 
@@ -108,14 +110,7 @@ double median_nearest_distance(const RowMatrixXf& rows, const RowMatrixXf& refer
       nearest[static_cast<std::size_t>(first + i)] = std::sqrt(std::max(0.0, static_cast<double>(d2)));
     }
   }
-  const std::size_t mid = nearest.size() / 2;
-  std::nth_element(nearest.begin(), nearest.begin() + static_cast<std::ptrdiff_t>(mid), nearest.end());
-  double med = nearest[mid];
-  if (nearest.size() % 2 == 0) {
-    const double below = *std::max_element(nearest.begin(), nearest.begin() + static_cast<std::ptrdiff_t>(mid));
-    med = 0.5 * (med + below);
-  }
-  return med;
+  return quantile(std::move(nearest), 0.5);
 }
 
 }  // namespace saae

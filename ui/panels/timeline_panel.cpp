@@ -52,7 +52,8 @@ void timeline_panel(const StudioView& view, UiState& ui, std::vector<Command>& o
   ImGui::SameLine();
   ImGui::Checkbox("follow", &ui.camera.follow);
   ImGui::SameLine();
-  ImGui::Checkbox("planted feet", &ui.foot_lock);
+  bool lock = ui.foot_lock;
+  if (ImGui::Checkbox("planted feet", &lock)) out.push_back(cmd::SetFootLock{lock});
   if (ImGui::IsItemHovered())
     ImGui::SetTooltip("Foot locking on generated clips: feet in contact hold still. Off shows the model's raw output.");
   if (p.has_reference) {

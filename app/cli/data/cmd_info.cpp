@@ -42,6 +42,8 @@ int cmd_info(int argc, char** argv) {
   const Motion& m = r.motion;
   const Skeleton& sk = m.skeleton;
   for (const auto& w : r.warnings) std::fprintf(stderr, "saae info: warning: %s\n", w.c_str());
+  const MotionStats ms = motion_stats(m);
+  const Plausibility pl = plausibility(m);
   if (json) {
     nlohmann::json j;
     j["file"] = path;
@@ -56,8 +58,6 @@ int cmd_info(int argc, char** argv) {
     for (int i = 0; i < sk.joint_count(); ++i) orders.push_back(sk.rotation_order_name(i));
     j["rotation_orders"] = orders;
     j["warnings"] = r.warnings;
-    const MotionStats ms = motion_stats(m);
-    const Plausibility pl = plausibility(m);
     j["motion"] = {{"median_angular_speed", ms.median_angular_speed},
                    {"accel_p99_over_median", ms.accel_p99_over_median},
                    {"loop_gap_over_step", ms.loop_gap_over_step},
@@ -99,8 +99,6 @@ int cmd_info(int argc, char** argv) {
       std::printf("source units: %s (scale %g to metres); joint positions are in metres\n",
                   gltf->source_units.c_str(), gltf->source_scale);
   }
-  const MotionStats ms = motion_stats(m);
-  const Plausibility pl = plausibility(m);
   std::printf("motion: median angular speed %.3f rad/s, acceleration p99/median %.2f, loop gap %.2f frame steps\n",
               ms.median_angular_speed, ms.accel_p99_over_median, ms.loop_gap_over_step);
   std::printf("feet: skating %.3g units/s over %.0f%% contact frames, jerk %.4g units/s^3\n", pl.foot_skating,
