@@ -133,6 +133,16 @@ int cmd_train(int argc, char** argv) {
   cli.add_option("--prior", prior, "Latent prior: gaussian or mixture (one mode per label pair)")
       ->check(CLI::IsMember({"gaussian", "mixture"}));
   cli.add_option("--fps", fps, "Resample clips to this frame rate (0: keep)")->check(CLI::NonNegativeNumber);
+  std::string disc_labels;
+  float adv_ratio = 0.1f;
+  cli.add_option("--adversarial-lr-ratio", adv_ratio,
+                 "Learning rate of the discriminator and the regulariser over --lr (the reference model's 0.1)")
+      ->check(CLI::Range(1e-4, 10.0))
+      ->capture_default_str();
+  cli.add_option("--disc-labels", disc_labels,
+                 "csaae: the discriminator judges each code with its labels, so that z carries no label "
+                 "(on by default with --config default or small; off is the reference model)")
+      ->check(CLI::IsMember({"on", "off"}));
   if (const int rc = parse_or_exit(cli, argc, argv); rc >= 0) return rc;
 
   try {
@@ -148,6 +158,10 @@ int cmd_train(int argc, char** argv) {
     else if (config == "default") cfg.B = kTrainingDefaults.batch;
     if (hidden > 0) cfg.H = hidden;
     if (latent > 0) cfg.Z = latent;
+    if (!disc_labels.empty()) {
+      if (kind != ModelKind::csaae) throw Error("--disc-labels needs a conditional model (--model csaae)");
+      cfg.disc_labels = disc_labels == "on";
+    }
     cfg.prior = prior == "mixture" ? PriorKind::mixture : PriorKind::gaussian;
     if (kind == ModelKind::seq2seq && cfg.prior == PriorKind::mixture)
       throw Error("--prior mixture needs an adversarial model (saae or csaae)");
@@ -167,6 +181,7 @@ int cmd_train(int argc, char** argv) {
     opt.seed = seed;
     opt.threads = threads;
     opt.lr = lr;
+    opt.adversarial_lr_ratio = adv_ratio;
     opt.save_every = save_every;
     opt.save_path = out;
     opt.snapshot_every = 5;

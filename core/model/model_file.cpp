@@ -36,7 +36,7 @@ FloatTensor mat_tensor(const Eigen::MatrixXf& m) {
 json config_to_json(const ModelConfig& c) {
   return {{"kind", std::string(model_kind_name(c.kind))},
           {"B", c.B}, {"T", c.T}, {"D", c.D}, {"H", c.H}, {"Z", c.Z}, {"A", c.A}, {"E", c.E},
-          {"disc_width", c.disc_width},
+          {"disc_width", c.disc_width}, {"disc_labels", c.disc_labels},
           {"prior", c.prior == PriorKind::mixture ? "mixture" : "gaussian"}};
 }
 
@@ -68,6 +68,12 @@ ModelConfig config_from_json(const json& j, const std::string& name) {
   c.A = get_int("A");
   c.E = get_int("E");
   c.disc_width = get_int("disc_width");
+  // Files written before the discriminator could see the labels have no key.
+  if (j.contains("disc_labels")) {
+    if (!j["disc_labels"].is_boolean())
+      throw Error(name + ": not a usable SAAE model: config disc_labels is not true or false");
+    c.disc_labels = j["disc_labels"].get<bool>() && c.kind == ModelKind::csaae;
+  }
   const std::string prior = j.value("prior", "gaussian");
   if (prior == "mixture") c.prior = PriorKind::mixture;
   else if (prior == "gaussian") c.prior = PriorKind::gaussian;

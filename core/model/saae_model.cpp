@@ -25,8 +25,10 @@ ModelConfig model_preset(std::string_view name, ModelKind kind, int D, int A, in
   c.E = E;
   if (name == "default") {
     c.B = 64, c.T = 64, c.H = 256, c.Z = 32;
+    c.disc_labels = kind == ModelKind::csaae;
   } else if (name == "small") {
     c.B = 64, c.T = 64, c.H = 128, c.Z = 32;
+    c.disc_labels = kind == ModelKind::csaae;
   } else if (name == "tiny") {
     c.B = 8, c.T = 16, c.H = 32, c.Z = 8;
   } else if (name == "bench") {
@@ -89,7 +91,7 @@ struct TensorSpec {
 // The parameters of the three networks in PyTorch's order; `net` 0, 1, 2 are
 // encoder, decoder, discriminator.
 std::vector<std::pair<int, TensorSpec>> tensor_specs(const ModelConfig& c) {
-  const int H = c.H, G = 3 * H, C = c.C(), K = c.Z + C, W = c.disc_width;
+  const int H = c.H, G = 3 * H, C = c.C(), K = c.Z + C, W = c.disc_width, Zd = c.disc_input();
   const float gb = 1.0f / std::sqrt(static_cast<float>(H));
   auto lb = [](int fan_in) { return 1.0f / std::sqrt(static_cast<float>(fan_in)); };
   return {
@@ -100,7 +102,7 @@ std::vector<std::pair<int, TensorSpec>> tensor_specs(const ModelConfig& c) {
       {1, {"dec.weight_ih_l0", {G, K}, gb}},       {1, {"dec.weight_hh_l0", {G, H}, gb}},
       {1, {"dec.bias_ih_l0", {G}, gb}},            {1, {"dec.bias_hh_l0", {G}, gb}},
       {1, {"dec_y.weight", {c.D, H}, lb(H)}},      {1, {"dec_y.bias", {c.D}, lb(H)}},
-      {2, {"disc.0.weight", {W, c.Z}, lb(c.Z)}},   {2, {"disc.0.bias", {W}, lb(c.Z)}},
+      {2, {"disc.0.weight", {W, Zd}, lb(Zd)}},     {2, {"disc.0.bias", {W}, lb(Zd)}},
       {2, {"disc.2.weight", {W, W}, lb(W)}},       {2, {"disc.2.bias", {W}, lb(W)}},
       {2, {"disc.4.weight", {1, W}, lb(W)}},       {2, {"disc.4.bias", {1}, lb(W)}},
   };
@@ -181,7 +183,7 @@ StepLosses train_step(SaaeModel& m, Optimizers& opt, const float* x, const float
   // 2. Discriminator on z_real and z_fake = Enc(x) from the updated encoder.
   //    The encoder does not change before phase 3, so its caches serve both.
   encoder_forward(m.enc.data(), d, x, c, B, T, ws);
-  out.L_D = disc_loss_grad(gdisc.data(), m.disc.data(), d, z_real, ws.z.data(), B, ws, &out.disc_acc);
+  out.L_D = disc_loss_grad(gdisc.data(), m.disc.data(), d, z_real, ws.z.data(), c, B, ws, &out.disc_acc);
   {
     const std::span<float> g[] = {gdisc};
     out.norm_d = clip_global_norm(g, clip_norm);
@@ -394,7 +396,7 @@ double flops_per_step(const ModelConfig& c) {
   auto gru = [&](double I) { return T * 2 * B * 3 * H * (I + H); };
   const double enc = gru(D + C) + 2 * B * H * Z;
   const double dec = 2 * B * (Z + C) * H + gru(Z + C) + T * 2 * B * H * D;
-  const double disc = 2 * B * (Z * W + W * W + W);
+  const double disc = 2 * B * (c.disc_input() * W + W * W + W);
   return 3 * (enc + dec + enc + 3 * disc);
 }
 

@@ -40,13 +40,25 @@ struct ModelConfig {
   int B = 64, T = 64, D = 136, H = 256, Z = 32, A = 0, E = 0;
   int disc_width = 256;
   PriorKind prior = PriorKind::gaussian;
+  // csaae only: the discriminator judges [z ; c], so that the codes of every
+  // label pair, not only all codes together, are pushed to p(z). The encoder
+  // then cannot leave the labels in z, and a z drawn from the prior carries
+  // no label of its own: c alone says what the decoder shows. Off, the model
+  // is the reference definition (saae-model.md), as the bench and tiny
+  // configurations keep it.
+  bool disc_labels = false;
   // Width of the condition vector fed to encoder and decoder: A+E for csaae, else 0.
   int C() const { return kind == ModelKind::csaae ? A + E : 0; }
+  // Width of the discriminator's input: Z, or Z + C when it sees the labels.
+  int disc_input() const { return Z + (disc_labels ? C() : 0); }
 };
 
 // The configurations of saae-model.md: "default" (B=64,T=64,H=256,Z=32),
-// "tiny" (B=8,T=16,H=32,Z=8) and "bench" (default sizes with D=136, A=17,
-// E=15 whatever D, A, E are passed). Throws saae::Error on an unknown name.
+// "small" (H=128), "tiny" (B=8,T=16,H=32,Z=8) and "bench" (default sizes
+// with D=136, A=17, E=15 whatever D, A, E are passed). "default" and "small"
+// csaae models have a discriminator that sees the labels (disc_labels);
+// "tiny" and "bench" keep the reference math. Throws saae::Error on an
+// unknown name.
 ModelConfig model_preset(std::string_view name, ModelKind kind, int D, int A, int E);
 ModelKind parse_model_kind(std::string_view name);  // "seq2seq" | "saae" | "csaae"; throws saae::Error
 std::string_view model_kind_name(ModelKind);

@@ -22,6 +22,10 @@ namespace saae {
 
 struct NetDims {
   int D, H, Z, C, W;
+  // The discriminator sees [z ; c] instead of z alone (ModelConfig::disc_labels).
+  bool disc_c = false;
+  // Width of the discriminator's input: Z, or Z + C when it sees the labels.
+  int Zd() const { return Z + (disc_c ? C : 0); }
 };
 
 // ---- parameter layouts ------------------------------------------------------
@@ -72,7 +76,8 @@ inline long decoder_param_count(const NetDims& d) {
   return d.H * K + d.H + G * K + G * d.H + 2 * G + static_cast<long>(d.D) * d.H + d.D;
 }
 
-// Discriminator: Linear(Z,W) - LeakyReLU(0.2) - Linear(W,W) - LeakyReLU(0.2) - Linear(W,1).
+// Discriminator: Linear(Zd,W) - LeakyReLU(0.2) - Linear(W,W) - LeakyReLU(0.2) - Linear(W,1),
+// Zd = Z, or Z + C when it judges codes together with their labels.
 template <class P>
 struct DiscLayout {
   P W1, b1, W2, b2, W3, b3;
@@ -81,7 +86,7 @@ template <class P>
 DiscLayout<P> disc_layout(P base, const NetDims& d) {
   DiscLayout<P> l;
   l.W1 = base;
-  l.b1 = l.W1 + static_cast<long>(d.W) * d.Z;
+  l.b1 = l.W1 + static_cast<long>(d.W) * d.Zd();
   l.W2 = l.b1 + d.W;
   l.b2 = l.W2 + static_cast<long>(d.W) * d.W;
   l.W3 = l.b2 + d.W;
@@ -89,7 +94,7 @@ DiscLayout<P> disc_layout(P base, const NetDims& d) {
   return l;
 }
 inline long disc_param_count(const NetDims& d) {
-  return static_cast<long>(d.W) * d.Z + d.W + static_cast<long>(d.W) * d.W + d.W + d.W + 1;
+  return static_cast<long>(d.W) * d.Zd() + d.W + static_cast<long>(d.W) * d.W + d.W + d.W + 1;
 }
 
 inline constexpr double leaky_slope = 0.2;
@@ -175,11 +180,11 @@ void decoder_backward(S* gdec, S* dz, const S* dec, const NetDims& d, int B, int
 
 // ---- discriminator ------------------------------------------------------------
 
-// ws.dz_in (N,Z) -> ws.d_logit (N). Keeps ws.d_h1, ws.d_h2.
+// ws.dz_in (N,Zd) -> ws.d_logit (N). Keeps ws.d_h1, ws.d_h2.
 template <class S>
 void disc_forward(const S* disc, const NetDims& d, int N, WorkspaceT<S>& ws) {
   auto L = disc_layout(disc, d);
-  linear_forward<S>(ws.d_h1.data(), ws.dz_in.data(), {L.W1, L.b1, d.Z, d.W}, N);
+  linear_forward<S>(ws.d_h1.data(), ws.dz_in.data(), {L.W1, L.b1, d.Zd(), d.W}, N);
   leaky_relu_forward(ws.d_h1.data(), static_cast<long>(N) * d.W, S(leaky_slope));
   linear_forward<S>(ws.d_h2.data(), ws.d_h1.data(), {L.W2, L.b2, d.W, d.W}, N);
   leaky_relu_forward(ws.d_h2.data(), static_cast<long>(N) * d.W, S(leaky_slope));
@@ -187,7 +192,7 @@ void disc_forward(const S* disc, const NetDims& d, int N, WorkspaceT<S>& ws) {
 }
 
 // ws.d_dl (N) -> adds dL/d(D parameters) into gdisc (when not null) and
-// writes dL/dz into ws.d_dz (N,Z) when want_dz.
+// writes dL/d(input) into ws.d_dz (N,Zd) when want_dz.
 template <class S>
 void disc_backward(S* gdisc, bool want_dz, const S* disc, const NetDims& d, int N, WorkspaceT<S>& ws) {
   auto L = disc_layout(disc, d);
@@ -200,9 +205,16 @@ void disc_backward(S* gdisc, bool want_dz, const S* disc, const NetDims& d, int 
   std::fill_n(ws.d_dh1.data(), NW, S(0));
   linear_backward<S>(ws.d_dh1.data(), {gL.W2, gL.b2}, ws.d_dh2.data(), ws.d_h1.data(), {L.W2, L.b2, d.W, d.W}, N);
   leaky_relu_backward(ws.d_dh1.data(), ws.d_h1.data(), NW, S(leaky_slope));
-  if (want_dz) std::fill_n(ws.d_dz.data(), static_cast<long>(N) * d.Z, S(0));
+  if (want_dz) std::fill_n(ws.d_dz.data(), static_cast<long>(N) * d.Zd(), S(0));
   linear_backward<S>(want_dz ? ws.d_dz.data() : nullptr, {gL.W1, gL.b1}, ws.d_dh1.data(), ws.dz_in.data(),
-                     {L.W1, L.b1, d.Z, d.W}, N);
+                     {L.W1, L.b1, d.Zd(), d.W}, N);
+}
+
+// Row n of the discriminator's input: z (Z), then c (C) when it sees the labels.
+template <class S>
+void disc_input_row(const NetDims& d, S* row, const S* z, const S* c) {
+  std::copy_n(z, d.Z, row);
+  if (d.disc_c && d.C > 0) std::copy_n(c, d.C, row + d.Z);
 }
 
 // ---- losses -----------------------------------------------------------------
@@ -249,12 +261,20 @@ S ae_loss_grad(S* genc, S* gdec, const S* enc, const S* dec, const NetDims& d, c
 
 // Phase 2: L_D = BCE(D(z_real), 1) + BCE(D(z_fake), 0), each a mean over B;
 // its gradient w.r.t. D into gdisc (overwritten). acc (if not null) gets the
-// fraction of real logits > 0 and fake logits < 0.
+// fraction of real logits > 0 and fake logits < 0. When the discriminator
+// sees the labels, both z_real[b] and z_fake[b] are judged with c[b] (B,C):
+// a prior sample paired with the labels of the window it competes with, so
+// that what D can tell apart is only how the codes of each label differ
+// from p(z).
 template <class S>
-S disc_loss_grad(S* gdisc, const S* disc, const NetDims& d, const S* z_real, const S* z_fake, int B,
-                 WorkspaceT<S>& ws, S* acc) {
-  std::copy_n(z_real, static_cast<long>(B) * d.Z, ws.dz_in.data());
-  std::copy_n(z_fake, static_cast<long>(B) * d.Z, ws.dz_in.data() + static_cast<long>(B) * d.Z);
+S disc_loss_grad(S* gdisc, const S* disc, const NetDims& d, const S* z_real, const S* z_fake, const S* c,
+                 int B, WorkspaceT<S>& ws, S* acc) {
+  const int Zd = d.Zd();
+  for (int b = 0; b < B; ++b) {
+    const S* cb = c ? c + static_cast<long>(b) * d.C : nullptr;
+    disc_input_row(d, ws.dz_in.data() + static_cast<long>(b) * Zd, z_real + static_cast<long>(b) * d.Z, cb);
+    disc_input_row(d, ws.dz_in.data() + static_cast<long>(B + b) * Zd, z_fake + static_cast<long>(b) * d.Z, cb);
+  }
   disc_forward(disc, d, 2 * B, ws);
   double lr = 0, lf = 0;
   int correct = 0;
@@ -273,12 +293,15 @@ S disc_loss_grad(S* gdisc, const S* disc, const NetDims& d, const S* z_real, con
 }
 
 // Phase 3: L_G = BCE(D(z), 1) for z = ws.z from the last encoder_forward
-// (whose caches are still in ws); its gradient w.r.t. the encoder only into
-// genc (overwritten).
+// (whose caches are still in ws, the condition in ws.c_in); its gradient
+// w.r.t. the encoder only into genc (overwritten).
 template <class S>
 S gen_loss_grad_cached(S* genc, const S* enc, const S* disc, const NetDims& d, int B, int T,
                        WorkspaceT<S>& ws) {
-  std::copy_n(ws.z.data(), static_cast<long>(B) * d.Z, ws.dz_in.data());
+  const int Zd = d.Zd();
+  for (int b = 0; b < B; ++b)
+    disc_input_row(d, ws.dz_in.data() + static_cast<long>(b) * Zd, ws.z.data() + static_cast<long>(b) * d.Z,
+                   ws.c_in.data() + static_cast<long>(b) * d.C);
   disc_forward(disc, d, B, ws);
   double loss = 0;
   for (int b = 0; b < B; ++b) {
@@ -287,8 +310,15 @@ S gen_loss_grad_cached(S* genc, const S* enc, const S* disc, const NetDims& d, i
     ws.d_dl[b] = (sigmoid(l) - S(1)) / S(B);
   }
   disc_backward<S>(nullptr, true, disc, d, B, ws);
+  // Only the code's columns of dL/d(input) reach the encoder; the labels are data.
+  const S* dz = ws.d_dz.data();
+  if (Zd != d.Z) {
+    for (int b = 0; b < B; ++b)
+      std::copy_n(ws.d_dz.data() + static_cast<long>(b) * Zd, d.Z, ws.dz.data() + static_cast<long>(b) * d.Z);
+    dz = ws.dz.data();
+  }
   std::fill_n(genc, encoder_param_count(d), S(0));
-  encoder_backward(genc, ws.d_dz.data(), enc, d, B, T, ws);
+  encoder_backward(genc, dz, enc, d, B, T, ws);
   return static_cast<S>(loss / B);
 }
 
@@ -298,12 +328,16 @@ S gen_loss_grad_cached(S* genc, const S* enc, const S* disc, const NetDims& d, i
 
 namespace saae {
 
-inline NetDims net_dims(const ModelConfig& c) { return {c.D, c.H, c.Z, c.C(), c.disc_width}; }
+inline NetDims net_dims(const ModelConfig& c) {
+  NetDims d{c.D, c.H, c.Z, c.C(), c.disc_width};
+  d.disc_c = c.disc_labels && c.C() > 0;
+  return d;
+}
 
 template <class S>
 void WorkspaceT<S>::reserve(const ModelConfig& config, int B, int T) {
   const NetDims d = net_dims(config);
-  const std::array<int, 5> dims{d.D, d.H, d.Z, d.C, d.W};
+  const std::array<int, 6> dims{d.D, d.H, d.Z, d.C, d.W, d.Zd()};
   if (dims != this->dims) {  // another model: start from scratch
     *this = WorkspaceT<S>{};
     this->dims = dims;
@@ -336,14 +370,14 @@ void WorkspaceT<S>::reserve(const ModelConfig& config, int B, int T) {
   grow(dy, tb * d.D);
   grow(dzc, b * (d.Z + d.C));
   grow(dz, b * d.Z);
-  grow(dz_in, 2 * b * d.Z);
+  grow(dz_in, 2 * b * d.Zd());
   grow(d_h1, 2 * b * d.W);
   grow(d_h2, 2 * b * d.W);
   grow(d_logit, 2 * b);
   grow(d_dl, 2 * b);
   grow(d_dh1, 2 * b * d.W);
   grow(d_dh2, 2 * b * d.W);
-  grow(d_dz, 2 * b * d.Z);
+  grow(d_dz, 2 * b * d.Zd());
   g_enc.assign(static_cast<std::size_t>(encoder_param_count(d)), S(0));
   g_dec.assign(static_cast<std::size_t>(decoder_param_count(d)), S(0));
   g_disc.assign(static_cast<std::size_t>(disc_param_count(d)), S(0));

@@ -19,14 +19,13 @@ namespace saae {
 
 namespace {
 
-// The spec's learning rates: 1e-3 for the autoencoder, 1e-4 for the
-// discriminator and the regulariser. A changed lr keeps that ratio.
-constexpr float kAdversarialLrRatio = 0.1f;
-
-void apply_lr(Optimizers& opt, float lr) {
+// The discriminator and the regulariser learn at adversarial_lr_ratio times
+// the autoencoder's rate (the spec's 1e-4 against 1e-3 is 0.1), whatever the
+// schedule makes of it.
+void apply_lr(Optimizers& opt, float lr, float adversarial_ratio) {
   opt.ae.lr = lr;
-  opt.d.lr = lr * kAdversarialLrRatio;
-  opt.g.lr = lr * kAdversarialLrRatio;
+  opt.d.lr = lr * adversarial_ratio;
+  opt.g.lr = lr * adversarial_ratio;
 }
 
 constexpr double kPi = 3.14159265358979323846;
@@ -159,6 +158,8 @@ Trainer::Trainer(SaaeModel model, WindowSet train, WindowSet val, TrainerOptions
   if (options_.min_steps < 0) throw Error("trainer: min_steps must not be negative");
   if (!(options_.lr > 0) || !std::isfinite(options_.lr))
     throw Error("trainer: the learning rate must be positive");
+  if (!(options_.adversarial_lr_ratio > 0) || !std::isfinite(options_.adversarial_lr_ratio))
+    throw Error("trainer: the adversarial learning-rate ratio must be positive");
   if (options_.snapshot_every < 1) options_.snapshot_every = 1;
   auto first = std::make_shared<TrainerSnapshot>();
   first->model = initial_model_;
@@ -254,7 +255,7 @@ bool Trainer::drain_commands(Run& r) {
           r.base_lr = q.value;
           r.lr = scheduled_lr(options_.lr_schedule, r.base_lr, r.step, r.total_steps, options_.lr_warmup,
                               options_.lr_floor);
-          apply_lr(r.opt, r.lr);
+          apply_lr(r.opt, r.lr, options_.adversarial_lr_ratio);
           r.events.push_back("learning rate set to " + std::to_string(r.base_lr));
           break;
       }
@@ -294,7 +295,7 @@ void Trainer::run() {
     r.opt = make_optimizers(r.model);
     r.base_lr = options_.lr;
     r.lr = options_.lr;
-    apply_lr(r.opt, r.lr);
+    apply_lr(r.opt, r.lr, options_.adversarial_lr_ratio);
     r.good_model = r.model;
     r.good_opt = r.opt;
     const int B = cfg.B;
@@ -340,7 +341,7 @@ void Trainer::run() {
         if (options_.lr_schedule != LrSchedule::constant) {
           r.lr = scheduled_lr(options_.lr_schedule, r.base_lr, r.step, r.total_steps, options_.lr_warmup,
                               options_.lr_floor);
-          apply_lr(r.opt, r.lr);
+          apply_lr(r.opt, r.lr, options_.adversarial_lr_ratio);
         }
         const StepLosses l = train_step(r.model, r.opt, x.data(), c.empty() ? nullptr : c.data(),
                                         z_real.data(), r.ws);
@@ -351,7 +352,7 @@ void Trainer::run() {
           r.opt = r.good_opt;
           r.base_lr *= 0.5f;
           r.lr *= 0.5f;
-          apply_lr(r.opt, r.lr);
+          apply_lr(r.opt, r.lr, options_.adversarial_lr_ratio);
           ++r.nan_recoveries;
           char msg[200];
           std::snprintf(msg, sizeof msg,

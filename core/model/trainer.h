@@ -99,7 +99,8 @@ struct TrainerOptions {
   long min_steps = 0;
   std::uint64_t seed = 1;
   int threads = 0;            // Eigen/OpenMP threads; 0 = default_threads() (leaves a core for the UI)
-  float lr = 1e-3f;           // autoencoder lr; discriminator and regulariser get lr/10 (the spec's ratio)
+  float lr = 1e-3f;           // autoencoder lr
+  float adversarial_lr_ratio = 0.1f;  // discriminator's and regulariser's lr over lr (the spec's 0.1)
   LrSchedule lr_schedule = LrSchedule::constant;
   float lr_warmup = 0.05f;    // cosine: fraction of the steps spent warming up
   float lr_floor = 0.05f;     // cosine: the last step's lr as a fraction of lr

@@ -33,7 +33,7 @@ struct GruBuffers {
 template <class S>
 struct WorkspaceT {
   int cap_B = 0, cap_T = 0;       // sizes the buffers were reserved for
-  std::array<int, 5> dims{};       // D, H, Z, C, W of the model they were reserved for
+  std::array<int, 6> dims{};       // D, H, Z, C, W, Zd of the model they were reserved for
   // Encoder.
   AlignedVector<S> x_tm;  // (T, B, D) the input windows, time-major
   AlignedVector<S> c_in;  // (B, C) the condition
@@ -53,14 +53,14 @@ struct WorkspaceT {
   AlignedVector<S> dzc;   // (B, Z+C)
   AlignedVector<S> dz;    // (B, Z)
   // Discriminator over up to 2B codes (phase 2 stacks real over fake).
-  AlignedVector<S> dz_in;   // (2B, Z) its input
+  AlignedVector<S> dz_in;   // (2B, Zd) its input: z, or [z ; c] when it sees the labels
   AlignedVector<S> d_h1;    // (2B, W) after the first LeakyReLU
   AlignedVector<S> d_h2;    // (2B, W) after the second LeakyReLU
   AlignedVector<S> d_logit; // (2B)
   AlignedVector<S> d_dl;    // (2B) dL/dlogit
   AlignedVector<S> d_dh1;   // (2B, W)
   AlignedVector<S> d_dh2;   // (2B, W)
-  AlignedVector<S> d_dz;    // (2B, Z) dL/dz through D
+  AlignedVector<S> d_dz;    // (2B, Zd) dL/d(input) through D
   // Gradients of the three flat parameter buffers.
   AlignedVector<S> g_enc, g_dec, g_disc;
 

@@ -12,13 +12,18 @@ using saae::test::gradcheck;
 using saae::test::random_vec;
 
 namespace {
-struct Setup {
+ModelConfig config_with(bool disc_labels) {
   ModelConfig cfg = saae::test::check_config();
-  NetDims d = net_dims(cfg);
+  cfg.disc_labels = disc_labels;
+  return cfg;
+}
+struct Setup {
+  ModelConfig cfg;
+  NetDims d;
   std::mt19937_64 rng{7};
   std::vector<double> enc, dec, disc, x, c;
   WorkspaceT<double> ws;
-  Setup() {
+  explicit Setup(bool disc_labels = false) : cfg(config_with(disc_labels)), d(net_dims(cfg)) {
     enc = random_vec(encoder_param_count(d), rng, 0.6);
     dec = random_vec(decoder_param_count(d), rng, 0.6);
     disc = random_vec(disc_param_count(d), rng, 0.6);
@@ -83,26 +88,36 @@ TEST_CASE("gradcheck L_rec wrt encoder and decoder", "[gradcheck]") {
 }
 
 TEST_CASE("gradcheck L_D wrt discriminator", "[gradcheck]") {
-  Setup s;
+  const bool disc_labels = GENERATE(false, true);
+  CAPTURE(disc_labels);
+  Setup s(disc_labels);
+  REQUIRE(s.d.C > 0);
+  REQUIRE(s.d.Zd() == s.d.Z + (disc_labels ? s.d.C : 0));
   const int B = s.cfg.B;
   auto z_real = random_vec(B * s.d.Z, s.rng, 2.0), z_fake = random_vec(B * s.d.Z, s.rng, 2.0);
   std::vector<double> g(s.disc.size());
   double acc = -1;
   auto loss = [&] {
     std::vector<double> scratch(s.disc.size());
-    return disc_loss_grad(scratch.data(), s.disc.data(), s.d, z_real.data(), z_fake.data(), B, s.ws,
+    return disc_loss_grad(scratch.data(), s.disc.data(), s.d, z_real.data(), z_fake.data(), s.c.data(), B, s.ws,
                           static_cast<double*>(nullptr));
   };
-  disc_loss_grad(g.data(), s.disc.data(), s.d, z_real.data(), z_fake.data(), B, s.ws, &acc);
+  disc_loss_grad(g.data(), s.disc.data(), s.d, z_real.data(), z_fake.data(), s.c.data(), B, s.ws, &acc);
   // The accuracy counts real logits > 0 and fake logits < 0 over 2B codes.
   int correct = 0;
   for (int b = 0; b < B; ++b) correct += (s.ws.d_logit[b] > 0) + (s.ws.d_logit[B + b] < 0);
   CHECK(acc == Approx(correct / (2.0 * B)));
   CHECK(gradcheck(s.disc, g, loss) < 1e-6);
+  // The labels are part of what D judges exactly when it is meant to see them.
+  const double before = loss();
+  for (double& v : s.c) v = 1.0 - v;
+  CHECK((std::abs(loss() - before) > 1e-6) == disc_labels);
 }
 
 TEST_CASE("gradcheck L_G wrt encoder", "[gradcheck]") {
-  Setup s;
+  const bool disc_labels = GENERATE(false, true);
+  CAPTURE(disc_labels);
+  Setup s(disc_labels);
   const int B = s.cfg.B, T = s.cfg.T;
   std::vector<double> g(s.enc.size()), scratch(s.enc.size());
   auto loss = [&] {

@@ -126,6 +126,25 @@ TEST_CASE("model file tensors carry the PyTorch peer's names and shapes", "[mode
   CHECK(st.metadata.at("format") == "saae-model");
 }
 
+TEST_CASE("model file keeps a discriminator that sees the labels", "[model_file]") {
+  ModelBundle b = tiny_bundle(ModelKind::csaae);
+  ModelConfig cfg = b.model.config;
+  cfg.disc_labels = true;
+  b.model = make_model(cfg, 5);
+  const SafetensorsData st = parse_safetensors(model_file_bytes(b), "m", true);
+  // The first layer reads [z ; c]: Z + A + E inputs.
+  CHECK(st.tensors.at("disc.0.weight").shape == std::vector<std::int64_t>{cfg.disc_width, cfg.Z + cfg.A + cfg.E});
+  const ModelBundle r = parse_model_file(model_file_bytes(b), "m.safetensors");
+  CHECK(r.model.config.disc_labels);
+  CHECK(r.model.disc == b.model.disc);
+  // A file of the reference model reads back without it.
+  const ModelBundle plain = parse_model_file(model_file_bytes(tiny_bundle(ModelKind::csaae)), "p.safetensors");
+  CHECK_FALSE(plain.model.config.disc_labels);
+  CHECK(plain.model.disc.size() == discriminator_size(plain.model.config));
+  CHECK(discriminator_size(r.model.config) ==
+        discriminator_size(plain.model.config) + static_cast<std::size_t>(cfg.disc_width) * (cfg.A + cfg.E));
+}
+
 TEST_CASE("model file loading refuses truncated and bit-flipped files", "[model_file][damage]") {
   const std::string bytes = model_file_bytes(tiny_bundle(ModelKind::saae));
   std::uint64_t n = 0;
