@@ -127,17 +127,23 @@ int cmd_train(int argc, char** argv) {
   cli.add_option("--seed", seed, "Seed of the split, initial weights, batch order and prior samples");
   cli.add_option("--save-every", save_every, "Also save every N epochs (0: only at the end)")
       ->check(CLI::NonNegativeNumber);
-  cli.add_option("--lr", lr, "Autoencoder learning rate, the schedule's peak (adversarial ones are lr/10)")
+  cli.add_option("--lr", lr, "Autoencoder learning rate, the schedule's peak (the adversarial ones follow it, see --adversarial-lr-ratio)")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
   cli.add_option("--prior", prior, "Latent prior: gaussian or mixture (one mode per label pair)")
       ->check(CLI::IsMember({"gaussian", "mixture"}));
   cli.add_option("--fps", fps, "Resample clips to this frame rate (0: keep)")->check(CLI::NonNegativeNumber);
   std::string disc_labels;
-  float adv_ratio = 0.1f;
+  float adv_ratio = kTrainingDefaults.adversarial_lr_ratio;
+  long adv_ramp = kTrainingDefaults.adversarial_ramp_steps;
   cli.add_option("--adversarial-lr-ratio", adv_ratio,
-                 "Learning rate of the discriminator and the regulariser over --lr (the reference model's 0.1)")
+                 "Learning rate of the discriminator and the regulariser over --lr, reached after "
+                 "--adversarial-ramp steps (the reference model's: 0.1 with --adversarial-ramp 0)")
       ->check(CLI::Range(1e-4, 10.0))
+      ->capture_default_str();
+  cli.add_option("--adversarial-ramp", adv_ramp,
+                 "Steps over which that ratio grows linearly from 0.1 (0: constant from the start)")
+      ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
   cli.add_option("--disc-labels", disc_labels,
                  "csaae: the discriminator judges each code with its labels, so that z carries no label "
@@ -182,6 +188,8 @@ int cmd_train(int argc, char** argv) {
     opt.threads = threads;
     opt.lr = lr;
     opt.adversarial_lr_ratio = adv_ratio;
+    opt.adversarial_lr_start = std::min(kTrainingDefaults.adversarial_lr_start, adv_ratio);
+    opt.adversarial_ramp_steps = adv_ramp;
     opt.save_every = save_every;
     opt.save_path = out;
     opt.snapshot_every = 5;

@@ -174,6 +174,9 @@ void App::start_training(const ui::TrainSettings& s) {
     o.threads = 1;  // one core for the trainer, one for the UI
     o.nice = 10;    // and the UI's threads first when they want both
     o.lr = s.lr;
+    o.adversarial_lr_start = kTrainingDefaults.adversarial_lr_start;
+    o.adversarial_lr_ratio = kTrainingDefaults.adversarial_lr_ratio;
+    o.adversarial_ramp_steps = kTrainingDefaults.adversarial_ramp_steps;
     o.snapshot_every = 10;
     o.file_template = train_template;
     trainer = std::make_unique<Trainer>(make_model(cfg, s.seed), std::move(train), std::move(val), std::move(o));

@@ -105,6 +105,7 @@ struct Trainer::Run {
   LossHistory history;
   float lr = 0;       // the learning rate of the current step
   float base_lr = 0;  // the schedule's peak (set_lr and NaN recovery move it)
+  float adv_ratio = 0.1f;  // the adversarial phases' lr over lr at the current step
   long total_steps = 0;
   int epochs_total = 0;
   int nan_recoveries = 0, save_failures = 0;
@@ -133,6 +134,12 @@ LrSchedule parse_lr_schedule(const std::string& name) {
   throw Error("unknown learning-rate schedule '" + name + "'; known: constant, cosine");
 }
 
+float adversarial_ratio_at(float start, float ratio, long ramp_steps, long step) {
+  if (ramp_steps <= 0 || step >= ramp_steps) return ratio;
+  const double t = static_cast<double>(std::max(0L, step)) / static_cast<double>(ramp_steps);
+  return static_cast<float>(start + (ratio - start) * t);
+}
+
 float scheduled_lr(LrSchedule schedule, float lr, long step, long total, float warmup, float floor) {
   if (schedule == LrSchedule::constant || total <= 1) return lr;
   const double t = std::clamp(static_cast<double>(step) / static_cast<double>(total - 1), 0.0, 1.0);
@@ -158,8 +165,9 @@ Trainer::Trainer(SaaeModel model, WindowSet train, WindowSet val, TrainerOptions
   if (options_.min_steps < 0) throw Error("trainer: min_steps must not be negative");
   if (!(options_.lr > 0) || !std::isfinite(options_.lr))
     throw Error("trainer: the learning rate must be positive");
-  if (!(options_.adversarial_lr_ratio > 0) || !std::isfinite(options_.adversarial_lr_ratio))
-    throw Error("trainer: the adversarial learning-rate ratio must be positive");
+  if (!(options_.adversarial_lr_ratio > 0) || !std::isfinite(options_.adversarial_lr_ratio) ||
+      !(options_.adversarial_lr_start > 0) || !std::isfinite(options_.adversarial_lr_start))
+    throw Error("trainer: the adversarial learning-rate ratios must be positive");
   if (options_.snapshot_every < 1) options_.snapshot_every = 1;
   auto first = std::make_shared<TrainerSnapshot>();
   first->model = initial_model_;
@@ -255,7 +263,7 @@ bool Trainer::drain_commands(Run& r) {
           r.base_lr = q.value;
           r.lr = scheduled_lr(options_.lr_schedule, r.base_lr, r.step, r.total_steps, options_.lr_warmup,
                               options_.lr_floor);
-          apply_lr(r.opt, r.lr, options_.adversarial_lr_ratio);
+          apply_lr(r.opt, r.lr, r.adv_ratio);
           r.events.push_back("learning rate set to " + std::to_string(r.base_lr));
           break;
       }
@@ -295,7 +303,9 @@ void Trainer::run() {
     r.opt = make_optimizers(r.model);
     r.base_lr = options_.lr;
     r.lr = options_.lr;
-    apply_lr(r.opt, r.lr, options_.adversarial_lr_ratio);
+    r.adv_ratio = adversarial_ratio_at(options_.adversarial_lr_start, options_.adversarial_lr_ratio,
+                                       options_.adversarial_ramp_steps, 0);
+    apply_lr(r.opt, r.lr, r.adv_ratio);
     r.good_model = r.model;
     r.good_opt = r.opt;
     const int B = cfg.B;
@@ -338,11 +348,12 @@ void Trainer::run() {
         }
         sample_prior(cfg, prior_rng, act.data(), emo.data(), B, z_real.data());
         if (options_.batch_hook) options_.batch_hook(r.step, x);
-        if (options_.lr_schedule != LrSchedule::constant) {
+        if (options_.lr_schedule != LrSchedule::constant)
           r.lr = scheduled_lr(options_.lr_schedule, r.base_lr, r.step, r.total_steps, options_.lr_warmup,
                               options_.lr_floor);
-          apply_lr(r.opt, r.lr, options_.adversarial_lr_ratio);
-        }
+        r.adv_ratio = adversarial_ratio_at(options_.adversarial_lr_start, options_.adversarial_lr_ratio,
+                                           options_.adversarial_ramp_steps, r.step);
+        apply_lr(r.opt, r.lr, r.adv_ratio);
         const StepLosses l = train_step(r.model, r.opt, x.data(), c.empty() ? nullptr : c.data(),
                                         z_real.data(), r.ws);
         if (!finite(l, r.model)) {
@@ -352,7 +363,7 @@ void Trainer::run() {
           r.opt = r.good_opt;
           r.base_lr *= 0.5f;
           r.lr *= 0.5f;
-          apply_lr(r.opt, r.lr, options_.adversarial_lr_ratio);
+          apply_lr(r.opt, r.lr, r.adv_ratio);
           ++r.nan_recoveries;
           char msg[200];
           std::snprintf(msg, sizeof msg,

@@ -72,6 +72,9 @@ const char* lr_schedule_name(LrSchedule);
 LrSchedule parse_lr_schedule(const std::string& name);
 
 // The learning rate of step `step` (0-based) of a run of `total` steps.
+// The adversarial learning-rate ratio of a step under a warm-up from `start`
+// to `ratio` over `ramp_steps` steps (constant `ratio` when ramp_steps <= 0).
+float adversarial_ratio_at(float start, float ratio, long ramp_steps, long step);
 float scheduled_lr(LrSchedule schedule, float lr, long step, long total, float warmup, float floor);
 
 // The training recipe that `saae train` and the studio's Training panel
@@ -83,12 +86,25 @@ float scheduled_lr(LrSchedule schedule, float lr, long step, long total, float w
 // recipe (lr 1e-3, constant, batches of 64) needed 1,500 steps, 6 minutes, to
 // walk and run; this one walks, runs and shows the emotions in 640 steps of
 // half the cost, 85 s on 2 threads.
+//
+// The adversarial phases warm up as a VAE's KL term is annealed: their
+// learning rate starts at the reference's 0.1 of the autoencoder's and grows
+// linearly to 0.5 of it over the first 4,000 steps, so the autoencoder first
+// learns to reconstruct and a long run then pushes each label's codes hard
+// to the prior. A short run (the demo's 640 steps) stays near the reference,
+// where a strong adversary from the start cost reconstruction and liveliness
+// (demo test reconstruction 0.20 -> 0.25); on Bandai dataset-2 (5,550 steps)
+// the full 0.5 lifts the recognition of clips from z ~ p(z) from 83% to 91%
+// of the real clips' (activity).
 struct TrainingDefaults {
   int epochs = 50;
   long min_steps = 640;
   float lr = 5e-3f;
   LrSchedule schedule = LrSchedule::cosine;
   int batch = 32;
+  float adversarial_lr_start = 0.1f;
+  float adversarial_lr_ratio = 0.5f;
+  long adversarial_ramp_steps = 4000;
 };
 inline constexpr TrainingDefaults kTrainingDefaults{};
 
@@ -101,6 +117,11 @@ struct TrainerOptions {
   int threads = 0;            // Eigen/OpenMP threads; 0 = default_threads() (leaves a core for the UI)
   float lr = 1e-3f;           // autoencoder lr
   float adversarial_lr_ratio = 0.1f;  // discriminator's and regulariser's lr over lr (the spec's 0.1)
+  // With adversarial_ramp_steps > 0 the ratio starts at adversarial_lr_start
+  // and reaches adversarial_lr_ratio linearly at that step (see
+  // TrainingDefaults); 0 keeps it constant.
+  float adversarial_lr_start = 0.1f;
+  long adversarial_ramp_steps = 0;
   LrSchedule lr_schedule = LrSchedule::constant;
   float lr_warmup = 0.05f;    // cosine: fraction of the steps spent warming up
   float lr_floor = 0.05f;     // cosine: the last step's lr as a fraction of lr

@@ -46,3 +46,16 @@ TEST_CASE("min_steps gives a small dataset as many epochs as it needs", "[traine
   CHECK(u.latest()->step == 10);
   CHECK(u.latest()->lr == plain.lr);
 }
+
+TEST_CASE("the adversarial learning-rate ratio warms up linearly, then holds", "[trainer][lr]") {
+  CHECK(adversarial_ratio_at(0.1f, 0.5f, 4000, 0) == Approx(0.1f));
+  CHECK(adversarial_ratio_at(0.1f, 0.5f, 4000, 1000) == Approx(0.2f));
+  CHECK(adversarial_ratio_at(0.1f, 0.5f, 4000, 3000) == Approx(0.4f));
+  CHECK(adversarial_ratio_at(0.1f, 0.5f, 4000, 4000) == Approx(0.5f));
+  CHECK(adversarial_ratio_at(0.1f, 0.5f, 4000, 90000) == Approx(0.5f));
+  // No ramp: the ratio from the first step, as the reference model has it.
+  CHECK(adversarial_ratio_at(0.1f, 0.5f, 0, 0) == Approx(0.5f));
+  // The training defaults start at the reference's ratio.
+  CHECK(kTrainingDefaults.adversarial_lr_start == Approx(0.1f));
+  CHECK(kTrainingDefaults.adversarial_lr_ratio > kTrainingDefaults.adversarial_lr_start);
+}
