@@ -6,54 +6,87 @@
 #include <utility>
 
 #include "core/base/error.h"
+#include "core/base/parallel.h"
+#include "core/eval/cross_dots.h"
 #include "core/eval/metrics.h"
 
 namespace saae {
+
+namespace {
+
+// Squared norm of every row, accumulated in double: the expanded distance
+// |x|^2 + |g|^2 - 2 x.g subtracts numbers far larger than itself.
+std::vector<double> row_squared_norms(const RowMatrixXf& m) {
+  std::vector<double> out(static_cast<std::size_t>(m.rows()));
+  for (Eigen::Index i = 0; i < m.rows(); ++i) out[i] = m.row(i).cast<double>().squaredNorm();
+  return out;
+}
+
+}  // namespace
 
 std::vector<ParzenResult> parzen_log_likelihood(const RowMatrixXf& test, const RowMatrixXf& generated,
                                                 const std::vector<double>& sigmas, int block_rows) {
   if (test.cols() != generated.cols())
     throw Error("parzen: test and generated samples differ in dimension");
   if (generated.rows() == 0) throw Error("parzen: no generated samples");
+  if (block_rows < 1) throw Error("parzen: block_rows must be positive");
   const Eigen::Index n = test.rows(), N = generated.rows(), d = test.cols();
   const int S = static_cast<int>(sigmas.size());
-  // Running log-sum-exp per (sigma, test row): the maximum and the scaled sum.
-  std::vector<double> run_max(static_cast<size_t>(S) * n, -std::numeric_limits<double>::infinity());
-  std::vector<double> run_sum(static_cast<size_t>(S) * n, 0.0);
-  const Eigen::VectorXf g_sq = generated.rowwise().squaredNorm();
-  const Eigen::VectorXf x_sq = test.rowwise().squaredNorm();
-  Eigen::MatrixXf dots;  // (test block, generated block)
+  // Per test row: the smallest squared distance seen so far, and for each
+  // bandwidth the sum of exp(-(dist - that minimum) / (2 s^2)), so every
+  // term is at most 1 and the sum is at least 1 once a block has been seen.
+  std::vector<double> run_min(static_cast<std::size_t>(n), std::numeric_limits<double>::infinity());
+  std::vector<double> run_sum(static_cast<std::size_t>(S) * n, 0.0);
+  const std::vector<double> g_sq = row_squared_norms(generated), x_sq = row_squared_norms(test);
   std::vector<double> inv2s2(S);
   for (int s = 0; s < S; ++s) inv2s2[s] = 1.0 / (2.0 * sigmas[s] * sigmas[s]);
+  // A term below e^-cut of the largest is not computed: the at most N of
+  // them change the sum by at most N e^-cut = 2^-53 of it, its own rounding.
+  const double cut = 53.0 * std::log(2.0) + std::log(double(N));
 
-  for (Eigen::Index i0 = 0; i0 < n; i0 += block_rows) {
-    const Eigen::Index bi = std::min<Eigen::Index>(block_rows, n - i0);
-    for (Eigen::Index j0 = 0; j0 < N; j0 += block_rows) {
-      const Eigen::Index bj = std::min<Eigen::Index>(block_rows, N - j0);
-      // The product runs on Eigen's threads; the log-sum-exp updates below
-      // are split over test rows, each owned by one thread.
-      dots.noalias() = test.middleRows(i0, bi) * generated.middleRows(j0, bj).transpose();
-#pragma omp parallel for schedule(static) num_threads(Eigen::nbThreads())
-      for (Eigen::Index a = 0; a < bi; ++a) {
-        for (Eigen::Index b = 0; b < bj; ++b) {
+  // Threads own contiguous runs of test-row blocks. The blocks are the same
+  // whatever the thread count, and each distance comes out of the same
+  // sequence of float operations, so the estimate does not depend on it.
+  const Eigen::Index bi_max = std::min<Eigen::Index>(block_rows, std::max<Eigen::Index>(n, 1));
+  const Eigen::Index bj_max = std::min<Eigen::Index>(block_rows, N);
+  const long test_blocks = static_cast<long>((n + bi_max - 1) / bi_max);
+  for_row_blocks(test_blocks, 1, [&](long k0, long k1) {
+    CrossDotsScratch scratch;
+    std::vector<float> dots(static_cast<std::size_t>(bi_max * bj_max));
+    Eigen::ArrayXd dist(bj_max);
+    for (long k = k0; k < k1; ++k) {
+      const Eigen::Index i0 = k * bi_max, bi = std::min<Eigen::Index>(bi_max, n - i0);
+      for (Eigen::Index j0 = 0; j0 < N; j0 += bj_max) {
+        const Eigen::Index bj = std::min<Eigen::Index>(bj_max, N - j0);
+        cross_dots(test.data() + i0 * d, d, generated.data() + j0 * d, d, dots.data(), bj, bi, bj,
+                   d, scratch);
+        for (Eigen::Index a = 0; a < bi; ++a) {
+          const Eigen::Index row = i0 + a;
+          const Eigen::Map<const Eigen::ArrayXf> dot(dots.data() + a * bj, bj);
           // Rounding can make the expanded distance slightly negative.
-          const double dist = std::max(
-              0.0, double(x_sq[i0 + a]) + double(g_sq[j0 + b]) - 2.0 * double(dots(a, b)));
-          for (int s = 0; s < S; ++s) {
-            const double e = -dist * inv2s2[s];
-            double& m = run_max[static_cast<size_t>(s) * n + i0 + a];
-            double& sum = run_sum[static_cast<size_t>(s) * n + i0 + a];
-            if (e > m) {
-              sum = sum * std::exp(m - e) + 1.0;
-              m = e;
-            } else {
-              sum += std::exp(e - m);
+          auto db = dist.head(bj);
+          db = (Eigen::Map<const Eigen::ArrayXd>(g_sq.data() + j0, bj) + x_sq[row] -
+                2.0 * dot.cast<double>())
+                   .max(0.0);
+          const double block_min = db.minCoeff();
+          double& m = run_min[row];
+          if (block_min < m) {
+            // A nearer sample: rescale the sums to the new minimum.
+            for (int s = 0; s < S; ++s) {
+              double& sum = run_sum[static_cast<std::size_t>(s) * n + row];
+              sum = std::isinf(m) ? 0.0 : sum * std::exp((block_min - m) * inv2s2[s]);
             }
+            m = block_min;
+          }
+          for (int s = 0; s < S; ++s) {
+            // Every term of this block is below e^-cut for this bandwidth.
+            if ((block_min - m) * inv2s2[s] > cut) continue;
+            run_sum[static_cast<std::size_t>(s) * n + row] += ((db - m) * -inv2s2[s]).exp().sum();
           }
         }
       }
     }
-  }
+  });
 
   std::vector<ParzenResult> out(S);
   for (int s = 0; s < S; ++s) {
@@ -64,7 +97,7 @@ std::vector<ParzenResult> parzen_log_likelihood(const RowMatrixXf& test, const R
     double total = 0;
     for (Eigen::Index k = 0; k < n; ++k) {
       const size_t idx = static_cast<size_t>(s) * n + k;
-      r.per_sample[k] = run_max[idx] + std::log(run_sum[idx]) - norm;
+      r.per_sample[k] = -run_min[k] * inv2s2[s] + std::log(run_sum[idx]) - norm;
       total += r.per_sample[k];
     }
     r.mean_ll = n ? total / double(n) : 0.0;

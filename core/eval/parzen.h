@@ -3,10 +3,12 @@
 //
 // Given N generated samples g_i and test samples x (each flattened to d
 // numbers), log p(x) = logsumexp_i(-|x - g_i|^2 / (2 s^2)) - log N
-// - (d/2) log(2 pi s^2). Squared distances come from one matrix product per
-// block (|x|^2 + |g|^2 - 2 x.g) in float, accumulated in double, so memory
-// stays bounded by the block size whatever N is, and every bandwidth of a
-// grid search reuses the same distance blocks.
+// - (d/2) log(2 pi s^2). Squared distances come from one float product per
+// block of test and generated rows (|x|^2 + |g|^2 - 2 x.g, core/eval/cross_dots.h)
+// with the squared norms and the log-sum-exp in double, so memory stays
+// bounded by the block size whatever N is, and every bandwidth of a grid
+// search reuses the same distance blocks. Threads take the test-row blocks
+// (core/base/parallel.h); the result does not depend on their number.
 #pragma once
 
 #include <Eigen/Core>
@@ -25,9 +27,11 @@ struct ParzenResult {
 
 // Log-likelihood of each row of `test` under the Parzen window on the rows of
 // `generated`, for every bandwidth in `sigmas` at once. Result[s] is for sigmas[s].
-std::vector<ParzenResult> parzen_log_likelihood(const RowMatrixXf& test, const RowMatrixXf& generated,
+// block_rows: test and generated rows per distance block.
+std::vector<ParzenResult> parzen_log_likelihood(const RowMatrixXf& test,
+                                                const RowMatrixXf& generated,
                                                 const std::vector<double>& sigmas,
-                                                int block_rows = 512);
+                                                int block_rows = 256);
 
 // Picks the bandwidth of `grid` with the best mean log-likelihood on
 // `validation`, then evaluates `test` with it.

@@ -1,7 +1,9 @@
 // saae bench parzen: the Parzen estimator at the paper's scale. N generated
 // and n test rows of d = T*D floats (default 10,000 x 10,000 x 64*136, random
-// normals: the cost does not depend on the values), every bandwidth of a grid
-// at once, timed with 1 thread and with the default thread count.
+// normals: the products' cost does not depend on the values, the
+// log-sum-exp's a little, since it skips the exponentials of blocks too far
+// to change a sum), every bandwidth of a grid at once, timed with --threads
+// (and with 1 thread too with --single).
 #include <CLI/CLI.hpp>
 #include <chrono>
 #include <cstdio>

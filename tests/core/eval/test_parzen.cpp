@@ -1,10 +1,12 @@
-#include <catch2/catch.hpp>
+#include <omp.h>
 
 #include <algorithm>
+#include <catch2/catch.hpp>
 #include <cmath>
 #include <random>
 #include <vector>
 
+#include "core/eval/cross_dots.h"
 #include "core/eval/parzen.h"
 
 using namespace saae;
@@ -43,11 +45,54 @@ TEST_CASE("Parzen log-likelihood matches the definition evaluated directly", "[p
   const auto res = parzen_log_likelihood(test, gen, sigmas);
   REQUIRE(res.size() == 3);
   for (int s = 0; s < 3; ++s) {
-    for (int k : {0, 17, 529}) CHECK(res[s].per_sample[k] == Approx(brute_ll(test, k, gen, sigmas[s])).epsilon(1e-5));
+    for (int k = 0; k < 530; k += 13)
+      CHECK(res[s].per_sample[k] == Approx(brute_ll(test, k, gen, sigmas[s])).epsilon(1e-5));
     double mean = 0;
     for (double v : res[s].per_sample) mean += v;
     CHECK(res[s].mean_ll == Approx(mean / 530).epsilon(1e-9));
     CHECK(res[s].std_error > 0);
+  }
+}
+
+TEST_CASE("Parzen matches the definition on every row across tile, depth and block edges",
+          "[parzen]") {
+  // 300 columns: two depth chunks of the product; blocks of 37 rows: tiles
+  // cut at every edge; the nearer generated rows come late, so the running
+  // minimum moves and the sums are rescaled; sigma 0.2 skips far blocks.
+  RowMatrixXf gen = random_rows(150, 300, 8);
+  const RowMatrixXf test = random_rows(41, 300, 9);
+  gen.bottomRows(20) = test.topRows(20) + 0.5f * random_rows(20, 300, 10);
+  const std::vector<double> sigmas{0.2, 0.7, 3.0, 30.0};
+  const auto res = parzen_log_likelihood(test, gen, sigmas, 37);
+  for (int s = 0; s < 4; ++s)
+    for (int k = 0; k < 41; ++k)
+      CHECK(res[s].per_sample[k] == Approx(brute_ll(test, k, gen, sigmas[s])).epsilon(1e-6));
+}
+
+TEST_CASE("Parzen gives the same estimate on one thread and on two", "[parzen]") {
+  const RowMatrixXf gen = random_rows(300, 40, 11), test = random_rows(200, 40, 12);
+  const int before = omp_get_max_threads();
+  omp_set_num_threads(1);
+  const auto one = parzen_log_likelihood(test, gen, {0.5, 2.0}, 32);
+  omp_set_num_threads(2);
+  const auto two = parzen_log_likelihood(test, gen, {0.5, 2.0}, 32);
+  omp_set_num_threads(before);
+  for (int s = 0; s < 2; ++s) CHECK(one[s].per_sample == two[s].per_sample);
+}
+
+TEST_CASE("cross_dots matches dot products in double at every edge", "[parzen]") {
+  const RowMatrixXf a = random_rows(13, 530, 13), b = random_rows(35, 530, 14);
+  CrossDotsScratch scratch;
+  // A (7, 530) block of a times a (19, 530) block of b, into a wider C.
+  std::vector<float> c(7 * 40, -1.0f);
+  cross_dots(a.data() + 3 * 530, 530, b.data() + 5 * 530, 530, c.data(), 40, 7, 19, 530, scratch);
+  for (int i = 0; i < 7; ++i) {
+    for (int j = 0; j < 19; ++j) {
+      double ref = 0;
+      for (int k = 0; k < 530; ++k) ref += double(a(3 + i, k)) * double(b(5 + j, k));
+      CHECK(c[i * 40 + j] == Approx(ref).margin(1e-3));
+    }
+    for (int j = 19; j < 40; ++j) CHECK(c[i * 40 + j] == -1.0f);  // outside C: untouched
   }
 }
 

@@ -1,0 +1,31 @@
+// core/eval/cross_dots.h: the dot products of every row of one matrix with
+// every row of another, C = A B^T in float, the inner loop of the Parzen
+// estimate and of the novelty's nearest distances.
+//
+// Both operands are row-major with the shared dimension contiguous, as the
+// windows are stored, and the products are large (the Parzen benchmark's
+// 10,000 x 10,000 x 8,704 is 1.7 TFLOP), so this is a blocked GEMM: depth
+// chunks of kCrossKc values, A packed in panels of 6 rows and B in panels of
+// 16 rows, and a 6 x 16 register tile of fused multiply-adds when the build
+// targets AVX2 and FMA (measured 20% faster than Eigen's GEMM on the same
+// blocks, whose packing is generic). Other targets use Eigen's product.
+#pragma once
+
+#include <vector>
+
+namespace saae {
+
+// Packing buffers, kept by the caller so that a loop over blocks allocates
+// once per thread.
+struct CrossDotsScratch {
+  std::vector<float> a, b;
+};
+
+// C (m, n) with row stride ldc = A (m, d) with row stride lda times the
+// transpose of B (n, d) with row stride ldb. C is overwritten. Each C(i, j)
+// is accumulated in float in the same order whatever m, n and the position
+// of the block, so results do not depend on how a caller splits its rows.
+void cross_dots(const float* A, long lda, const float* B, long ldb, float* C, long ldc, long m,
+                long n, long d, CrossDotsScratch& scratch);
+
+}  // namespace saae
