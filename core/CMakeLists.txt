@@ -11,5 +11,8 @@ target_compile_definitions(saae_core PUBLIC EIGEN_MPL2_ONLY)
 # core/formats/tinygltf_impl.cpp without its image codecs; it uses nlohmann-json.
 find_path(SAAE_TINYGLTF_INCLUDE_DIR tiny_gltf.h REQUIRED)
 target_include_directories(saae_core SYSTEM PRIVATE ${SAAE_TINYGLTF_INCLUDE_DIR})
+# fast_float (libfast-float-dev, header only) parses the BVH reader's numbers.
+find_path(SAAE_FAST_FLOAT_INCLUDE_DIR fast_float/fast_float.h REQUIRED)
+target_include_directories(saae_core SYSTEM PRIVATE ${SAAE_FAST_FLOAT_INCLUDE_DIR})
 saae_warnings(saae_core)
 saae_optimise(saae_core)

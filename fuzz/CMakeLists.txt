@@ -16,7 +16,7 @@ list(TRANSFORM _fuzz_core_sources PREPEND ${PROJECT_SOURCE_DIR}/core/)
 list(TRANSFORM _fuzz_core_sources APPEND .cpp)
 add_library(saae_fuzz_core STATIC ${_fuzz_core_sources})
 target_include_directories(saae_fuzz_core PUBLIC ${PROJECT_SOURCE_DIR})
-target_include_directories(saae_fuzz_core SYSTEM PRIVATE ${SAAE_TINYGLTF_INCLUDE_DIR})
+target_include_directories(saae_fuzz_core SYSTEM PRIVATE ${SAAE_TINYGLTF_INCLUDE_DIR} ${SAAE_FAST_FLOAT_INCLUDE_DIR})
 target_link_libraries(saae_fuzz_core PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX nlohmann_json::nlohmann_json)
 target_compile_definitions(saae_fuzz_core PUBLIC EIGEN_MPL2_ONLY)
 

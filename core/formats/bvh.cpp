@@ -3,9 +3,12 @@
 //
 // Sections: 1. Cursor (line/column tracking and messages)
 //           2. Hierarchy (recursive descent, caps checked before allocating)
-//           3. Motion (line-based frame reading with std::from_chars)
+//           3. Motion (line-based frame reading, numbers parsed in place by
+//              fast_float straight from the file's buffer)
 //           4. Writer
 #include "core/formats/bvh.h"
+
+#include <fast_float/fast_float.h>
 
 #include <algorithm>
 #include <array>
@@ -13,6 +16,8 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <cstring>
+#include <limits>
 
 #include "core/base/atomic_file.h"
 #include "core/base/error.h"
@@ -106,13 +111,15 @@ std::string quoted(std::string_view s) {
   return "'" + std::string(s) + "'";
 }
 
-// Parses a whole token as a finite float; false if it is not one.
+// Parses a whole token as a finite float; false if it is not one. fast_float
+// rounds exactly as std::from_chars does (to nearest) and is several times
+// faster than libstdc++'s, which the frame loop is bound by.
 bool parse_float(std::string_view tok, float& out) {
   const char* b = tok.data();
   const char* e = b + tok.size();
   if (b < e && *b == '+') ++b;
   if (b >= e) return false;
-  auto r = std::from_chars(b, e, out);
+  auto r = fast_float::from_chars(b, e, out);
   return r.ec == std::errc() && r.ptr == e && std::isfinite(out);
 }
 
@@ -296,6 +303,62 @@ Eigen::Quaternionf euler_fast(const float* deg, const std::array<int, 3>& order)
   return q.normalized();
 }
 
+// The common form of a BVH number, [-]digits[.digits][e[+-]digits] with at
+// most 15 significant digits and a power of ten within 10^-22..10^22,
+// converted to the correctly rounded float, the one fast_float would give:
+// the digits and the power are exact doubles, so one division or product
+// gives the correctly rounded double (Clinger's fast path), and rounding
+// that to float is correct too unless it lies exactly halfway between two
+// floats (then a float midpoint would be nearer x than the double is, which
+// only a tie allows). Returns the end of the number, or null for anything
+// else (ties, floats out of the normal range, longer numbers), which the
+// caller hands to fast_float.
+const char* parse_plain_float(const char* p, const char* end, float& out) {
+  static constexpr double kPow10[23] = {1e0,  1e1,  1e2,  1e3,  1e4,  1e5,  1e6,  1e7,
+                                        1e8,  1e9,  1e10, 1e11, 1e12, 1e13, 1e14, 1e15,
+                                        1e16, 1e17, 1e18, 1e19, 1e20, 1e21, 1e22};
+  const bool neg = p < end && *p == '-';
+  if (neg) ++p;
+  std::uint64_t w = 0;
+  int digits = 0, decimals = 0;
+  const char* q = p;
+  for (; q < end && static_cast<unsigned>(*q - '0') < 10; ++q, ++digits)
+    w = w * 10 + static_cast<unsigned>(*q - '0');
+  const bool int_digits = digits > 0;
+  if (q < end && *q == '.') {
+    ++q;
+    for (; q < end && static_cast<unsigned>(*q - '0') < 10; ++q, ++digits, ++decimals)
+      w = w * 10 + static_cast<unsigned>(*q - '0');
+    if (!int_digits && decimals == 0) return nullptr;
+  } else if (!int_digits) {
+    return nullptr;
+  }
+  if (digits > 15) return nullptr;  // w may not be exact, or may have wrapped
+  int e10 = -decimals;
+  if (q < end && (*q == 'e' || *q == 'E')) {
+    ++q;
+    const bool eneg = q < end && *q == '-';
+    if (q < end && (*q == '-' || *q == '+')) ++q;
+    int e = 0, edigits = 0;
+    for (; q < end && static_cast<unsigned>(*q - '0') < 10 && edigits < 4; ++q, ++edigits)
+      e = e * 10 + (*q - '0');
+    if (edigits == 0 || (q < end && static_cast<unsigned>(*q - '0') < 10)) return nullptr;
+    e10 += eneg ? -e : e;
+  }
+  if (e10 < -22 || e10 > 22) return nullptr;
+  const double d =
+      e10 < 0 ? static_cast<double>(w) / kPow10[-e10] : static_cast<double>(w) * kPow10[e10];
+  if (d != 0 && !(d >= static_cast<double>(std::numeric_limits<float>::min()) &&
+                  d <= static_cast<double>(std::numeric_limits<float>::max())))
+    return nullptr;
+  std::uint64_t bits;
+  std::memcpy(&bits, &d, sizeof bits);
+  if ((bits & ((1ull << 29) - 1)) == (1ull << 28)) return nullptr;  // halfway between two floats
+  const float v = static_cast<float>(d);
+  out = neg ? -v : v;
+  return q;
+}
+
 // ---------------------------------------------------------------------------
 // 3. Motion
 // ---------------------------------------------------------------------------
@@ -432,7 +495,12 @@ BvhReadResult parse_bvh(std::string_view text, const std::string& name,
       }
       const char* b = cur.p;
       if (*b == '+') ++b;
-      auto r = std::from_chars(b, cur.end, values[i]);
+      if (const char* e = parse_plain_float(b, cur.end, values[i]);
+          e && (e == cur.end || Cursor::is_blank(*e) || Cursor::is_break(*e))) {
+        cur.p = e;
+        continue;
+      }
+      auto r = fast_float::from_chars(b, cur.end, values[i]);
       if (r.ec != std::errc() || (r.ptr < cur.end && !Cursor::is_blank(*r.ptr) &&
                                   !Cursor::is_break(*r.ptr))) {
         const char* e = cur.p;
