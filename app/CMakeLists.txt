@@ -15,6 +15,9 @@ if(SAAE_BUILD_STUDIO)
 endif()
 # `saae bench train --peer` finds the PyTorch peer in the shared folder.
 target_compile_definitions(saae_cli PRIVATE SAAE_SHARED_DIR="${SAAE_SHARED_DIR}")
+# `saae bench io --peer` runs three.js's BVHLoader from tools/node.
+set_source_files_properties(cli/bench/cmd_bench_io.cpp PROPERTIES
+  COMPILE_DEFINITIONS SAAE_NODE_TOOLS_DIR="${PROJECT_SOURCE_DIR}/tools/node")
 saae_warnings(saae_cli)
 saae_optimise(saae_cli)
 

@@ -19,6 +19,7 @@
 #include <string>
 #include <vector>
 
+#include "app/cli/bench/bench_peer.h"
 #include "app/cli/cli_parse.h"
 #include "app/cli/commands.h"
 #include "core/base/error.h"
@@ -71,23 +72,7 @@ std::string default_peer_script() {
 nlohmann::json run_peer(const std::string& script, const std::string& args) {
   if (script.empty() || !std::filesystem::exists(script))
     throw Error("peer script '" + script + "' not found (pass --peer-script PATH)");
-  const std::string cmd = "/usr/bin/python3 '" + script + "' " + args + " 2>&1";
-  FILE* p = popen(cmd.c_str(), "r");
-  if (!p) throw Error("cannot run " + cmd);
-  std::string out, last;
-  std::array<char, 4096> buf;
-  while (fgets(buf.data(), buf.size(), p)) out += buf.data();
-  const int rc = pclose(p);
-  std::size_t pos = 0;
-  while (pos < out.size()) {
-    std::size_t nl = out.find('\n', pos);
-    if (nl == std::string::npos) nl = out.size();
-    const std::string line = out.substr(pos, nl - pos);
-    if (!line.empty() && line[0] == '{') last = line;
-    pos = nl + 1;
-  }
-  if (rc != 0 || last.empty()) throw Error("the peer failed (" + cmd + "):\n" + out);
-  return nlohmann::json::parse(last);
+  return run_peer_command("/usr/bin/python3 " + shell_quote(script) + " " + args);
 }
 
 }  // namespace
