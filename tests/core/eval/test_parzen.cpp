@@ -54,11 +54,12 @@ TEST_CASE("Parzen log-likelihood matches the definition evaluated directly", "[p
   }
 }
 
-TEST_CASE("Parzen matches the definition on every row across tile, depth and block edges",
+TEST_CASE("Parzen matches the definition on every row at the edges of tiles and blocks",
           "[parzen]") {
   // 300 columns: two depth chunks of the product; blocks of 37 rows: tiles
   // cut at every edge; the nearer generated rows come late, so the running
-  // minimum moves and the sums are rescaled; sigma 0.2 skips far blocks.
+  // minimum moves and the sums are rescaled; sigma 0.2 skips far blocks. The
+  // tolerance is the float product's: it moves a distance of 600 by 1e-4.
   RowMatrixXf gen = random_rows(150, 300, 8);
   const RowMatrixXf test = random_rows(41, 300, 9);
   gen.bottomRows(20) = test.topRows(20) + 0.5f * random_rows(20, 300, 10);
@@ -66,7 +67,7 @@ TEST_CASE("Parzen matches the definition on every row across tile, depth and blo
   const auto res = parzen_log_likelihood(test, gen, sigmas, 37);
   for (int s = 0; s < 4; ++s)
     for (int k = 0; k < 41; ++k)
-      CHECK(res[s].per_sample[k] == Approx(brute_ll(test, k, gen, sigmas[s])).epsilon(1e-6));
+      CHECK(res[s].per_sample[k] == Approx(brute_ll(test, k, gen, sigmas[s])).epsilon(1e-5));
 }
 
 TEST_CASE("Parzen gives the same estimate on one thread and on two", "[parzen]") {
