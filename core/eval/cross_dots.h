@@ -1,13 +1,13 @@
 // core/eval/cross_dots.h: the dot products of every row of one matrix with
-// every row of another, C = A B^T in float, the inner loop of the Parzen
-// estimate and of the novelty's nearest distances.
+// every row of another, C = A B^T in float: the inner loop of the Parzen
+// estimate.
 //
 // Both operands are row-major with the shared dimension contiguous, as the
 // windows are stored, and the products are large (the Parzen benchmark's
 // 10,000 x 10,000 x 8,704 is 1.7 TFLOP), so this is a blocked GEMM: depth
-// chunks of kCrossKc values, A packed in panels of 6 rows and B in panels of
+// chunks of 256 values, A packed in panels of 6 rows and B in panels of
 // 16 rows, and a 6 x 16 register tile of fused multiply-adds when the build
-// targets AVX2 and FMA (measured 20% faster than Eigen's GEMM on the same
+// targets AVX2 and FMA (measured 15-20% faster than Eigen's GEMM on the same
 // blocks, whose packing is generic). Other targets use Eigen's product.
 #pragma once
 
