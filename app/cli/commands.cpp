@@ -28,6 +28,8 @@ std::span<const Command> commands() {
       {"demo-corpus", "Write the built-in demo corpus as BVH + labels.csv", cmd_demo_corpus},
       {"render", "Render a BVH frame or a contact sheet of the clip to PNG (headless)", cmd_render},
       {"train", "Train a model on a dataset folder or the demo corpus (--out MODEL.safetensors)", cmd_train},
+      {"export-windows", "Write a dataset's training windows for pytorch/train.py (-o WINDOWS.safetensors)",
+       cmd_export_windows},
       {"generate", "Generate a BVH clip for an activity and emotion from a model", cmd_generate},
       {"restyle", "Restyle a BVH clip to another emotion or activity with a model", cmd_restyle},
       {"encode", "Print the latent codes of a BVH clip (one per window; --json)", cmd_encode},

@@ -31,6 +31,7 @@ int cmd_info(int argc, char** argv);
 int cmd_convert(int argc, char** argv);
 int cmd_dataset(int argc, char** argv);
 int cmd_demo_corpus(int argc, char** argv);
+int cmd_export_windows(int argc, char** argv);
 int cmd_train(int argc, char** argv);
 int cmd_generate(int argc, char** argv);
 int cmd_restyle(int argc, char** argv);

@@ -39,6 +39,14 @@ void shuffle(std::vector<T>& v, std::mt19937_64& g) {
 
 std::string clip_where(const LabelledMotion& m) { return m.path.empty() ? m.name : m.path; }
 
+}  // namespace
+
+long long Dataset::total_frames() const {
+  long long n = 0;
+  for (const Clip& c : clips) n += c.frames;
+  return n;
+}
+
 void check_same_skeleton(const LabelledMotion& first, const LabelledMotion& other) {
   const Skeleton& a = first.motion.skeleton;
   const Skeleton& b = other.motion.skeleton;
@@ -57,12 +65,38 @@ void check_same_skeleton(const LabelledMotion& first, const LabelledMotion& othe
   }
 }
 
-}  // namespace
+void resample_for_dataset(Motion& m, float fps) {
+  // Clips already at the target rate are kept bit for bit.
+  if (fps > 0.0f && std::abs(m.frame_time * fps - 1.0f) > 1e-5f) m = resample(m, fps);
+}
 
-long long Dataset::total_frames() const {
-  long long n = 0;
-  for (const Clip& c : clips) n += c.frames;
-  return n;
+int pick_trajectory_joint(const std::vector<std::vector<bool>>& varies, int joints) {
+  int trajectory = 0, best = 0;
+  for (int j = 0; j < joints; ++j) {
+    int count = 0;
+    for (const auto& v : varies) count += v[j] ? 1 : 0;
+    if (count > best) {
+      best = count;
+      trajectory = j;
+    }
+  }
+  return trajectory;
+}
+
+Clip clip_from_motion(LabelledMotion& m, int trajectory, int activity, int emotion, bool keep_motion) {
+  Clip c;
+  c.name = m.name;
+  c.path = m.path;
+  c.activity = activity;
+  c.emotion = emotion;
+  c.frames = m.motion.frames;
+  c.frame_time = m.motion.frame_time;
+  c.features = motion_to_features(m.motion, trajectory);
+  c.start = trajectory_start(m.motion, trajectory);
+  c.translations = make_feature_rig(m.motion, trajectory).translations;
+  if (keep_motion) c.motion = std::move(m.motion);
+  m.motion = Motion{};  // release the quaternions as soon as possible
+  return c;
 }
 
 Dataset make_dataset(std::vector<LabelledMotion> motions, std::vector<std::string> activities,
@@ -72,11 +106,7 @@ Dataset make_dataset(std::vector<LabelledMotion> motions, std::vector<std::strin
   if (options.fps < 0.0f || !std::isfinite(options.fps))
     throw Error("the frame rate to resample to must be positive (got " + std::to_string(options.fps) + ")");
   if (options.fps > 0.0f)
-    parallel_for(n, options.threads, [&](int i) {
-      Motion& m = motions[i].motion;
-      // Clips already at the target rate are kept bit for bit.
-      if (std::abs(m.frame_time * options.fps - 1.0f) > 1e-5f) m = resample(m, options.fps);
-    });
+    parallel_for(n, options.threads, [&](int i) { resample_for_dataset(motions[i].motion, options.fps); });
   for (const LabelledMotion& m : motions) {
     check_same_skeleton(motions[0], m);
     if (m.activity < 0 || m.activity >= static_cast<int>(activities.size()) || m.emotion < 0 ||
@@ -92,15 +122,7 @@ Dataset make_dataset(std::vector<LabelledMotion> motions, std::vector<std::strin
   const int J = motions[0].motion.joint_count();
   std::vector<std::vector<bool>> varies(n);
   parallel_for(n, options.threads, [&](int i) { varies[i] = varying_translations(motions[i].motion); });
-  int trajectory = 0, best = 0;
-  for (int j = 0; j < J; ++j) {
-    int count = 0;
-    for (int i = 0; i < n; ++i) count += varies[i][j] ? 1 : 0;
-    if (count > best) {
-      best = count;
-      trajectory = j;
-    }
-  }
+  const int trajectory = pick_trajectory_joint(varies, J);
 
   // Only labels in use, in their given order.
   std::vector<int> act_map(activities.size(), -1), emo_map(emotions.size(), -1);
@@ -124,18 +146,7 @@ Dataset make_dataset(std::vector<LabelledMotion> motions, std::vector<std::strin
   d.clips.resize(n);
   parallel_for(n, options.threads, [&](int i) {
     LabelledMotion& m = motions[i];
-    Clip& c = d.clips[i];
-    c.name = m.name;
-    c.path = m.path;
-    c.activity = act_map[m.activity];
-    c.emotion = emo_map[m.emotion];
-    c.frames = m.motion.frames;
-    c.frame_time = m.motion.frame_time;
-    c.features = motion_to_features(m.motion, trajectory);
-    c.start = trajectory_start(m.motion, trajectory);
-    c.translations = make_feature_rig(m.motion, trajectory).translations;
-    if (options.keep_motions) c.motion = std::move(m.motion);
-    m.motion = Motion{};  // release the quaternions as soon as possible
+    d.clips[i] = clip_from_motion(m, trajectory, act_map[m.activity], emo_map[m.emotion], options.keep_motions);
   });
   return d;
 }

@@ -40,10 +40,10 @@ struct Clip {
   int emotion = 0;   // index into Dataset::emotions
   int frames = 0;
   float frame_time = 1.0f / 30.0f;
-  FeatureMatrix features;                    // (frames, D)
-  TrajectoryStart start;                     // where the clip's trajectory begins
-  std::vector<Eigen::Vector3f> translations; // (J) this clip's constant local translations
-  std::optional<Motion> motion;              // only with DatasetOptions::keep_motions
+  FeatureMatrix features;                     // (frames, D)
+  TrajectoryStart start;                      // where the clip's trajectory begins
+  std::vector<Eigen::Vector3f> translations;  // (J) this clip's constant local translations
+  std::optional<Motion> motion;               // only with DatasetOptions::keep_motions
 };
 
 struct Dataset {
@@ -113,6 +113,37 @@ Dataset load_dataset_or_demo(const std::string& path_or_demo, const DatasetOptio
 Dataset make_dataset(std::vector<LabelledMotion> motions, std::vector<std::string> activities,
                      std::vector<std::string> emotions, const DatasetOptions& options = {});
 
+// The steps of make_dataset one clip at a time, for readers that see a
+// dataset in parts (core/model/window_export.h streams one too large to
+// hold): what make_dataset does to every clip is exactly these calls.
+// Resamples to `fps` unless 0 or the clip is already at that rate (then it
+// is kept bit for bit).
+void resample_for_dataset(Motion& motion, float fps);
+// Throws saae::Error naming both clips if `other`'s skeleton differs from
+// `first`'s (joint count, names, parents).
+void check_same_skeleton(const LabelledMotion& first, const LabelledMotion& other);
+// The trajectory joint of a dataset from varying_translations of each of
+// its clips: the joint that moves in the most clips, the first on a tie.
+int pick_trajectory_joint(const std::vector<std::vector<bool>>& varies, int joints);
+// A clip's features with the dataset's trajectory joint and its (remapped)
+// labels; the motion is moved into the clip when `keep_motion`, else freed.
+Clip clip_from_motion(LabelledMotion& motion, int trajectory, int activity, int emotion,
+                      bool keep_motion);
+
+// The clips a dataset folder lists, with their labels, before any is read
+// (the layouts and label orders described at the top). Throws saae::Error
+// as load_dataset does.
+struct DatasetListing {
+  std::string layout;
+  std::vector<std::string> activities, emotions;
+  struct Entry {
+    std::string path, name;
+    int activity, emotion;
+  };
+  std::vector<Entry> entries;
+};
+DatasetListing list_dataset_folder(const std::string& dir);
+
 // The labels of one BVH file from the dataset folder it sits in: a
 // labels.csv beside it (or up to two folders above) that lists it, the
 // Bandai Namco name dataset-K_CONTENT_STYLE_TAKE.bvh, or ACTIVITY/EMOTION
@@ -122,7 +153,8 @@ struct ClipLabels {
   std::string activity, emotion;
   std::string source;  // where they came from, for messages
 };
-std::optional<ClipLabels> infer_clip_labels(const std::string& bvh_path, const std::vector<std::string>& activities,
+std::optional<ClipLabels> infer_clip_labels(const std::string& bvh_path,
+                                            const std::vector<std::string>& activities,
                                             const std::vector<std::string>& emotions);
 
 // The rig that rebuilds clip `clip` with its own bone lengths.
@@ -146,7 +178,8 @@ struct Split {
 // that is furthest below its share, so that every activity is spread over
 // the splits. A split with a non-zero fraction gets at least one clip when
 // there are enough clips. Throws saae::Error on negative or all-zero fractions.
-Split split_by_clip(const Dataset& dataset, std::uint64_t seed, const SplitFractions& fractions = {});
+Split split_by_clip(const Dataset& dataset, std::uint64_t seed,
+                    const SplitFractions& fractions = {});
 
 // ---- normalisation ------------------------------------------------------
 
@@ -176,7 +209,8 @@ struct Window {
 // Every window of T frames with the given stride in each listed clip
 // (starts 0, stride, 2*stride, ... while start + T <= frames); clips shorter
 // than T give none. Throws saae::Error if T or stride is not positive.
-std::vector<Window> make_windows(const Dataset& dataset, std::span<const int> clips, int T, int stride);
+std::vector<Window> make_windows(const Dataset& dataset, std::span<const int> clips, int T,
+                                 int stride);
 
 // A view of a window's (T, D) features: no copy.
 using ConstFeatureMap = Eigen::Map<const FeatureMatrix>;

@@ -88,15 +88,7 @@ int intern(std::vector<std::string>& list, const std::string& name) {
 
 // ---- 2. folder layouts ----------------------------------------------------
 
-struct Listing {
-  std::string layout;
-  std::vector<std::string> activities, emotions;
-  struct Entry {
-    std::string path, name;
-    int activity, emotion;
-  };
-  std::vector<Entry> entries;
-};
+using Listing = DatasetListing;
 
 // CSV fields of one line, with "double-quoted" fields that may hold commas
 // and "" for a quote.
@@ -262,6 +254,8 @@ Listing list_dataset(const fs::path& dir) {
 }  // namespace
 
 // ---- 3. loading -----------------------------------------------------------
+
+DatasetListing list_dataset_folder(const std::string& dir) { return list_dataset(fs::path(dir)); }
 
 std::vector<LabelsCsvRow> parse_labels_csv(std::string_view text, const std::string& name) {
   if (text.size() > kMaxLabelsCsvBytes)

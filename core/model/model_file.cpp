@@ -198,6 +198,14 @@ Skeleton skeleton_from_bvh_hierarchy(const std::string& text, const std::string&
   }
 }
 
+std::map<std::string, std::string> model_file_data_metadata(const ModelBundle& b) {
+  return {{"activities", json(b.activities).dump()},
+          {"emotions", json(b.emotions).dump()},
+          {"skeleton", skeleton_to_bvh_hierarchy(b.skeleton)},
+          {"frame_time", json(b.frame_time).dump()},
+          {"feature_layout", b.feature_layout.empty() ? "{}" : b.feature_layout}};
+}
+
 std::string model_file_bytes(const ModelBundle& b) {
   const ModelConfig& cfg = b.model.config;
   const auto D = static_cast<std::size_t>(cfg.D);
@@ -248,11 +256,7 @@ std::string model_file_bytes(const ModelBundle& b) {
   m["format_version"] = std::to_string(kModelFileVersion);
   m["model_kind"] = std::string(model_kind_name(cfg.kind));
   m["config"] = config_to_json(cfg).dump();
-  m["activities"] = json(b.activities).dump();
-  m["emotions"] = json(b.emotions).dump();
-  m["skeleton"] = skeleton_to_bvh_hierarchy(b.skeleton);
-  m["frame_time"] = json(b.frame_time).dump();
-  m["feature_layout"] = b.feature_layout.empty() ? "{}" : b.feature_layout;
+  for (auto& [k, v] : model_file_data_metadata(b)) m[k] = std::move(v);
   m["training"] = training_to_json(b.training).dump();
   return safetensors_to_bytes(st);
 }

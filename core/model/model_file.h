@@ -21,6 +21,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
@@ -67,6 +68,13 @@ struct ModelBundle {
 // the bundle is inconsistent (e.g. norm vectors not of size D).
 std::string model_file_bytes(const ModelBundle& bundle);
 void save_model_file(const std::string& path, const ModelBundle& bundle);
+
+// The metadata entries that come from the data rather than the network:
+// activities, emotions, skeleton, frame_time and feature_layout, as
+// model_file_bytes writes them. A windows file (core/model/window_export.h)
+// carries these very strings, so that a trainer elsewhere copies them into
+// its model file without knowing how they are made.
+std::map<std::string, std::string> model_file_data_metadata(const ModelBundle& bundle);
 
 // Parse and validate; throws saae::Error naming `name` (the path) on damage.
 ModelBundle parse_model_file(std::string_view bytes, const std::string& name);
