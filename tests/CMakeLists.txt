@@ -43,3 +43,44 @@ add_test(NAME layout:rejects-upward-include
                  -P ${PROJECT_SOURCE_DIR}/cmake/SaaeCheckLayout.cmake)
 set_tests_properties(layout:rejects-upward-include PROPERTIES
                      PASS_REGULAR_EXPRESSION "core/motion includes \"core/eval/score.h\" of core/eval")
+
+# The PyTorch trainer (pytorch/train.py) against the Eigen one, and its model
+# files in `saae`: tests/torch/test_torch_trainer.py, which skips (CTest
+# "Skipped", saying why) where no Python interpreter imports torch
+# (scripts/install-deps --peer installs Debian's python3-torch, which only
+# Debian's own /usr/bin/python3 sees, not a pyenv python3 earlier on PATH).
+# saae_torch_replay records K Eigen training steps for train.py --replay.
+add_executable(saae_torch_replay torch/write_replay.cpp)
+target_link_libraries(saae_torch_replay PRIVATE saae_core)
+set_target_properties(saae_torch_replay PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tests)
+saae_warnings(saae_torch_replay)
+saae_optimise(saae_torch_replay)
+set(SAAE_TORCH_PYTHON "" CACHE FILEPATH "Python that imports torch, for the torch: tests (empty: found)")
+set(_saae_torch_python "${SAAE_TORCH_PYTHON}")
+if(NOT _saae_torch_python)
+  find_program(_saae_path_python NAMES python3)
+  foreach(_candidate ${_saae_path_python} /usr/bin/python3)
+    if(EXISTS "${_candidate}" AND NOT _saae_torch_python)
+      execute_process(COMMAND "${_candidate}" -c "import torch" RESULT_VARIABLE _rc OUTPUT_QUIET ERROR_QUIET)
+      if(_rc EQUAL 0)
+        set(_saae_torch_python "${_candidate}")
+      endif()
+    endif()
+  endforeach()
+  if(NOT _saae_torch_python)
+    set(_saae_torch_python "${_saae_path_python}")  # runs the tests so that they say why they skip
+  endif()
+endif()
+if(_saae_torch_python)
+  foreach(_t parity init ddp)
+    add_test(NAME torch:${_t}
+             COMMAND "${_saae_torch_python}" ${CMAKE_CURRENT_SOURCE_DIR}/torch/test_torch_trainer.py ${_t}
+                     --saae $<TARGET_FILE:saae> --replay-writer $<TARGET_FILE:saae_torch_replay>
+                     --work ${PROJECT_BINARY_DIR}/test-scratch/torch-${_t})
+    set_tests_properties(torch:${_t} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600
+                         ENVIRONMENT "PYTHONDONTWRITEBYTECODE=1;OMP_NUM_THREADS=1")
+  endforeach()
+  message(STATUS "torch: tests run with ${_saae_torch_python}")
+else()
+  message(STATUS "torch: no python3, the torch: tests are not added")
+endif()
