@@ -10,7 +10,9 @@
           principal axes the Python side fits from them agree with the Eigen
           trainer's; with steps, training starts from the trained weights
           (a lower first loss than a fresh start) and the step count adds
-          up; a csaae with a label-aware discriminator round-trips.
+          up; seq2seq and saae files carry their kinds' latents and load in
+          saae generate; a csaae with a label-aware discriminator
+          round-trips.
   ddp     Two processes on the CPU (gloo) for 50 steps, started by
           torch.distributed.run, write a model file that saae generate and
           saae eval accept, whose test reconstruction beats the mean pose.
@@ -125,6 +127,15 @@ def test_init(a):
     acts, emos = json.loads(meta_20["activities"]), json.loads(meta_20["emotions"])
     run([a.saae, "generate", s20, "--activity", acts[0], "--emotion", emos[-1], "-o", bvh])
     check(os.path.getsize(bvh) > 1000, "saae generate reads the continued model")
+
+    # The other kinds' files load too: seq2seq samples from its fitted Gaussian.
+    for kind in ("seq2seq", "saae"):
+        m = os.path.join(a.work, f"{kind}.safetensors")
+        train_py(["--windows", w, "--model", kind, "--config", "tiny", "--steps", "5", "--out", m])
+        meta_k, ten_k = st_io.read(m)
+        check(("latent.gauss_chol" in ten_k) == (kind == "seq2seq") and "latent.label_mean" not in ten_k,
+              f"{kind}: the latents its kind uses")
+        run([a.saae, "generate", m, "-o", os.path.join(a.work, f"{kind}.bvh")])
 
     dl = os.path.join(a.work, "disc-labels.safetensors")
     dl2 = os.path.join(a.work, "disc-labels-2.safetensors")
