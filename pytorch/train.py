@@ -414,6 +414,14 @@ def train(args):
             if now - rate_t >= 0.5 or rate == 0:
                 rate = (step - rate_step) / max(now - rate_t, 1e-9)
                 rate_t, rate_step = now, step
+            if args.save_every > 0 and step % args.save_every == 0 and step < total and lead:
+                # A checkpoint as saae train's periodic saves are: the weights
+                # and the run so far, without the latents fitted at the end
+                # (saae label-latents adds a csaae's to it).
+                write_model(args.out, model, cfg, win, {}, {
+                    "epochs": int(prev.get("epochs", 0)) + e, "steps": int(prev.get("steps", 0)) + step,
+                    "L_rec": last[0], "L_D": last[1], "L_G": last[2], "disc_acc": last[3], "val_L_rec": 0.0,
+                    "lr": lr, "seconds": float(prev.get("seconds", 0.0)) + now - t0})
             if lead and tty and now - last_print > 0.2:
                 print("\r" + progress_line(e + 1, epochs, step, total, last, rate) + "\033[K", end="",
                       file=sys.stderr, flush=True)
@@ -483,6 +491,8 @@ def main(argv=None):
     p.add_argument("--schedule", default="cosine", choices=["cosine", "constant"], help="as saae train's --schedule")
     p.add_argument("--warmup", type=float, default=0.05, help="cosine: fraction of the steps warming up")
     p.add_argument("--floor", type=float, default=0.05, help="cosine: the last step's lr as a fraction of --lr")
+    p.add_argument("--save-every", type=int, default=0,
+                   help="also write --out every N steps (weights only; 0: only at the end)")
     p.add_argument("--seed", type=int, default=1, help="seed of the initial weights, batch order and prior samples")
     p.add_argument("--threads", type=int, default=0, help="torch threads per process (0: the cores shared out)")
     p.add_argument("--device", default="auto", choices=["auto", "cpu"], help="auto: a GPU per process where there are GPUs")
