@@ -22,7 +22,7 @@ import torch.nn.functional as F
 from torch import nn
 
 CLIP = 5.0
-ADV_LR_RATIO = 0.1  # discriminator and regulariser learn at lr/10 (the spec's 1e-4 against 1e-3)
+ADV_LR_RATIO = 0.1  # the spec's ratio (1e-4 against 1e-3); saae train now ramps it up (train.py)
 
 PRESETS = {  # B, T, H, Z as core/model/saae_model.cpp's model_preset
     "default": (64, 64, 256, 32),
@@ -102,10 +102,19 @@ def make_optimizers(model, lr):
             torch.optim.Adam(g, lr=lr * ADV_LR_RATIO, betas=(0.5, 0.999), eps=1e-8))
 
 
-def set_lr(opts, lr):
-    for opt, f in zip(opts, (1.0, ADV_LR_RATIO, ADV_LR_RATIO)):
+def set_lr(opts, lr, ratio=ADV_LR_RATIO):
+    """The autoencoder's lr, and `ratio` times it for the adversarial groups."""
+    for opt, f in zip(opts, (1.0, ratio, ratio)):
         for grp in opt.param_groups:
             grp["lr"] = lr * f
+
+
+def adversarial_ratio_at(start, ratio, ramp_steps, step):
+    """core/model/trainer.cpp's adversarial_ratio_at: from start to ratio
+    linearly over the first ramp_steps steps, then ratio."""
+    if ramp_steps <= 0 or step >= ramp_steps:
+        return ratio
+    return start + (ratio - start) * max(0, step) / ramp_steps
 
 
 def scheduled_lr(schedule, lr, step, total, warmup=0.05, floor=0.05):

@@ -91,11 +91,10 @@ class Windows:
 # ---- model files ------------------------------------------------------------------
 
 def config_json(cfg):
-    """The config metadata as the Eigen side writes it (disc_labels only when set)."""
+    """The config metadata as the Eigen side writes it (keys sorted, disc_labels always)."""
     keys = ["kind", "B", "T", "D", "H", "Z", "A", "E", "disc_width", "prior"]
     out = {k: cfg[k] for k in keys}
-    if cfg.get("disc_labels"):
-        out["disc_labels"] = True
+    out["disc_labels"] = bool(cfg.get("disc_labels")) and cfg["kind"] == "csaae"
     return json.dumps(out, sort_keys=True, separators=(",", ":"))
 
 
@@ -296,8 +295,9 @@ def make_config(args, win, init_cfg):
         cfg = dict(init_cfg)
         if args.model and args.model != cfg["kind"]:
             raise ValueError(f"--init {args.init} is a {cfg['kind']} model, not {args.model}")
-        if args.disc_labels and not cfg["disc_labels"]:
-            raise ValueError(f"--init {args.init} has no label-aware discriminator; --disc-labels cannot add one")
+        if args.disc_labels is not None and (args.disc_labels == "on") != cfg["disc_labels"]:
+            raise ValueError(f"--init {args.init} has disc_labels {str(cfg['disc_labels']).lower()}; "
+                             f"--disc-labels {args.disc_labels} cannot change a trained discriminator")
         if args.batch:
             cfg["B"] = args.batch
         return cfg
@@ -307,9 +307,12 @@ def make_config(args, win, init_cfg):
         B = 32  # saae train's default batch with the default network (kTrainingDefaults)
     cfg = {"kind": kind, "B": args.batch or B, "T": T, "D": win.D, "H": args.hidden or H, "Z": args.latent or Z,
            "A": len(win.activities), "E": len(win.emotions), "disc_width": 256, "prior": "gaussian",
-           "disc_labels": bool(args.disc_labels)}
-    if cfg["disc_labels"] and kind != "csaae":
-        raise ValueError("--disc-labels needs a csaae (the discriminator sees the labels)")
+           # saae train's choice: a csaae's discriminator sees the labels
+           # with the default and small networks, not with tiny (the peer's math).
+           "disc_labels": kind == "csaae" and (args.disc_labels == "on" if args.disc_labels is not None
+                                               else args.config != "tiny")}
+    if args.disc_labels == "on" and kind != "csaae":
+        raise ValueError("--disc-labels on needs a csaae (the discriminator sees the labels)")
     return cfg
 
 
@@ -396,7 +399,8 @@ def train(args):
             x, c, act, emo = win.batch("train", order[pos], cfg, device)
             z_real = torch.randn(B, cfg["Z"], generator=prior_gen).to(device)
             lr = st_model.scheduled_lr(args.schedule, args.lr, step, total, args.warmup, args.floor)
-            st_model.set_lr(opts, lr)
+            st_model.set_lr(opts, lr, st_model.adversarial_ratio_at(
+                0.1, args.adversarial_lr_ratio, args.adversarial_ramp, int(prev.get("steps", 0)) + step))
             out = st_model.train_step(net, model, opts, x, c, z_real)
             losses = torch.stack([out[k].to(device).float() for k in ("L_rec", "L_D", "L_G", "acc")])
             if world > 1:
@@ -479,8 +483,14 @@ def main(argv=None):
     p.add_argument("--batch", type=int, default=0, help="windows per step and process (default: the configuration's)")
     p.add_argument("--hidden", type=int, default=0, help="GRU width H instead of the configuration's")
     p.add_argument("--latent", type=int, default=0, help="latent size Z instead of the configuration's")
-    p.add_argument("--disc-labels", action="store_true",
-                   help="csaae: the discriminator sees [z ; c] (the model file's config disc_labels)")
+    p.add_argument("--disc-labels", choices=["on", "off"],
+                   help="csaae: the discriminator sees [z ; c] (the model file's config disc_labels; "
+                        "default on, off with --config tiny, as saae train)")
+    p.add_argument("--adversarial-lr-ratio", type=float, default=0.5,
+                   help="the discriminator's and regulariser's lr over the autoencoder's, reached after "
+                        "--adversarial-ramp steps from 0.1 (saae train's defaults)")
+    p.add_argument("--adversarial-ramp", type=int, default=4000,
+                   help="steps over which the adversarial ratio grows from 0.1 (0: the ratio throughout)")
     p.add_argument("--steps", type=int, default=-1,
                    help="optimisation steps (0: none, only the latents are fitted again; default: --epochs, "
                         "at least --min-steps)")

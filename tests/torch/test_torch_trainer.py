@@ -98,8 +98,12 @@ def test_init(a):
     check(len(weights) == 20 and all(np.array_equal(ten_s[k], ten_0[k]) for k in weights + ["norm.mean", "norm.std"]),
           "train.py --init with no step writes saae train's weights and statistics bit for bit")
     check(json.loads(meta_0["training"])["steps"] == steps_s, "the step count carries over")
-    for k in ("activities", "emotions", "skeleton", "frame_time", "feature_layout", "config"):
+    for k in ("activities", "emotions", "skeleton", "frame_time", "feature_layout"):
         check(meta_0[k] == meta_s[k], f"metadata {k} is the Eigen trainer's")
+    # Files from before the label-aware discriminator have no disc_labels key.
+    cfg_0, cfg_s = json.loads(meta_0["config"]), json.loads(meta_s["config"])
+    cfg_s.setdefault("disc_labels", False)
+    check(cfg_0 == cfg_s, "metadata config is the Eigen trainer's")
     # The codes come from the same weights and the same training windows, so
     # the fits agree but for float32 rounding in the two encoders.
     for k in ("latent.label_mean", "latent.label_std", "latent.pca_var", "latent.pca_mean"):
@@ -139,7 +143,7 @@ def test_init(a):
 
     dl = os.path.join(a.work, "disc-labels.safetensors")
     dl2 = os.path.join(a.work, "disc-labels-2.safetensors")
-    train_py(["--windows", w, "--model", "csaae", "--config", "tiny", "--disc-labels", "--steps", "5", "--out", dl])
+    train_py(["--windows", w, "--model", "csaae", "--config", "tiny", "--disc-labels", "on", "--steps", "5", "--out", dl])
     meta_dl, ten_dl = st_io.read(dl)
     cfg = json.loads(meta_dl["config"])
     check(cfg.get("disc_labels") is True and ten_dl["disc.0.weight"].shape == (256, cfg["Z"] + cfg["A"] + cfg["E"]),
