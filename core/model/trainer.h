@@ -94,8 +94,8 @@ float scheduled_lr(LrSchedule schedule, float lr, long step, long total, float w
 // to the prior. A short run (the demo's 640 steps) stays near the reference,
 // where a strong adversary from the start cost reconstruction and liveliness
 // (demo test reconstruction 0.20 -> 0.25); on Bandai dataset-2 (5,550 steps)
-// the full 0.5 lifts the recognition of clips from z ~ p(z) from 83% to 91%
-// of the real clips' (activity).
+// the warm-up lifts the recognition of clips from z ~ p(z) from 83% to 89%
+// of the real clips' (activity; a constant 0.5 gave 90.5%).
 struct TrainingDefaults {
   int epochs = 50;
   long min_steps = 640;
