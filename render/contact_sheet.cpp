@@ -1,5 +1,6 @@
 #include "render/contact_sheet.h"
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 
@@ -32,7 +33,18 @@ Image render_contact_sheet(Renderer& renderer, std::span<const Actor> actors, co
         for (int c = 0; c < 3; ++c) tile.pixel(x, y)[c] = static_cast<std::uint8_t>(tile.pixel(x, y)[c] * 0.7);
     tiles.push_back(std::move(tile));
   }
-  return tile_images(tiles, columns, 0x808080FFu);
+  Image sheet = tile_images(tiles, columns, 0x808080FFu);
+  if (!options.caption.empty()) {
+    // Each row captioned on its own strip, so the band sits under its tiles.
+    const int th = options.tile_height, tw = sheet.width;
+    for (int y0 = 0; y0 + th <= sheet.height; y0 += th) {
+      Image strip(tw, th);
+      for (int y = 0; y < th; ++y) std::copy_n(sheet.pixel(0, y0 + y), tw * 4, strip.pixel(0, y));
+      draw_caption(strip, options.caption, options.caption_colours);
+      for (int y = 0; y < th; ++y) std::copy_n(strip.pixel(0, y), tw * 4, sheet.pixel(0, y0 + y));
+    }
+  }
+  return sheet;
 }
 
 }  // namespace saae

@@ -1,14 +1,17 @@
 // saae render IN.bvh [IN2.bvh ...] -o OUT.png (or --data demo --clip NAME):
-// one frame, or a contact sheet of the whole clip, rendered headless (OSMesa
-// by default, so it works with no display). Several inputs stand side by
-// side, each in its own colour. A model's generated clip (MODEL.safetensors
-// with --activity/--emotion/--seed) is not an input yet.
+// one frame, a contact sheet of the whole clip, or a preview video of it
+// (--video OUT.mp4|OUT.gif), rendered headless (OSMesa by default, so it
+// works with no display). Several inputs stand side by side, each in its own
+// colour; a model file is drawn as the clip `saae generate` makes with the
+// same arguments. Sheets and videos carry a caption naming each input (the
+// clip, or the labels it was generated for), so a picture says what it shows.
 // Also `saae bench render`: milliseconds per frame of the renderer.
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <chrono>
 #include <cstdlib>
 #include <ctime>
+#include <filesystem>
 #include <cstdio>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -25,6 +28,7 @@
 #include "render/gl/gl_context.h"
 #include "render/motion_scene.h"
 #include "render/renderer.h"
+#include "render/video.h"
 
 namespace saae::app {
 
@@ -74,7 +78,7 @@ bool is_model_file(const std::string& p) {
 // generated motions, as the goldens use them) or any dataset folder that
 // load_dataset reads, with its motions kept.
 void load_dataset_clips(const std::string& data, const std::vector<std::string>& clips,
-                        std::vector<Motion>& motions) {
+                        std::vector<Motion>& motions, std::vector<std::string>& captions) {
   auto unknown = [&](const std::string& name, const std::string& where, const std::string& a,
                      const std::string& b, const std::string& c) {
     return Error("--clip '" + name + "': no such clip in " + where + " (e.g. " + a + ", " + b + ", " +
@@ -89,6 +93,7 @@ void load_dataset_clips(const std::string& data, const std::vector<std::string>&
         throw unknown(name, "the demo corpus", corpus.front().name, corpus[corpus.size() / 2].name,
                       corpus.back().name);
       motions.push_back(it->motion);
+      captions.push_back(it->name);  // the demo's names are ACTIVITY_EMOTION_TAKE
     }
     return;
   }
@@ -114,31 +119,60 @@ void load_dataset_clips(const std::string& data, const std::vector<std::string>&
       throw unknown(name, data, d.clips.front().name, d.clips[d.clips.size() / 2].name, d.clips.back().name);
     if (!it->motion) throw Error(data + ": clip '" + name + "' was loaded without its motion");
     motions.push_back(*it->motion);
+    captions.push_back(it->name + " (" + d.activities.at(it->activity) + ", " + d.emotions.at(it->emotion) + ")");
   }
+}
+
+// What a generated clip was made from, in a caption: its labels (or its
+// sequence) and seed, and the model file's name.
+std::string model_caption(const std::string& path, const ClipArgs& a) {
+  std::string what;
+  if (!a.sequence.empty()) {
+    what = a.sequence;
+    for (char& c : what)
+      if (c == ',') c = '>';
+  } else {
+    what = a.activity.empty() && a.emotion.empty()
+               ? std::string("unconditional")
+               : a.activity + (a.activity.empty() || a.emotion.empty() ? "" : ", ") + a.emotion;
+  }
+  return what + ", seed " + std::to_string(a.seed) + " (" + std::filesystem::path(path).filename().string() + ")";
 }
 
 // Loads every input, refusing what this command cannot draw: BVH files,
 // model files (a clip generated as `saae generate` does), and clips of a
 // dataset (`--data DIR|demo --clip NAME`, repeatable).
+// `captions` gets one line per input saying what it is.
 std::vector<Motion> load_inputs(const std::vector<std::string>& paths, const std::string& data,
                                 const std::vector<std::string>& clips, const char* who,
-                                const GenerateArgs& gen = {}) {
+                                const GenerateArgs& gen = {}, std::vector<std::string>* captions = nullptr) {
   std::vector<Motion> motions;
+  std::vector<std::string> names;
   if (!clips.empty() && data.empty()) throw Error("--clip needs --data DIR (or --data demo)");
   if (!data.empty() && clips.empty()) throw Error("--data needs --clip NAME (the clip to draw)");
-  if (!data.empty()) load_dataset_clips(data, clips, motions);
+  if (!data.empty()) load_dataset_clips(data, clips, motions, names);
   for (const std::string& p : paths) {
     if (is_model_file(p)) {
       ModelBundle bundle = load_model_file(p);
       apply_latent_choice(bundle, gen.latent);
       motions.push_back(generate_clip(who, bundle, p, gen.clip));
+      names.push_back(model_caption(p, gen.clip));
       continue;
     }
     BvhReadResult r = load_bvh(p);
     for (const auto& w : r.warnings) std::fprintf(stderr, "saae %s: warning: %s\n", who, w.c_str());
     motions.push_back(std::move(r.motion));
+    names.push_back(std::filesystem::path(p).filename().string());
   }
+  if (captions) *captions = std::move(names);
   return motions;
+}
+
+// The caption's colour of actor i: its body colour, lightened to read on the band.
+std::uint32_t caption_colour(int i) {
+  const glm::vec3 c = 0.45f * actor_color(i) + glm::vec3(0.55f);
+  auto byte = [](float v) { return static_cast<std::uint32_t>(std::clamp(v, 0.0f, 1.0f) * 255.0f + 0.5f); };
+  return byte(c.r) << 24 | byte(c.g) << 16 | byte(c.b) << 8 | 0xFFu;
 }
 
 // Side by side along X, centred, each in its palette colour.
@@ -162,15 +196,19 @@ std::vector<Actor> place_actors(const std::vector<Motion>& motions) {
 
 int cmd_render(int argc, char** argv) {
   CLI::App cli{
-      "Render one frame of a BVH clip, or a contact sheet of N frames spread over it, to a PNG.\n"
-      "Several inputs are drawn side by side, each in its own colour. Headless (OSMesa) by default."};
+      "Render one frame of a BVH clip or a contact sheet of N frames spread over it to a PNG, or the\n"
+      "whole clip as a preview video (--video OUT.mp4 through ffmpeg, or OUT.gif with nothing installed).\n"
+      "Several inputs are drawn side by side, each in its own colour; sheets and videos are captioned\n"
+      "with what each input is. Headless (OSMesa) by default."};
   cli.name("saae render");
   std::vector<std::string> inputs;
   std::string out, size_arg, camera_arg, backend(default_headless_backend());
   std::string data;
   std::vector<std::string> clips;
   int frame = 0, sheet = 0, columns = 0;
-  bool trails = false;
+  bool trails = false, rows = false, no_caption = false;
+  std::string video;
+  double video_fps = 0;
   GenerateArgs gen;
   cli.add_option("INPUT", inputs,
                  "BVH file(s) or model file(s) (.safetensors: a generated clip); several are drawn side "
@@ -181,34 +219,60 @@ int cmd_render(int argc, char** argv) {
   add_clip_options(cli, gen.clip, "Model inputs");
   cli.add_option("--latent", gen.latent, std::string("Model inputs: ") + kLatentHelp)
       ->check(CLI::IsMember({"label", "prior"}));
-  cli.add_option("-o,--output", out, "PNG file to write")->required();
+  auto* out_opt = cli.add_option("-o,--output", out, "PNG file to write");
+  auto* video_opt = cli.add_option("--video", video,
+                                   "Write the whole clip as a video instead: OUT.mp4 (H.264, needs ffmpeg) or OUT.gif");
+  out_opt->excludes(video_opt);
+  auto* fps_opt = cli.add_option("--fps", video_fps, "--video: frames per second (default: the clip's, at most 30)")
+                      ->check(CLI::Range(1.0, 120.0));
+  fps_opt->needs(video_opt);
   auto* frame_opt = cli.add_option("--frame", frame, "Frame to render (default 0)")->check(CLI::NonNegativeNumber);
   auto* sheet_opt = cli.add_option("--sheet", sheet, "Contact sheet of N frames spread over the clip")
                         ->check(CLI::Range(1, 256));
   frame_opt->excludes(sheet_opt);
+  video_opt->excludes(frame_opt)->excludes(sheet_opt);
+  cli.add_flag("--rows", rows, "--sheet: one row per input, each captioned (as the paper's Fig. 2), instead of "
+                               "all inputs side by side in every tile")
+      ->needs(sheet_opt);
+  cli.add_flag("--no-caption", no_caption, "Sheets and videos without their caption");
   cli.add_option("--columns", columns, "Tiles per row of the contact sheet (default: about square)")
       ->check(CLI::Range(1, 256));
   cli.add_option("--size", size_arg,
-                 "WIDTHxHEIGHT of the image, or of each tile with --sheet (default 512x512, 256x256 tiles)");
+                 "WIDTHxHEIGHT of the image, of each tile with --sheet, or of the video (default 512x512, "
+                 "256x256 tiles, 640x480 video)");
   cli.add_option("--camera", camera_arg,
                  "YAW,PITCH[,DISTANCE]: degrees about the up axis and above the horizon; the distance "
                  "in the clip's units (default 30,12 and framed on the clip)");
   cli.add_flag("--trails", trails, "Draw the paths of the root and the feet over the clip");
-  std::string quality = "high";
+  std::string quality;
   cli.add_option("--quality", quality,
-                 "high (4x MSAA, shadow map; default) or fast (the studio's live viewport look)")
+                 "high (4x MSAA, shadow map; the default for stills) or fast (the studio's live viewport "
+                 "look; the default for videos)")
       ->check(CLI::IsMember({"high", "fast"}));
   cli.add_option("--backend", backend, "GL context backend: osmesa (headless) or glfw")
       ->check(CLI::IsMember({"osmesa", "glfw"}));
   if (const int rc = parse_or_exit(cli, argc, argv); rc >= 0) return rc;
+  if (out.empty() && video.empty()) {
+    std::fprintf(stderr, "saae render: give -o OUT.png or --video OUT.mp4|OUT.gif (see --help)\n");
+    return 2;
+  }
+  if (quality.empty()) quality = video.empty() ? "high" : "fast";
   try {
-    const Size size = parse_size(size_arg.empty() ? (sheet > 0 ? "256x256" : "512x512") : size_arg);
+    const Size size =
+        parse_size(size_arg.empty() ? (sheet > 0 ? "256x256" : !video.empty() ? "640x480" : "512x512") : size_arg);
+    // Before any rendering: a video that cannot be written is said at once.
+    if (!video.empty() && video_format(video) == VideoFormat::mp4 && find_ffmpeg().empty())
+      throw Error(ffmpeg_missing_message(video));
     const CameraArg cam_arg = camera_arg.empty() ? CameraArg{} : parse_camera(camera_arg);
     if (inputs.empty() && clips.empty()) {
       std::fprintf(stderr, "saae render: give a BVH file, a model file or --data DIR --clip NAME (see --help)\n");
       return 2;
     }
-    const std::vector<Motion> motions = load_inputs(inputs, data, clips, "render", gen);
+    std::vector<std::string> captions;
+    const std::vector<Motion> motions = load_inputs(inputs, data, clips, "render", gen, &captions);
+    std::vector<std::uint32_t> caption_colours;
+    for (std::size_t i = 0; i < captions.size(); ++i) caption_colours.push_back(caption_colour(static_cast<int>(i)));
+    if (no_caption) captions.clear();
     const std::vector<Actor> actors = place_actors(motions);
     const Stage stage = make_stage(actors);
     if (frame >= stage.frames)
@@ -220,13 +284,54 @@ int cmd_render(int argc, char** argv) {
     cam.yaw_deg = cam_arg.yaw;
     cam.pitch_deg = cam_arg.pitch;
     Image img;
-    if (sheet > 0) {
+    if (!video.empty()) {
+      // Every frame of the longest clip, resampled to the video's rate.
+      const double clip_fps = motions[0].frame_time > 0 ? 1.0 / motions[0].frame_time : 30.0;
+      const double fps = video_fps > 0 ? video_fps : std::min(clip_fps, 30.0);
+      const int count = std::max(1, static_cast<int>(std::floor((stage.frames - 1) / clip_fps * fps)) + 1);
+      VideoWriter writer(video, size.w, size.h, fps);
+      for (int i = 0; i < count; ++i) {
+        const int f = std::min(stage.frames - 1, static_cast<int>(std::lround(i / fps * clip_fps)));
+        frame_camera(cam, actors, stage, f, float(size.w) / float(size.h));
+        if (cam_arg.distance > 0) cam.distance = cam_arg.distance;
+        Image shot = renderer.render_image(make_scene(actors, stage, f, trails), cam, size.w, size.h);
+        draw_caption(shot, captions, caption_colours);
+        writer.add_frame(shot);
+      }
+      writer.finish();
+      std::printf("%s: %dx%d, %d frames at %.3g fps (%.2f s)\n", video.c_str(), size.w, size.h, count, fps,
+                  count / fps);
+      return 0;
+    }
+    if (sheet > 0 && rows && actors.size() > 1) {
+      // One row per input, each framed on its own and named.
+      std::vector<Image> strips;
+      for (std::size_t i = 0; i < actors.size(); ++i) {
+        Actor solo = actors[i];
+        solo.x_offset = 0;
+        const std::span<const Actor> one(&solo, 1);
+        SheetOptions opt;
+        opt.frames = sheet;
+        opt.columns = sheet;
+        opt.tile_width = size.w;
+        opt.tile_height = size.h;
+        opt.trails = trails;
+        if (i < captions.size()) {
+          opt.caption = {captions[i]};
+          opt.caption_colours = {caption_colours[i]};
+        }
+        strips.push_back(render_contact_sheet(renderer, one, make_stage(one), cam, opt));
+      }
+      img = tile_images(strips, 1, 0x808080FFu);
+    } else if (sheet > 0) {
       SheetOptions opt;
       opt.frames = sheet;
       opt.tile_width = size.w;
       opt.tile_height = size.h;
       opt.columns = columns;
       opt.trails = trails;
+      opt.caption = captions;
+      opt.caption_colours = caption_colours;
       if (cam_arg.distance > 0) {
         // A fixed distance: still centred on each frame, but not re-fitted.
         opt.auto_frame = false;

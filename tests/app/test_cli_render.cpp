@@ -14,6 +14,8 @@
 #include "core/formats/bvh.h"
 #include "core/data/demo_corpus.h"
 #include "render/image.h"
+#include "render/video.h"
+#include "tests/render/gif_decoder.h"
 #include "tests/render/test_motions.h"
 #include "tests/test_paths.h"
 
@@ -67,6 +69,86 @@ TEST_CASE("saae render draws clips of the demo corpus by name", "[cli][render]")
   CHECK(run(saae::app::cmd_render, {"render", "--clip", "walk_happy_1", "-o", bad}) == 1);
   CHECK(run(saae::app::cmd_render, {"render", "-o", bad}) == 2);
   CHECK_FALSE(std::filesystem::exists(bad));
+}
+
+TEST_CASE("saae render --video writes every frame of the clip, captioned, as a GIF or an MP4", "[cli][render][video]") {
+  const auto dir = saae::test::scratch_dir("cli-render-video");
+  const std::string gif = (dir / "walk.gif").string();
+  // The demo walk: 108 frames at 30 fps, so 3.6 s, 54 frames at 15 fps.
+  REQUIRE(run(saae::app::cmd_render, {"render", "--data", "demo", "--clip", "walk_happy_1", "--video", gif, "--size",
+                                      "160x120", "--fps", "15"}) == 0);
+  const saae::test::DecodedGif d = saae::test::decode_gif(saae::read_file(gif));
+  CHECK(d.width == 160);
+  CHECK(d.height == 120);
+  CHECK(d.frames.size() == 54);
+  // The caption band is dark at the bottom-left, with light ink in it.
+  int light = 0, dark = 0;
+  for (int y = 108; y < 120; ++y)
+    for (int x = 0; x < 100; ++x) {
+      const int i = d.frames[0].indices[static_cast<std::size_t>(y) * 160 + x];
+      const int b = (d.palette[i * 3] + d.palette[i * 3 + 1] + d.palette[i * 3 + 2]) / 3;
+      light += b > 200;
+      dark += b < 100;
+    }
+  CHECK(light > 30);
+  CHECK(dark > 600);
+  // Without the caption the same corner is the lit ground.
+  REQUIRE(run(saae::app::cmd_render, {"render", "--data", "demo", "--clip", "walk_happy_1", "--video", gif, "--size",
+                                      "160x120", "--fps", "15", "--no-caption"}) == 0);
+  const saae::test::DecodedGif plain = saae::test::decode_gif(saae::read_file(gif));
+  int plain_dark = 0;
+  for (int y = 108; y < 120; ++y)
+    for (int x = 0; x < 100; ++x) {
+      const int i = plain.frames[0].indices[static_cast<std::size_t>(y) * 160 + x];
+      plain_dark += (plain.palette[i * 3] + plain.palette[i * 3 + 1] + plain.palette[i * 3 + 2]) / 3 < 100;
+    }
+  CHECK(plain_dark < 100);
+  // Refused: another extension, --video with --sheet, an odd MP4.
+  CHECK(run(saae::app::cmd_render, {"render", "--data", "demo", "--clip", "walk_happy_1", "--video",
+                                    (dir / "w.avi").string()}) == 1);
+  CHECK(run(saae::app::cmd_render, {"render", "--data", "demo", "--clip", "walk_happy_1", "--video", gif, "--sheet",
+                                    "4"}) == 2);
+  const std::string mp4 = (dir / "walk.mp4").string();
+  {
+    setenv("SAAE_FFMPEG", "", 1);
+    CHECK(run(saae::app::cmd_render, {"render", "--data", "demo", "--clip", "walk_happy_1", "--video", mp4}) == 1);
+    unsetenv("SAAE_FFMPEG");
+  }
+  CHECK_FALSE(std::filesystem::exists(mp4));
+  if (saae::find_ffmpeg().empty()) {
+    WARN("SKIPPED: ffmpeg is not installed: no MP4 written");
+    return;
+  }
+  CHECK(run(saae::app::cmd_render, {"render", "--data", "demo", "--clip", "walk_happy_1", "--video", mp4, "--size",
+                                    "161x120"}) == 1);
+  REQUIRE(run(saae::app::cmd_render, {"render", "--data", "demo", "--clip", "walk_happy_1", "--video", mp4, "--size",
+                                      "160x120"}) == 0);
+  CHECK(saae::read_file(mp4).substr(4, 4) == "ftyp");
+}
+
+TEST_CASE("saae render --sheet captions each row, and --rows gives each input its own", "[cli][render]") {
+  const auto dir = saae::test::scratch_dir("cli-render-rows");
+  const std::string rows = (dir / "rows.png").string(), plain = (dir / "plain.png").string();
+  REQUIRE(run(saae::app::cmd_render, {"render", "--data", "demo", "--clip", "walk_happy_1", "--clip", "run_angry_2",
+                                      "--sheet", "4", "--rows", "--size", "100x120", "-o", rows}) == 0);
+  const saae::Image r = saae::read_png(rows);
+  CHECK(r.width == 4 * 100);
+  CHECK(r.height == 2 * 120);
+  REQUIRE(run(saae::app::cmd_render, {"render", "--data", "demo", "--clip", "walk_happy_1", "--clip", "run_angry_2",
+                                      "--sheet", "4", "--rows", "--size", "100x120", "--no-caption", "-o", plain}) == 0);
+  const saae::Image p = saae::read_png(plain);
+  // The caption darkens the bottom of each row, and only there.
+  auto mean = [](const saae::Image& img, int y0, int y1) {
+    double s = 0;
+    for (int y = y0; y < y1; ++y)
+      for (int x = 0; x < img.width; ++x) s += img.pixel(x, y)[1];
+    return s / ((y1 - y0) * img.width);
+  };
+  for (int row = 0; row < 2; ++row) {
+    CHECK(mean(r, row * 120 + 110, row * 120 + 118) < 0.6 * mean(p, row * 120 + 110, row * 120 + 118));
+    CHECK(mean(r, row * 120 + 40, row * 120 + 60) == Approx(mean(p, row * 120 + 40, row * 120 + 60)));
+  }
+  CHECK(run(saae::app::cmd_render, {"render", "--data", "demo", "--clip", "walk_happy_1", "--rows", "-o", rows}) == 2);
 }
 
 TEST_CASE("saae render refuses bad input and writes nothing", "[cli][render]") {
