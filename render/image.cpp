@@ -162,26 +162,52 @@ void put(Image& img, int x, int y, std::uint32_t rgba) {
 
 void draw_caption(Image& img, const std::vector<std::string>& lines, const std::vector<std::uint32_t>& colours) {
   if (lines.empty() || img.width < 16 || img.height < 16) return;
-  // Twice the font's size where the longest line fits at it and the image is
-  // tall enough to spare the band; else the plain size, cut to fit.
-  std::size_t longest = 0;
-  for (const std::string& l : lines) longest = std::max(longest, l.size());
   const int room = img.width - 12;
-  int scale = img.height >= 180 && label_width(std::string(longest, 'M'), 2) <= room ? 2 : 1;
+  // Greedy word wrap of every line into pieces of at most `fit` characters.
+  auto wrap = [&](std::size_t fit, std::vector<std::string>& out, std::vector<std::uint32_t>& ink) {
+    out.clear();
+    ink.clear();
+    for (std::size_t i = 0; i < lines.size(); ++i) {
+      const std::uint32_t c = i < colours.size() ? colours[i] : 0xF2F2F2FFu;
+      std::string rest = lines[i];
+      do {
+        std::size_t cut = rest.size();
+        if (cut > fit) {
+          cut = rest.rfind(' ', fit);
+          if (cut == std::string::npos || cut == 0) cut = fit;
+        }
+        out.push_back(rest.substr(0, cut));
+        ink.push_back(c);
+        rest = cut < rest.size() ? rest.substr(rest[cut] == ' ' ? cut + 1 : cut) : std::string();
+      } while (!rest.empty());
+    }
+  };
+  // Twice the font's size where the image is tall enough and the text wraps
+  // into at most three rows more than it has lines; else the plain size, cut.
+  std::vector<std::string> rows;
+  std::vector<std::uint32_t> ink;
+  int scale = 1;
+  if (img.height >= 180) {
+    wrap(static_cast<std::size_t>(std::max(1, (room + 2) / 12)), rows, ink);
+    if (rows.size() <= lines.size() + 2) scale = 2;
+  }
+  const std::size_t fit = static_cast<std::size_t>(std::max(1, (room + scale) / (6 * scale)));
+  if (scale == 1) {
+    rows = lines;
+    ink.assign(lines.size(), 0xF2F2F2FFu);
+    for (std::size_t i = 0; i < lines.size() && i < colours.size(); ++i) ink[i] = colours[i];
+    for (std::string& r : rows)
+      if (r.size() > fit) r = r.substr(0, fit > 2 ? fit - 2 : fit) + (fit > 2 ? ".." : "");
+  }
   const int line_h = 10 * scale;
-  const int band = static_cast<int>(lines.size()) * line_h + 4 * scale;
+  const int band = static_cast<int>(rows.size()) * line_h + 4 * scale;
   const int top = std::max(0, img.height - band);
   // The band darkens what is under it, so light text reads on the sky.
   for (int y = top; y < img.height; ++y)
     for (int x = 0; x < img.width; ++x)
       for (int c = 0; c < 3; ++c) img.pixel(x, y)[c] = static_cast<std::uint8_t>(img.pixel(x, y)[c] * 0.35);
-  const std::size_t fit = static_cast<std::size_t>(std::max(1, (room + scale) / (6 * scale)));
-  for (std::size_t i = 0; i < lines.size(); ++i) {
-    std::string text = lines[i];
-    if (text.size() > fit) text = text.substr(0, fit > 2 ? fit - 2 : fit) + (fit > 2 ? ".." : "");
-    const std::uint32_t ink = i < colours.size() ? colours[i] : 0xF2F2F2FFu;
-    draw_label(img, 6, top + 2 * scale + static_cast<int>(i) * line_h + scale, text, scale, ink);
-  }
+  for (std::size_t i = 0; i < rows.size(); ++i)
+    draw_label(img, 6, top + 2 * scale + static_cast<int>(i) * line_h + scale, rows[i], scale, ink[i]);
 }
 
 int label_width(std::string_view text, int scale) {

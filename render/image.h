@@ -48,8 +48,8 @@ Image tile_images(const std::vector<Image>& tiles, int columns, std::uint32_t ba
 void draw_label(Image& img, int x, int y, std::string_view text, int scale, std::uint32_t rgba);
 // A caption along the bottom of the image, one row of text per line, each
 // in its colour (default a light grey), on a darkened band: what a preview
-// video or a contact sheet shows, so the picture says what it is. Lines too
-// long for the width are cut with "..".
+// video or a contact sheet shows, so the picture says what it is. Long lines
+// wrap at spaces (doubled font) or, on small images, are cut with "..".
 void draw_caption(Image& img, const std::vector<std::string>& lines, const std::vector<std::uint32_t>& colours = {});
 // Width in pixels of draw_label's text.
 int label_width(std::string_view text, int scale);

@@ -143,9 +143,18 @@ struct ExportView {
   std::string last_path;  // last file written
   std::string error;
   bool gltf_available = false;
+  bool ffmpeg_available = false;  // MP4 videos need it; GIFs do not
+  float video_progress = -1;      // a video being written: 0..1; -1 when none
+};
+
+// What Undo and Redo would change back (Edit menu, Ctrl+Z / Ctrl+Shift+Z).
+struct EditView {
+  bool can_undo = false, can_redo = false;
+  std::string undo_what, redo_what;  // "labels", "latent code", ...
 };
 
 struct StudioView {
+  EditView edit;
   DataView data;
   TrainingView training;
   ModelView model;
@@ -178,6 +187,7 @@ struct UiState {
   std::string data_path;
   std::string model_path = "model.safetensors";
   std::string export_path = "generated.bvh";
+  std::string video_path = "preview.mp4";  // .mp4 (through ffmpeg) or .gif
   float export_seconds = 10;  // length of an exported generated clip; 0: the frames that play
   bool foot_lock = true;      // planted feet on generated clips (off: the model's raw output)
   float export_fps = 30;
@@ -209,14 +219,16 @@ struct ResumeTraining {};
 struct StopTraining {};
 struct SaveModel { std::string path; };
 struct LoadModel { std::string path; };
-struct SetLabels { int activity = 0; int emotion_a = 0; int emotion_b = 0; float mix = 0; };
-struct SetZ { std::vector<float> z; };
+// `merge`: a later step of a drag already under way (the App keeps one undo
+// step for the whole drag instead of one a frame).
+struct SetLabels { int activity = 0; int emotion_a = 0; int emotion_b = 0; float mix = 0; bool merge = false; };
+struct SetZ { std::vector<float> z; bool merge = false; };
 struct Randomise { std::uint64_t seed = 0; };
 struct ResetZ {};
 struct EncodeClip { int clip = -1; };
 struct Restyle { int clip = -1; int emotion = 0; };
 struct StoreCode { int slot = 0; };
-struct Interpolate { float t = 0; };
+struct Interpolate { float t = 0; bool merge = false; };
 struct Play { bool playing = true; };
 struct StepFrames { int delta = 0; };
 struct Seek { int frame = 0; };
@@ -225,6 +237,18 @@ struct SetLoop { bool loop = true; };
 struct SetFootLock { bool on = true; };  // planted feet on generated clips (decodes again)
 struct ExportBvh { std::string path; int frames = 0; float fps = 30; };
 struct ExportGltf { std::string path; int frames = 0; float fps = 30; };
+// A preview video (.mp4 or .gif) of what plays, captioned with its labels;
+// written over the following frames, so the window stays live.
+struct ExportVideo { std::string path; float seconds = 0; float fps = 30; };  // seconds 0: what plays
+struct CancelVideo {};
+// Undo / redo the last change of labels, latent code or sequence.
+struct Undo {};
+struct Redo {};
+// A clip file (.bvh, .glb, .gltf) to play.
+struct OpenClip { std::string path; };
+// Files dropped on the window: each opened by its kind (a folder as a
+// dataset, a .safetensors as a model, a clip file as a clip).
+struct DropFiles { std::vector<std::string> paths; };
 }  // namespace cmd
 
 using Command =
@@ -232,6 +256,7 @@ using Command =
                  cmd::ResumeTraining, cmd::StopTraining, cmd::SaveModel, cmd::LoadModel, cmd::SetLabels,
                  cmd::SetZ, cmd::Randomise, cmd::ResetZ, cmd::EncodeClip, cmd::Restyle, cmd::StoreCode,
                  cmd::Interpolate, cmd::Play, cmd::StepFrames, cmd::Seek, cmd::SetSpeed, cmd::SetLoop,
-                 cmd::SetFootLock, cmd::ExportBvh, cmd::ExportGltf>;
+                 cmd::SetFootLock, cmd::ExportBvh, cmd::ExportGltf, cmd::ExportVideo, cmd::CancelVideo, cmd::Undo, cmd::Redo, cmd::OpenClip,
+                 cmd::DropFiles>;
 
 }  // namespace saae::ui

@@ -3,6 +3,7 @@
 #include <backends/imgui_impl_glfw.h>
 #include <backends/imgui_impl_opengl3.h>
 #include <imgui.h>
+#include <GLFW/glfw3.h>
 
 #include <algorithm>
 #include <cmath>
@@ -11,8 +12,6 @@
 
 #include "core/base/error.h"
 
-struct GLFWwindow;
-
 namespace saae::app {
 
 GlWindow::GlWindow(int width, int height) {
@@ -20,6 +19,15 @@ GlWindow::GlWindow(int width, int height) {
   auto* window = static_cast<GLFWwindow*>(context->native_window());
   if (!window) throw Error("saae-studio: the window backend gave no window");
   ImGui_ImplGlfw_InitForOpenGL(window, true);
+  // Dropped files are kept for the App to take at the start of its next
+  // frame, where they become the same commands the Open buttons issue.
+  glfwSetWindowUserPointer(window, this);
+  glfwSetDropCallback(window, [](GLFWwindow* w, int count, const char** paths) {
+    auto* self = static_cast<GlWindow*>(glfwGetWindowUserPointer(w));
+    if (!self) return;
+    for (int i = 0; i < count; ++i)
+      if (paths[i]) self->dropped.emplace_back(paths[i]);
+  });
   ImGui_ImplOpenGL3_Init("#version 330 core");
   const std::string driver = gl_driver_description(context->gl());
   software_gl = driver.find("llvmpipe") != std::string::npos || driver.find("softpipe") != std::string::npos ||
@@ -56,6 +64,10 @@ bool GlWindow::probe_back_buffer_kept() {
 }
 
 GlWindow::~GlWindow() {
+  if (auto* window = static_cast<GLFWwindow*>(context->native_window())) {
+    glfwSetDropCallback(window, nullptr);
+    glfwSetWindowUserPointer(window, nullptr);
+  }
   release_target(context->gl(), canvas_);
   release_target(context->gl(), view_);
   ImGui_ImplOpenGL3_Shutdown();

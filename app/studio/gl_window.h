@@ -48,6 +48,8 @@ struct GlWindow {
                   const std::function<void(const Viewport&)>& draw3d);
   // Presents the frame.
   void present();
+  // Paths dropped on the window since the last take (GLFW's drop callback).
+  std::vector<std::string> dropped;
   // True when the canvas was (re)created this frame: everything is repainted.
   bool canvas_fresh = true;
   void framebuffer_size(int& w, int& h) const;

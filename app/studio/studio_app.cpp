@@ -89,6 +89,7 @@ App::App(StudioOptions o) : options(std::move(o)) {
   view.data.recent = settings.recent;
   browse(ui.data_path.empty() || ui.data_path == "demo" ? fs::current_path().string() : ui.data_path);
   view.exporting.gltf_available = true;
+  view.exporting.ffmpeg_available = !find_ffmpeg().empty();
   // The demo corpus at first start, so there is something to look at at once.
   const std::string data = !options.data.empty() ? options.data : !settings.last_data.empty() ? settings.last_data : "demo";
   open_dataset(data);
@@ -99,7 +100,18 @@ App::App(StudioOptions o) : options(std::move(o)) {
     view.data.error = why;
   }
   if (!options.model.empty()) apply(ui::cmd::LoadModel{options.model});
+  first_sight();
   if (options.train) apply(ui::cmd::StartTraining{ui.train});
+}
+
+Renderer& App::image_renderer() {
+  if (window) return *renderer;
+  if (!offscreen) {
+    offscreen = make_context("osmesa", 16, 16, false);
+    renderer = std::make_unique<Renderer>(*offscreen);
+  }
+  offscreen->make_current();
+  return *renderer;
 }
 
 App::~App() {
@@ -107,6 +119,12 @@ App::~App() {
   if (dataset_loading.valid()) dataset_loading.wait();
   if (!options.save_settings) return;
   settings.ui = ui;
+  // What plays from a saved model opens the next session; an unsaved one
+  // cannot, so the last saved one stays.
+  if (bundle && !bundle_file.empty()) {
+    const ui::GenerateView& g = view.gen;
+    settings.last = {fs::absolute(bundle_file).string(), g.activity, g.emotion_a, g.emotion_b, g.emotion_mix, g.z, g.origin};
+  }
   settings.recent = view.data.recent;
   try {
     save_settings(config, settings);
@@ -135,11 +153,20 @@ void App::frame(double dt) {
   poll_dataset();
   ImGui::NewFrame();
   pending.clear();
+  // Files dropped on the window since the last frame, opened before the
+  // panels' own commands.
+  if (window && !window->dropped.empty()) {
+    pending.push_back(ui::cmd::DropFiles{std::move(window->dropped)});
+    window->dropped.clear();
+  }
   ui::studio_frame(view, ui, pending);
   ImGui::Render();
   for (const ui::Command& c : pending) apply(c);
+  // A drag's undo step closes once nothing is held.
+  if (!ImGui::IsAnyItemActive()) undo_gesture = false;
   if (regenerate) decode_current();
   advance(dt);
+  if (video) advance_video(10.0);
   if (window) {
     const ui::Rect vr = ui::default_layout(io.DisplaySize.x, io.DisplaySize.y).viewport;
     if (io.DisplaySize.x != last_w || io.DisplaySize.y != last_h) damage.first = true;
@@ -192,12 +219,7 @@ std::vector<unsigned char> App::screenshot_rgba(int& w, int& h) {
   Scene scene;
   Camera camera;
   if (vw > 0 && vh > 0 && stage_scene(static_cast<float>(vw) / vh, scene, camera)) {
-    if (!offscreen) {
-      offscreen = make_context("osmesa", 16, 16, false);
-      renderer = std::make_unique<Renderer>(*offscreen);
-    }
-    offscreen->make_current();
-    const Image shot = renderer->render_image(scene, camera, vw, vh);
+    const Image shot = image_renderer().render_image(scene, camera, vw, vh);
     for (int y = 0; y < vh && vy + y < img.height; ++y)
       for (int x = 0; x < vw && vx + x < img.width; ++x)
         std::copy_n(shot.pixel(x, y), 4, &img.pixels[(static_cast<std::size_t>(vy + y) * img.width + vx + x) * 4]);
@@ -315,7 +337,8 @@ void App::browse(const std::string& dir) {
     std::error_code e2;
     if (it->is_directory(e2))
       entries.push_back({name, true});
-    else if (it->path().extension() == ".bvh" || it->path().extension() == ".BVH")
+    else if (const std::string ext = it->path().extension().string();
+             ext == ".bvh" || ext == ".BVH" || ext == ".glb" || ext == ".gltf")
       entries.push_back({name, false});
   }
   std::sort(entries.begin(), entries.end(), [](const ui::FolderEntry& a, const ui::FolderEntry& b) {

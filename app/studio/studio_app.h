@@ -24,6 +24,7 @@
 #include "app/studio/studio_settings.h"
 #include "core/nn/saae_workspace.h"
 #include "render/renderer.h"
+#include "render/video.h"
 #include "ui/damage.h"
 #include "ui/studio_state.h"
 
@@ -73,6 +74,8 @@ struct App {
   // Blocks until a dataset being read in the background is installed (or
   // its error shown); for tests and scripted runs.
   void wait_for_dataset();
+  // Writes the rest of a video being exported now; for tests and scripted runs.
+  void wait_for_video();
 
   // The latest statistics: frame times in ms (all frames run so far).
   std::vector<double> frame_ms;
@@ -100,6 +103,8 @@ struct App {
   std::optional<ModelBundle> bundle;  // the model the Generate panel uses
   bool bundle_from_trainer = false;   // follows the trainer's snapshots
   bool bundle_has_own_label_latents = false;  // from its file or the trainer's end, not from the map
+  std::string bundle_file;            // the model file `bundle` is (loaded or saved); empty: unsaved
+  std::string model_source;           // how the model was made, for the caption: "model m.safetensors", ...
   LatentMap map;                      // codes of the dataset's clips under `bundle`
   Workspace ws;                       // decode / encode scratch of the UI thread
   Motion generated;                   // what plays
@@ -132,6 +137,35 @@ struct App {
   std::uint64_t motion_version = 0;   // bumped whenever `generated` or `reference` changes
   float last_w = 0, last_h = 0;
 
+  // A preview video being written, a few frames each UI frame so the window
+  // stays live (and Cancel works) while a long clip is rendered.
+  struct VideoJob {
+    std::unique_ptr<VideoWriter> writer;
+    Motion motion;
+    std::optional<Motion> reference;
+    std::vector<std::string> caption;
+    double fps = 30;
+    int next = 0, count = 0;
+  };
+  std::optional<VideoJob> video;
+
+  // Undo and redo: snapshots of what the Generate panel and the map edit,
+  // each taken just before a change, with what the change was. A drag is one
+  // step (its later commands carry `merge`, and the step stays open while an
+  // ImGui item is held). At most kUndoLimit steps are kept.
+  struct EditState {
+    int activity = 0, emotion_a = 0, emotion_b = 0;
+    float mix = 0;
+    std::vector<float> z;
+    std::string origin;
+    std::optional<Motion> reference;
+    std::string what;  // the change that came after this state
+  };
+  std::vector<EditState> undo_past, undo_future;
+  bool undo_gesture = false;  // the newest step is a drag still going on
+  static constexpr std::size_t kUndoLimit = 200;
+  static constexpr int kVideoWidth = 640, kVideoHeight = 480;
+
  private:
   void browse(const std::string& dir);
   // Reads a dataset now (start-up: what follows needs it).
@@ -144,11 +178,34 @@ struct App {
   void start_training(const ui::TrainSettings& settings);
   void poll_trainer();
   void set_model(ModelBundle b, bool from_trainer);
+  // A code still at its labels' centre (or the prior's) follows the centre
+  // as the model changes, and says which centre it is.
+  void follow_centre();
+  // Something plays from the first frame: the last session's model with its
+  // labels and code, else a clip of the dataset (a walk where there is one).
+  void first_sight();
   void refresh_map();
   void decode_current();
   void play(Motion m, std::optional<Motion> ref, const std::string& title);
   void advance(double dt);
   void export_motion(const std::string& path, int frames, float fps, bool gltf);
+  // Opens a clip file (.bvh, .glb, .gltf) and plays it; errors go to the Data panel.
+  void open_clip(const std::string& path);
+  // One dropped path, opened by its kind.
+  void open_dropped(const std::string& path);
+  // Records the state before a change (nothing when `merge` continues the
+  // open drag); `drag` keeps the step open for the rest of the drag.
+  void record_edit(const std::string& what, bool merge, bool drag);
+  EditState edit_state() const;
+  void restore_edit(EditState s);
+  void update_edit_view();
+  void start_video(const ui::cmd::ExportVideo& c);
+  // Renders video frames until `budget_ms` have passed (at least one), and
+  // finishes the file after the last.
+  void advance_video(double budget_ms);
+  // The renderer for offscreen images: the window's, or (headless) one on an
+  // OSMesa context made on first use.
+  Renderer& image_renderer();
   // The characters on stage this frame and the camera that frames them in a
   // viewport of aspect w/h; false when nothing plays.
   bool stage_scene(float aspect, Scene& scene, Camera& camera) const;

@@ -5,15 +5,19 @@
 // training, an unwritable export path) lands in the error field of the panel
 // that asked, and leaves the previous dataset, model and motion in place.
 #include <algorithm>
+#include <cctype>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 
 #include "app/studio/studio_app.h"
 #include "core/motion/foot_lock.h"
+#include "core/motion/kinematics.h"
 #include "core/formats/bvh.h"
 #include "core/formats/gltf.h"
 #include "core/base/error.h"
+#include "render/motion_scene.h"
 
 namespace saae::app {
 
@@ -255,7 +259,11 @@ void App::poll_trainer() {
     trainer->join();
     try {
       ModelBundle result = trainer->result();
-      if (bundle_from_trainer || !bundle) set_model(std::move(result), true);
+      if (bundle_from_trainer || !bundle) {
+        model_source = std::string(model_kind_name(result.model.config.kind)) + " trained here, " +
+                       std::to_string(snap->step) + " steps, not saved yet";
+        set_model(std::move(result), true);
+      }
       t.status = std::string(snap->state == TrainerState::finished ? "finished" : "stopped") + " after " +
                  std::to_string(snap->step) + " steps; Save keeps the model";
     } catch (const std::exception& e) {
@@ -265,6 +273,8 @@ void App::poll_trainer() {
     return;
   }
   if (snap->step > 0 && (bundle_from_trainer || !bundle)) {
+    model_source = std::string(model_kind_name(snap->model.config.kind)) + " training, step " +
+                   std::to_string(snap->step);
     ModelBundle b = train_template;
     b.model = snap->model;
     set_model(std::move(b), true);
@@ -298,10 +308,51 @@ void App::set_model(ModelBundle b, bool from_trainer) {
     g.origin = bundle->label_latents ? "the labels' centre" : "the prior's centre";
     reference.reset();
     map_age = 1e9;
+    // Codes of another shape cannot be restored into this model.
+    undo_past.clear();
+    undo_future.clear();
+    update_edit_view();
   }
   ui.restyle_emotion = std::clamp(ui.restyle_emotion, 0, std::max(0, cfg.E - 1));
+  if (from_trainer) bundle_file.clear();
   refresh_map();
+  follow_centre();
   regenerate = true;
+}
+
+void App::follow_centre() {
+  ui::GenerateView& g = view.gen;
+  if (!bundle || (g.origin != "the prior's centre" && g.origin != "the labels' centre")) return;
+  g.z = label_centre(*bundle, g.activity, g.emotion_a, g.emotion_b, g.emotion_mix);
+  g.origin = bundle->label_latents ? "the labels' centre" : "the prior's centre";
+  regenerate = true;
+}
+
+void App::first_sight() {
+  const LastGenerated& last = settings.last;
+  std::error_code ec;
+  if (!bundle && options.model.empty() && !last.model.empty() && std::filesystem::exists(last.model, ec)) {
+    apply(ui::cmd::LoadModel{last.model});
+    if (bundle && last.z.size() == static_cast<std::size_t>(bundle->model.config.Z)) {
+      const ModelConfig& cfg = bundle->model.config;
+      ui::GenerateView& g = view.gen;
+      g.activity = std::clamp(last.activity, 0, std::max(cfg.A - 1, 0));
+      g.emotion_a = std::clamp(last.emotion_a, 0, std::max(cfg.E - 1, 0));
+      g.emotion_b = std::clamp(last.emotion_b, 0, std::max(cfg.E - 1, 0));
+      g.emotion_mix = std::clamp(last.mix, 0.0f, 1.0f);
+      g.z = last.z;
+      g.origin = last.origin.empty() ? "last session's code" : last.origin;
+      regenerate = true;
+    }
+  }
+  if (bundle || !dataset || dataset->clips.empty()) return;
+  int pick = 0;
+  for (int i = 0; i < static_cast<int>(dataset->clips.size()); ++i)
+    if (dataset->activities.at(dataset->clips[i].activity) == "walk") {
+      pick = i;
+      break;
+    }
+  apply(ui::cmd::SelectClip{pick});
 }
 
 void App::refresh_map() {
@@ -322,7 +373,10 @@ void App::refresh_map() {
     view.gen.error = e.what();
     return;
   }
-  if (!bundle_has_own_label_latents && map.label_latents) bundle->label_latents = map.label_latents;
+  if (!bundle_has_own_label_latents && map.label_latents) {
+    bundle->label_latents = map.label_latents;
+    follow_centre();  // the labels' codes are known now: a centred code moves to them
+  }
   const LatentPca& p = map.pca;
   const int Z = bundle->model.config.Z;
   const int K = std::min<int>(static_cast<int>(p.axes.rows()), 8);
@@ -366,7 +420,7 @@ void App::decode_current() {
         title += mix + bundle->emotions.at(g.emotion_b);
       }
     }
-    title += "  (" + g.origin + ")";
+    title += "  (" + g.origin + (model_source.empty() ? std::string() : "; " + model_source) + ")";
     const bool keep_clock = view.play.has_motion;
     const double clock = play_clock;
     play(std::move(m), reference, title);
@@ -455,6 +509,99 @@ void App::export_motion(const std::string& path, int frames, float fps, bool glt
   }
 }
 
+// ---------------------------------------------------------------- video
+
+void App::start_video(const ui::cmd::ExportVideo& c) {
+  ui::ExportView& e = view.exporting;
+  try {
+    if (video) throw Error("a video is being written already: wait for it or cancel it");
+    if (!view.play.has_motion || generated.frames == 0) throw Error("export: nothing plays yet");
+    if (c.path.empty()) throw Error("export: give the video a file name");
+    if (!(c.fps >= 1 && c.fps <= 60)) throw Error("export: a video's frame rate must be 1 to 60 frames per second");
+    VideoJob job;
+    const bool generated_clip = bundle && !view.gen.z.empty() && view.gen.origin.rfind("clip ", 0) != 0;
+    if (generated_clip && c.seconds > 0) {
+      // Decoded for the length asked, at the model's own rate, as the view does.
+      const ModelConfig& cfg = bundle->model.config;
+      const ui::GenerateView& g = view.gen;
+      const int frames = std::max(1, static_cast<int>(std::lround(c.seconds / bundle->frame_time)));
+      job.motion = decode_motion(*bundle, g.z, condition(cfg, g.activity, g.emotion_a, g.emotion_b, g.emotion_mix),
+                                 frames, bundle->frame_time, ws);
+      if (ui.foot_lock) job.motion = foot_lock(job.motion);
+    } else {
+      job.motion = generated;
+      if (c.seconds > 0) {
+        const int frames = std::clamp(static_cast<int>(std::lround(c.seconds / generated.frame_time)), 1, generated.frames);
+        const std::size_t n = static_cast<std::size_t>(frames) * job.motion.joint_count();
+        job.motion.rotations.resize(n);
+        job.motion.translations.resize(n);
+        job.motion.frames = frames;
+      }
+    }
+    const bool pair = reference && ui.side_by_side && reference->frames > 0;
+    if (pair) job.reference = reference;
+    job.caption = {view.play.title};
+    if (pair) job.caption.push_back("left (blue): the original clip, right (orange): the model's version");
+    job.fps = c.fps;
+    job.count = std::max(1, static_cast<int>(std::floor(job.motion.duration() * c.fps)));
+    job.writer = std::make_unique<VideoWriter>(c.path, kVideoWidth, kVideoHeight, c.fps);
+    video = std::move(job);
+    e.error.clear();
+    e.video_progress = 0;
+  } catch (const std::exception& ex) {
+    e.error = ex.what();
+  }
+}
+
+void App::advance_video(double budget_ms) {
+  ui::ExportView& e = view.exporting;
+  const auto t0 = std::chrono::steady_clock::now();
+  try {
+    VideoJob& j = *video;
+    std::vector<Actor> actors;
+    if (j.reference) {
+      Eigen::Vector3f lo, hi;
+      motion_bounds(*j.reference, lo, hi);
+      const float sep = std::max(hi.x() - lo.x(), 0.45f * (hi.y() - lo.y())) * 1.3f;
+      actors.push_back(Actor{&*j.reference, actor_color(1), -0.5f * sep});
+      actors.push_back(Actor{&j.motion, actor_color(0), 0.5f * sep});
+    } else {
+      actors.push_back(Actor{&j.motion, actor_color(0), 0.0f});
+    }
+    const Stage stage = make_stage(actors);
+    Renderer& r = image_renderer();
+    const float ft = std::max(j.motion.frame_time, 1e-6f);
+    do {
+      const int f = std::min(j.motion.frames - 1, static_cast<int>(std::lround(j.next / j.fps / ft)));
+      Camera camera;
+      camera.yaw_deg = ui.camera.yaw_deg;
+      camera.pitch_deg = ui.camera.pitch_deg;
+      frame_camera(camera, actors, stage, ui.camera.follow ? f : 0, float(kVideoWidth) / kVideoHeight);
+      camera.distance *= ui.camera.zoom;
+      Image shot = r.render_image(make_scene(actors, stage, f, false), camera, kVideoWidth, kVideoHeight);
+      draw_caption(shot, j.caption);
+      j.writer->add_frame(shot);
+      ++j.next;
+    } while (j.next < j.count &&
+             std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count() < budget_ms);
+    e.video_progress = static_cast<float>(j.next) / static_cast<float>(j.count);
+    if (j.next < j.count) return;
+    j.writer->finish();
+    char what[96];
+    std::snprintf(what, sizeof what, " (%d frames at %.0f fps, %.1f s)", j.count, j.fps, j.count / j.fps);
+    e.last_path = j.writer->path + what;
+    e.error.clear();
+  } catch (const std::exception& ex) {
+    e.error = ex.what();
+  }
+  video.reset();
+  e.video_progress = -1;
+}
+
+void App::wait_for_video() {
+  while (video) advance_video(1e9);
+}
+
 // ---------------------------------------------------------------- commands
 
 void App::apply(const ui::Command& command) {
@@ -473,7 +620,12 @@ void App::apply(const ui::Command& command) {
             if (!dataset || c.clip < 0 || c.clip >= static_cast<int>(dataset->clips.size())) return;
             view.data.selected_clip = c.clip;
             try {
-              play(clip_motion(*dataset, c.clip), std::nullopt, "clip " + dataset->clips[c.clip].name);
+              const Clip& clip = dataset->clips[c.clip];
+              const std::string from = dataset->source == "demo" ? "the demo corpus"
+                                                                 : std::filesystem::path(dataset->source).filename().string();
+              play(clip_motion(*dataset, c.clip), std::nullopt,
+                   "clip " + clip.name + ": " + dataset->activities.at(clip.activity) + ", " +
+                       dataset->emotions.at(clip.emotion) + "  (recorded, from " + from + ")");
               g.origin = "clip " + dataset->clips[c.clip].name;
             } catch (const std::exception& e) {
               view.data.error = e.what();
@@ -494,6 +646,9 @@ void App::apply(const ui::Command& command) {
               if (!bundle) throw Error("There is no model to save yet.");
               if (c.path.empty()) throw Error("Give the model file a name.");
               save_model_file(c.path, *bundle);
+              bundle_file = c.path;
+              model_source = "model " + std::filesystem::path(c.path).filename().string();
+              if (view.gen.origin.rfind("clip ", 0) != 0) regenerate = true;  // the caption names the file now
               t.error.clear();
               t.status = "saved " + c.path;
               t.model_path = c.path;
@@ -504,7 +659,9 @@ void App::apply(const ui::Command& command) {
           [&](const ui::cmd::LoadModel& c) {
             try {
               ModelBundle b = load_model_file(c.path);
+              model_source = "model " + std::filesystem::path(c.path).filename().string();
               set_model(std::move(b), false);
+              bundle_file = c.path;
               t.error.clear();
               t.status = "loaded " + c.path;
               t.model_path = c.path;
@@ -514,6 +671,7 @@ void App::apply(const ui::Command& command) {
           },
           [&](const ui::cmd::SetLabels& c) {
             if (!need_model()) return;
+            record_edit("labels", c.merge, true);
             const ModelConfig& cfg = bundle->model.config;
             const std::vector<float> from = label_centre(*bundle, g.activity, g.emotion_a, g.emotion_b, g.emotion_mix);
             g.activity = std::clamp(c.activity, 0, std::max(cfg.A - 1, 0));
@@ -528,12 +686,14 @@ void App::apply(const ui::Command& command) {
           },
           [&](const ui::cmd::SetZ& c) {
             if (!need_model() || static_cast<int>(c.z.size()) != bundle->model.config.Z) return;
+            record_edit("latent code", c.merge, true);
             g.z = c.z;
             if (g.origin.rfind("edited", 0) != 0) g.origin = "edited " + g.origin;
             regenerate = true;
           },
           [&](const ui::cmd::Randomise& c) {
             if (!need_model()) return;
+            record_edit("randomise", false, false);
             g.z = sample_code(*bundle, g.activity, g.emotion_a, g.emotion_b, g.emotion_mix, c.seed);
             g.origin = std::string(bundle->label_latents ? "sample near the labels' codes" : "prior sample") +
                        ", seed " + std::to_string(c.seed);
@@ -542,6 +702,7 @@ void App::apply(const ui::Command& command) {
           },
           [&](const ui::cmd::ResetZ&) {
             if (!need_model()) return;
+            record_edit("reset", false, false);
             g.z = label_centre(*bundle, g.activity, g.emotion_a, g.emotion_b, g.emotion_mix);
             g.origin = bundle->label_latents ? "the labels' centre" : "the prior's centre";
             reference.reset();
@@ -551,6 +712,7 @@ void App::apply(const ui::Command& command) {
             if (!need_model() || !dataset) return;
             try {
               EncodedClip e = encode_clip(*bundle, *dataset, c.clip, ws);
+              record_edit("encode", false, false);
               g.z = e.z;
               g.activity = dataset->clips[c.clip].activity;
               g.emotion_a = g.emotion_b = dataset->clips[c.clip].emotion;
@@ -567,6 +729,7 @@ void App::apply(const ui::Command& command) {
             try {
               if (bundle->model.config.C() == 0) throw Error("Restyling needs a conditional SAAE (it is fed the emotion).");
               EncodedClip e = encode_clip(*bundle, *dataset, c.clip, ws);
+              record_edit("restyle", false, false);
               g.z = e.z;
               g.activity = dataset->clips[c.clip].activity;
               const int source_emotion = dataset->clips[c.clip].emotion;
@@ -589,6 +752,7 @@ void App::apply(const ui::Command& command) {
           },
           [&](const ui::cmd::Interpolate& c) {
             if (!need_model() || g.stored[0].size() != g.z.size() || g.stored[1].size() != g.z.size()) return;
+            record_edit("interpolation", c.merge, true);
             const float s = std::clamp(c.t, 0.0f, 1.0f);
             for (std::size_t i = 0; i < g.z.size(); ++i) g.z[i] = (1 - s) * g.stored[0][i] + s * g.stored[1][i];
             char buf[48];
@@ -619,8 +783,118 @@ void App::apply(const ui::Command& command) {
           },
           [&](const ui::cmd::ExportBvh& c) { export_motion(c.path, c.frames, c.fps, false); },
           [&](const ui::cmd::ExportGltf& c) { export_motion(c.path, c.frames, c.fps, true); },
+          [&](const ui::cmd::ExportVideo& c) { start_video(c); },
+          [&](const ui::cmd::Undo&) {
+            if (undo_past.empty()) return;
+            EditState now = edit_state();
+            now.what = undo_past.back().what;
+            undo_future.push_back(std::move(now));
+            EditState back = std::move(undo_past.back());
+            undo_past.pop_back();
+            restore_edit(std::move(back));
+          },
+          [&](const ui::cmd::Redo&) {
+            if (undo_future.empty()) return;
+            EditState now = edit_state();
+            now.what = undo_future.back().what;
+            undo_past.push_back(std::move(now));
+            EditState next = std::move(undo_future.back());
+            undo_future.pop_back();
+            restore_edit(std::move(next));
+          },
+          [&](const ui::cmd::OpenClip& c) { open_clip(c.path); },
+          [&](const ui::cmd::DropFiles& c) {
+            for (const std::string& p : c.paths) open_dropped(p);
+          },
+          [&](const ui::cmd::CancelVideo&) {
+            if (!video) return;
+            video.reset();  // the writer abandons the file: nothing is left behind
+            view.exporting.video_progress = -1;
+            view.exporting.last_path.clear();
+            view.exporting.error = "the video was cancelled; nothing was written";
+          },
       },
       command);
+  update_edit_view();
+}
+
+// ---------------------------------------------------------------- undo
+
+App::EditState App::edit_state() const {
+  const ui::GenerateView& g = view.gen;
+  return EditState{g.activity, g.emotion_a, g.emotion_b, g.emotion_mix, g.z, g.origin, reference, {}};
+}
+
+void App::record_edit(const std::string& what, bool merge, bool drag) {
+  if (merge && undo_gesture && !undo_past.empty()) return;  // the drag's step is open already
+  EditState s = edit_state();
+  s.what = what;
+  undo_past.push_back(std::move(s));
+  if (undo_past.size() > kUndoLimit) undo_past.erase(undo_past.begin());
+  undo_future.clear();
+  undo_gesture = drag;
+}
+
+void App::restore_edit(EditState s) {
+  undo_gesture = false;
+  if (!bundle || s.z.size() != static_cast<std::size_t>(bundle->model.config.Z)) return;
+  ui::GenerateView& g = view.gen;
+  g.activity = s.activity;
+  g.emotion_a = s.emotion_a;
+  g.emotion_b = s.emotion_b;
+  g.emotion_mix = s.mix;
+  g.z = std::move(s.z);
+  g.origin = std::move(s.origin);
+  reference = std::move(s.reference);
+  regenerate = true;
+}
+
+void App::update_edit_view() {
+  ui::EditView& e = view.edit;
+  e.can_undo = !undo_past.empty();
+  e.can_redo = !undo_future.empty();
+  e.undo_what = e.can_undo ? undo_past.back().what : std::string();
+  e.redo_what = e.can_redo ? undo_future.back().what : std::string();
+}
+
+// ---------------------------------------------------------------- files
+
+void App::open_clip(const std::string& path) {
+  ui::DataView& d = view.data;
+  try {
+    Motion m;
+    if (is_gltf_path(path)) {
+      m = load_gltf(path);
+    } else {
+      BvhReadResult r = load_bvh(path);
+      for (const std::string& w : r.warnings) std::fprintf(stderr, "saae-studio: %s\n", w.c_str());
+      m = std::move(r.motion);
+    }
+    if (m.frames == 0) throw Error(path + ": the clip has no frames");
+    const std::string name = std::filesystem::path(path).filename().string();
+    play(std::move(m), std::nullopt, "clip " + name + "  (a file, " + std::filesystem::path(path).parent_path().string() + ")");
+    view.gen.origin = "clip " + name;  // exported as it is, never foot-locked
+    d.selected_clip = -1;
+    d.error.clear();
+  } catch (const std::exception& e) {
+    d.error = e.what();  // what played before plays on
+  }
+}
+
+void App::open_dropped(const std::string& path) {
+  std::error_code ec;
+  std::string ext = std::filesystem::path(path).extension().string();
+  for (char& ch : ext) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
+  if (std::filesystem::is_directory(path, ec)) {
+    ui.data_path = path;
+    apply(ui::cmd::OpenDataset{path});
+  } else if (ext == ".safetensors") {
+    apply(ui::cmd::LoadModel{path});
+  } else if (ext == ".bvh" || ext == ".glb" || ext == ".gltf") {
+    open_clip(path);
+  } else {
+    view.data.error = path + ": drop a clip (.bvh, .glb, .gltf), a dataset folder or a model (.safetensors)";
+  }
 }
 
 }  // namespace saae::app

@@ -63,10 +63,20 @@ StudioSettings load_settings(const std::string& dir, std::string& warning) {
     const json j = json::parse(read_file(path));
     read(j, "recent", s.recent);
     read(j, "last_data", s.last_data);
+    if (auto l = j.find("last_generated"); l != j.end() && l->is_object()) {
+      read(*l, "model", s.last.model);
+      read(*l, "activity", s.last.activity);
+      read(*l, "emotion_a", s.last.emotion_a);
+      read(*l, "emotion_b", s.last.emotion_b);
+      read(*l, "mix", s.last.mix);
+      read(*l, "z", s.last.z);
+      read(*l, "origin", s.last.origin);
+    }
     ui::UiState& u = s.ui;
     read(j, "data_path", u.data_path);
     read(j, "model_path", u.model_path);
     read(j, "export_path", u.export_path);
+    read(j, "video_path", u.video_path);
     read(j, "export_fps", u.export_fps);
     read(j, "log_scale", u.log_scale);
     read(j, "show_validation", u.show_validation);
@@ -113,9 +123,18 @@ void save_settings(const std::string& dir, const StudioSettings& s) {
   const ui::UiState& u = s.ui;
   json j = {{"recent", s.recent},
             {"last_data", s.last_data},
+            {"last_generated",
+             {{"model", s.last.model},
+              {"activity", s.last.activity},
+              {"emotion_a", s.last.emotion_a},
+              {"emotion_b", s.last.emotion_b},
+              {"mix", s.last.mix},
+              {"z", s.last.z},
+              {"origin", s.last.origin}}},
             {"data_path", u.data_path},
             {"model_path", u.model_path},
             {"export_path", u.export_path},
+            {"video_path", u.video_path},
             {"export_fps", u.export_fps},
             {"log_scale", u.log_scale},
             {"show_validation", u.show_validation},

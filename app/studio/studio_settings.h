@@ -15,9 +15,20 @@
 
 namespace saae::app {
 
+// What played from a model at the end of the last session, so that the
+// next one opens on it: the model file and the labels and code it showed.
+struct LastGenerated {
+  std::string model;  // the model file last loaded or saved; empty: none
+  int activity = 0, emotion_a = 0, emotion_b = 0;
+  float mix = 0;
+  std::vector<float> z;
+  std::string origin;
+};
+
 struct StudioSettings {
   std::vector<std::string> recent;  // dataset folders (and "demo"), most recent first
   std::string last_data;            // opened at start when no --data is given
+  LastGenerated last;               // opened at start when no --model is given
   ui::UiState ui;                   // the persistent part: paths, hyperparameters, toggles, camera
 };
 

@@ -14,67 +14,27 @@
 #include "core/formats/bvh.h"
 #include "core/formats/gltf.h"
 #include "tests/test_paths.h"
+#include "tests/ui/studio_fixtures.h"
 #include "ui/panels.h"
 
 using namespace saae;
 
-namespace {
-
-app::StudioOptions headless(const std::string& name) {
-  app::StudioOptions o;
-  o.headless = true;
-  o.data = "demo";
-  o.config_dir = test::scratch_dir(name).string();
-  o.save_settings = false;
-  return o;
-}
-
-// A small conditional model on the demo corpus, random weights: enough for
-// decoding to depend on z and on the labels.
-std::string write_model(const std::string& dir, std::uint64_t seed, bool label_latents = false) {
-  const Dataset d = load_dataset_or_demo("demo");
-  const Split split = split_by_clip(d, 1);
-  const NormStats norm = compute_norm_stats(d, split.train);
-  ModelBundle b = model_file_template(d, norm);
-  ModelConfig cfg = model_preset("tiny", ModelKind::csaae, d.dim(), static_cast<int>(d.activities.size()),
-                                 static_cast<int>(d.emotions.size()));
-  b.model = make_model(cfg, seed);
-  if (label_latents) {
-    // Pair p = a * E + e is centred on (p, p, ..., p), with a small spread.
-    LabelLatents l;
-    l.A = cfg.A;
-    l.E = cfg.E;
-    l.mean.resize(cfg.A * cfg.E, cfg.Z);
-    for (int p = 0; p < cfg.A * cfg.E; ++p) l.mean.row(p).setConstant(static_cast<float>(p));
-    l.std = Eigen::VectorXf::Constant(cfg.Z, 0.01f);
-    l.count.assign(static_cast<std::size_t>(cfg.A * cfg.E), 3);
-    b.label_latents = l;
-  }
-  const std::string path = dir + "/model-" + std::to_string(seed) + (label_latents ? "-ll" : "") + ".safetensors";
-  save_model_file(path, b);
-  return path;
-}
-
-double motion_difference(const Motion& a, const Motion& b) {
-  REQUIRE(a.rotations.size() == b.rotations.size());
-  double s = 0;
-  for (std::size_t i = 0; i < a.rotations.size(); ++i) s += (a.rotations[i].coeffs() - b.rotations[i].coeffs()).norm();
-  return s / static_cast<double>(a.rotations.size());
-}
-
-void frames(app::App& app, int n) {
-  for (int i = 0; i < n; ++i) app.frame(1.0 / 60);
-}
-
-}  // namespace
+using test::frames;
+using test::headless;
+using test::motion_difference;
+using test::write_model;
 
 TEST_CASE("the studio opens the demo corpus at first start and plays a picked clip", "[ui][app]") {
   app::App app(headless("app-demo"));
   REQUIRE(app.view.data.loaded);
   CHECK(app.view.data.clips.size() == app.dataset->clips.size());
   CHECK(app.view.data.activities.size() == 6);
-  CHECK_FALSE(app.view.play.has_motion);
+  // Something plays at once: a walk of the demo corpus, and the caption says so.
+  REQUIRE(app.view.play.has_motion);
+  CHECK(app.view.play.title.find("walk") != std::string::npos);
+  CHECK(app.view.play.title.find("demo corpus") != std::string::npos);
   app.apply(ui::cmd::SelectClip{5});
+  CHECK(app.view.play.title.find(app.dataset->clips[5].name) != std::string::npos);
   frames(app, 10);
   CHECK(app.view.play.has_motion);
   CHECK(app.view.play.frames == app.dataset->clips[5].frames);
@@ -180,6 +140,11 @@ TEST_CASE("Start then Stop leaves a consistent trainer and a usable model", "[ui
   }
   REQUIRE_FALSE(app.trainer);  // joined and released
   CHECK(app.view.training.state == ui::TrainState::Finished);
+  // The caption says how the model that plays was made, and from which centre.
+  frames(app, 1);
+  CHECK(app.view.play.title.find("trained here") != std::string::npos);
+  if (app.bundle && app.bundle->label_latents) CHECK(app.view.play.title.find("the labels' centre") != std::string::npos);
+  CHECK(app.view.play.title.find("prior's centre") == std::string::npos);
   REQUIRE(app.bundle);
   CHECK(app.bundle->model.config.Z == 4);
   REQUIRE_FALSE(app.view.training.train_curves.empty());
@@ -316,4 +281,40 @@ TEST_CASE("with label latents the code follows its labels' centre", "[ui][app][l
   long counted = 0;
   for (int c : bare.bundle->label_latents->count) counted += c;
   CHECK(counted == static_cast<long>(bare.dataset->clips.size()));  // one code per clip
+}
+
+TEST_CASE("the next session opens on the last session's model, labels and code", "[ui][app][first_sight]") {
+  auto o = headless("app-last-session");
+  o.save_settings = true;
+  const std::string model = write_model(o.config_dir, 8, true);
+  std::vector<float> z;
+  {
+    auto first = o;
+    first.model = model;
+    app::App app(first);
+    REQUIRE(app.bundle);
+    app.apply(ui::cmd::SetLabels{2, 3, 3, 0});
+    z = app.view.gen.z;
+    z[1] += 0.25f;
+    app.apply(ui::cmd::SetZ{z});
+    frames(app, 1);
+    CHECK(app.view.play.title.find(std::filesystem::path(model).filename().string()) != std::string::npos);
+  }
+  app::App app(o);  // no --model: the settings name it
+  REQUIRE(app.bundle);
+  CHECK(app.view.gen.activity == 2);
+  CHECK(app.view.gen.emotion_a == 3);
+  CHECK(app.view.gen.z == z);
+  frames(app, 1);
+  REQUIRE(app.view.play.has_motion);
+  const std::string& title = app.view.play.title;
+  CHECK(title.find(app.bundle->activities[2] + ", " + app.bundle->emotions[3]) != std::string::npos);
+  CHECK(title.find("edited") != std::string::npos);
+  CHECK(title.find(std::filesystem::path(model).filename().string()) != std::string::npos);
+  // The file gone: the demo clip plays instead.
+  std::filesystem::remove(model);
+  app::App later(o);
+  CHECK_FALSE(later.bundle);
+  CHECK(later.view.play.has_motion);
+  CHECK(later.view.play.title.find("clip ") == 0);
 }

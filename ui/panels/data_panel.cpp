@@ -23,7 +23,10 @@ void browser(const StudioView& view, UiState& ui, std::vector<Command>& out) {
     }
     for (const FolderEntry& e : d.browse_entries) {
       if (!e.is_folder) {
-        ImGui::TextDisabled("   %s", e.name.c_str());
+        // A clip file plays on its own, without opening the folder.
+        const std::string label = "   " + e.name;
+        if (ImGui::Selectable(label.c_str()))
+          out.push_back(cmd::OpenClip{(std::filesystem::path(d.browse_dir) / e.name).string()});
         continue;
       }
       const std::string label = "[" + e.name + "]";

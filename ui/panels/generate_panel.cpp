@@ -15,6 +15,10 @@ namespace saae::ui {
 
 namespace {
 
+// The last item is held and was already held last frame: a change now
+// continues a drag rather than starting one.
+bool dragging() { return ImGui::IsItemActive() && !ImGui::IsItemActivated(); }
+
 bool label_combo(const char* label, const std::vector<std::string>& names, int& index) {
   if (names.empty()) return false;
   index = std::clamp(index, 0, static_cast<int>(names.size()) - 1);
@@ -52,7 +56,10 @@ void labels(const StudioView& view, std::vector<Command>& out) {
   if (ImGui::IsItemHovered()) ImGui::SetTooltip("A second emotion to blend in");
   ImGui::SameLine();
   ImGui::SetNextItemWidth(half);
-  changed |= ImGui::SliderFloat("##blend", &next.mix, 0.0f, 1.0f, "blend %.2f");
+  const bool mixed = ImGui::SliderFloat("##blend", &next.mix, 0.0f, 1.0f, "blend %.2f");
+  // A drag of the blend is one undo step: its later frames merge into the first.
+  if (mixed) next.merge = dragging();
+  changed |= mixed;
   if (ImGui::IsItemHovered()) ImGui::SetTooltip("0: all the first emotion, 1: all the second (a fractional one-hot mix).");
   if (changed) out.push_back(next);
 }
@@ -87,7 +94,7 @@ void latent_sliders(const StudioView& view, UiState& ui, std::vector<Command>& o
       std::snprintf(label, sizeof label, "PC %d", k + 1);
       ImGui::SetNextItemWidth(-60);
       if (ImGui::SliderFloat(label, &v, -3.0f, 3.0f, "%+.2f sd"))
-        out.push_back(cmd::SetZ{set_axis_coordinate(z, m.pc_mean, m.pc_axes, k, v * sd)});
+        out.push_back(cmd::SetZ{set_axis_coordinate(z, m.pc_mean, m.pc_axes, k, v * sd), dragging()});
     }
   } else {
     for (int i = 0; i < static_cast<int>(z.size()); ++i) {
@@ -98,7 +105,7 @@ void latent_sliders(const StudioView& view, UiState& ui, std::vector<Command>& o
       if (ImGui::SliderFloat(label, &v, -3.0f, 3.0f, "%+.2f")) {
         std::vector<float> next = z;
         next[i] = v;
-        out.push_back(cmd::SetZ{std::move(next)});
+        out.push_back(cmd::SetZ{std::move(next), dragging()});
       }
     }
   }
@@ -158,7 +165,8 @@ void generate_panel(const StudioView& view, UiState& ui, std::vector<Command>& o
   const bool both = !g.stored[0].empty() && !g.stored[1].empty();
   ImGui::BeginDisabled(!both);
   ImGui::SetNextItemWidth(-1);
-  if (ImGui::SliderFloat("##interp", &ui.interpolate_t, 0.0f, 1.0f, "A %.2f B")) out.push_back(cmd::Interpolate{ui.interpolate_t});
+  if (ImGui::SliderFloat("##interp", &ui.interpolate_t, 0.0f, 1.0f, "A %.2f B"))
+    out.push_back(cmd::Interpolate{ui.interpolate_t, dragging()});
   ImGui::EndDisabled();
   if (!g.origin.empty()) ImGui::TextDisabled("showing: %s", g.origin.c_str());
   if (!g.error.empty()) ImGui::TextColored(ImVec4(1, 0.4f, 0.35f, 1), "%s", g.error.c_str());

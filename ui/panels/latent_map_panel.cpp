@@ -48,6 +48,7 @@ void latent_map_panel(const StudioView& view, UiState& ui, std::vector<Command>&
   const ImVec2 p1(p0.x + size.x, p0.y + size.y);
   ImGui::InvisibleButton("map", size);
   const bool hovered = ImGui::IsItemHovered(), active = ImGui::IsItemActive();
+  const bool continuing = active && !ImGui::IsItemActivated();  // one undo step per drag
 
   std::vector<float> xs, ys;
   for (const MapPoint& p : m.map) {
@@ -100,7 +101,7 @@ void latent_map_panel(const StudioView& view, UiState& ui, std::vector<Command>&
     float tx = 0, ty = 0;
     to_map(ImVec2(std::clamp(mouse.x, p0.x, p1.x), std::clamp(mouse.y, p0.y, p1.y)), tx, ty);
     const float dx = tx - (here.size() > 0 ? here[0] : 0), dy = ty - (here.size() > 1 ? here[1] : 0);
-    if (std::fabs(dx) + std::fabs(dy) > 1e-6f) out.push_back(cmd::SetZ{move_along_axes(view.gen.z, axes2, {dx, dy})});
+    if (std::fabs(dx) + std::fabs(dy) > 1e-6f) out.push_back(cmd::SetZ{move_along_axes(view.gen.z, axes2, {dx, dy}), continuing});
   } else if (nearest >= 0) {
     const MapPoint& p = m.map[nearest];
     const DataView& d = view.data;

@@ -16,9 +16,9 @@ Layout default_layout(float w, float h) {
   Layout l;
   l.data = {0, top, left, body * 0.44f};
   l.training = {0, top + body * 0.44f, left, body * 0.56f};
-  l.generate = {w - right, top, right, body * 0.50f};
-  l.latent_map = {w - right, top + body * 0.50f, right, body * 0.33f};
-  l.exporting = {w - right, top + body * 0.83f, right, body * 0.17f};
+  l.generate = {w - right, top, right, body * 0.49f};
+  l.latent_map = {w - right, top + body * 0.49f, right, body * 0.30f};
+  l.exporting = {w - right, top + body * 0.79f, right, body * 0.21f};
   l.timeline = {left, h - timeline, w - left - right, timeline};
   l.viewport = {left, top, w - left - right, body - timeline};
   return l;
@@ -35,8 +35,15 @@ void window(const char* title, const Rect& r, bool reset, Panel&& panel) {
   ImGui::End();
 }
 
-void menu_bar(const StudioView& view, UiState& ui) {
+void menu_bar(const StudioView& view, UiState& ui, std::vector<Command>& out) {
   if (!ImGui::BeginMainMenuBar()) return;
+  if (ImGui::BeginMenu("Edit")) {
+    const std::string undo = view.edit.can_undo ? "Undo " + view.edit.undo_what : std::string("Undo");
+    const std::string redo = view.edit.can_redo ? "Redo " + view.edit.redo_what : std::string("Redo");
+    if (ImGui::MenuItem(undo.c_str(), "Ctrl+Z", false, view.edit.can_undo)) out.push_back(cmd::Undo{});
+    if (ImGui::MenuItem(redo.c_str(), "Ctrl+Shift+Z", false, view.edit.can_redo)) out.push_back(cmd::Redo{});
+    ImGui::EndMenu();
+  }
   if (ImGui::BeginMenu("View")) {
     if (ImGui::MenuItem("Reset layout")) ui.reset_layout = true;
     ImGui::MenuItem("Follow the character", nullptr, &ui.camera.follow);
@@ -49,7 +56,9 @@ void menu_bar(const StudioView& view, UiState& ui) {
     ImGui::TextUnformatted("4. Export: write the motion as BVH (Ctrl+E).");
     ImGui::Separator();
     ImGui::TextUnformatted("Viewport: left drag orbits, middle or shift drag pans, the wheel zooms.");
-    ImGui::TextUnformatted("Keys: space play/pause, arrows step, R randomise, Ctrl+S save model.");
+    ImGui::TextUnformatted("Keys: space play/pause, arrows step, R randomise, Ctrl+S save model,");
+    ImGui::TextUnformatted("      Ctrl+Z undo, Ctrl+Shift+Z redo (labels, sliders, the map's point).");
+    ImGui::TextUnformatted("Drop a .bvh/.glb/.gltf clip, a dataset folder or a .safetensors model on the window.");
     ImGui::EndMenu();
   }
   ImGui::Separator();
@@ -71,7 +80,7 @@ void studio_frame(const StudioView& view, UiState& ui, std::vector<Command>& out
   const Layout l = default_layout(io.DisplaySize.x, io.DisplaySize.y);
   const bool reset = ui.reset_layout;
   ui.reset_layout = false;
-  menu_bar(view, ui);
+  menu_bar(view, ui, out);
   window("Data", l.data, reset, [&] { data_panel(view, ui, out); });
   window("Training", l.training, reset, [&] { training_panel(view, ui, out); });
   window("Generate", l.generate, reset, [&] { generate_panel(view, ui, out); });

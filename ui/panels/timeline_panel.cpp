@@ -90,6 +90,20 @@ void export_panel(const StudioView& view, UiState& ui, std::vector<Command>& out
   ImGui::BeginDisabled(!e.gltf_available);
   if (ImGui::Button("Export glTF (.glb)")) out.push_back(cmd::ExportGltf{ui.export_path, export_frames, ui.export_fps});
   ImGui::EndDisabled();
+  // A preview video of the same length and rate, to show someone the result.
+  ImGui::SetNextItemWidth(-130);
+  ImGui::InputText("##video", &ui.video_path);
+  if (ImGui::IsItemHovered())
+    ImGui::SetTooltip(e.ffmpeg_available ? "A .mp4 (H.264, through ffmpeg) or an animated .gif, captioned with the labels."
+                                         : "ffmpeg is not installed (Debian's package ffmpeg): .gif works, .mp4 needs it.");
+  ImGui::SameLine();
+  if (e.video_progress >= 0) {
+    if (ImGui::Button("Cancel")) out.push_back(cmd::CancelVideo{});
+    ImGui::SameLine();
+    ImGui::ProgressBar(e.video_progress, ImVec2(-1, 0));
+  } else if (ImGui::Button("Export video")) {
+    out.push_back(cmd::ExportVideo{ui.video_path, ui.export_seconds, ui.export_fps});
+  }
   if (!e.error.empty())
     ImGui::TextColored(ImVec4(1, 0.4f, 0.35f, 1), "%s", e.error.c_str());
   else if (!e.last_path.empty())
@@ -103,7 +117,11 @@ void shortcuts(const StudioView& view, UiState& ui, std::vector<Command>& out) {
     out.push_back(cmd::Play{!view.play.playing});
   if (ImGui::IsKeyPressed(io.KeyMap[ImGuiKey_LeftArrow])) out.push_back(cmd::StepFrames{-1});
   if (ImGui::IsKeyPressed(io.KeyMap[ImGuiKey_RightArrow])) out.push_back(cmd::StepFrames{+1});
-  if (io.KeyCtrl && ImGui::IsKeyPressed(key::S, false)) {
+  if (io.KeyCtrl && ImGui::IsKeyPressed(io.KeyMap[ImGuiKey_Z], false)) {
+    if (io.KeyShift ? view.edit.can_redo : view.edit.can_undo) out.push_back(io.KeyShift ? Command{cmd::Redo{}} : Command{cmd::Undo{}});
+  } else if (io.KeyCtrl && ImGui::IsKeyPressed(io.KeyMap[ImGuiKey_Y], false)) {
+    if (view.edit.can_redo) out.push_back(cmd::Redo{});
+  } else if (io.KeyCtrl && ImGui::IsKeyPressed(key::S, false)) {
     if (view.model.loaded) out.push_back(cmd::SaveModel{ui.model_path});
   } else if (io.KeyCtrl && ImGui::IsKeyPressed(key::E, false)) {
     if (view.play.has_motion)
