@@ -194,9 +194,11 @@ TEST_CASE("saae render draws a model's generated clip as saae generate makes it"
   REQUIRE(run(saae::app::cmd_generate, {"generate", model, "--activity", "walk", "--emotion", "sad", "--seed",
                                         "7", "--frames", "40", "-o", bvh}) == 0);
   const std::string via_bvh = (dir / "via_bvh.png").string(), direct = (dir / "direct.png").string();
-  REQUIRE(run(saae::app::cmd_render, {"render", bvh, "--sheet", "4", "--size", "64x64", "-o", via_bvh}) == 0);
+  // Without their captions, which name the inputs (a file; a model's labels and seed).
+  REQUIRE(run(saae::app::cmd_render, {"render", bvh, "--sheet", "4", "--size", "64x64", "--no-caption", "-o", via_bvh}) ==
+          0);
   REQUIRE(run(saae::app::cmd_render, {"render", model, "--activity", "walk", "--emotion", "sad", "--seed", "7",
-                                      "--frames", "40", "--sheet", "4", "--size", "64x64", "-o", direct}) == 0);
+                                      "--frames", "40", "--sheet", "4", "--size", "64x64", "--no-caption", "-o", direct}) == 0);
   const saae::Image a = saae::read_png(via_bvh), b = saae::read_png(direct);
   REQUIRE(a.width == 2 * 64);
   REQUIRE(a.height == 2 * 64);
@@ -208,7 +210,8 @@ TEST_CASE("saae render draws a model's generated clip as saae generate makes it"
   // Another seed is another clip, so other pixels.
   const std::string other = (dir / "other.png").string();
   REQUIRE(run(saae::app::cmd_render, {"render", model, "--activity", "walk", "--emotion", "sad", "--seed", "8",
-                                      "--frames", "40", "--sheet", "4", "--size", "64x64", "-o", other}) == 0);
+                                      "--frames", "40", "--sheet", "4", "--size", "64x64", "--no-caption", "-o", other}) ==
+          0);
   CHECK(differing_pixels(b, saae::read_png(other), 8) > 20);
   // Unknown labels and a missing label are bad input; nothing is written.
   const std::string bad = (dir / "bad.png").string();
