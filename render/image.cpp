@@ -116,7 +116,7 @@ const std::array<std::uint8_t, 7>& glyph(char ch) {
     char c;
     std::array<std::uint8_t, 7> rows;
   };
-  static constexpr std::array<Entry, 44> font{{
+  static constexpr std::array<Entry, 56> font{{
       {'0', {0x0E, 0x11, 0x13, 0x15, 0x19, 0x11, 0x0E}}, {'1', {0x04, 0x0C, 0x04, 0x04, 0x04, 0x04, 0x0E}},
       {'2', {0x0E, 0x11, 0x01, 0x02, 0x04, 0x08, 0x1F}}, {'3', {0x1F, 0x02, 0x04, 0x02, 0x01, 0x11, 0x0E}},
       {'4', {0x02, 0x06, 0x0A, 0x12, 0x1F, 0x02, 0x02}}, {'5', {0x1F, 0x10, 0x1E, 0x01, 0x01, 0x11, 0x0E}},
@@ -138,7 +138,13 @@ const std::array<std::uint8_t, 7>& glyph(char ch) {
       {' ', {0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00}}, {'-', {0x00, 0x00, 0x00, 0x1F, 0x00, 0x00, 0x00}},
       {'.', {0x00, 0x00, 0x00, 0x00, 0x00, 0x0C, 0x0C}}, {':', {0x00, 0x0C, 0x0C, 0x00, 0x0C, 0x0C, 0x00}},
       {'/', {0x01, 0x01, 0x02, 0x04, 0x08, 0x10, 0x10}}, {'_', {0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x1F}},
-      {'#', {0x0A, 0x0A, 0x1F, 0x0A, 0x1F, 0x0A, 0x0A}}, {'?', {0x1F, 0x11, 0x11, 0x11, 0x11, 0x11, 0x1F}},
+      {'#', {0x0A, 0x0A, 0x1F, 0x0A, 0x1F, 0x0A, 0x0A}}, {',', {0x00, 0x00, 0x00, 0x00, 0x0C, 0x04, 0x08}},
+      {'+', {0x00, 0x04, 0x04, 0x1F, 0x04, 0x04, 0x00}}, {'%', {0x18, 0x19, 0x02, 0x04, 0x08, 0x13, 0x03}},
+      {'(', {0x02, 0x04, 0x08, 0x08, 0x08, 0x04, 0x02}}, {')', {0x08, 0x04, 0x02, 0x02, 0x02, 0x04, 0x08}},
+      {'=', {0x00, 0x00, 0x1F, 0x00, 0x1F, 0x00, 0x00}}, {'\'', {0x04, 0x04, 0x08, 0x00, 0x00, 0x00, 0x00}},
+      {'!', {0x04, 0x04, 0x04, 0x04, 0x04, 0x00, 0x04}}, {'>', {0x08, 0x04, 0x02, 0x01, 0x02, 0x04, 0x08}},
+      {'<', {0x02, 0x04, 0x08, 0x10, 0x08, 0x04, 0x02}}, {'*', {0x00, 0x04, 0x15, 0x0E, 0x15, 0x04, 0x00}},
+      {';', {0x00, 0x0C, 0x0C, 0x00, 0x0C, 0x04, 0x08}}, {'?', {0x1F, 0x11, 0x11, 0x11, 0x11, 0x11, 0x1F}},
   }};
   const char up = static_cast<char>(std::toupper(static_cast<unsigned char>(ch)));
   for (const Entry& e : font)
@@ -153,6 +159,56 @@ void put(Image& img, int x, int y, std::uint32_t rgba) {
 }
 
 }  // namespace
+
+void draw_caption(Image& img, const std::vector<std::string>& lines, const std::vector<std::uint32_t>& colours) {
+  if (lines.empty() || img.width < 16 || img.height < 16) return;
+  const int room = img.width - 12;
+  // Greedy word wrap of every line into pieces of at most `fit` characters.
+  auto wrap = [&](std::size_t fit, std::vector<std::string>& out, std::vector<std::uint32_t>& ink) {
+    out.clear();
+    ink.clear();
+    for (std::size_t i = 0; i < lines.size(); ++i) {
+      const std::uint32_t c = i < colours.size() ? colours[i] : 0xF2F2F2FFu;
+      std::string rest = lines[i];
+      do {
+        std::size_t cut = rest.size();
+        if (cut > fit) {
+          cut = rest.rfind(' ', fit);
+          if (cut == std::string::npos || cut == 0) cut = fit;
+        }
+        out.push_back(rest.substr(0, cut));
+        ink.push_back(c);
+        rest = cut < rest.size() ? rest.substr(rest[cut] == ' ' ? cut + 1 : cut) : std::string();
+      } while (!rest.empty());
+    }
+  };
+  // Twice the font's size where the image is tall enough and the text wraps
+  // into at most three rows more than it has lines; else the plain size, cut.
+  std::vector<std::string> rows;
+  std::vector<std::uint32_t> ink;
+  int scale = 1;
+  if (img.height >= 180) {
+    wrap(static_cast<std::size_t>(std::max(1, (room + 2) / 12)), rows, ink);
+    if (rows.size() <= lines.size() + 2) scale = 2;
+  }
+  const std::size_t fit = static_cast<std::size_t>(std::max(1, (room + scale) / (6 * scale)));
+  if (scale == 1) {
+    rows = lines;
+    ink.assign(lines.size(), 0xF2F2F2FFu);
+    for (std::size_t i = 0; i < lines.size() && i < colours.size(); ++i) ink[i] = colours[i];
+    for (std::string& r : rows)
+      if (r.size() > fit) r = r.substr(0, fit > 2 ? fit - 2 : fit) + (fit > 2 ? ".." : "");
+  }
+  const int line_h = 10 * scale;
+  const int band = static_cast<int>(rows.size()) * line_h + 4 * scale;
+  const int top = std::max(0, img.height - band);
+  // The band darkens what is under it, so light text reads on the sky.
+  for (int y = top; y < img.height; ++y)
+    for (int x = 0; x < img.width; ++x)
+      for (int c = 0; c < 3; ++c) img.pixel(x, y)[c] = static_cast<std::uint8_t>(img.pixel(x, y)[c] * 0.35);
+  for (std::size_t i = 0; i < rows.size(); ++i)
+    draw_label(img, 6, top + 2 * scale + static_cast<int>(i) * line_h + scale, rows[i], scale, ink[i]);
+}
 
 int label_width(std::string_view text, int scale) {
   return static_cast<int>(text.size()) * 6 * scale - scale;
