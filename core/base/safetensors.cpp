@@ -54,17 +54,25 @@ struct Entry {
 std::string checksum_text(const std::vector<Entry>& entries,
                           const std::map<std::string, std::string>& metadata,
                           std::string_view body) {
-  std::vector<const Entry*> by_name;
-  for (const auto& e : entries) by_name.push_back(&e);
-  std::sort(by_name.begin(), by_name.end(),
-            [](const Entry* a, const Entry* b) { return a->name < b->name; });
+  std::vector<SafetensorsEntry> header;
+  header.reserve(entries.size());
+  for (const Entry& e : entries) header.push_back({e.name, "F32", e.shape, e.begin, e.end});
+  return "fnv1a64:" + hex16(fnv1a64(body, fnv1a64(safetensors_checksum_header(std::move(header), metadata))));
+}
+
+}  // namespace
+
+std::string safetensors_checksum_header(std::vector<SafetensorsEntry> entries,
+                                        const std::map<std::string, std::string>& metadata) {
+  std::sort(entries.begin(), entries.end(),
+            [](const SafetensorsEntry& x, const SafetensorsEntry& y) { return x.name < y.name; });
   std::string canon;
-  for (const Entry* e : by_name) {
-    canon += e->name;
+  for (const SafetensorsEntry& e : entries) {
+    canon += e.name;
     canon += '\0';
-    canon += "F32";
-    for (auto d : e->shape) canon += "," + std::to_string(d);
-    canon += ";" + std::to_string(e->begin) + "," + std::to_string(e->end) + "\n";
+    canon += e.dtype;
+    for (auto d : e.shape) canon += "," + std::to_string(d);
+    canon += ";" + std::to_string(e.begin) + "," + std::to_string(e.end) + "\n";
   }
   for (const auto& [k, v] : metadata) {
     if (k == kSafetensorsChecksumKey) continue;
@@ -73,11 +81,8 @@ std::string checksum_text(const std::vector<Entry>& entries,
     canon += v;
     canon += '\n';
   }
-  canon += "--\n";
-  return "fnv1a64:" + hex16(fnv1a64(body, fnv1a64(canon)));
+  return canon + "--\n";
 }
-
-}  // namespace
 
 std::uint64_t fnv1a64(std::string_view bytes, std::uint64_t h) {
   for (unsigned char c : bytes) {

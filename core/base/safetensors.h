@@ -10,8 +10,8 @@
 // The writer adds a checksum to the metadata (key `saae.checksum`: "fnv1a64:"
 // and 16 hex digits of FNV-1a 64 over a canonical text of the header, i.e.
 // each tensor's name, dtype, shape and offsets and each other metadata entry
-// in name order, followed by the whole data section; see checksum_text in the
-// .cpp) so that a flipped bit anywhere in the file is found;
+// in name order, followed by the whole data section; see
+// safetensors_checksum_header) so that a flipped bit anywhere in the file is found;
 // the reader verifies it when present and validates everything else it reads
 // (sizes, JSON, dtypes, shapes, offsets, duplicates) before it allocates, so a
 // damaged or hostile file is refused with a message naming it and never makes
@@ -38,6 +38,22 @@ struct SafetensorsData {
 
 // The metadata key under which the writer stores the checksum.
 inline constexpr const char* kSafetensorsChecksumKey = "saae.checksum";
+
+// A tensor's header entry as the checksum sees it: offsets are counted from
+// the start of the data section.
+struct SafetensorsEntry {
+  std::string name;
+  std::string dtype;  // "F32", "I32", "I64", ...
+  std::vector<std::int64_t> shape;
+  std::uint64_t begin = 0, end = 0;
+};
+// The canonical header text that the checksum hashes before the data bytes:
+// each entry's name, dtype, shape and offsets in name order, then each
+// metadata entry but the checksum itself. Writers that stream their data
+// (core/model/window_export.h) hash this, then the data, to sign their files
+// exactly as save_safetensors does.
+std::string safetensors_checksum_header(std::vector<SafetensorsEntry> entries,
+                                        const std::map<std::string, std::string>& metadata);
 
 // FNV-1a 64 of a byte string (the checksum used above); `h` continues a hash.
 std::uint64_t fnv1a64(std::string_view bytes, std::uint64_t h = 0xcbf29ce484222325ull);

@@ -29,39 +29,10 @@ constexpr const char* kSplitNames[3] = {"train", "val", "test"};
 
 // ---- 1. layout ---------------------------------------------------------------
 
-struct TensorEntry {
-  std::string name, dtype;
-  std::vector<std::int64_t> shape;
-  std::uint64_t begin = 0, end = 0;
-};
+using TensorEntry = SafetensorsEntry;
 
 std::uint64_t dtype_size(const std::string& dtype) {
   return dtype == "I64" ? 8 : 4;
-}
-
-// The canonical text of core/base/safetensors.cpp's checksum, with each
-// tensor's own dtype (that writer only knows F32): names in order, then the
-// metadata without the checksum, then the data.
-std::string canonical_text(std::vector<TensorEntry> entries,
-                           const std::map<std::string, std::string>& metadata) {
-  std::sort(entries.begin(), entries.end(),
-            [](const TensorEntry& a, const TensorEntry& b) { return a.name < b.name; });
-  std::string canon;
-  for (const TensorEntry& e : entries) {
-    canon += e.name;
-    canon += '\0';
-    canon += e.dtype;
-    for (auto d : e.shape) canon += "," + std::to_string(d);
-    canon += ";" + std::to_string(e.begin) + "," + std::to_string(e.end) + "\n";
-  }
-  for (const auto& [k, v] : metadata) {
-    if (k == kSafetensorsChecksumKey) continue;
-    canon += k;
-    canon += '\0';
-    canon += v;
-    canon += '\n';
-  }
-  return canon + "--\n";
 }
 
 std::string hex16(std::uint64_t v) {
@@ -366,7 +337,7 @@ WindowExportSummary export_from(const Dataset& stub, const FeatureSource& featur
 
   // The checksum over the finished data, then the final header (the same
   // length as the placeholder's).
-  std::uint64_t h = fnv1a64(canonical_text(entries, meta));
+  std::uint64_t h = fnv1a64(safetensors_checksum_header(entries, meta));
   std::string block;
   for (std::uint64_t at = 0; at < pos; at += block.size()) {
     block.resize(static_cast<std::size_t>(std::min<std::uint64_t>(8u << 20, pos - at)));
@@ -485,7 +456,7 @@ WindowFile load_window_file(const std::string& path) {
   const auto sum = w.metadata.find(kSafetensorsChecksumKey);
   if (sum == w.metadata.end()) throw fail("no checksum");
   if (sum->second !=
-      "fnv1a64:" + hex16(fnv1a64(body, fnv1a64(canonical_text(entries, w.metadata)))))
+      "fnv1a64:" + hex16(fnv1a64(body, fnv1a64(safetensors_checksum_header(entries, w.metadata)))))
     throw Error(path + ": checksum mismatch: the file is damaged");
   auto tensor = [&](const std::string& name, const std::string& dtype,
                     std::size_t rank) -> const TensorEntry& {
