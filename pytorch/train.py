@@ -497,7 +497,7 @@ def main(argv=None):
     p.add_argument("--epochs", type=int, default=50, help="passes over the training windows without --steps")
     p.add_argument("--min-steps", type=int, default=640, help="at least this many steps without --steps")
     p.add_argument("--lr", type=float, default=5e-3, help="autoencoder learning rate, the schedule's peak "
-                   "(the adversarial ones are lr/10)")
+                   "(the adversarial ones follow it, see --adversarial-lr-ratio)")
     p.add_argument("--schedule", default="cosine", choices=["cosine", "constant"], help="as saae train's --schedule")
     p.add_argument("--warmup", type=float, default=0.05, help="cosine: fraction of the steps warming up")
     p.add_argument("--floor", type=float, default=0.05, help="cosine: the last step's lr as a fraction of --lr")
