@@ -198,6 +198,9 @@ struct App {
   void record_edit(const std::string& what, bool merge, bool drag);
   EditState edit_state() const;
   void restore_edit(EditState s);
+  // Undo and redo: the newest state of `from` comes back, and the present
+  // goes onto `to` under the same name (what the step changed).
+  void step_history(std::vector<EditState>& from, std::vector<EditState>& to);
   void update_edit_view();
   void start_video(const ui::cmd::ExportVideo& c);
   // Renders video frames until `budget_ms` have passed (at least one), and

@@ -787,24 +787,8 @@ void App::apply(const ui::Command& command) {
           [&](const ui::cmd::ExportBvh& c) { export_motion(c.path, c.frames, c.fps, false); },
           [&](const ui::cmd::ExportGltf& c) { export_motion(c.path, c.frames, c.fps, true); },
           [&](const ui::cmd::ExportVideo& c) { start_video(c); },
-          [&](const ui::cmd::Undo&) {
-            if (undo_past.empty()) return;
-            EditState now = edit_state();
-            now.what = undo_past.back().what;
-            undo_future.push_back(std::move(now));
-            EditState back = std::move(undo_past.back());
-            undo_past.pop_back();
-            restore_edit(std::move(back));
-          },
-          [&](const ui::cmd::Redo&) {
-            if (undo_future.empty()) return;
-            EditState now = edit_state();
-            now.what = undo_future.back().what;
-            undo_past.push_back(std::move(now));
-            EditState next = std::move(undo_future.back());
-            undo_future.pop_back();
-            restore_edit(std::move(next));
-          },
+          [&](const ui::cmd::Undo&) { step_history(undo_past, undo_future); },
+          [&](const ui::cmd::Redo&) { step_history(undo_future, undo_past); },
           [&](const ui::cmd::OpenClip& c) { open_clip(c.path); },
           [&](const ui::cmd::DropFiles& c) {
             for (const std::string& p : c.paths) open_dropped(p);
@@ -850,6 +834,16 @@ void App::restore_edit(EditState s) {
   g.origin = std::move(s.origin);
   reference = std::move(s.reference);
   regenerate = true;
+}
+
+void App::step_history(std::vector<EditState>& from, std::vector<EditState>& to) {
+  if (from.empty()) return;
+  EditState now = edit_state();
+  now.what = from.back().what;
+  to.push_back(std::move(now));
+  EditState back = std::move(from.back());
+  from.pop_back();
+  restore_edit(std::move(back));
 }
 
 void App::update_edit_view() {
