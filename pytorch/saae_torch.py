@@ -6,11 +6,13 @@ Everything here follows the Eigen code it must agree with step for step
   - parameter names and shapes are the model file's (enc.weight_ih_l0,
     dec_y.bias, disc.4.weight, ...), so a state_dict is a model file's tensors;
   - one step is three phases with three Adams: reconstruction (encoder and
-    decoder, lr), discriminator (lr/10, betas 0.5/0.999) on z_real ~ p(z) and
-    z_fake = Enc(x) after phase 1's update, regulariser (encoder only, lr/10)
-    through the updated discriminator; gradients clipped to global norm 5 per
+    decoder, lr), discriminator (lr times the adversarial ratio, betas
+    0.5/0.999) on z_real ~ p(z) and z_fake = Enc(x) after phase 1's update,
+    regulariser (encoder only, the same lr) through the updated discriminator; gradients clipped to global norm 5 per
     group before each Adam step;
-  - the learning rate follows saae train's schedule (scheduled_lr).
+  - the learning rate follows saae train's schedule (scheduled_lr), and the
+    adversarial ratio its warm-up (adversarial_ratio_at; the spec's 0.1
+    throughout with no warm-up).
 With disc_labels (csaae only) the discriminator sees [z ; c]: z_real is
 paired with the batch's own c, and so is Enc(x, c).
 """
