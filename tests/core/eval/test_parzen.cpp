@@ -70,7 +70,7 @@ TEST_CASE("Parzen matches the definition on every row at the edges of tiles and 
       CHECK(res[s].per_sample[k] == Approx(brute_ll(test, k, gen, sigmas[s])).epsilon(1e-5));
 }
 
-TEST_CASE("Parzen gives the same estimate on one thread and on two", "[parzen]") {
+TEST_CASE("Parzen gives the same estimate with one OpenMP worker and with two", "[parzen]") {
   const RowMatrixXf gen = random_rows(300, 40, 11), test = random_rows(200, 40, 12);
   const int before = omp_get_max_threads();
   omp_set_num_threads(1);
