@@ -65,6 +65,17 @@ void check_same_skeleton(const LabelledMotion& first, const LabelledMotion& othe
   }
 }
 
+std::vector<int> labels_in_use(const std::vector<std::string>& names, const std::vector<bool>& used,
+                               std::vector<std::string>& kept) {
+  std::vector<int> index(names.size(), -1);
+  for (std::size_t i = 0; i < names.size(); ++i)
+    if (i < used.size() && used[i]) {
+      index[i] = static_cast<int>(kept.size());
+      kept.push_back(names[i]);
+    }
+  return index;
+}
+
 void resample_for_dataset(Motion& m, float fps) {
   // Clips already at the target rate are kept bit for bit.
   if (fps > 0.0f && std::abs(m.frame_time * fps - 1.0f) > 1e-5f) m = resample(m, fps);
@@ -124,23 +135,11 @@ Dataset make_dataset(std::vector<LabelledMotion> motions, std::vector<std::strin
   parallel_for(n, options.threads, [&](int i) { varies[i] = varying_translations(motions[i].motion); });
   const int trajectory = pick_trajectory_joint(varies, J);
 
-  // Only labels in use, in their given order.
-  std::vector<int> act_map(activities.size(), -1), emo_map(emotions.size(), -1);
-  for (const LabelledMotion& m : motions) {
-    act_map[m.activity] = 0;
-    emo_map[m.emotion] = 0;
-  }
+  std::vector<bool> act_used(activities.size(), false), emo_used(emotions.size(), false);
+  for (const LabelledMotion& m : motions) act_used[m.activity] = emo_used[m.emotion] = true;
   Dataset d;
-  for (size_t i = 0; i < activities.size(); ++i)
-    if (act_map[i] == 0) {
-      act_map[i] = static_cast<int>(d.activities.size());
-      d.activities.push_back(activities[i]);
-    }
-  for (size_t i = 0; i < emotions.size(); ++i)
-    if (emo_map[i] == 0) {
-      emo_map[i] = static_cast<int>(d.emotions.size());
-      d.emotions.push_back(emotions[i]);
-    }
+  const std::vector<int> act_map = labels_in_use(activities, act_used, d.activities);
+  const std::vector<int> emo_map = labels_in_use(emotions, emo_used, d.emotions);
 
   d.rig = make_feature_rig(motions[0].motion, trajectory);
   d.clips.resize(n);

@@ -119,6 +119,13 @@ Dataset make_dataset(std::vector<LabelledMotion> motions, std::vector<std::strin
 // Resamples to `fps` unless 0 or the clip is already at that rate (then it
 // is kept bit for bit).
 void resample_for_dataset(Motion& motion, float fps);
+
+// The labels a dataset keeps: of `names`, those whose `used` flag is set, in
+// their given order, appended to `kept`. Returns, for each given label, its
+// index among the kept ones (-1 for an unused one), so that a clip's label
+// can be renumbered; make_dataset and the windows export both call it.
+std::vector<int> labels_in_use(const std::vector<std::string>& names, const std::vector<bool>& used,
+                               std::vector<std::string>& kept);
 // Throws saae::Error naming both clips if `other`'s skeleton differs from
 // `first`'s (joint count, names, parents).
 void check_same_skeleton(const LabelledMotion& first, const LabelledMotion& other);

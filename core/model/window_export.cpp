@@ -69,7 +69,9 @@ using FeatureSource = std::function<std::vector<FeatureMatrix>(std::span<const i
 // pass over every file in chunks, and the source that reads the features
 // in a second pass: the steps of make_dataset, clip by clip.
 struct FolderPlan {
-  Dataset stub;
+  // Every clip's labels, frame count and rig, without features: the second
+  // pass reads those clip by clip.
+  Dataset dataset;
   DatasetListing listing;
   std::vector<int> act_map, emo_map;  // listing label -> label in use
   int trajectory = 0;
@@ -89,20 +91,10 @@ FolderPlan plan_folder(const std::string& dir, const WindowExportOptions& o) {
   if (o.fps < 0.0f || !std::isfinite(o.fps))
     throw Error("the frame rate to resample to must be positive (got " + std::to_string(o.fps) +
                 ")");
-  // Only labels in use, in their listed order, as make_dataset keeps them.
-  p.act_map.assign(p.listing.activities.size(), -1);
-  p.emo_map.assign(p.listing.emotions.size(), -1);
-  for (const auto& e : p.listing.entries) p.act_map[e.activity] = p.emo_map[e.emotion] = 0;
-  for (std::size_t i = 0; i < p.act_map.size(); ++i)
-    if (p.act_map[i] == 0) {
-      p.act_map[i] = static_cast<int>(p.stub.activities.size());
-      p.stub.activities.push_back(p.listing.activities[i]);
-    }
-  for (std::size_t i = 0; i < p.emo_map.size(); ++i)
-    if (p.emo_map[i] == 0) {
-      p.emo_map[i] = static_cast<int>(p.stub.emotions.size());
-      p.stub.emotions.push_back(p.listing.emotions[i]);
-    }
+  std::vector<bool> act_used(p.listing.activities.size(), false), emo_used(p.listing.emotions.size(), false);
+  for (const auto& e : p.listing.entries) act_used[e.activity] = emo_used[e.emotion] = true;
+  p.act_map = labels_in_use(p.listing.activities, act_used, p.dataset.activities);
+  p.emo_map = labels_in_use(p.listing.emotions, emo_used, p.dataset.emotions);
   auto labelled = [&](int i, Motion m) {
     const auto& e = p.listing.entries[i];
     LabelledMotion lm;
@@ -116,7 +108,7 @@ FolderPlan plan_folder(const std::string& dir, const WindowExportOptions& o) {
   LabelledMotion first = labelled(0, read_clip_motion(p.listing.entries[0], o.fps));
   const int J = first.motion.joint_count();
   std::vector<std::vector<bool>> varies(n);
-  p.stub.clips.resize(n);
+  p.dataset.clips.resize(n);
   const int chunk = std::max(1, o.chunk_clips);
   for (int c0 = 0; c0 < n; c0 += chunk) {
     const int cn = std::min(chunk, n - c0);
@@ -128,7 +120,7 @@ FolderPlan plan_folder(const std::string& dir, const WindowExportOptions& o) {
       check_same_skeleton(first, lm);
       if (lm.motion.frames < 1) throw Error(lm.path + ": no frames");
       varies[i] = varying_translations(lm.motion);
-      Clip& c = p.stub.clips[i];
+      Clip& c = p.dataset.clips[i];
       c.name = lm.name;
       c.path = lm.path;
       c.activity = p.act_map[lm.activity];
@@ -141,28 +133,28 @@ FolderPlan plan_folder(const std::string& dir, const WindowExportOptions& o) {
                  " clips (frame counts, skeleton)");
   }
   p.trajectory = pick_trajectory_joint(varies, J);
-  p.stub.rig = make_feature_rig(first.motion, p.trajectory);
-  p.stub.source = dir;
-  p.stub.layout = p.listing.layout;
+  p.dataset.rig = make_feature_rig(first.motion, p.trajectory);
+  p.dataset.source = dir;
+  p.dataset.layout = p.listing.layout;
   return p;
 }
 
 // ---- 3. the export -------------------------------------------------------------
 
-WindowExportSummary export_from(const Dataset& stub, const FeatureSource& features,
+WindowExportSummary export_from(const Dataset& dataset, const FeatureSource& features,
                                 const std::string& path, const WindowExportOptions& o) {
   const int T = o.T, stride = o.stride > 0 ? o.stride : std::max(1, o.T / 4);
   if (T < 1)
     throw Error("export-windows: the window must be at least 1 frame (got " + std::to_string(T) +
                 ")");
-  const int D = stub.dim();
-  if (stub.clips.empty()) throw Error(stub.source + ": the dataset has no clips");
+  const int D = dataset.dim();
+  if (dataset.clips.empty()) throw Error(dataset.source + ": the dataset has no clips");
   // The split of make_training_data: by clip from the seed, or every clip
   // for training when there are too few to split.
-  Split split = split_by_clip(stub, o.seed);
+  Split split = split_by_clip(dataset, o.seed);
   if (split.train.empty()) {
     split = {};
-    for (int i = 0; i < static_cast<int>(stub.clips.size()); ++i) split.train.push_back(i);
+    for (int i = 0; i < static_cast<int>(dataset.clips.size()); ++i) split.train.push_back(i);
   }
   const std::array<const std::vector<int>*, 3> parts{&split.train, &split.val, &split.test};
 
@@ -177,8 +169,8 @@ WindowExportSummary export_from(const Dataset& stub, const FeatureSource& featur
     std::int64_t row = 0;
     for (std::size_t k = 0; k < clips.size(); ++k) {
       clip_row[s].push_back(row);
-      const Clip& c = stub.clips[clips[k]];
-      for (const Window& w : make_windows(stub, std::span<const int>(&clips[k], 1), T, stride)) {
+      const Clip& c = dataset.clips[clips[k]];
+      for (const Window& w : make_windows(dataset, std::span<const int>(&clips[k], 1), T, stride)) {
         starts[s].push_back(row + w.start);
         act[s].push_back(c.activity);
         emo[s].push_back(c.emotion);
@@ -191,7 +183,7 @@ WindowExportSummary export_from(const Dataset& stub, const FeatureSource& featur
     sum.frames[s] = row;
   }
   if (sum.windows[0] == 0)
-    throw Error(stub.source + ": no training clip has the " + std::to_string(T) +
+    throw Error(dataset.source + ": no training clip has the " + std::to_string(T) +
                 " frames a window needs");
 
   // Tensors in data order: the small ones first, the frames last.
@@ -220,11 +212,11 @@ WindowExportSummary export_from(const Dataset& stub, const FeatureSource& featur
 
   // Metadata: the data's own entries exactly as a model file writes them.
   std::map<std::string, std::string> meta =
-      model_file_data_metadata(model_file_template(stub, NormStats{}));
+      model_file_data_metadata(model_file_template(dataset, NormStats{}));
   nlohmann::json split_names = nlohmann::json::object();
   for (int s = 0; s < 3; ++s) {
     nlohmann::json names = nlohmann::json::array();
-    for (int c : *parts[s]) names.push_back(stub.clips[c].name);
+    for (int c : *parts[s]) names.push_back(dataset.clips[c].name);
     split_names[kSplitNames[s]] = names;
   }
   meta["format"] = "saae-windows";
@@ -234,7 +226,7 @@ WindowExportSummary export_from(const Dataset& stub, const FeatureSource& featur
   meta["fps"] = nlohmann::json(o.fps).dump();
   meta["seed"] = std::to_string(o.seed);
   meta["D"] = std::to_string(D);
-  meta["source"] = stub.source;
+  meta["source"] = dataset.source;
   meta["split"] = split_names.dump();
   meta[kSafetensorsChecksumKey] =
       "fnv1a64:" + std::string(16, '0');  // patched at the end, same length
@@ -266,7 +258,7 @@ WindowExportSummary export_from(const Dataset& stub, const FeatureSource& featur
           features(std::span<const int>(clips.data() + c0, cn));
       for (std::size_t k = 0; k < cn; ++k) {
         const FeatureMatrix& X = feats[k];
-        const Clip& c = stub.clips[clips[c0 + k]];
+        const Clip& c = dataset.clips[clips[c0 + k]];
         if (X.rows() != c.frames || X.cols() != D)
           throw Error((c.path.empty() ? c.name : c.path) + ": read " + std::to_string(X.rows()) +
                       " frames the second time, " + std::to_string(c.frames) + " the first");
@@ -292,7 +284,7 @@ WindowExportSummary export_from(const Dataset& stub, const FeatureSource& featur
   for (const Eigen::VectorXd& v : clip_sums) total += v;
   const Eigen::VectorXd mean = total / static_cast<double>(n_frames);
   for (std::size_t k = 0; k < split.train.size(); ++k) {
-    FeatureMatrix X(stub.clips[split.train[k]].frames, D);
+    FeatureMatrix X(dataset.clips[split.train[k]].frames, D);
     out.read_at(
         base + entries[e_frames[0]].begin + static_cast<std::uint64_t>(clip_row[0][k]) * row_bytes,
         reinterpret_cast<char*>(X.data()), static_cast<std::size_t>(X.size()) * sizeof(float));
@@ -389,7 +381,7 @@ WindowExportSummary export_windows(const std::string& data, const std::string& p
     });
     return out;
   };
-  return export_from(plan.stub, source, path, o);
+  return export_from(plan.dataset, source, path, o);
 }
 
 // ---- 4. reading -----------------------------------------------------------------
