@@ -489,7 +489,7 @@ def main(argv=None):
     p.add_argument("--adversarial-lr-ratio", type=float, default=0.5,
                    help="the discriminator's and regulariser's lr over the autoencoder's, reached after "
                         "--adversarial-ramp steps from 0.1 (saae train's defaults)")
-    p.add_argument("--adversarial-ramp", type=int, default=4000,
+    p.add_argument("--adversarial-ramp", type=int, default=2000,
                    help="steps over which the adversarial ratio grows from 0.1 (0: the ratio throughout)")
     p.add_argument("--steps", type=int, default=-1,
                    help="optimisation steps (0: none, only the latents are fitted again; default: --epochs, "

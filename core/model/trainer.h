@@ -89,13 +89,14 @@ float scheduled_lr(LrSchedule schedule, float lr, long step, long total, float w
 //
 // The adversarial phases warm up as a VAE's KL term is annealed: their
 // learning rate starts at the reference's 0.1 of the autoencoder's and grows
-// linearly to 0.5 of it over the first 4,000 steps, so the autoencoder first
+// linearly to 0.5 of it over the first 2,000 steps, so the autoencoder first
 // learns to reconstruct and a long run then pushes each label's codes hard
 // to the prior. A short run (the demo's 640 steps) stays near the reference,
 // where a strong adversary from the start cost reconstruction and liveliness
-// (demo test reconstruction 0.20 -> 0.25); on Bandai dataset-2 (5,550 steps)
-// the warm-up lifts the recognition of clips from z ~ p(z) from 83% to 89%
-// of the real clips' (activity; a constant 0.5 gave 90.5%).
+// (demo test reconstruction 0.18 -> 0.25); on Bandai dataset-2 (5,550 steps)
+// the warm-up lifts the recognition of clips from z ~ p(z) from 83% to 91%
+// of the real clips' (activity; a constant 0.5 gave 90.5%, a 4,000-step
+// warm-up 89.2%, and both reconstructed worse).
 struct TrainingDefaults {
   int epochs = 50;
   long min_steps = 640;
@@ -104,7 +105,7 @@ struct TrainingDefaults {
   int batch = 32;
   float adversarial_lr_start = 0.1f;
   float adversarial_lr_ratio = 0.5f;
-  long adversarial_ramp_steps = 4000;
+  long adversarial_ramp_steps = 2000;
 };
 inline constexpr TrainingDefaults kTrainingDefaults{};
 
