@@ -9,10 +9,12 @@ target_compile_definitions(saae_test_main PUBLIC
   SAAE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   SAAE_BINARY_DIR="${PROJECT_BINARY_DIR}")
 
-function(saae_test_binary name dir)
-  file(GLOB_RECURSE _srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/*.cpp)
-  add_executable(${name} ${_srcs})
-  target_link_libraries(${name} PRIVATE saae_test_main ${ARGN})
+# saae_test_sources(name dir SOURCES... LIBS...): a test binary of the given
+# sources, its tests named "dir:<TEST_CASE>".
+function(saae_test_sources name dir)
+  cmake_parse_arguments(_t "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${_t_SOURCES})
+  target_link_libraries(${name} PRIVATE saae_test_main ${_t_LIBS})
   set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tests)
   saae_warnings(${name})
   saae_optimise(${name})
@@ -24,7 +26,20 @@ function(saae_test_binary name dir)
                        WORKING_DIRECTORY ${PROJECT_BINARY_DIR})
 endfunction()
 
+# saae_test_binary(name dir LIBS...): every .cpp under tests/dir.
+function(saae_test_binary name dir)
+  file(GLOB_RECURSE _srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/*.cpp)
+  saae_test_sources(${name} ${dir} SOURCES ${_srcs} LIBS ${ARGN})
+endfunction()
+
 saae_test_binary(test_core core saae_core)
+# The TSan run (scripts/sanitizer-tests thread) runs only the tests that start
+# threads, all in these files: a binary of them alone spares that build the
+# rest of test_core, about two minutes of the CI budget.
+if(SAAE_SANITIZE STREQUAL "thread")
+  saae_test_sources(test_core_threads core LIBS saae_core SOURCES
+                    core/model/test_trainer.cpp core/model/test_training.cpp core/model/test_disk_full.cpp)
+endif()
 saae_test_binary(test_app app saae_cli)
 # The signal test runs the built `saae` as a child process.
 add_dependencies(test_app saae)
