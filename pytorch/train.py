@@ -370,7 +370,9 @@ def train(args):
     steps_per_epoch = max(1, N // (B * world))
     total = args.steps if args.steps >= 0 else max(args.epochs * steps_per_epoch, args.min_steps)
     epochs = math.ceil(total / steps_per_epoch)
-    opts = st_model.make_optimizers(model, args.lr)
+    # saae train's budget_lr: a run longer than --lr-full-steps peaks lower.
+    peak = args.lr * math.sqrt(args.lr_full_steps / total) if 0 < args.lr_full_steps < total else args.lr
+    opts = st_model.make_optimizers(model, peak)
     prev = json.loads(init_meta["training"]) if init_meta else {}
     if lead:
         say(f"{args.windows}: {N} training windows of {win.T} frames, {win.count('val')} validation, D = {win.D}, "
@@ -384,7 +386,7 @@ def train(args):
     prior_gen = torch.Generator().manual_seed(args.seed * 1000003 + rank)
     tty = sys.stderr.isatty()
     step, history, epoch_rows = 0, [], []
-    lr = float(prev.get("lr", args.lr)) if total == 0 else args.lr
+    lr = float(prev.get("lr", args.lr)) if total == 0 else peak
     t0 = rate_t = time.time()
     rate_step, rate, last_print = 0, 0.0, 0.0
     last = (0.0, 0.0, 0.0, 0.0)
@@ -398,7 +400,7 @@ def train(args):
             pos = (s * B * world + rank * B + np.arange(B)) % N
             x, c, act, emo = win.batch("train", order[pos], cfg, device)
             z_real = torch.randn(B, cfg["Z"], generator=prior_gen).to(device)
-            lr = st_model.scheduled_lr(args.schedule, args.lr, step, total, args.warmup, args.floor)
+            lr = st_model.scheduled_lr(args.schedule, peak, step, total, args.warmup, args.floor)
             st_model.set_lr(opts, lr, st_model.adversarial_ratio_at(
                 0.1, args.adversarial_lr_ratio, args.adversarial_ramp, int(prev.get("steps", 0)) + step))
             out = st_model.train_step(net, model, opts, x, c, z_real)
@@ -496,8 +498,10 @@ def main(argv=None):
                         "at least --min-steps)")
     p.add_argument("--epochs", type=int, default=50, help="passes over the training windows without --steps")
     p.add_argument("--min-steps", type=int, default=640, help="at least this many steps without --steps")
-    p.add_argument("--lr", type=float, default=5e-3, help="autoencoder learning rate, the schedule's peak "
-                   "(the adversarial ones follow it, see --adversarial-lr-ratio)")
+    p.add_argument("--lr", type=float, default=5e-3, help="autoencoder learning rate, the schedule's peak for a run "
+                   "of at most --lr-full-steps steps (the adversarial ones follow it, see --adversarial-lr-ratio)")
+    p.add_argument("--lr-full-steps", type=int, default=640,
+                   help="a longer run peaks at --lr x sqrt(this / its steps), as saae train (0: --lr throughout)")
     p.add_argument("--schedule", default="cosine", choices=["cosine", "constant"], help="as saae train's --schedule")
     p.add_argument("--warmup", type=float, default=0.05, help="cosine: fraction of the steps warming up")
     p.add_argument("--floor", type=float, default=0.05, help="cosine: the last step's lr as a fraction of --lr")

@@ -127,8 +127,16 @@ int cmd_train(int argc, char** argv) {
   cli.add_option("--seed", seed, "Seed of the split, initial weights, batch order and prior samples");
   cli.add_option("--save-every", save_every, "Also save every N epochs (0: only at the end)")
       ->check(CLI::NonNegativeNumber);
-  cli.add_option("--lr", lr, "Autoencoder learning rate, the schedule's peak (the adversarial ones follow it, see --adversarial-lr-ratio)")
+  cli.add_option("--lr", lr,
+                 "Autoencoder learning rate, the schedule's peak for a run of at most --lr-full-steps steps "
+                 "(the adversarial ones follow it, see --adversarial-lr-ratio)")
       ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  long lr_full_steps = kTrainingDefaults.lr_full_steps;
+  cli.add_option("--lr-full-steps", lr_full_steps,
+                 "A longer run peaks at --lr x sqrt(this / its steps), smaller steps for a longer run "
+                 "(0: --lr whatever the length)")
+      ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
   cli.add_option("--prior", prior, "Latent prior: gaussian or mixture (one mode per label pair)")
       ->check(CLI::IsMember({"gaussian", "mixture"}));
@@ -187,6 +195,7 @@ int cmd_train(int argc, char** argv) {
     opt.seed = seed;
     opt.threads = threads;
     opt.lr = lr;
+    opt.lr_full_steps = lr_full_steps;
     opt.adversarial_lr_ratio = adv_ratio;
     opt.adversarial_lr_start = std::min(kTrainingDefaults.adversarial_lr_start, adv_ratio);
     opt.adversarial_ramp_steps = adv_ramp;
@@ -196,6 +205,11 @@ int cmd_train(int argc, char** argv) {
     opt.file_template = model_file_template(dataset, td.stats);
     // Moved, not copied: the windows' frames are the largest thing in memory.
     Trainer trainer(make_model(cfg, seed), std::move(td.train), std::move(td.val), opt);
+    {
+      const auto first = trainer.latest();
+      std::fprintf(stderr, "saae train: %d epochs, peak learning rate %.3g (%s)\n", first->epochs_total, first->lr,
+                   first->lr < lr ? "--lr for a longer run, see --lr-full-steps" : "--lr");
+    }
     const StopSignals signals;
     trainer.start();
     bool interrupted = false;

@@ -178,6 +178,7 @@ void App::start_training(const ui::TrainSettings& s) {
     o.threads = 1;  // one core for the trainer, one for the UI
     o.nice = 10;    // and the UI's threads first when they want both
     o.lr = s.lr;
+    o.lr_full_steps = kTrainingDefaults.lr_full_steps;
     o.adversarial_lr_start = kTrainingDefaults.adversarial_lr_start;
     o.adversarial_lr_ratio = kTrainingDefaults.adversarial_lr_ratio;
     o.adversarial_ramp_steps = kTrainingDefaults.adversarial_ramp_steps;

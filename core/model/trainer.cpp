@@ -140,6 +140,11 @@ float adversarial_ratio_at(float start, float ratio, long ramp_steps, long step)
   return static_cast<float>(start + (ratio - start) * t);
 }
 
+float budget_lr(float lr, long full_steps, long total_steps) {
+  if (full_steps <= 0 || total_steps <= full_steps) return lr;
+  return static_cast<float>(lr * std::sqrt(double(full_steps) / double(total_steps)));
+}
+
 float scheduled_lr(LrSchedule schedule, float lr, long step, long total, float warmup, float floor) {
   if (schedule == LrSchedule::constant || total <= 1) return lr;
   const double t = std::clamp(static_cast<double>(step) / static_cast<double>(total - 1), 0.0, 1.0);
@@ -172,7 +177,8 @@ Trainer::Trainer(SaaeModel model, WindowSet train, WindowSet val, TrainerOptions
   auto first = std::make_shared<TrainerSnapshot>();
   first->model = initial_model_;
   first->epochs_total = run_epochs(options_, std::max(1, train_.count() / cfg.B));
-  first->lr = options_.lr;
+  first->lr = budget_lr(options_.lr, options_.lr_full_steps,
+                        std::max(1, train_.count() / cfg.B) * static_cast<long>(first->epochs_total));
   snapshot_ = std::move(first);
 }
 
@@ -301,18 +307,18 @@ void Trainer::run() {
     const ModelConfig& cfg = initial_model_.config;
     r.model = initial_model_;
     r.opt = make_optimizers(r.model);
-    r.base_lr = options_.lr;
-    r.lr = options_.lr;
     r.adv_ratio = adversarial_ratio_at(options_.adversarial_lr_start, options_.adversarial_lr_ratio,
                                        options_.adversarial_ramp_steps, 0);
-    apply_lr(r.opt, r.lr, r.adv_ratio);
-    r.good_model = r.model;
-    r.good_opt = r.opt;
     const int B = cfg.B;
     const int N = train_.count();
     r.steps_per_epoch = std::max(1, N / B);
     r.epochs_total = run_epochs(options_, r.steps_per_epoch);
     r.total_steps = r.steps_per_epoch * r.epochs_total;
+    r.base_lr = budget_lr(options_.lr, options_.lr_full_steps, r.total_steps);
+    r.lr = r.base_lr;
+    apply_lr(r.opt, r.lr, r.adv_ratio);
+    r.good_model = r.model;
+    r.good_opt = r.opt;
     // Two generators so that the prior samples do not depend on how many
     // numbers the shuffles drew (and vice versa).
     std::mt19937_64 batch_rng(options_.seed);

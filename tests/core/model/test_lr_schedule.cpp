@@ -47,6 +47,26 @@ TEST_CASE("min_steps gives a small dataset as many epochs as it needs", "[traine
   CHECK(u.latest()->lr == plain.lr);
 }
 
+TEST_CASE("a run longer than lr_full_steps peaks at lr x sqrt(full / steps)", "[trainer][lr]") {
+  CHECK(budget_lr(5e-3f, 640, 640) == 5e-3f);
+  CHECK(budget_lr(5e-3f, 640, 100) == 5e-3f);
+  CHECK(budget_lr(5e-3f, 640, 2560) == Approx(2.5e-3f));
+  CHECK(budget_lr(5e-3f, 640, 5550) == Approx(1.698e-3f).epsilon(1e-3));
+  CHECK(budget_lr(5e-3f, 0, 5550) == 5e-3f);  // 0: lr as given
+  // The trainer applies it: 40 windows of batch 8 are 5 steps an epoch, 8
+  // epochs 40 steps, so a full length of 10 steps halves the peak.
+  test::TinySetup s = test::tiny_setup(ModelKind::saae, 40);
+  TrainerOptions o = test::tiny_options(8);
+  o.lr = 4e-3f;
+  o.lr_full_steps = 10;
+  Trainer t(s.model, s.train, s.val, o);
+  CHECK(t.latest()->lr == Approx(2e-3f));
+  t.start();
+  t.join();
+  CHECK(t.latest()->step == 40);
+  CHECK(t.latest()->lr == Approx(2e-3f));  // the constant schedule stays at the scaled peak
+}
+
 TEST_CASE("the adversarial learning-rate ratio warms up linearly, then holds", "[trainer][lr]") {
   CHECK(adversarial_ratio_at(0.1f, 0.5f, 4000, 0) == Approx(0.1f));
   CHECK(adversarial_ratio_at(0.1f, 0.5f, 4000, 1000) == Approx(0.2f));
