@@ -170,6 +170,50 @@ Scene make_scene(std::span<const Actor> actors, const Stage& stage, int frame, b
   return scene;
 }
 
+glm::vec3 contact_color() { return {0.95f, 0.82f, 0.04f}; }
+
+Scene make_scene(std::span<const Actor> actors, const Stage& stage, int frame, const Marks& marks) {
+  Scene scene = make_scene(actors, stage, frame, false);
+  const float r = stage.bone_radius;
+  for (const Actor& a : actors) {
+    const Motion& m = *a.motion;
+    const int f = std::clamp(frame, 0, m.frames - 1);
+    const glm::vec3 offset = actor_offset(a);
+    if (marks.trail_frames > 1 && f > 0) {
+      // The same joints as the whole-clip trails: the body's root, then the feet.
+      std::vector<int> tracked = foot_joints(m);
+      tracked.insert(tracked.begin(), body_root(m));
+      std::vector<Trail> paths(tracked.size());
+      for (size_t i = 0; i < tracked.size(); ++i)
+        paths[i].color = i == 0 ? a.color * 0.45f : glm::mix(a.color, glm::vec3(0.05f), 0.3f);
+      for (int g = std::max(0, f - marks.trail_frames + 1); g <= f; ++g) {
+        const Pose q = pose_at(m, g, offset);
+        for (size_t i = 0; i < tracked.size(); ++i) paths[i].points.push_back(q.joints[tracked[i]]);
+      }
+      for (auto& t : paths) scene.trails.push_back(std::move(t));
+    }
+    if (marks.contacts && a.contacts) {
+      // A flat cross on the floor under the foot, wider than the foot so it
+      // shows around it, drawn as bones of a figure of its own.
+      const FootContacts& c = *a.contacts;
+      const Pose p = pose_at(m, f, offset);
+      Figure marker;
+      marker.color = contact_color();
+      const float y = stage.ground_y + 0.5f * r, arm = 2.5f * r;
+      for (size_t i = 0; i < c.feet.size() && i < c.in_contact.size(); ++i) {
+        const int j = c.feet[i];
+        if (j < 0 || j >= static_cast<int>(p.joints.size())) continue;
+        if (f >= static_cast<int>(c.in_contact[i].size()) || !c.in_contact[i][f]) continue;
+        const glm::vec3 q(p.joints[j].x, y, p.joints[j].z);
+        marker.bones.push_back({q - glm::vec3(arm, 0, 0), q + glm::vec3(arm, 0, 0)});
+        marker.bones.push_back({q - glm::vec3(0, 0, arm), q + glm::vec3(0, 0, arm)});
+      }
+      if (!marker.bones.empty()) scene.figures.push_back(std::move(marker));
+    }
+  }
+  return scene;
+}
+
 void frame_camera(Camera& cam, std::span<const Actor> actors, const Stage& stage, int frame,
                   float aspect) {
   constexpr float kBig = std::numeric_limits<float>::max();

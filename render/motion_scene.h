@@ -11,17 +11,21 @@
 #include <span>
 #include <vector>
 
+#include "core/motion/foot_contacts.h"
 #include "core/motion/motion.h"
 #include "render/camera.h"
 #include "render/scene.h"
 
 namespace saae {
 
-// One clip on stage: its colour and a sideways offset (along X).
+// One clip on stage: its colour and a sideways offset (along X). `contacts`
+// (find_contacts of the same motion, core/motion/foot_contacts.h), when
+// given, says on which frames each foot is planted, for the markers of Marks.
 struct Actor {
   const Motion* motion = nullptr;
   glm::vec3 color{0.85f, 0.45f, 0.18f};
   float x_offset = 0.0f;
+  const FootContacts* contacts = nullptr;
 };
 
 // The i-th colour of the character palette (orange, blue, green, violet, ...),
@@ -59,6 +63,20 @@ int body_root(const Motion& motion);
 // The joints that act as feet: the leaves of the tree that stay lowest on
 // average (two for a biped, four for a quadruped), in joint order.
 std::vector<int> foot_joints(const Motion& motion);
+
+// What a comparison of several characters draws besides their figures: the
+// recent path of each one's root and feet, and a marker on the ground under
+// each planted foot, so an animator sees where a foot slides or never lands.
+struct Marks {
+  int trail_frames = 0;   // the paths over the last this many frames, up to `frame`; 0: none
+  bool contacts = false;  // a cross of contact_color() under each foot its Actor::contacts has planted
+};
+
+// The contact markers' colour: a yellow apart from every character's.
+glm::vec3 contact_color();
+
+// make_scene of frame `frame` with the marks asked for.
+Scene make_scene(std::span<const Actor> actors, const Stage& stage, int frame, const Marks& marks);
 
 // Frames the camera on frame `frame` (yaw, pitch and fov are kept): centred on
 // the characters of that frame, at the distance that fits the stage's largest

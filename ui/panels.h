@@ -23,6 +23,7 @@ struct Rect {
 };
 struct Layout {
   Rect data, training, generate, latent_map, timeline, exporting, viewport;
+  Rect compare;  // inside the viewport, at its top right; its height follows its contents
 };
 Layout default_layout(float display_w, float display_h);
 
@@ -32,6 +33,9 @@ void generate_panel(const StudioView& view, UiState& ui, std::vector<Command>& o
 void latent_map_panel(const StudioView& view, UiState& ui, std::vector<Command>& out);
 void timeline_panel(const StudioView& view, UiState& ui, std::vector<Command>& out);
 void export_panel(const StudioView& view, UiState& ui, std::vector<Command>& out);
+// The Compare view's toggles: which characters, side by side or overlaid,
+// foot contacts and trails (a small window in the viewport's corner).
+void compare_panel(const StudioView& view, UiState& ui, std::vector<Command>& out);
 // Keyboard shortcuts (space, arrows, R, Ctrl+S, Ctrl+E), ignored while a
 // text field has the keyboard.
 void shortcuts(const StudioView& view, UiState& ui, std::vector<Command>& out);

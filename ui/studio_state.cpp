@@ -22,4 +22,14 @@ const char* train_state_name(TrainState state) {
   return "?";
 }
 
+const char* compare_role_name(CompareRole role) {
+  switch (role) {
+    case CompareRole::Real: return "real";
+    case CompareRole::Reconstruction: return "reconstruction";
+    case CompareRole::Restyle: return "restyle";
+    case CompareRole::Generated: return "generated";
+  }
+  return "?";
+}
+
 }  // namespace saae::ui

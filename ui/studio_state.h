@@ -153,8 +153,26 @@ struct EditView {
   std::string undo_what, redo_what;  // "labels", "latent code", ...
 };
 
+// The Compare view: the characters on stage, in the order they stand (left
+// to right when side by side), each with the colour it is drawn in.
+enum class CompareRole : int { Real = 0, Reconstruction = 1, Restyle = 2, Generated = 3 };
+constexpr int kCompareRoles = 4;
+const char* compare_role_name(CompareRole role);  // "real", "reconstruction", ...
+
+struct CompareEntry {
+  CompareRole role = CompareRole::Real;
+  std::string label;               // "real: walk_01", "restyle as sad", ...
+  std::array<float, 3> rgb{1, 1, 1};  // sRGB 0..1, as the legend shows it
+};
+
+struct CompareView {
+  std::vector<CompareEntry> cast;  // empty when the Compare view is off
+  std::string note;                // why a character asked for is missing ("select a clip ...")
+};
+
 struct StudioView {
   EditView edit;
+  CompareView compare;
   DataView data;
   TrainingView training;
   ModelView model;
@@ -181,6 +199,18 @@ struct CameraState {
   bool follow = true;
 };
 
+// What the Compare view shows: which of the four characters (by
+// CompareRole), side by side or overlaid on one spot, with the marks.
+struct CompareSettings {
+  bool on = false;
+  std::array<bool, kCompareRoles> show{true, true, true, true};
+  bool overlaid = false;
+  bool contacts = false;  // a marker under each planted foot
+  bool trails = false;    // the paths of the roots and feet over the last trail_frames
+  int trail_frames = 30;
+  bool operator==(const CompareSettings&) const = default;
+};
+
 // What panels keep between frames: text fields, toggles, the camera.
 // The App persists part of it in the settings file.
 struct UiState {
@@ -202,6 +232,7 @@ struct UiState {
   int restyle_emotion = 0;
   CameraState camera;
   bool side_by_side = true;
+  CompareSettings compare;
   bool reset_layout = false;  // re-apply the default window layout next frame
   int heat_activity = -1;     // heat-map cell whose clips are listed
   int heat_emotion = -1;
@@ -249,6 +280,8 @@ struct OpenClip { std::string path; };
 // Files dropped on the window: each opened by its kind (a folder as a
 // dataset, a .safetensors as a model, a clip file as a clip).
 struct DropFiles { std::vector<std::string> paths; };
+// The Compare view's toggles (the App builds the characters it asks for).
+struct SetCompare { CompareSettings settings; };
 }  // namespace cmd
 
 using Command =
@@ -257,6 +290,6 @@ using Command =
                  cmd::SetZ, cmd::Randomise, cmd::ResetZ, cmd::EncodeClip, cmd::Restyle, cmd::StoreCode,
                  cmd::Interpolate, cmd::Play, cmd::StepFrames, cmd::Seek, cmd::SetSpeed, cmd::SetLoop,
                  cmd::SetFootLock, cmd::ExportBvh, cmd::ExportGltf, cmd::ExportVideo, cmd::CancelVideo, cmd::Undo, cmd::Redo, cmd::OpenClip,
-                 cmd::DropFiles>;
+                 cmd::DropFiles, cmd::SetCompare>;
 
 }  // namespace saae::ui

@@ -165,6 +165,7 @@ void App::frame(double dt) {
   // A drag's undo step closes once nothing is held.
   if (!ImGui::IsAnyItemActive()) undo_gesture = false;
   if (regenerate) decode_current();
+  update_compare();
   advance(dt);
   if (video) advance_video(10.0);
   if (window) {
@@ -186,6 +187,7 @@ void App::frame(double dt) {
       key.tx = camera.target.x;
       key.ty = camera.target.y;
       key.tz = camera.target.z;
+      key.compare = compare_version;
     }
     const bool changed = !(key == last_scene);
     last_scene = key;
@@ -216,10 +218,8 @@ std::vector<unsigned char> App::screenshot_rgba(int& w, int& h) {
   // so that headless runs without screenshots need no GL at all.
   const ui::Rect r = ui::default_layout(static_cast<float>(img.width), static_cast<float>(img.height)).viewport;
   const int vw = static_cast<int>(r.w), vh = static_cast<int>(r.h), vx = static_cast<int>(r.x), vy = static_cast<int>(r.y);
-  Scene scene;
-  Camera camera;
-  if (vw > 0 && vh > 0 && stage_scene(static_cast<float>(vw) / vh, scene, camera)) {
-    const Image shot = image_renderer().render_image(scene, camera, vw, vh);
+  if (const std::optional<Image> shot_view = render_view(vw, vh)) {
+    const Image& shot = *shot_view;
     for (int y = 0; y < vh && vy + y < img.height; ++y)
       for (int x = 0; x < vw && vx + x < img.width; ++x)
         std::copy_n(shot.pixel(x, y), 4, &img.pixels[(static_cast<std::size_t>(vy + y) * img.width + vx + x) * 4]);
@@ -228,6 +228,13 @@ std::vector<unsigned char> App::screenshot_rgba(int& w, int& h) {
   w = img.width;
   h = img.height;
   return img.pixels;
+}
+
+std::optional<Image> App::render_view(int w, int h) {
+  Scene scene;
+  Camera camera;
+  if (w <= 0 || h <= 0 || !stage_scene(static_cast<float>(w) / h, scene, camera)) return std::nullopt;
+  return image_renderer().render_image(scene, camera, w, h);
 }
 
 int App::run() {
@@ -293,22 +300,47 @@ int App::run() {
 bool App::stage_scene(float aspect, Scene& scene, Camera& camera) const {
   if (!view.play.has_motion || generated.frames == 0) return false;
   std::vector<Actor> actors;
-  const bool pair = reference && ui.side_by_side && reference->frames > 0;
-  Actor gen{&generated, actor_color(0), 0.0f};
-  if (pair) {
-    // Side by side, a body width apart: the original left (blue), the
-    // model's version right (orange).
-    Eigen::Vector3f lo, hi;
-    motion_bounds(*reference, lo, hi);
-    const float sep = std::max(hi.x() - lo.x(), 0.45f * (hi.y() - lo.y())) * 1.3f;
-    actors.push_back(Actor{&*reference, actor_color(1), -0.5f * sep});
-    gen.x_offset = 0.5f * sep;
+  const bool compare = ui.compare.on && !compare_cast.empty();
+  if (compare) {
+    // Side by side in the legend's order, left to right, a body width apart;
+    // overlaid, all on the spot where each clip starts.
+    float sep = 0;
+    if (!ui.compare.overlaid)
+      for (const CompareActor& c : compare_cast) {
+        Eigen::Vector3f lo, hi;
+        motion_bounds(c.motion, lo, hi);
+        sep = std::max(sep, std::max(hi.x() - lo.x(), 0.45f * (hi.y() - lo.y())) * 1.3f);
+      }
+    const float mid = 0.5f * static_cast<float>(compare_cast.size() - 1);
+    for (std::size_t i = 0; i < compare_cast.size(); ++i) {
+      const CompareActor& c = compare_cast[i];
+      actors.push_back(Actor{&c.motion, c.color, (static_cast<float>(i) - mid) * sep, &c.contacts});
+    }
+  } else {
+    const bool pair = reference && ui.side_by_side && reference->frames > 0;
+    Actor gen{&generated, actor_color(0), 0.0f};
+    if (pair) {
+      // Side by side, a body width apart: the original left (blue), the
+      // model's version right (orange).
+      Eigen::Vector3f lo, hi;
+      motion_bounds(*reference, lo, hi);
+      const float sep = std::max(hi.x() - lo.x(), 0.45f * (hi.y() - lo.y())) * 1.3f;
+      actors.push_back(Actor{&*reference, actor_color(1), -0.5f * sep});
+      gen.x_offset = 0.5f * sep;
+    }
+    actors.push_back(gen);
   }
-  actors.push_back(gen);
   try {
     const Stage stage = make_stage(actors);
-    const int frame = std::clamp(view.play.frame, 0, generated.frames - 1);
-    scene = make_scene(actors, stage, frame, false);
+    // The compared clips loop at their own length while the playing one runs on.
+    const int frame = compare ? view.play.frame % std::max(stage.frames, 1)
+                              : std::clamp(view.play.frame, 0, generated.frames - 1);
+    Marks marks;
+    if (compare) {
+      marks.trail_frames = ui.compare.trails ? ui.compare.trail_frames : 0;
+      marks.contacts = ui.compare.contacts;
+    }
+    scene = make_scene(actors, stage, frame, marks);
     camera.yaw_deg = ui.camera.yaw_deg;
     camera.pitch_deg = ui.camera.pitch_deg;
     frame_camera(camera, actors, stage, ui.camera.follow ? frame : 0, aspect);

@@ -22,6 +22,7 @@
 
 #include "app/studio/studio_model.h"
 #include "app/studio/studio_settings.h"
+#include "core/motion/foot_contacts.h"
 #include "core/nn/saae_workspace.h"
 #include "render/renderer.h"
 #include "render/video.h"
@@ -77,6 +78,10 @@ struct App {
   // Writes the rest of a video being exported now; for tests and scripted runs.
   void wait_for_video();
 
+  // The 3D view alone, w x h, as the headless screenshot draws it (high
+  // quality); nothing when nothing plays. For tests and scripted runs.
+  std::optional<Image> render_view(int w, int h);
+
   // The latest statistics: frame times in ms (all frames run so far).
   std::vector<double> frame_ms;
 
@@ -130,11 +135,37 @@ struct App {
     int frame = -1;
     std::uint64_t motion = 0;
     float yaw = 0, pitch = 0, distance = 0, tx = 0, ty = 0, tz = 0;
+    std::uint64_t compare = 0;
     bool operator==(const SceneKey&) const = default;
   };
   ui::DamageTracker damage;
   SceneKey last_scene;
   std::uint64_t motion_version = 0;   // bumped whenever `generated` or `reference` changes
+  std::uint64_t model_version = 0;    // bumped whenever `bundle` changes
+
+  // The Compare view's characters (ui.compare): the selected clip (its
+  // model-sized window when there is a model, so that all of them have the
+  // same frames), its reconstruction, its restyle to the Generate panel's
+  // restyle emotion and the Generate panel's clip, each in its colour and
+  // with its feet's contacts. update_compare() rebuilds them once per frame
+  // when anything they come from has changed.
+  struct CompareActor {
+    ui::CompareRole role = ui::CompareRole::Real;
+    Motion motion;
+    glm::vec3 color{1.0f};
+    FootContacts contacts;
+  };
+  std::vector<CompareActor> compare_cast;
+  struct CompareKey {
+    ui::CompareSettings settings;
+    std::uint64_t motion = 0, model = 0;
+    int clip = -1, restyle_emotion = 0;
+    bool foot_lock = true;
+    const Dataset* data = nullptr;
+    bool operator==(const CompareKey&) const = default;
+  };
+  std::optional<CompareKey> compare_built;
+  std::uint64_t compare_version = 0;  // bumped whenever compare_cast is rebuilt
   float last_w = 0, last_h = 0;
 
   // A preview video being written, a few frames each UI frame so the window
@@ -186,6 +217,7 @@ struct App {
   void first_sight();
   void refresh_map();
   void decode_current();
+  void update_compare();
   void play(Motion m, std::optional<Motion> ref, const std::string& title);
   void advance(double dt);
   void export_motion(const std::string& path, int frames, float fps, bool gltf);

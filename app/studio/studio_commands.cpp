@@ -12,6 +12,7 @@
 #include <filesystem>
 
 #include "app/studio/studio_app.h"
+#include "core/motion/foot_contacts.h"
 #include "core/motion/foot_lock.h"
 #include "core/motion/kinematics.h"
 #include "core/formats/bvh.h"
@@ -294,6 +295,7 @@ void App::set_model(ModelBundle b, bool from_trainer) {
   // A snapshot has no label latents; keep the last ones until the next map.
   if (from_trainer && same_shape && !b.label_latents) b.label_latents = bundle->label_latents;
   bundle = std::move(b);
+  ++model_version;
   bundle_from_trainer = from_trainer;
   ui::ModelView& m = view.model;
   const ModelConfig& cfg = bundle->model.config;
@@ -432,6 +434,117 @@ void App::decode_current() {
   } catch (const std::exception& e) {
     view.gen.error = e.what();
   }
+}
+
+// ---------------------------------------------------------------- compare
+
+namespace {
+
+// The colour of each character of the Compare view: the recording blue, as
+// beside a reconstruction elsewhere in the studio, the model's clip orange.
+glm::vec3 role_color(ui::CompareRole role) {
+  switch (role) {
+    case ui::CompareRole::Real: return actor_color(1);
+    case ui::CompareRole::Reconstruction: return actor_color(2);
+    case ui::CompareRole::Restyle: return actor_color(3);
+    case ui::CompareRole::Generated: return actor_color(0);
+  }
+  return actor_color(0);
+}
+
+}  // namespace
+
+void App::update_compare() {
+  const ui::CompareSettings& s = ui.compare;
+  const CompareKey key{s, motion_version, model_version, view.data.selected_clip, ui.restyle_emotion, ui.foot_lock,
+                       dataset.get()};
+  if (compare_built && *compare_built == key) return;
+  compare_built = key;
+  ++compare_version;
+  compare_cast.clear();
+  ui::CompareView& v = view.compare;
+  v.cast.clear();
+  v.note.clear();
+  if (!s.on) return;
+  auto shown = [&](ui::CompareRole r) { return s.show[static_cast<std::size_t>(r)]; };
+  std::vector<std::string> notes;
+  auto add = [&](ui::CompareRole role, Motion m, const std::string& label) {
+    if (m.frames <= 0 || m.joint_count() == 0) return;
+    CompareActor a;
+    a.role = role;
+    a.color = role_color(role);
+    try {
+      a.contacts = find_contacts(m, foot_joints(m.skeleton));
+    } catch (const std::exception&) {
+      a.contacts = {};  // a rig without feet: drawn without contact markers
+    }
+    a.motion = std::move(m);
+    compare_cast.push_back(std::move(a));
+    ui::CompareEntry e;
+    e.role = role;
+    e.label = label;
+    const glm::vec3 c = role_color(role);
+    // The renderer's colours are linear, encoded with its gamma of 2 (shaders/common.glsl).
+    e.rgb = {std::sqrt(c.r), std::sqrt(c.g), std::sqrt(c.b)};
+    v.cast.push_back(std::move(e));
+  };
+  const int clip = view.data.selected_clip;
+  const bool have_clip = dataset && clip >= 0 && clip < static_cast<int>(dataset->clips.size());
+  const bool model_roles = shown(ui::CompareRole::Reconstruction) || shown(ui::CompareRole::Restyle);
+  try {
+    std::optional<EncodedClip> enc;
+    if (have_clip && bundle && compatible(*bundle, *dataset)) enc = encode_clip(*bundle, *dataset, clip, ws);
+    const Clip* c = have_clip ? &dataset->clips[static_cast<std::size_t>(clip)] : nullptr;
+    auto decoded = [&](const std::vector<float>& z, int a, int ea, int eb, float mix, int frames) {
+      const ModelConfig& cfg = bundle->model.config;
+      Motion m = decode_motion(*bundle, z, condition(cfg, a, ea, eb, mix), frames, bundle->frame_time, ws);
+      return ui.foot_lock ? foot_lock(m) : m;  // as the Generate panel's clip is shown
+    };
+    if (shown(ui::CompareRole::Real)) {
+      if (!c) notes.push_back("select a clip in the Data panel for the real one");
+      else add(ui::CompareRole::Real, enc ? enc->original : clip_motion(*dataset, clip), "real: " + c->name);
+    }
+    if (model_roles && !bundle) notes.push_back("train or load a model for the reconstruction and restyle");
+    else if (model_roles && !c) notes.push_back("select a clip to reconstruct and restyle");
+    else if (model_roles && !enc) notes.push_back("the model was trained on other features or labels than this dataset");
+    if (enc && shown(ui::CompareRole::Reconstruction))
+      add(ui::CompareRole::Reconstruction,
+          decoded(enc->z, c->activity, c->emotion, c->emotion, 0.0f, enc->original.frames), "reconstruction");
+    if (enc && shown(ui::CompareRole::Restyle)) {
+      const ModelConfig& cfg = bundle->model.config;
+      if (cfg.C() == 0) {
+        notes.push_back("restyling needs a conditional SAAE");
+      } else {
+        // As the Restyle button does: the code moves from the clip's labels'
+        // centre to the new pair's, where the model knows the centres.
+        const int to = std::clamp(ui.restyle_emotion, 0, cfg.E - 1);
+        std::vector<float> z = enc->z;
+        if (cfg.kind == ModelKind::csaae && bundle->label_latents)
+          move_with_labels(z, label_centre(*bundle, c->activity, c->emotion, c->emotion, 0.0f),
+                           label_centre(*bundle, c->activity, to, to, 0.0f));
+        add(ui::CompareRole::Restyle, decoded(z, c->activity, to, to, 0.0f, enc->original.frames),
+            "restyle as " + bundle->emotions.at(static_cast<std::size_t>(to)));
+      }
+    }
+    if (shown(ui::CompareRole::Generated)) {
+      const ui::GenerateView& g = view.gen;
+      if (!bundle || g.z.size() != static_cast<std::size_t>(bundle->model.config.Z)) {
+        notes.push_back("train or load a model for the generated one");
+      } else {
+        const ModelConfig& cfg = bundle->model.config;
+        std::string label = "generated";
+        if (cfg.C() > 0)
+          label += ": " + bundle->activities.at(static_cast<std::size_t>(g.activity)) + ", " +
+                   bundle->emotions.at(static_cast<std::size_t>(g.emotion_a));
+        add(ui::CompareRole::Generated,
+            decoded(g.z, g.activity, g.emotion_a, g.emotion_b, g.emotion_mix, enc ? enc->original.frames : 2 * cfg.T),
+            label);
+      }
+    }
+  } catch (const std::exception& e) {
+    notes.push_back(e.what());
+  }
+  for (const std::string& n : notes) v.note += (v.note.empty() ? "" : "; ") + n;
 }
 
 // ---------------------------------------------------------------- playback
@@ -792,6 +905,10 @@ void App::apply(const ui::Command& command) {
           [&](const ui::cmd::OpenClip& c) { open_clip(c.path); },
           [&](const ui::cmd::DropFiles& c) {
             for (const std::string& p : c.paths) open_dropped(p);
+          },
+          [&](const ui::cmd::SetCompare& c) {
+            ui.compare = c.settings;
+            ui.compare.trail_frames = std::clamp(ui.compare.trail_frames, 2, 240);
           },
           [&](const ui::cmd::CancelVideo&) {
             if (!video) return;

@@ -82,6 +82,17 @@ StudioSettings load_settings(const std::string& dir, std::string& warning) {
     read(j, "show_validation", u.show_validation);
     read(j, "side_by_side", u.side_by_side);
     read(j, "foot_lock", u.foot_lock);
+    if (auto c = j.find("compare"); c != j.end() && c->is_object()) {
+      ui::CompareSettings& cs = u.compare;
+      read(*c, "on", cs.on);
+      for (int r = 0; r < ui::kCompareRoles; ++r)
+        read(*c, ui::compare_role_name(static_cast<ui::CompareRole>(r)), cs.show[static_cast<std::size_t>(r)]);
+      read(*c, "overlaid", cs.overlaid);
+      read(*c, "contacts", cs.contacts);
+      read(*c, "trails", cs.trails);
+      read(*c, "trail_frames", cs.trail_frames);
+      cs.trail_frames = std::clamp(cs.trail_frames, 2, 240);
+    }
     read(j, "export_seconds", u.export_seconds);
     read(j, "seed", u.seed);
     int mode = static_cast<int>(u.slider_mode), by = static_cast<int>(u.colour_by);
@@ -140,6 +151,16 @@ void save_settings(const std::string& dir, const StudioSettings& s) {
             {"show_validation", u.show_validation},
             {"side_by_side", u.side_by_side},
             {"foot_lock", u.foot_lock},
+            {"compare",
+             {{"on", u.compare.on},
+              {"real", u.compare.show[0]},
+              {"reconstruction", u.compare.show[1]},
+              {"restyle", u.compare.show[2]},
+              {"generated", u.compare.show[3]},
+              {"overlaid", u.compare.overlaid},
+              {"contacts", u.compare.contacts},
+              {"trails", u.compare.trails},
+              {"trail_frames", u.compare.trail_frames}}},
             {"export_seconds", u.export_seconds},
             {"seed", u.seed},
             {"slider_mode", static_cast<int>(u.slider_mode)},

@@ -21,6 +21,8 @@ Layout default_layout(float w, float h) {
   l.exporting = {w - right, top + body * 0.79f, right, body * 0.21f};
   l.timeline = {left, h - timeline, w - left - right, timeline};
   l.viewport = {left, top, w - left - right, body - timeline};
+  const float cw = std::min(236.0f, l.viewport.w);
+  l.compare = {l.viewport.x + l.viewport.w - cw - 6, l.viewport.y + 6, cw, 0};
   return l;
 }
 
@@ -87,6 +89,13 @@ void studio_frame(const StudioView& view, UiState& ui, std::vector<Command>& out
   window("Latent map", l.latent_map, reset, [&] { latent_map_panel(view, ui, out); });
   window("Export", l.exporting, reset, [&] { export_panel(view, ui, out); });
   window("Timeline", l.timeline, reset, [&] { timeline_panel(view, ui, out); });
+  // The Compare window sits over the viewport's corner and takes the size
+  // of what it shows: one line while the comparison is off.
+  ImGui::SetNextWindowPos(ImVec2(l.compare.x, l.compare.y), reset ? ImGuiCond_Always : ImGuiCond_FirstUseEver);
+  ImGui::SetNextWindowSizeConstraints(ImVec2(l.compare.w, 0), ImVec2(l.compare.w, 1e4f));
+  if (ImGui::Begin("Compare", nullptr, ImGuiWindowFlags_NoCollapse | ImGuiWindowFlags_AlwaysAutoResize))
+    compare_panel(view, ui, out);
+  ImGui::End();
   // A caption in the viewport says what is playing, or what to do first.
   ImDrawList* bg = ImGui::GetBackgroundDrawList();
   const char* caption = view.play.has_motion ? view.play.title.c_str()
@@ -95,7 +104,22 @@ void studio_frame(const StudioView& view, UiState& ui, std::vector<Command>& out
   // Dark text over the renderer's light sky; light text on the empty background.
   const ImU32 ink = view.play.has_motion ? IM_COL32(20, 22, 26, 255) : IM_COL32(230, 230, 235, 255);
   bg->AddText(ImVec2(l.viewport.x + 12, l.viewport.y + 10), ink, caption);
-  if (view.play.has_motion && view.play.has_reference && ui.side_by_side)
+  if (view.play.has_motion && !view.compare.cast.empty()) {
+    // The legend: a swatch and a name per character, one a line, in the
+    // order they stand.
+    const float x = l.viewport.x + 12;
+    float y = l.viewport.y + 28;
+    if (view.compare.cast.size() > 1) {
+      bg->AddText(ImVec2(x, y), IM_COL32(20, 22, 26, 255), ui.compare.overlaid ? "overlaid:" : "left to right:");
+      y += 16;
+    }
+    for (const CompareEntry& e : view.compare.cast) {
+      const ImU32 c = ImGui::ColorConvertFloat4ToU32(ImVec4(e.rgb[0], e.rgb[1], e.rgb[2], 1));
+      bg->AddRectFilled(ImVec2(x, y + 2), ImVec2(x + 10, y + 12), c);
+      bg->AddText(ImVec2(x + 16, y), IM_COL32(20, 22, 26, 255), e.label.c_str());
+      y += 16;
+    }
+  } else if (view.play.has_motion && view.play.has_reference && ui.side_by_side)
     bg->AddText(ImVec2(l.viewport.x + 12, l.viewport.y + 28), IM_COL32(20, 22, 26, 255),
                 "left (blue): the original clip    right (orange): the model's version");
   if (view.play.has_motion)
