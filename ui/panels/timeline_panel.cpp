@@ -64,7 +64,12 @@ void timeline_panel(const StudioView& view, UiState& ui, std::vector<Command>& o
   ImGui::SameLine();
   int frame = p.frame;
   ImGui::SetNextItemWidth(-1);
-  if (ImGui::SliderInt("##scrub", &frame, 0, std::max(p.frames - 1, 0), p.title.c_str())) out.push_back(cmd::Seek{frame});
+  // The slider's text is a printf format: each '%' of the title (a blend's
+  // "+ 64% neutral", a file named so) is doubled, or printf would take it for
+  // a conversion ("% n" aborted the studio, "%s" reads a pointer never passed).
+  std::string format;
+  for (char ch : p.title) format += ch == '%' ? std::string("%%") : std::string(1, ch);
+  if (ImGui::SliderInt("##scrub", &frame, 0, std::max(p.frames - 1, 0), format.c_str())) out.push_back(cmd::Seek{frame});
 }
 
 void export_panel(const StudioView& view, UiState& ui, std::vector<Command>& out) {
