@@ -34,7 +34,7 @@ void compare_panel(const StudioView& view, UiState& ui, std::vector<Command>& ou
       }
       ImGui::SameLine();
       changed |= ImGui::Checkbox(compare_role_name(role), &s.show[static_cast<std::size_t>(r)]);
-      if (r % 2 == 0) ImGui::SameLine(120);
+      if (r % 2 == 0) ImGui::SameLine(124);
     }
     int layout = s.overlaid ? 1 : 0;
     changed |= ImGui::RadioButton("side by side", &layout, 0);
@@ -51,7 +51,7 @@ void compare_panel(const StudioView& view, UiState& ui, std::vector<Command>& ou
       changed |= ImGui::SliderInt("##trail", &s.trail_frames, 2, 240, "trail %d frames");
     }
     if (!view.compare.note.empty()) {
-      ImGui::PushTextWrapPos(ImGui::GetCursorPosX() + 210);
+      ImGui::PushTextWrapPos(ImGui::GetCursorPosX() + 240);
       ImGui::TextDisabled("%s", view.compare.note.c_str());
       ImGui::PopTextWrapPos();
     }

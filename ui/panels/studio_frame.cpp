@@ -21,7 +21,7 @@ Layout default_layout(float w, float h) {
   l.exporting = {w - right, top + body * 0.79f, right, body * 0.21f};
   l.timeline = {left, h - timeline, w - left - right, timeline};
   l.viewport = {left, top, w - left - right, body - timeline};
-  const float cw = std::min(236.0f, l.viewport.w);
+  const float cw = std::min(270.0f, l.viewport.w);
   l.compare = {l.viewport.x + l.viewport.w - cw - 6, l.viewport.y + 6, cw, 0};
   return l;
 }
