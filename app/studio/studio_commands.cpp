@@ -504,7 +504,8 @@ void App::update_compare() {
       if (!c) notes.push_back("select a clip in the Data panel for the real one");
       else add(ui::CompareRole::Real, enc ? enc->original : clip_motion(*dataset, clip), "real: " + c->name);
     }
-    if (model_roles && !bundle) notes.push_back("train or load a model for the reconstruction and restyle");
+    if (!bundle && (model_roles || shown(ui::CompareRole::Generated)))
+      notes.push_back("train or load a model for the reconstruction, restyle and generated characters");
     else if (model_roles && !c) notes.push_back("select a clip to reconstruct and restyle");
     else if (model_roles && !enc) notes.push_back("the model was trained on other features or labels than this dataset");
     if (enc && shown(ui::CompareRole::Reconstruction))
@@ -528,9 +529,7 @@ void App::update_compare() {
     }
     if (shown(ui::CompareRole::Generated)) {
       const ui::GenerateView& g = view.gen;
-      if (!bundle || g.z.size() != static_cast<std::size_t>(bundle->model.config.Z)) {
-        notes.push_back("train or load a model for the generated one");
-      } else {
+      if (bundle && g.z.size() == static_cast<std::size_t>(bundle->model.config.Z)) {
         const ModelConfig& cfg = bundle->model.config;
         std::string label = "generated";
         if (cfg.C() > 0)
