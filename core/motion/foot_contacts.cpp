@@ -111,6 +111,37 @@ std::vector<Leg> find_legs(const Skeleton& skeleton) {
   return legs;
 }
 
+float leg_length(const Skeleton& skeleton) {
+  const std::vector<Leg> legs = find_legs(skeleton);
+  if (legs.empty()) return 0.5f * rest_height(skeleton);
+  float sum = 0;
+  for (const Leg& leg : legs)
+    sum += skeleton.joints[leg.knee].offset.norm() + skeleton.joints[leg.ankle].offset.norm();
+  return sum / float(legs.size());
+}
+
+std::vector<Eigen::Vector3f> smooth_track(const std::vector<Eigen::Vector3f>& track, float fps,
+                                          float sigma_seconds) {
+  const double sigma = double(sigma_seconds) * double(fps > 0 ? fps : 30.0f);  // in frames
+  if (!(sigma >= 1.0 / 3.0)) return track;
+  const int n = static_cast<int>(track.size());
+  const int reach = static_cast<int>(std::ceil(3.0 * sigma));
+  std::vector<double> kernel(size_t(reach) + 1);
+  for (int k = 0; k <= reach; ++k) kernel[k] = std::exp(-0.5 * k * k / (sigma * sigma));
+  std::vector<Eigen::Vector3f> out(track.size());
+  for (int f = 0; f < n; ++f) {
+    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+    double weight = 0;
+    for (int g = std::max(0, f - reach); g <= std::min(n - 1, f + reach); ++g) {
+      const double w = kernel[size_t(std::abs(g - f))];
+      sum += w * track[g].cast<double>();
+      weight += w;
+    }
+    out[f] = (sum / weight).cast<float>();
+  }
+  return out;
+}
+
 float rest_height(const Skeleton& skeleton) {
   if (skeleton.joint_count() == 0) return 0.0f;
   Eigen::Vector3f lo, hi;
@@ -127,36 +158,51 @@ FootContacts find_contacts(const Motion& motion, const std::vector<int>& feet,
   const std::vector<Eigen::Vector3f> p = world_positions(motion);
   const auto at = [&](int f, int j) -> const Eigen::Vector3f& { return p[size_t(f) * J + j]; };
 
+  const float fps = motion.fps() > 0 ? motion.fps() : 30.0f;
+  for (int j : feet) {
+    std::vector<Eigen::Vector3f> track(F);
+    for (int f = 0; f < F; ++f) track[f] = at(f, j);
+    out.smooth.push_back(smooth_track(track, fps, options.smooth_seconds));
+  }
+
   if (options.ground) {
     out.ground = *options.ground;
   } else {
     float ground = std::numeric_limits<float>::max();
-    for (int f = 0; f < F; ++f)
-      for (int j : feet) ground = std::min(ground, at(f, j).y());
+    for (const std::vector<Eigen::Vector3f>& track : out.smooth)
+      for (const Eigen::Vector3f& q : track) ground = std::min(ground, q.y());
     out.ground = F > 0 && !feet.empty() ? ground : 0.0f;
   }
 
-  // Defaults are given for a 170 cm person and scaled, so they hold in any unit.
-  const float scale = std::max(1e-6f, rest_height(motion.skeleton)) / 170.0f;
-  const float enter_h = options.height > 0 ? options.height : 3.0f * scale;
-  const float enter_v = options.speed > 0 ? options.speed : 50.0f * scale;
+  // Defaults are fractions of the leg, so they hold in any unit and body size.
+  const float leg = std::max(1e-6f, leg_length(motion.skeleton));
+  const float enter_h = options.height > 0 ? options.height : 0.04f * leg;
+  const float enter_v = options.speed > 0 ? options.speed : 1.0f * leg;
   const float factor = std::max(1.0f, options.exit_factor);
   const float exit_h = enter_h * factor, exit_v = enter_v * factor;
-  const float fps = motion.fps() > 0 ? motion.fps() : 30.0f;
   const int min_length = std::max(1, static_cast<int>(std::lround(options.min_seconds * fps)));
   const int max_gap = std::max(0, static_cast<int>(std::lround(options.max_gap_seconds * fps)));
 
-  for (int j : feet) {
+  for (const std::vector<Eigen::Vector3f>& track : out.smooth) {
     std::vector<bool> on(F, false);
     bool in = false;
     for (int f = 0; f < F; ++f) {
       float v = F > 1 ? std::numeric_limits<float>::max() : 0.0f;  // one frame: height alone
-      if (f > 0) v = std::min(v, horizontal_speed(at(f - 1, j), at(f, j), fps));
-      if (f + 1 < F) v = std::min(v, horizontal_speed(at(f, j), at(f + 1, j), fps));
-      const float h = at(f, j).y() - out.ground;
+      if (f > 0) v = std::min(v, horizontal_speed(track[f - 1], track[f], fps));
+      if (f + 1 < F) v = std::min(v, horizontal_speed(track[f], track[f + 1], fps));
+      const float h = track[f].y() - out.ground;
       in = in ? (h <= exit_h && v <= exit_v) : (h < enter_h && v < enter_v);
       on[f] = in;
     }
+    // A foot that slows to a stop on the ground stood there from the frame
+    // it reached the ground to the one it left it, however fast it was
+    // still sliding: the speed tells a stance from a swing skimming the
+    // floor, but the stance is every frame the foot is down.
+    const auto low = [&](int f) { return track[f].y() - out.ground < enter_h; };
+    for (int f = 1; f < F; ++f)
+      if (on[f - 1] && !on[f] && low(f)) on[f] = true;
+    for (int f = F - 2; f >= 0; --f)
+      if (on[f + 1] && !on[f] && low(f)) on[f] = true;
     out.runs.push_back(clean_runs(on, max_gap, min_length));
     out.in_contact.push_back(std::move(on));
   }

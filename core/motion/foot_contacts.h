@@ -4,9 +4,9 @@
 // Contacts are what a foot-locking pass (core/motion/foot_lock.h) pins down
 // and what the foot-skating metric (core/eval/metrics.h) measures, so both
 // find the feet with the same rule. The world is Y up, as everywhere in the
-// project. Every threshold scales with the skeleton's rest height (given for
-// a 170 cm person) and speeds are in units per second, so the defaults work
-// in centimetres or metres and at any frame rate.
+// project. Every threshold is a fraction of the skeleton's leg length and
+// speeds are in units per second, so the defaults work in centimetres or
+// metres, for a child or an adult, and at any frame rate.
 #pragma once
 
 #include <optional>
@@ -41,20 +41,28 @@ struct Leg {
 // already taken.
 std::vector<Leg> find_legs(const Skeleton& skeleton);
 
-// How contacts are decided. A foot enters contact when its height above the
-// ground is under `height` and its horizontal speed under `speed`, and leaves
-// it only when one of them exceeds exit_factor times its threshold
-// (hysteresis, so a foot at the threshold does not flicker). Gaps of at most
-// `max_gap_seconds` between two contacts are then filled (a jittery plant is
-// one plant) and contacts shorter than `min_seconds` dropped (a foot grazing
-// the ground in a swing is not a step).
+// How contacts are decided. Generated feet jitter from frame to frame, so
+// each foot's world trajectory is first low-passed (a Gaussian of
+// `smooth_seconds`), and height and speed are judged on the smooth track: a
+// planted foot that shakes by a few millimetres a frame would otherwise read
+// as moving at tens of centimetres a second and its plant break apart. A foot
+// enters contact when its height above the ground is under `height` and its
+// horizontal speed under `speed`, and leaves it only when one of them exceeds
+// exit_factor times its threshold (hysteresis, so a foot at the threshold
+// does not flicker). Gaps of at most `max_gap_seconds` between two contacts
+// are then filled (a jittery plant is one plant) and contacts shorter than
+// `min_seconds` dropped (a foot grazing the ground in a swing is not a step).
+// The defaults are fractions of the leg's length (leg_length), so they hold
+// in any unit and for any body size, and times are in seconds, so they hold
+// at any frame rate.
 struct ContactOptions {
-  float height = -1;              // skeleton units; <= 0: 3 cm for a 170 cm skeleton
-  float speed = -1;               // units per second; <= 0: 50 cm/s for a 170 cm skeleton
-  float exit_factor = 1.5f;       // exit thresholds = enter thresholds * this (>= 1)
-  float min_seconds = 0.1f;       // shorter contacts are dropped (3 frames at 30 fps)
-  float max_gap_seconds = 0.07f;  // shorter gaps are filled (2 frames at 30 fps)
-  std::optional<float> ground;    // ground height; unset: the lowest foot height of the clip
+  float height = -1;         // skeleton units; <= 0: 4% of the leg's length (3.6 cm on a 90 cm leg)
+  float speed = -1;          // units per second; <= 0: one leg length per second
+  float exit_factor = 1.5f;  // exit thresholds = enter thresholds * this (>= 1)
+  float min_seconds = 0.1f;  // shorter contacts are dropped (3 frames at 30 fps)
+  float max_gap_seconds = 0.1f;  // shorter gaps are filled (3 frames at 30 fps)
+  float smooth_seconds = 0.05f;  // the low-pass's standard deviation; 0: judge the raw track
+  std::optional<float> ground;  // ground height; unset: the lowest smoothed foot height of the clip
 };
 
 // A contact: frames first..last, inclusive.
@@ -65,18 +73,32 @@ struct ContactRun {
 };
 
 struct FootContacts {
-  float ground = 0;                           // the ground height used
-  std::vector<int> feet;                      // the joint judged, per foot
-  std::vector<std::vector<ContactRun>> runs;  // per foot, in frame order
-  std::vector<std::vector<bool>> in_contact;  // per foot, per frame
+  float ground = 0;                                  // the ground height used
+  std::vector<int> feet;                             // the joint judged, per foot
+  std::vector<std::vector<Eigen::Vector3f>> smooth;  // per foot, per frame: the low-passed track
+  std::vector<std::vector<ContactRun>> runs;         // per foot, in frame order
+  std::vector<std::vector<bool>> in_contact;         // per foot, per frame
 };
 
-// The rest-pose height of a skeleton (its bounding box along Y), the scale
-// that the default thresholds are given for at 170 cm.
+// The rest-pose height of a skeleton (its bounding box along Y).
 float rest_height(const Skeleton& skeleton);
 
+// The length of the thigh plus the shin (find_legs), averaged over the legs:
+// the length the contact thresholds are fractions of. It is taken from the
+// bones' offsets rather than from the rest pose, which not every rig stands
+// upright in. A skeleton without legs gives half its rest height, a
+// person's leg being about half their height.
+float leg_length(const Skeleton& skeleton);
+
+// A trajectory low-passed by a Gaussian of standard deviation `sigma_seconds`
+// (truncated at three deviations, renormalised at the clip's ends so the ends
+// are not pulled towards zero). `sigma_seconds` <= 0 or under a third of a
+// frame returns the track as it is.
+std::vector<Eigen::Vector3f> smooth_track(const std::vector<Eigen::Vector3f>& track, float fps,
+                                          float sigma_seconds);
+
 // Contacts of the given joints (e.g. foot_joints, or each Leg's toe) over the
-// clip, judged on their world positions. The speed of a frame is the
+// clip, judged on their smoothed world positions. The speed of a frame is the
 // smaller of its backward and forward differences: the foot is at rest on
 // the frame it lands on and on the one it lifts from, and a central
 // difference would leave both out. A one-frame clip is judged on height alone.

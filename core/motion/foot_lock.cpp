@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "core/motion/kinematics.h"
 
@@ -34,14 +35,6 @@ Quat from_to(const Vec& a, const Vec& b) {
 
 double safe_acos(double c) {
   return std::acos(std::clamp(c, -1.0, 1.0));
-}
-
-// Perlin's quintic smootherstep: flat up to the second derivative at both
-// ends, so a blend adds no step in acceleration (and less jerk) where it
-// starts and stops.
-double smootherstep(double x) {
-  x = std::clamp(x, 0.0, 1.0);
-  return x * x * x * (x * (6.0 * x - 15.0) + 10.0);
 }
 
 }  // namespace
@@ -115,17 +108,25 @@ TwoBoneIk two_bone_ik(const Eigen::Vector3f& hip, const Eigen::Vector3f& knee,
 
 namespace {
 
-// What one leg should do on one frame: move the ankle by `offset` and turn
-// the foot by `turn` (pre-multiplying its world rotation), `weight` of the
-// way. In a contact these take the foot to the held pose; in a blend they
-// are the offset at the contact's nearest frame, so the foot keeps its own
-// swing and only the lock's correction fades (a foot that did not slide is
-// left where it was).
-struct Hold {
-  float weight = 0;
-  Eigen::Vector3f offset = Eigen::Vector3f::Zero();
-  Eigen::Quaternionf turn = Eigen::Quaternionf::Identity();
+// The end conditions of a transition curve: value and slope, per unit of
+// the curve's parameter.
+struct Ends {
+  Eigen::Vector3f value = Eigen::Vector3f::Zero();
+  Eigen::Vector3f slope = Eigen::Vector3f::Zero();
 };
+
+// The cubic Hermite curve on t in [0, 1] from `a` to `b`, matching both
+// ends' value and slope. (A quintic that also matched the curvature was
+// measured to raise the jerk of generated clips: the acceleration of a
+// jittery track at a contact's end is mostly noise.)
+Eigen::Vector3f hermite(double t, const Ends& a, const Ends& b) {
+  const double t2 = t * t, t3 = t2 * t;
+  const double h00 = 2 * t3 - 3 * t2 + 1, h10 = t3 - 2 * t2 + t;
+  const double h01 = -2 * t3 + 3 * t2, h11 = t3 - t2;
+  return (h00 * a.value.cast<double>() + h10 * a.slope.cast<double>() +
+          h01 * b.value.cast<double>() + h11 * b.slope.cast<double>())
+      .cast<float>();
+}
 
 // The knee's bend direction on each frame: the knee's offset across the
 // hip-ankle line. Where the leg is straight there is none, so the nearest
@@ -195,74 +196,124 @@ Motion foot_lock(const Motion& in, const FootLockOptions& options, FootLockStats
   const FootContacts contacts = find_contacts(in, toes, options.contacts);
   const float ground = contacts.ground;
   const float fps = in.fps() > 0 ? in.fps() : 30.0f;
-  const int blend = std::max(0, static_cast<int>(std::lround(options.blend_seconds * fps)));
+  const int blend = std::max(1, static_cast<int>(std::lround(options.blend_seconds * fps)));
   st.legs = static_cast<int>(legs.size());
-
-  // Raises a target so that neither the ankle nor the toe (at its offset
-  // `toe` in the ankle's frame) is under the ground; returns whether it did.
-  const auto lift = [&](Eigen::Vector3f& ankle, const Eigen::Quaternionf& q,
-                        const Eigen::Vector3f& toe) {
-    if (!options.keep_above_ground) return false;
-    const float low = std::min(ankle.y(), (ankle + q * toe).y());
-    if (low >= ground) return false;
-    ankle.y() += ground - low;
-    return true;
-  };
 
   for (size_t l = 0; l < legs.size(); ++l) {
     const Leg& leg = legs[l];
     const std::vector<ContactRun>& runs = contacts.runs[l];
-    std::vector<Hold> hold(F);
-    for (size_t r = 0; r < runs.size(); ++r) {
-      const ContactRun& run = runs[r];
-      Eigen::Vector3d sum = Eigen::Vector3d::Zero();
-      for (int f = run.first; f <= run.last; ++f) sum += pos(f, leg.ankle).cast<double>();
-      Eigen::Vector3f held = (sum / run.length()).cast<float>();
-      const int mid = (run.first + run.last) / 2;
-      const Eigen::Quaternionf held_rot = rot(mid, leg.ankle);
-      const Eigen::Vector3f toe = held_rot.conjugate() * (pos(mid, leg.toe) - pos(mid, leg.ankle));
-      lift(held, held_rot, toe);
-      const auto hold_at = [&](int f, int from, double w) {
-        hold[f].weight = float(w);
-        hold[f].offset = held - pos(from, leg.ankle);
-        hold[f].turn = (held_rot * rot(from, leg.ankle).conjugate()).normalized();
-      };
-      for (int f = run.first; f <= run.last; ++f) hold_at(f, f, 1.0);
-      // Blends take at most half of the gap to the neighbouring contact, so
-      // two never overlap and each frame follows one held foot.
-      const int before = r == 0 ? run.first : (run.first - runs[r - 1].last - 1) / 2;
-      const int after =
-          r + 1 == runs.size() ? F - 1 - run.last : (runs[r + 1].first - run.last - 1) / 2;
-      const int b_in = std::min(blend, before), b_out = std::min(blend, after);
-      for (int k = 1; k <= b_in; ++k)
-        hold_at(run.first - k, run.first, smootherstep(1.0 - double(k) / (b_in + 1)));
-      for (int k = 1; k <= b_out; ++k)
-        hold_at(run.last + k, run.last, smootherstep(1.0 - double(k) / (b_out + 1)));
+    const std::vector<Eigen::Vector3f>& smooth = contacts.smooth[l];
+    // Where the toe goes: its low-passed track moved by the correction c.
+    // The low-pass is gentle (a Gaussian of 0.05 s by default) and takes out
+    // the frame-to-frame jitter of generated feet, in the swing as in a
+    // plant: measured, it is what keeps the lock from raising the clip's
+    // jerk over the raw model's.
+    std::vector<Eigen::Vector3f> c(F, Eigen::Vector3f::Zero());
+    // The correction's end conditions where it leaves a contact's frame
+    // `f` and runs `frames` frames (its slope per frame scaled to the
+    // curve's parameter): the toe stands still in the contact, so the
+    // correction's slope cancels the smooth track's velocity there, and the
+    // toe leaves and meets the ground with no step in its speed.
+    const auto velocity = [&](int f) -> Eigen::Vector3f {
+      const int a = std::max(0, f - 1), b = std::min(F - 1, f + 1);
+      return b > a ? Eigen::Vector3f((smooth[b] - smooth[a]) / float(b - a))
+                   : Eigen::Vector3f::Zero();
+    };
+    const auto ends = [&](int f, int step, int frames) {
+      const Eigen::Vector3f v = velocity(f);
+      Ends e;
+      e.value = c[f];
+      e.slope = -v * float(step * frames);
+      return e;
+    };
+    for (const ContactRun& run : runs) {
+      // The toe stands on the ground where its smooth track is slowest in
+      // the contact: the moment the foot is most planted. (A contact's ends
+      // hold frames of the foot landing and lifting, whose positions would
+      // pull a mean off the spot a still foot stands on.) A generated foot
+      // often hovers over the floor as it stands; a planted one touches it.
+      int still = run.first;
+      float slowest = std::numeric_limits<float>::max();
+      for (int f = run.first; f <= run.last; ++f) {
+        const Eigen::Vector3f v = velocity(f);
+        const float speed = std::hypot(v.x(), v.z());
+        if (speed < slowest) slowest = speed, still = f;
+      }
+      const Eigen::Vector3f spot(smooth[still].x(), ground, smooth[still].z());
+      for (int f = run.first; f <= run.last; ++f) c[f] = spot - smooth[f];
       st.contacts += 1;
       st.locked_frames += run.length();
+    }
+    // Out of a contact the correction follows a cubic Hermite curve whose
+    // slope at the contact's end cancels the smooth track's velocity there,
+    // so the toe is continuous in position and velocity: from standing still
+    // it accelerates into its swing. Across a swing of up to two blends the
+    // horizontal correction runs whole from one plant to the next (the slide
+    // is made up over the swing, the least acceleration that can do it); a
+    // longer swing fades it out over one blend after a contact and in over
+    // one before the next, and keeps the smooth track between. The vertical correction (down onto
+    // the ground) always fades within a blend, or half the swing if shorter: the swing keeps its
+    // own clearance instead of being lowered with the plant.
+    const auto fade = [&](int from, int step, int frames, bool horizontal) {
+      const Ends a = ends(from, step, frames + 1), zero;
+      for (int k = 1; k <= frames; ++k) {
+        const int f = from + step * k;
+        if (f < 0 || f >= F) break;
+        const double t = double(k) / (frames + 1);
+        const Eigen::Vector3f v = hermite(t, a, zero);
+        if (horizontal)
+          c[f] = v;
+        else
+          c[f].y() = v.y();
+      }
+    };
+    for (size_t r = 0; r < runs.size(); ++r) {
+      if (r == 0) fade(runs[r].first, -1, blend, true);
+      if (r + 1 == runs.size()) {
+        fade(runs[r].last, 1, blend, true);
+        continue;
+      }
+      const int a = runs[r].last, b = runs[r + 1].first, n = b - a;
+      if (n - 1 > 2 * blend) {
+        fade(a, 1, blend, true);
+        fade(b, -1, blend, true);
+        continue;
+      }
+      // The far end is met going backwards, so its slope's sign flips back.
+      const Ends from = ends(a, 1, n);
+      Ends to = ends(b, -1, n);
+      to.slope = -to.slope;
+      for (int f = a + 1; f < b; ++f) {
+        c[f] = hermite(double(f - a) / n, from, to);
+        c[f].y() = 0;
+      }
+      fade(a, 1, (n - 1) / 2, false);
+      fade(b, -1, (n - 1) / 2, false);
     }
 
     const std::vector<Eigen::Vector3f> pole = poles(leg, F, J, P);
     const int pelvis = in.skeleton.joints[leg.hip].parent;
     for (int f = 0; f < F; ++f) {
-      const Hold& h = hold[f];
       const Eigen::Vector3f& ankle = pos(f, leg.ankle);
-      const Eigen::Quaternionf& q = rot(f, leg.ankle);
-      Eigen::Vector3f target = ankle + h.weight * h.offset;
-      const Eigen::Quaternionf q_target =
-          h.weight > 0 ? (Eigen::Quaternionf::Identity().slerp(h.weight, h.turn) * q).normalized()
-                       : q;
-      const bool under = std::min(ankle.y(), pos(f, leg.toe).y()) < ground;
-      const bool lifted = lift(target, q_target, q.conjugate() * (pos(f, leg.toe) - ankle));
-      if (h.weight <= 0 && !lifted) continue;  // nothing to do: the frame stays as it was
-      st.lifted_frames += under && options.keep_above_ground;
+      const Eigen::Vector3f& toe = pos(f, leg.toe);
+      // The toe's goal, and the ankle's: the foot keeps its own turn (its
+      // roll from heel to toe included), so the ankle sits where that turn
+      // puts it behind the toe.
+      const Eigen::Vector3f toe_goal = smooth[f] + c[f];
+      Eigen::Vector3f target = ankle + (toe_goal - toe);
+      const float low = std::min(target.y(), toe_goal.y());
+      const bool lifted = options.keep_above_ground && low < ground;
+      if (lifted) target.y() += ground - low;
+      st.lifted_frames += lifted;
+      const Eigen::Quaternionf& q_target = rot(f, leg.ankle);
 
       // Soft reach: a held foot the hip has moved away from would pull the
       // leg straight, and a knee snapping straight is a pop. Past 95% of the
       // leg's length (or the raw pose's own extension, if more) the target
       // comes closer along an exponential that never quite reaches full
-      // extension, as Holden's IK softening does; the raw pose (weight 0)
-      // is never changed by it, so the blends stay continuous.
+      // extension, as Holden's IK softening does; a target no farther than
+      // the raw pose's own ankle is never changed by it, so the curve stays
+      // continuous where it meets the raw leg's reach.
       {
         const Eigen::Vector3f& hip = pos(f, leg.hip);
         const float L = (pos(f, leg.knee) - hip).norm() + (ankle - pos(f, leg.knee)).norm();

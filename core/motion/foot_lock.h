@@ -53,10 +53,11 @@ struct FootLockOptions {
   // How contacts are found; they are judged on each leg's toe (its foot end
   // joint), and `contacts.ground` is also the floor no foot may go under.
   ContactOptions contacts;
-  // Length of the blend into and out of each lock, in seconds (5 frames at
-  // 30 fps); shortened to half of the gap when two contacts are closer, so
-  // blends never overlap.
-  float blend_seconds = 0.15f;
+  // Length of the blend out of and into each lock, in seconds (9 frames at
+  // 30 fps). A swing between two contacts no longer than two blends is
+  // blended across whole; a longer one fades out after the first contact
+  // and in before the next, and keeps the raw leg between.
+  float blend_seconds = 0.3f;
   // Whether the ankle and the toe are kept above the ground on every frame,
   // in contact or not.
   bool keep_above_ground = true;
@@ -70,24 +71,30 @@ struct FootLockStats {
   int unreachable = 0;    // leg-frames whose target was out of the leg's reach
 };
 
-// The clip with its feet locked. For each leg (find_legs) and contact run,
-// the foot holds one world position (the ankle's mean over the run, raised
-// so neither ankle nor toe is under the ground) and one world orientation
-// (the ankle's at the run's middle frame, so the toe stays put too). Around
-// the run, over blend_seconds, the correction that the lock made on its
-// first (last) frame fades in (out) with quintic smootherstep weights, on
-// top of the raw foot's own motion (offset lerped, turn slerped): nothing
-// pops, and a foot that did not slide is left where it was. The hip and
-// knee are solved with two_bone_ik keeping the knee's bend direction, and
-// the ankle's local rotation is set so that the foot's world rotation is the
-// target one. Only the local rotations of hips, knees and ankles change: the
-// skeleton, translations, root, upper body and toes' local rotations are
-// kept, and a frame with nothing to do is left bit for bit. The world is Y
-// up. Without legs (or frames) the input comes back unchanged.
+// The clip with its feet locked. For each leg (find_legs) the toe follows
+// its low-passed track (find_contacts' `smooth`, a gentle Gaussian that
+// takes out generated feet's frame-to-frame jitter) plus a correction. In
+// each contact run the toe holds one spot on the ground: the mean of its
+// smooth track over the run, at the ground's height (a generated foot often
+// hovers over the floor as it stands). The foot keeps its own turn, so it
+// still rolls from heel to toe while the toe stays put. Out of a contact the
+// correction rides a cubic Hermite curve whose slope cancels the foot's
+// velocity at the contact's end, so the toe's position and velocity are
+// continuous: a swing of up to two blends carries the whole horizontal
+// correction from one plant to the next, a longer one fades it out over one
+// blend after a contact and in over one before the next; the correction
+// down onto the ground fades within a blend (or half the swing), so the
+// swing keeps its clearance. The hip and knee are solved with two_bone_ik
+// keeping the knee's bend direction, and the ankle's local rotation is set
+// so that the foot's world rotation is the raw one. Only the local
+// rotations of hips, knees and ankles change: the skeleton, translations,
+// root, upper body and toes' local rotations are kept. Every frame's ankle
+// and toe are kept above the ground (unless keep_above_ground is off). The
+// world is Y up. Without legs (or frames) the input comes back unchanged.
 //
-// The slide a lock removes is made up in the swing, so the jerk rises over
-// the sliding input's: on a test walk sliding 30% of its speed, to that of
-// the same walk without any slide (1.6x the input's).
+// Removing a slide means making it up in the swing, which raises the jerk;
+// the low-pass takes out more than that on generated clips (measured in
+// README's Measured section).
 Motion foot_lock(const Motion& in, const FootLockOptions& options = {},
                  FootLockStats* stats = nullptr);
 

@@ -1,5 +1,6 @@
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <cstdint>
 
 #include "core/eval/metrics.h"
 #include "core/motion/foot_contacts.h"
@@ -124,7 +125,8 @@ bool finite(const TwoBoneIk& ik) {
          ik.knee_position.allFinite() && ik.ankle_position.allFinite();
 }
 
-// The leg chain on one frame with the thigh and the knee turned about X (radians), and its world positions.
+// The leg chain on one frame with the thigh and the knee turned about X (radians), and its world
+// positions.
 Motion bent_leg(float thigh, float knee, std::vector<Eigen::Vector3f>& p) {
   Motion m = make_rest_motion(leg_chain(), 1, 1 / 30.f);
   m.rotation(0, 1) = rot_x(thigh);
@@ -237,19 +239,26 @@ TEST_CASE("legs are found from the feet up, with or without toes", "[foot_lock]"
 
 TEST_CASE("contacts of a stepping foot follow hysteresis and a minimum length", "[foot_lock]") {
   for (float s : {1.0f, 0.01f}) {  // centimetres and metres
-    Motion m = make_rest_motion(biped(s), 90, 1 / 30.f);
-    // Toes are at hips - 92 on a straight leg; the ground is at 0.
+    Motion m = make_rest_motion(biped(s), 120, 1 / 30.f);
+    // Toes are at hips - 92 on a straight leg; the ground is at 0. The legs
+    // are 82 long, so contacts enter under 3.28 and 82 per second and leave
+    // over 4.92 and 123 per second.
     const auto put = [&](int f, float toe_y, float z) {
       m.translation(f, 0) = Eigen::Vector3f(0, (92 + toe_y) * s, z * s);
     };
     float z = 0;
-    for (int f = 0; f < 90; ++f) {
+    for (int f = 0; f < 120; ++f) {
       float y = 0;
-      if (f >= 15 && f < 20) y = 3.5f;              // hovers between enter (3) and exit (4.5)
-      if (f >= 20 && f < 40) y = f == 30 ? 0 : 15;  // a swing, with a one-frame dip to the ground
-      if (f >= 40 && f < 45) y = 3.5f;              // hovers again, but not after a contact
-      if (f == 50 || f == 51) y = 6;                // a two-frame gap inside a plant
-      if (f >= 60 && f < 75) z += 100.0f / 30;      // on the ground, but sliding at 100 cm/s
+      if (f >= 15 && f < 22) y = 4.2f;              // hovers between enter and exit
+      if (f >= 22 && f < 40) y = f == 30 ? 0 : 15;  // a swing, with a one-frame dip to the ground
+      if (f >= 40 && f < 46) y = 4.2f;              // hovers again, but not after a contact
+      if (f == 55) y = 8;                           // a one-frame gap inside a plant
+      if (f >= 66 && f < 69) y = 12;                // a step up ...
+      if (f >= 69 && f < 90) {                      // ... onto a skim along the floor at 300 per
+        y = 2;                                      // second, never slow: no stance
+        z += 10;
+      }
+      if (f >= 90 && f < 96) y = 12;  // and up again before the last plant
       put(f, y, z);
     }
     const FootContacts c = find_contacts(m, foot_joints(m.skeleton));
@@ -258,19 +267,62 @@ TEST_CASE("contacts of a stepping foot follow hysteresis and a minimum length", 
     for (const std::vector<ContactRun>& runs : c.runs) {
       REQUIRE(runs.size() == 3);
       CHECK(runs[0].first == 0);
-      CHECK(runs[0].last == 19);   // hysteresis keeps the hovering foot down
-      CHECK(runs[1].first == 45);  // the dip at 30 and the hover at 40 are no contacts
-      CHECK(runs[1].last == 59);   // the gap at 50 is filled; sliding from 60 on ends it
-      CHECK(runs[2].first == 74);  // the first frame still after the slide
-      CHECK(runs[2].last == 89);
+      // Hysteresis keeps the hovering foot down until the low-passed track
+      // climbs towards the swing, a frame before it starts.
+      CHECK(runs[0].last >= 19);
+      CHECK(runs[0].last <= 21);
+      // The dip at 30 and the hover at 40 are no contacts; the plant starts
+      // as the low-passed foot comes under the enter height, the gap at 55
+      // is filled, and the plant ends as the step up begins.
+      CHECK(runs[1].first >= 45);
+      CHECK(runs[1].first <= 47);
+      CHECK(runs[1].last >= 64);
+      CHECK(runs[1].last <= 66);
+      CHECK(runs[2].first >= 95);  // the skim is no contact; the last plant is
+      CHECK(runs[2].first <= 97);
+      CHECK(runs[2].last == 119);
     }
     CHECK_FALSE(c.in_contact[0][30]);
-    CHECK(c.in_contact[0][50]);
-    // Without hysteresis the hover at 15..19 is lost.
+    CHECK(c.in_contact[0][55]);
+    for (int f = 69; f < 90; ++f) CHECK_FALSE(c.in_contact[0][f]);
+    // Without hysteresis the hover at 15..21 is lost.
     ContactOptions strict;
     strict.exit_factor = 1.0f;
-    CHECK(find_contacts(m, foot_joints(m.skeleton), strict).runs[0][0].last == 14);
+    CHECK(find_contacts(m, foot_joints(m.skeleton), strict).runs[0][0].last <= 16);
   }
+}
+
+TEST_CASE("contacts of a jittering planted foot are one contact", "[foot_lock]") {
+  // A foot that stands for 2 s but shakes by up to 3 cm a frame across the
+  // floor and 1 cm up and down, as a generated one does: its raw speed
+  // reads up to 250 cm/s.
+  Motion m = make_rest_motion(biped(), 60, 1 / 30.f);
+  std::uint32_t state = 12345;
+  const auto jitter = [&] {  // a fixed pseudo-random sequence in [-1, 1]
+    state = state * 1664525u + 1013904223u;
+    return float(state >> 8) / float(1u << 23) - 1.0f;
+  };
+  for (int f = 0; f < m.frames; ++f)
+    m.translation(f, 0) = Eigen::Vector3f(3 * jitter(), 92 + 1 + jitter(), 3 * jitter());
+  const std::vector<int> feet = foot_joints(m.skeleton);
+  const FootContacts c = find_contacts(m, feet);
+  for (const std::vector<ContactRun>& runs : c.runs) {
+    REQUIRE(runs.size() == 1);
+    CHECK(runs[0].first == 0);
+    CHECK(runs[0].last == 59);
+  }
+}
+
+TEST_CASE("leg length comes from the bones, whatever the rest pose", "[foot_lock]") {
+  Skeleton k = biped();
+  CHECK(leg_length(k) == Approx(82));
+  // The same legs laid along Z in the rest pose, as some rigs store them.
+  for (int j = 4; j < k.joint_count(); ++j) {
+    const Eigen::Vector3f o = k.joints[j].offset;
+    k.joints[j].offset = Eigen::Vector3f(o.x(), o.z(), o.y());
+  }
+  CHECK(leg_length(k) == Approx(82));
+  CHECK(leg_length(biped(0.01f)) == Approx(0.82f));
 }
 
 namespace {
@@ -338,15 +390,16 @@ TEST_CASE("foot lock stops a sliding walk's feet in any unit and frame rate", "[
         CHECK(p[size_t(f) * in.joint_count() + j] == q[size_t(f) * in.joint_count() + j]);
 
     // Inside a contact the toe holds still: exactly where the leg reaches
-    // easily, within 1% of the body's height where the held foot is near the
-    // leg's full extension and the soft reach keeps the knee from snapping
-    // straight (this walk's stance legs are nearly straight).
+    // easily, within 1.5% of the body's height where the held foot is near
+    // the leg's full extension and the soft reach keeps the knee from
+    // snapping straight (this walk's stance legs are nearly straight).
     const FootContacts contacts = find_contacts(in, {legs[0].toe});
     REQUIRE(!contacts.runs[0].empty());
     const ContactRun run = contacts.runs[0][contacts.runs[0].size() / 2];
     const Eigen::Vector3f held = q[size_t(run.first) * in.joint_count() + legs[0].toe];
     for (int f = run.first; f <= run.last; ++f)
-      CHECK((q[size_t(f) * in.joint_count() + legs[0].toe] - held).norm() < 0.01f * rest_height(in.skeleton));
+      CHECK((q[size_t(f) * in.joint_count() + legs[0].toe] - held).norm() <
+            0.015f * rest_height(in.skeleton));
   }
 }
 
@@ -384,13 +437,69 @@ TEST_CASE("foot lock leaves a clip without legs unchanged", "[foot_lock]") {
     CHECK(out.rotations[i].coeffs() == m.rotations[i].coeffs());
 }
 
-TEST_CASE("foot lock leaves a walk that does not slide as it was", "[foot_lock]") {
+TEST_CASE("foot lock leaves a walk that does not slide nearly as it was", "[foot_lock]") {
   const Motion in = sliding_walk(1.0f, 30.0f, 0);
   FootLockStats stats;
   const Motion out = foot_lock(in, {}, &stats);
   CHECK(stats.contacts == 9);
+  // The planted toes stand still already and stay where they are; the
+  // swinging ones are low-passed by 0.05 s, which moves a smooth swing by
+  // well under a centimetre.
   const std::vector<Eigen::Vector3f> p = world_positions(in), q = world_positions(out);
   float worst = 0;
   for (size_t i = 0; i < p.size(); ++i) worst = std::max(worst, (p[i] - q[i]).norm());
-  CHECK(worst < 1e-3f);  // a thousandth of a centimetre
+  CHECK(worst < 0.5f);
+  const Leg leg = find_legs(in.skeleton)[0];
+  const FootContacts contacts = find_contacts(in, {leg.toe});
+  const ContactRun run = contacts.runs[0][1];
+  for (int f = run.first + 2; f <= run.last - 2; ++f)
+    CHECK((p[size_t(f) * in.joint_count() + leg.toe] - q[size_t(f) * in.joint_count() + leg.toe])
+              .norm() < 1e-3f);
+}
+
+namespace {
+
+// The sliding walk with every joint's world position shaken as a generated
+// clip's are: the root by up to `amount` in each direction and each leg's
+// hip, knee and ankle turned by up to `amount` / 100 radians, a fixed
+// pseudo-random sequence per frame.
+Motion jittery(Motion m, float amount) {
+  std::uint32_t state = 777;
+  const auto jitter = [&] {
+    state = state * 1664525u + 1013904223u;
+    return float(state >> 8) / float(1u << 23) - 1.0f;
+  };
+  for (int f = 0; f < m.frames; ++f) {
+    m.translation(f, 0) += amount * Eigen::Vector3f(jitter(), jitter(), jitter());
+    for (int j = 4; j < m.joint_count(); ++j)
+      m.rotation(f, j) = (rot_x(0.01f * amount * jitter()) * m.rotation(f, j)).normalized();
+  }
+  return m;
+}
+
+}  // namespace
+
+TEST_CASE(
+    "foot lock on a jittering sliding walk stops the slide, lowers the jerk and keeps the feet "
+    "above the ground",
+    "[foot_lock]") {
+  const Motion in = jittery(sliding_walk(1.0f, 30.0f, 30), 0.7f);
+  FootLockStats stats;
+  const Motion out = foot_lock(in, {}, &stats);
+  const Plausibility before = plausibility(in), after = plausibility(out);
+  INFO("foot_skating " << before.foot_skating << " -> " << after.foot_skating << ", jerk "
+                       << before.jerk << " -> " << after.jerk << ", contacts " << stats.contacts);
+  // One contact per stance, as on the clean walk: the jitter does not break them up.
+  CHECK(stats.contacts == 9);
+  CHECK(after.foot_skating < 0.25 * before.foot_skating);
+  // The lock makes up the slide in the swing but takes out the feet's
+  // jitter: the clip comes out less jerky than it went in.
+  CHECK(after.jerk < before.jerk);
+  // No ankle or toe under the ground the contacts found (the lowest
+  // low-passed foot), and so none under the raw clip's lowest foot either.
+  std::vector<int> toes;
+  for (const Leg& leg : find_legs(in.skeleton)) toes.push_back(leg.toe);
+  const float ground = find_contacts(in, toes).ground;
+  CHECK(lowest_foot(out) >= ground - 1e-3f);
+  CHECK(lowest_foot(out) >= lowest_foot(in));
 }
