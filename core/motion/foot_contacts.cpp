@@ -129,12 +129,21 @@ std::vector<Eigen::Vector3f> smooth_track(const std::vector<Eigen::Vector3f>& tr
   std::vector<double> kernel(size_t(reach) + 1);
   for (int k = 0; k <= reach; ++k) kernel[k] = std::exp(-0.5 * k * k / (sigma * sigma));
   std::vector<Eigen::Vector3f> out(track.size());
+  // Past an end the track is continued by its point reflection about the
+  // end frame, which keeps a straight line straight: a foot still moving at
+  // the clip's last frame is not pulled back towards where it was.
+  const auto sample = [&](int g) -> Eigen::Vector3d {
+    if (g < 0) return 2.0 * track[0].cast<double>() - track[std::min(n - 1, -g)].cast<double>();
+    if (g >= n)
+      return 2.0 * track[n - 1].cast<double>() - track[std::max(0, 2 * (n - 1) - g)].cast<double>();
+    return track[g].cast<double>();
+  };
   for (int f = 0; f < n; ++f) {
     Eigen::Vector3d sum = Eigen::Vector3d::Zero();
     double weight = 0;
-    for (int g = std::max(0, f - reach); g <= std::min(n - 1, f + reach); ++g) {
+    for (int g = f - reach; g <= f + reach; ++g) {
       const double w = kernel[size_t(std::abs(g - f))];
-      sum += w * track[g].cast<double>();
+      sum += w * sample(g);
       weight += w;
     }
     out[f] = (sum / weight).cast<float>();
@@ -195,12 +204,11 @@ FootContacts find_contacts(const Motion& motion, const std::vector<int>& feet,
       on[f] = in;
     }
     // A foot that slows to a stop on the ground stood there from the frame
-    // it reached the ground to the one it left it, however fast it was
-    // still sliding: the speed tells a stance from a swing skimming the
-    // floor, but the stance is every frame the foot is down.
+    // it reached the ground, however fast it was still sliding: the speed
+    // tells a stance from a swing skimming the floor, but a foot lands at
+    // rest, so every low frame before a stance is part of it. (Not after: a
+    // foot lifting off moves while it is still low, as real feet do.)
     const auto low = [&](int f) { return track[f].y() - out.ground < enter_h; };
-    for (int f = 1; f < F; ++f)
-      if (on[f - 1] && !on[f] && low(f)) on[f] = true;
     for (int f = F - 2; f >= 0; --f)
       if (on[f + 1] && !on[f] && low(f)) on[f] = true;
     out.runs.push_back(clean_runs(on, max_gap, min_length));

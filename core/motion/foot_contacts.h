@@ -91,9 +91,9 @@ float rest_height(const Skeleton& skeleton);
 float leg_length(const Skeleton& skeleton);
 
 // A trajectory low-passed by a Gaussian of standard deviation `sigma_seconds`
-// (truncated at three deviations, renormalised at the clip's ends so the ends
-// are not pulled towards zero). `sigma_seconds` <= 0 or under a third of a
-// frame returns the track as it is.
+// (truncated at three deviations; past the clip's ends the track continues
+// by point reflection, so a foot moving at an end is not pulled back). `sigma_seconds` <= 0 or
+// under a third of a frame returns the track as it is.
 std::vector<Eigen::Vector3f> smooth_track(const std::vector<Eigen::Vector3f>& track, float fps,
                                           float sigma_seconds);
 

@@ -219,8 +219,14 @@ Motion foot_lock(const Motion& in, const FootLockOptions& options, FootLockStats
       return b > a ? Eigen::Vector3f((smooth[b] - smooth[a]) / float(b - a))
                    : Eigen::Vector3f::Zero();
     };
+    // The slope is capped at the contacts' default entering speed (a leg
+    // length per second): a contact's end can be a frame where the foot is
+    // still coming down fast, and cancelling all of that speed would swing
+    // the foot far off its path.
+    const float most = leg_length(in.skeleton) / fps;  // per frame
     const auto ends = [&](int f, int step, int frames) {
-      const Eigen::Vector3f v = velocity(f);
+      Eigen::Vector3f v = velocity(f);
+      if (v.norm() > most) v *= most / v.norm();
       Ends e;
       e.value = c[f];
       e.slope = -v * float(step * frames);
