@@ -92,8 +92,8 @@ float leg_length(const Skeleton& skeleton);
 
 // A trajectory low-passed by a Gaussian of standard deviation `sigma_seconds`
 // (truncated at three deviations; past the clip's ends the track continues
-// by point reflection, so a foot moving at an end is not pulled back). `sigma_seconds` <= 0 or
-// under a third of a frame returns the track as it is.
+// by point reflection, so a foot moving at an end is not pulled back).
+// `sigma_seconds` <= 0 or under a third of a frame returns the track as it is.
 std::vector<Eigen::Vector3f> smooth_track(const std::vector<Eigen::Vector3f>& track, float fps,
                                           float sigma_seconds);
 
@@ -101,7 +101,11 @@ std::vector<Eigen::Vector3f> smooth_track(const std::vector<Eigen::Vector3f>& tr
 // clip, judged on their smoothed world positions. The speed of a frame is the
 // smaller of its backward and forward differences: the foot is at rest on
 // the frame it lands on and on the one it lifts from, and a central
-// difference would leave both out. A one-frame clip is judged on height alone.
+// difference would leave both out. A contact then reaches back over the
+// frames before it where the foot is under `height` however fast it moves (a
+// foot comes to rest where it lands, so a generated foot that lands sliding
+// is locked from the frame it touched down), but not forward: a foot lifting
+// off moves while it is still low. A one-frame clip is judged on height alone.
 FootContacts find_contacts(const Motion& motion, const std::vector<int>& feet,
                            const ContactOptions& options = {});
 
