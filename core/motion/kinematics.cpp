@@ -47,13 +47,10 @@ Eigen::Vector3f end_site_position(const Motion& motion, int joint,
 }
 
 namespace {
-Eigen::Vector3d axis_vector(int a) {
-  return Eigen::Vector3d::Unit(a);
-}
+Eigen::Vector3d axis_vector(int a) { return Eigen::Vector3d::Unit(a); }
 }  // namespace
 
-Eigen::Quaternionf euler_to_quat(const std::array<float, 3>& degrees,
-                                 const std::array<int, 3>& order) {
+Eigen::Quaternionf euler_to_quat(const std::array<float, 3>& degrees, const std::array<int, 3>& order) {
   // Built in double so that a parse -> quaternion -> Euler round trip loses
   // no more than float rounding of the final result.
   const double k = M_PI / 180.0;

@@ -19,13 +19,11 @@ Motion resample(const Motion& motion, float fps) {
   // (30 -> 60 fps gives exactly twice the frames).
   const double duration = static_cast<double>(motion.frames) * motion.frame_time;
   const long long n = std::llround(duration * fps);
-  if (n < 1 || n > 100'000'000)
-    throw Error("resample: " + std::to_string(n) + " frames is out of range");
+  if (n < 1 || n > 100'000'000) throw Error("resample: " + std::to_string(n) + " frames is out of range");
   out.frames = static_cast<int>(n);
   out.rotations.resize(static_cast<size_t>(n) * J);
   out.translations.resize(static_cast<size_t>(n) * J);
-  const double step =
-      1.0 / (static_cast<double>(fps) * motion.frame_time);  // source frames per output frame
+  const double step = 1.0 / (static_cast<double>(fps) * motion.frame_time);  // source frames per output frame
   for (int k = 0; k < out.frames; ++k) {
     const double s = k * step;
     int a = static_cast<int>(std::floor(s));
@@ -45,9 +43,8 @@ Motion resample(const Motion& motion, float fps) {
     const int b = w > 0 ? a + 1 : a;
     const float wf = static_cast<float>(w);
     for (int j = 0; j < J; ++j) {
-      out.rotation(k, j) = w > 0
-                               ? motion.rotation(a, j).slerp(wf, motion.rotation(b, j)).normalized()
-                               : motion.rotation(a, j);
+      out.rotation(k, j) = w > 0 ? motion.rotation(a, j).slerp(wf, motion.rotation(b, j)).normalized()
+                                 : motion.rotation(a, j);
       out.translation(k, j) = (1 - wf) * motion.translation(a, j) + wf * motion.translation(b, j);
     }
   }
