@@ -19,15 +19,15 @@ float smoothstep(float t) {
 }
 
 // Frames of one labelled piece: decoded along its own latent path (or the
-// fixed code) for its labels.
+// fixed code) for its labels, the emotion blended with emotion_b by mix.
 FeatureMatrix piece_features(const ModelBundle& bundle, const ClipPlan& plan, int activity, int emotion,
-                             int frames, std::uint64_t seed) {
+                             int emotion_b, float mix, int frames, std::uint64_t seed) {
   std::vector<float> codes = plan.code;
   if (codes.empty()) {
     std::mt19937_64 rng(seed);
-    codes = latent_path(bundle, rng, activity, emotion, window_count(bundle, frames));
+    codes = latent_path(bundle, rng, activity, emotion, window_count(bundle, frames), emotion_b, mix);
   }
-  return decode_frames(bundle, codes, activity, emotion, frames);
+  return decode_frames(bundle, codes, activity, emotion, frames, emotion_b, mix);
 }
 
 // The loop's cross-fade length for a clip of n frames and windows of T.
@@ -93,10 +93,12 @@ FeatureMatrix plan_features(const ModelBundle& bundle, const ClipPlan& plan) {
   if (plan.segments.empty()) {
     const int frames = plan.frames > 0 ? plan.frames : cfg.T;
     if (frames > 1000000) throw Error("at most 1,000,000 frames can be generated at once");
-    if (!plan.loop) return piece_features(bundle, plan, plan.activity, plan.emotion, frames, plan.seed);
+    if (!plan.loop)
+      return piece_features(bundle, plan, plan.activity, plan.emotion, plan.emotion_b, plan.mix, frames, plan.seed);
     if (frames < 8) throw Error("a loop needs at least 8 frames");
     const int k = loop_blend(frames, cfg.T);
-    return close_loop(piece_features(bundle, plan, plan.activity, plan.emotion, frames + k, plan.seed), k);
+    return close_loop(
+        piece_features(bundle, plan, plan.activity, plan.emotion, plan.emotion_b, plan.mix, frames + k, plan.seed), k);
   }
   std::vector<int> lengths;
   long total = 0;
@@ -115,7 +117,7 @@ FeatureMatrix plan_features(const ModelBundle& bundle, const ClipPlan& plan) {
     // The overlap with the next segment: the transition, but never more than
     // half of either segment, so each keeps a stretch of its own labels.
     const int k = i + 1 < plan.segments.size() ? std::min({wanted, n / 2, lengths[i + 1] / 2}) : 0;
-    const FeatureMatrix piece = piece_features(bundle, plan, s.activity, s.emotion, n + k,
+    const FeatureMatrix piece = piece_features(bundle, plan, s.activity, s.emotion, s.emotion_b, s.mix, n + k,
                                                plan.seed + 0x9e3779b97f4a7c15ull * i);
     FeatureMatrix own = piece.topRows(n);
     for (int t = 0; t < tail.rows(); ++t) {

@@ -18,6 +18,11 @@
 //   cross-faded (smoothstep) into the next segment's first frames. The
 //   clip's length is the sum of the segments'. The root's trajectory is
 //   integrated over the whole clip, so it stays continuous across segments.
+// - Emotion blend: a clip or segment may mix a second emotion into its
+//   own, (1 - mix) e_emotion + mix e_emotion_b in the decoder's labels (and
+//   the latent path's centre), as the studio's labels do. No blend is the
+//   default; mix 0 is exactly the unblended clip and mix 1 exactly the
+//   clip of emotion_b.
 // - Feet: the foot-locking pass of core/motion/foot_lock.h, unless
 //   `foot_lock` is off (to see the model's raw output).
 #pragma once
@@ -36,11 +41,15 @@ struct ClipSegment {
   int activity = 0;
   int emotion = 0;
   double seconds = 1;
+  int emotion_b = -1;  // a second emotion blended in by `mix`; -1: none
+  float mix = 0;       // 0: all `emotion`, 1: all `emotion_b`
 };
 
 struct ClipPlan {
   int activity = 0;
   int emotion = 0;
+  int emotion_b = -1;  // a second emotion blended in by `mix`; -1: none (ignored with `segments`)
+  float mix = 0;       // 0: all `emotion`, 1: all `emotion_b`
   int frames = 0;  // 0: the model's window; ignored when `segments` is set
   std::vector<ClipSegment> segments;  // a sequence when not empty
   std::uint64_t seed = 1;             // of the latent path(s)

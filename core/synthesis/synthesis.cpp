@@ -19,8 +19,28 @@ std::string lower(std::string s) {
   return s;
 }
 
-// One-hot conditions (n, C) for one label pair; empty when C = 0.
-std::vector<float> conditions(const ModelConfig& cfg, int activity, int emotion, int n) {
+// The blend that is meant: mix 0 (or no second emotion, or the same one) is
+// the pair alone, mix 1 is the second emotion alone, so that both ends
+// decode exactly what the unblended labels do. Returns the emotion and
+// leaves `mix` > 0 only for a real blend.
+int blend_ends(const ModelConfig& cfg, int emotion, int emotion_b, float& mix) {
+  if (!(mix >= 0.0f && mix <= 1.0f)) throw Error("an emotion blend's mix must lie in [0, 1]");
+  if (emotion_b < 0 || emotion_b == emotion || mix == 0.0f || cfg.E == 0) {
+    mix = 0.0f;
+    return emotion;
+  }
+  if (emotion_b >= cfg.E) throw Error("the blend's emotion is outside the model's classes");
+  if (mix == 1.0f) {
+    mix = 0.0f;
+    return emotion_b;
+  }
+  return emotion;
+}
+
+// One-hot conditions (n, C) for one label pair, the emotion's part blended
+// with emotion_b by mix (0: none; from blend_ends); empty when C = 0.
+std::vector<float> conditions(const ModelConfig& cfg, int activity, int emotion, int n, int emotion_b = -1,
+                              float mix = 0) {
   const int C = cfg.C();
   std::vector<float> c(static_cast<std::size_t>(n) * C, 0.0f);
   if (C == 0) return c;
@@ -28,7 +48,12 @@ std::vector<float> conditions(const ModelConfig& cfg, int activity, int emotion,
     throw Error("labels outside the model's classes");
   for (int b = 0; b < n; ++b) {
     c[static_cast<std::size_t>(b) * C + activity] = 1.0f;
-    c[static_cast<std::size_t>(b) * C + cfg.A + emotion] = 1.0f;
+    if (mix > 0.0f) {
+      c[static_cast<std::size_t>(b) * C + cfg.A + emotion] = 1.0f - mix;
+      c[static_cast<std::size_t>(b) * C + cfg.A + emotion_b] = mix;
+    } else {
+      c[static_cast<std::size_t>(b) * C + cfg.A + emotion] = 1.0f;
+    }
   }
   return c;
 }
@@ -92,9 +117,10 @@ int window_count(const ModelBundle& bundle, int frames) {
 }
 
 std::vector<float> latent_path(const ModelBundle& bundle, std::mt19937_64& rng, int activity,
-                               int emotion, int n) {
+                               int emotion, int n, int emotion_b, float mix) {
   const ModelConfig& cfg = bundle.model.config;
   const int Z = cfg.Z;
+  emotion = blend_ends(cfg, emotion, emotion_b, mix);
   if (cfg.kind == ModelKind::seq2seq && !bundle.gaussian)
     throw Error("this Seq2Seq model has no fitted latent Gaussian to sample from");
   // A walk on great circles: anchors e_j ~ N(0, I), and code k is
@@ -113,9 +139,11 @@ std::vector<float> latent_path(const ModelBundle& bundle, std::mt19937_64& rng, 
   Eigen::VectorXf scale = Eigen::VectorXf::Ones(Z);
   if (cfg.kind == ModelKind::csaae && bundle.label_latents) {
     mean = label_latent_mean(*bundle.label_latents, activity, emotion);
+    if (mix > 0.0f) mean = (1.0f - mix) * mean + mix * label_latent_mean(*bundle.label_latents, activity, emotion_b);
     scale = bundle.label_latents->std;
   } else if (cfg.kind != ModelKind::seq2seq && cfg.prior == PriorKind::mixture) {
     mean = mixture_mode_mean(cfg, mixture_mode(cfg, activity, emotion));
+    if (mix > 0.0f) mean = (1.0f - mix) * mean + mix * mixture_mode_mean(cfg, mixture_mode(cfg, activity, emotion_b));
     scale.setConstant(0.5f);  // the mixture modes' standard deviation (core/model/saae_model.h)
   }
   std::vector<float> codes(static_cast<std::size_t>(n) * Z);
@@ -132,8 +160,9 @@ std::vector<float> latent_path(const ModelBundle& bundle, std::mt19937_64& rng, 
 }
 
 FeatureMatrix decode_frames(const ModelBundle& bundle, const std::vector<float>& codes,
-                            int activity, int emotion, int frames) {
+                            int activity, int emotion, int frames, int emotion_b, float mix) {
   const ModelConfig& cfg = bundle.model.config;
+  emotion = blend_ends(cfg, emotion, emotion_b, mix);
   if (frames < 1) throw Error("the number of frames must be positive");
   const std::vector<int> starts = window_starts(frames, cfg.T, stitch_overlap(cfg.T));
   const int n = static_cast<int>(starts.size());
@@ -146,7 +175,7 @@ FeatureMatrix decode_frames(const ModelBundle& bundle, const std::vector<float>&
     throw Error("decode_frames: " + std::to_string(codes.size() / std::max(cfg.Z, 1)) +
                 " codes for " + std::to_string(n) + " windows");
   }
-  const std::vector<float> c = conditions(cfg, activity, emotion, n);
+  const std::vector<float> c = conditions(cfg, activity, emotion, n, emotion_b, mix);
   std::vector<float> y(static_cast<std::size_t>(n) * cfg.T * cfg.D);
   Workspace ws;
   decode(bundle.model, z.data(), or_null(c), n, cfg.T, y.data(), ws);

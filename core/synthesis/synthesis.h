@@ -43,14 +43,23 @@ FeatureMatrix stitch_windows(const float* y, const std::vector<int>& starts, int
 // csaae with label latents, from the label pair's mode for the mixture
 // prior, from N(0, I) otherwise. Throws saae::Error for a Seq2Seq model
 // without its Gaussian.
+// An emotion blend (emotion_b >= 0 and 0 < mix) centres the path at
+// (1 - mix) of the pair's centre plus mix of (activity, emotion_b)'s, as the
+// studio's label blend does; mix 0 (or emotion_b < 0) is the pair alone and
+// mix 1 exactly (activity, emotion_b).
 std::vector<float> latent_path(const ModelBundle& bundle, std::mt19937_64& rng, int activity,
-                               int emotion, int n);
+                               int emotion, int n, int emotion_b = -1, float mix = 0);
 
 // Decodes codes (n, Z) with the labels and stitches `frames` frames of
 // normalised features. codes may hold one code (used for every window) or
 // as many as window_starts(frames, T, stitch_overlap(T)) has windows.
+// With an emotion blend (emotion_b >= 0, 0 < mix < 1) the decoder's emotion
+// one-hot becomes (1 - mix) e_emotion + mix e_emotion_b; mix 0 (or emotion_b
+// < 0) decodes the pair alone and mix 1 exactly (activity, emotion_b). Throws
+// saae::Error on a mix outside [0, 1] or a blend emotion outside the model's.
 FeatureMatrix decode_frames(const ModelBundle& bundle, const std::vector<float>& codes,
-                            int activity, int emotion, int frames);
+                            int activity, int emotion, int frames, int emotion_b = -1,
+                            float mix = 0);
 // How many windows decode_frames uses for `frames` frames.
 int window_count(const ModelBundle& bundle, int frames);
 

@@ -129,6 +129,90 @@ TEST_CASE("a sequence is as long as its segments and takes each segment's labels
   CHECK(make_clip(b, m.rig, p).frames == 7 * fps);
 }
 
+namespace {
+
+// The largest difference between two feature matrices of the same shape.
+double max_difference(const FeatureMatrix& a, const FeatureMatrix& b) {
+  REQUIRE(a.rows() == b.rows());
+  REQUIRE(a.cols() == b.cols());
+  return (a - b).cwiseAbs().maxCoeff();
+}
+
+// The largest difference of two motions' rotation coefficients.
+double rotation_difference(const Motion& a, const Motion& b) {
+  REQUIRE(a.rotations.size() == b.rotations.size());
+  double d = 0;
+  for (std::size_t i = 0; i < a.rotations.size(); ++i)
+    d = std::max(d, static_cast<double>((a.rotations[i].coeffs() - b.rotations[i].coeffs()).cwiseAbs().maxCoeff()));
+  return d;
+}
+
+}  // namespace
+
+TEST_CASE("an emotion blend: mix 0 is the clip, mix 1 the other emotion's, mix 0.5 neither", "[clip_plan]") {
+  const TinyDemoModel& m = tiny_demo_model();
+  // Without label latents (the path is the prior's) and with them (the
+  // path's centre moves with the blend), where the pairs lie far apart.
+  ModelBundle with_latents = m.bundle;
+  const ModelConfig& cfg = with_latents.model.config;
+  LabelLatents l;
+  l.A = cfg.A;
+  l.E = cfg.E;
+  l.mean.resize(cfg.A * cfg.E, cfg.Z);
+  for (int p = 0; p < cfg.A * cfg.E; ++p) l.mean.row(p).setConstant(0.3f * static_cast<float>(p % 7));
+  l.std = Eigen::VectorXf::Constant(cfg.Z, 0.5f);
+  l.count.assign(static_cast<std::size_t>(cfg.A * cfg.E), 3);
+  with_latents.label_latents = l;
+  for (const ModelBundle* b : std::vector<const ModelBundle*>{&m.bundle, &with_latents}) {
+    ClipPlan plain;
+    plain.activity = 1;
+    plain.emotion = 2;
+    plain.frames = 50;
+    plain.seed = 7;
+    plain.foot_lock = false;
+    ClipPlan other = plain;
+    other.emotion = 3;
+    const FeatureMatrix a = plan_features(*b, plain), c = plan_features(*b, other);
+    REQUIRE(max_difference(a, c) > 1e-3);  // the two emotions decode differently
+    ClipPlan blend = plain;
+    blend.emotion_b = 3;
+    blend.mix = 0;
+    CHECK(max_difference(plan_features(*b, blend), a) == 0);
+    blend.mix = 1;
+    CHECK(max_difference(plan_features(*b, blend), c) == 0);
+    blend.mix = 0.5f;
+    const FeatureMatrix half = plan_features(*b, blend);
+    CHECK(max_difference(half, a) > 1e-4);
+    CHECK(max_difference(half, c) > 1e-4);
+    // A fixed code (as the studio plays): only the decoder's labels blend.
+    ClipPlan coded = blend;
+    coded.code.assign(static_cast<std::size_t>(cfg.Z), 0.25f);
+    ClipPlan coded_plain = plain, coded_other = other;
+    coded_plain.code = coded_other.code = coded.code;
+    coded.mix = 0;
+    CHECK(max_difference(plan_features(*b, coded), plan_features(*b, coded_plain)) == 0);
+    coded.mix = 1;
+    CHECK(max_difference(plan_features(*b, coded), plan_features(*b, coded_other)) == 0);
+    // A segment's blend, in a sequence of one, with the feet locked.
+    ClipPlan seq;
+    seq.seed = 7;
+    seq.segments = {ClipSegment{1, 2, 2.0, 3, 1.0f}};
+    ClipPlan seq_other = seq;
+    seq_other.segments = {ClipSegment{1, 3, 2.0}};
+    const Motion s1 = make_clip(*b, m.rig, seq), s2 = make_clip(*b, m.rig, seq_other);
+    CHECK(rotation_difference(s1, s2) == 0);
+    seq.segments[0].mix = 0.5f;
+    CHECK(rotation_difference(make_clip(*b, m.rig, seq), s2) > 1e-4);
+  }
+  ClipPlan bad;
+  bad.emotion_b = 1;
+  bad.mix = 1.5f;
+  CHECK_THROWS_AS(plan_features(m.bundle, bad), Error);
+  bad.mix = 0.5f;
+  bad.emotion_b = 99;
+  CHECK_THROWS_WITH(plan_features(m.bundle, bad), Catch::Contains("blend"));
+}
+
 TEST_CASE("a sequence with a bad piece is refused naming it", "[clip_plan]") {
   const ModelBundle& b = tiny_demo_model().bundle;
   CHECK_THROWS_WITH(parse_sequence(b, "walk:neutral:3,run:angry"), Catch::Contains("piece 2 'run:angry'"));
