@@ -22,7 +22,7 @@ struct Rect {
   float x = 0, y = 0, w = 0, h = 0;
 };
 struct Layout {
-  Rect data, training, generate, latent_map, timeline, exporting, viewport;
+  Rect data, training, generate, latent_map, timeline, sequence, exporting, viewport;
 };
 Layout default_layout(float display_w, float display_h);
 
@@ -31,6 +31,8 @@ void training_panel(const StudioView& view, UiState& ui, std::vector<Command>& o
 void generate_panel(const StudioView& view, UiState& ui, std::vector<Command>& out);
 void latent_map_panel(const StudioView& view, UiState& ui, std::vector<Command>& out);
 void timeline_panel(const StudioView& view, UiState& ui, std::vector<Command>& out);
+// The sequence on the timeline: segments to add, edit, reorder and play as one clip.
+void sequence_panel(const StudioView& view, UiState& ui, std::vector<Command>& out);
 void export_panel(const StudioView& view, UiState& ui, std::vector<Command>& out);
 // Keyboard shortcuts (space, arrows, R, Ctrl+S, Ctrl+E), ignored while a
 // text field has the keyboard.

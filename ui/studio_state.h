@@ -147,6 +147,29 @@ struct ExportView {
   float video_progress = -1;      // a video being written: 0..1; -1 when none
 };
 
+// One segment of a sequence on the timeline: labels (an emotion blend, as
+// the Generate panel's) and how long they last.
+struct SegmentView {
+  int activity = 0;
+  int emotion_a = 0;
+  int emotion_b = 0;
+  float mix = 0;  // 0: all emotion_a, 1: all emotion_b
+  float seconds = 2;
+  bool operator==(const SegmentView&) const = default;
+};
+
+// The sequence: segments played one after another as one clip, each
+// cross-faded into the next over `transition_s` (as `saae generate
+// --sequence` makes it), decoded once per edit.
+struct SequenceView {
+  std::vector<SegmentView> segments;
+  float transition_s = 0.5f;
+  bool playing = false;     // the view plays the sequence, not the Generate panel's clip
+  std::vector<int> starts;  // the first frame of each segment in the clip that plays
+  int frames = 0;           // the sequence's frames at the model's rate
+  std::string error;
+};
+
 // What Undo and Redo would change back (Edit menu, Ctrl+Z / Ctrl+Shift+Z).
 struct EditView {
   bool can_undo = false, can_redo = false;
@@ -159,6 +182,7 @@ struct StudioView {
   TrainingView training;
   ModelView model;
   GenerateView gen;
+  SequenceView sequence;
   PlaybackView play;
   ExportView exporting;
   double frame_ms = 0;  // for the status line
@@ -188,7 +212,7 @@ struct UiState {
   std::string model_path = "model.safetensors";
   std::string export_path = "generated.bvh";
   std::string video_path = "preview.mp4";  // .mp4 (through ffmpeg) or .gif
-  float export_seconds = 10;  // length of an exported generated clip; 0: the frames that play
+  float export_seconds = 10;  // length of a generated clip (what plays and exports); 0: the model's window
   bool foot_lock = true;      // planted feet on generated clips (off: the model's raw output)
   float export_fps = 30;
   bool browser_open = false;
@@ -241,6 +265,19 @@ struct ExportGltf { std::string path; int frames = 0; float fps = 30; };
 // written over the following frames, so the window stays live.
 struct ExportVideo { std::string path; float seconds = 0; float fps = 30; };  // seconds 0: what plays
 struct CancelVideo {};
+// The sequence's edits, each one undo step (`merge` as for SetLabels).
+// AddSegment appends the Generate panel's labels (or inserts them before
+// `at`); MoveSegment moves one up (delta -1) or down (+1).
+struct AddSegment { float seconds = 2; int at = -1; };
+struct RemoveSegment { int index = -1; };
+struct MoveSegment { int index = -1; int delta = 0; };
+struct EditSegment { int index = -1; SegmentView segment; bool merge = false; };
+struct SetTransition { float seconds = 0.5f; bool merge = false; };
+struct ClearSequence {};
+// Plays the sequence as one clip (on) or the Generate panel's clip (off).
+struct PlaySequence { bool on = true; };
+// The length of the generated clip that plays and exports (Export's seconds).
+struct SetClipSeconds { float seconds = 10; };
 // Undo / redo the last change of labels, latent code or sequence.
 struct Undo {};
 struct Redo {};
@@ -257,6 +294,7 @@ using Command =
                  cmd::SetZ, cmd::Randomise, cmd::ResetZ, cmd::EncodeClip, cmd::Restyle, cmd::StoreCode,
                  cmd::Interpolate, cmd::Play, cmd::StepFrames, cmd::Seek, cmd::SetSpeed, cmd::SetLoop,
                  cmd::SetFootLock, cmd::ExportBvh, cmd::ExportGltf, cmd::ExportVideo, cmd::CancelVideo, cmd::Undo, cmd::Redo, cmd::OpenClip,
-                 cmd::DropFiles>;
+                 cmd::DropFiles, cmd::AddSegment, cmd::RemoveSegment, cmd::MoveSegment, cmd::EditSegment,
+                 cmd::SetTransition, cmd::ClearSequence, cmd::PlaySequence, cmd::SetClipSeconds>;
 
 }  // namespace saae::ui

@@ -49,6 +49,7 @@ std::span<const Command> benchmarks() {
       {"dataset", "Dataset load time and peak memory (--data DIR|demo)", cmd_bench_dataset},
       {"train", "SAAE training step speed, optionally against the PyTorch peer (--peer)", cmd_bench_train},
       {"decode", "SAAE decoding speed for one clip and a batch (--peer)", cmd_bench_decode},
+      {"clip", "The clip plan the studio plays and exports (10 s, a sequence) against one decoder run", cmd_bench_clip},
       {"render", "Renderer ms per frame, headless (demo walk or IN.bvh; --size 512x512 --frames N)", cmd_bench_render},
       {"parzen", "Parzen log-likelihood, 10,000 x 10,000 windows of 64 x 136", cmd_bench_parzen},
   };

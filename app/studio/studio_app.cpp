@@ -74,6 +74,9 @@ App::App(StudioOptions o) : options(std::move(o)) {
   settings = load_settings(config, warning);
   if (!warning.empty()) std::fprintf(stderr, "saae-studio: %s\n", warning.c_str());
   ui = settings.ui;
+  clip_seconds = std::isfinite(ui.export_seconds) ? std::clamp(ui.export_seconds, 0.0f, 36000.0f) : 10.0f;
+  view.sequence.segments = settings.sequence;
+  view.sequence.transition_s = settings.transition_s;
   std::error_code ec;
   fs::create_directories(config, ec);
   imgui = std::make_unique<ImGuiSession>(options.width, options.height,
@@ -126,6 +129,8 @@ App::~App() {
     settings.last = {fs::absolute(bundle_file).string(), g.activity, g.emotion_a, g.emotion_b, g.emotion_mix, g.z, g.origin};
   }
   settings.recent = view.data.recent;
+  settings.sequence = view.sequence.segments;
+  settings.transition_s = view.sequence.transition_s;
   try {
     save_settings(config, settings);
   } catch (const std::exception& e) {

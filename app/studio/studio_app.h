@@ -23,6 +23,7 @@
 #include "app/studio/studio_model.h"
 #include "app/studio/studio_settings.h"
 #include "core/nn/saae_workspace.h"
+#include "core/synthesis/clip_plan.h"
 #include "render/renderer.h"
 #include "render/video.h"
 #include "ui/damage.h"
@@ -110,7 +111,8 @@ struct App {
   Motion generated;                   // what plays
   std::optional<Motion> reference;    // the original beside it (encode, restyle)
   double play_clock = 0;              // seconds into `generated`
-  bool regenerate = false;            // labels or z changed: decode before drawing
+  bool regenerate = false;            // labels, z or the sequence changed: decode before drawing
+  float clip_seconds = 10;            // length of the generated clip that plays and exports (0: one window)
   double map_age = 1e9;               // seconds since the map was computed
   ModelBundle train_template;         // normalisation and labels of the running training
   std::unique_ptr<Trainer> trainer;
@@ -149,8 +151,8 @@ struct App {
   };
   std::optional<VideoJob> video;
 
-  // Undo and redo: snapshots of what the Generate panel and the map edit,
-  // each taken just before a change, with what the change was. A drag is one
+  // Undo and redo: snapshots of what the Generate panel, the map and the
+  // sequence edit, each taken just before a change, with what the change was. A drag is one
   // step (its later commands carry `merge`, and the step stays open while an
   // ImGui item is held). At most kUndoLimit steps are kept.
   struct EditState {
@@ -159,6 +161,8 @@ struct App {
     std::vector<float> z;
     std::string origin;
     std::optional<Motion> reference;
+    std::vector<ui::SegmentView> segments;  // the sequence
+    float transition = 0.5f;
     std::string what;  // the change that came after this state
   };
   std::vector<EditState> undo_past, undo_future;
@@ -186,6 +190,17 @@ struct App {
   void first_sight();
   void refresh_map();
   void decode_current();
+  // Does the view play the sequence (a model, segments, and Play sequence on)?
+  bool plays_sequence() const;
+  // Is what plays (or would, with the sequence off) decoded from the model,
+  // rather than a dataset clip or a file?
+  bool plays_generated() const;
+  // The plan of what the view plays: the sequence, or the Generate panel's
+  // labels and code for clip_seconds. Export and video decode the same plan,
+  // so what plays is what is written.
+  ClipPlan view_plan() const;
+  // The sequence's commands (add, remove, move, edit, transition, clear, play).
+  void apply_sequence(const ui::Command& command);
   void play(Motion m, std::optional<Motion> ref, const std::string& title);
   void advance(double dt);
   void export_motion(const std::string& path, int frames, float fps, bool gltf);

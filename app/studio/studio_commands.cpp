@@ -12,8 +12,8 @@
 #include <filesystem>
 
 #include "app/studio/studio_app.h"
-#include "core/motion/foot_lock.h"
 #include "core/motion/kinematics.h"
+#include "core/motion/resample.h"
 #include "core/formats/bvh.h"
 #include "core/formats/gltf.h"
 #include "core/base/error.h"
@@ -311,6 +311,12 @@ void App::set_model(ModelBundle b, bool from_trainer) {
     g.origin = bundle->label_latents ? "the labels' centre" : "the prior's centre";
     reference.reset();
     map_age = 1e9;
+    // The sequence keeps its segments, with labels this model has.
+    for (ui::SegmentView& s : view.sequence.segments) {
+      s.activity = std::clamp(s.activity, 0, std::max(cfg.A - 1, 0));
+      s.emotion_a = std::clamp(s.emotion_a, 0, std::max(cfg.E - 1, 0));
+      s.emotion_b = std::clamp(s.emotion_b, 0, std::max(cfg.E - 1, 0));
+    }
     // Codes of another shape cannot be restored into this model.
     undo_past.clear();
     undo_future.clear();
@@ -409,28 +415,57 @@ void App::decode_current() {
   const ui::GenerateView& g = view.gen;
   const ModelConfig& cfg = bundle->model.config;
   try {
-    const auto c = condition(cfg, g.activity, g.emotion_a, g.emotion_b, g.emotion_mix);
-    // Twice the training window: the decoder's input is the same at every
-    // step, so it runs on past T without drifting, and the loop is longer.
-    Motion m = decode_motion(*bundle, g.z, c, 2 * cfg.T, bundle->frame_time, ws);
-    if (ui.foot_lock) m = foot_lock(m);
-    std::string title = "generated";
-    if (cfg.C() > 0) {
-      title = bundle->activities.at(g.activity) + ", " + bundle->emotions.at(g.emotion_a);
-      if (g.emotion_mix > 0.005f && g.emotion_b != g.emotion_a) {
-        char mix[32];
-        std::snprintf(mix, sizeof mix, " + %.0f%% ", 100 * g.emotion_mix);
-        title += mix + bundle->emotions.at(g.emotion_b);
+    // The clip plan that `saae generate` makes, for the clip's length (the
+    // code at every window: the decoder's input is the same at every step,
+    // so the windows repeat one motion without drifting) or the sequence.
+    const ClipPlan plan = view_plan();
+    Motion m = make_clip(*bundle, rig_of(*bundle), plan);
+    auto emotion_name = [&](int a, int b, float mix) {
+      std::string name = bundle->emotions.at(a);
+      if (mix > 0.005f && b != a) {
+        char pct[32];
+        std::snprintf(pct, sizeof pct, " + %.0f%% ", 100 * mix);
+        name += pct + bundle->emotions.at(b);
       }
+      return name;
+    };
+    std::string title = "generated";
+    ui::SequenceView& sv = view.sequence;
+    sv.starts.clear();
+    sv.frames = 0;
+    if (!plan.segments.empty()) {
+      title = "sequence of " + std::to_string(plan.segments.size()) + " segments";
+      for (const ClipSegment& s : plan.segments) {
+        sv.starts.push_back(sv.frames);
+        sv.frames += segment_frames(*bundle, s.seconds);
+      }
+      if (cfg.C() > 0) {
+        title += ":";
+        for (std::size_t i = 0; i < plan.segments.size() && i < 4; ++i) {
+          const ClipSegment& c = plan.segments[i];
+          char secs[32];
+          std::snprintf(secs, sizeof secs, " %.1f s", c.seconds);
+          title += (i ? ", " : " ") + bundle->activities.at(c.activity) + " " +
+                   emotion_name(c.emotion, c.emotion_b < 0 ? c.emotion : c.emotion_b, c.mix) + secs;
+        }
+        if (plan.segments.size() > 4) title += ", ...";
+      }
+      title += "  (" + (model_source.empty() ? std::string("the model") : model_source) + ")";
+    } else {
+      if (cfg.C() > 0)
+        title = bundle->activities.at(g.activity) + ", " + emotion_name(g.emotion_a, g.emotion_b, g.emotion_mix);
+      title += "  (" + g.origin + (model_source.empty() ? std::string() : "; " + model_source) + ")";
     }
-    title += "  (" + g.origin + (model_source.empty() ? std::string() : "; " + model_source) + ")";
     const bool keep_clock = view.play.has_motion;
     const double clock = play_clock;
-    play(std::move(m), reference, title);
+    // A sequence plays beside nothing: the original of an encoded clip
+    // belongs to the Generate panel's clip.
+    play(std::move(m), plan.segments.empty() ? reference : std::nullopt, title);
     if (keep_clock) play_clock = std::min(clock, static_cast<double>(generated.duration()));
     view.gen.error.clear();
+    sv.error.clear();
   } catch (const std::exception& e) {
-    view.gen.error = e.what();
+    (plays_sequence() ? view.sequence.error : view.gen.error) = e.what();
   }
 }
 
@@ -476,13 +511,25 @@ void App::export_motion(const std::string& path, int frames, float fps, bool glt
     if (path.empty()) throw Error("export: give a file name");
     if (!(fps > 0)) throw Error("export: the frame rate must be positive");
     Motion m;
-    if (bundle && !view.gen.z.empty() && view.gen.origin.rfind("clip ", 0) != 0) {
-      // Decode exactly the frames asked for, at the rate asked for.
-      const ModelConfig& cfg = bundle->model.config;
-      const ui::GenerateView& g = view.gen;
-      m = decode_motion(*bundle, g.z, condition(cfg, g.activity, g.emotion_a, g.emotion_b, g.emotion_mix),
-                        frames > 0 ? frames : generated.frames, 1.0f / fps, ws);
-      if (ui.foot_lock) m = foot_lock(m);  // what the view shows
+    if (plays_generated()) {
+      // The plan that plays, decoded at the model's rate and brought to the
+      // rate asked for: a sequence whole, the Generate panel's clip for
+      // `frames` frames (0: as long as it plays). At the model's own rate
+      // and length this is exactly the motion in view.
+      ClipPlan plan = view_plan();
+      const double model_rate = model_fps(*bundle);
+      const bool same_rate = std::abs(model_rate - fps) < 1e-3 * model_rate;
+      if (plan.segments.empty() && frames > 0)
+        plan.frames = same_rate ? frames : static_cast<int>(std::ceil(frames * model_rate / fps)) + 1;
+      m = make_clip(*bundle, rig_of(*bundle), plan);
+      if (!same_rate) m = resample(m, fps);
+      if (plan.segments.empty() && frames > 0 && m.frames > frames) {
+        const std::size_t n = static_cast<std::size_t>(frames) * m.joint_count();
+        m.rotations.resize(n);
+        m.translations.resize(n);
+        m.frames = frames;
+      }
+      m.frame_time = 1.0f / fps;
     } else {
       // A dataset clip: its frames, the first `frames` of them if asked.
       m = generated;
@@ -522,15 +569,12 @@ void App::start_video(const ui::cmd::ExportVideo& c) {
     if (c.path.empty()) throw Error("export: give the video a file name");
     if (!(c.fps >= 1 && c.fps <= 60)) throw Error("export: a video's frame rate must be 1 to 60 frames per second");
     VideoJob job;
-    const bool generated_clip = bundle && !view.gen.z.empty() && view.gen.origin.rfind("clip ", 0) != 0;
-    if (generated_clip && c.seconds > 0) {
-      // Decoded for the length asked, at the model's own rate, as the view does.
-      const ModelConfig& cfg = bundle->model.config;
-      const ui::GenerateView& g = view.gen;
-      const int frames = std::max(1, static_cast<int>(std::lround(c.seconds / bundle->frame_time)));
-      job.motion = decode_motion(*bundle, g.z, condition(cfg, g.activity, g.emotion_a, g.emotion_b, g.emotion_mix),
-                                 frames, bundle->frame_time, ws);
-      if (ui.foot_lock) job.motion = foot_lock(job.motion);
+    if (plays_generated() && (c.seconds > 0 || plays_sequence())) {
+      // The plan that plays, at the model's own rate: a sequence whole, the
+      // Generate panel's clip for the length asked.
+      ClipPlan plan = view_plan();
+      if (plan.segments.empty()) plan.frames = segment_frames(*bundle, c.seconds);
+      job.motion = make_clip(*bundle, rig_of(*bundle), plan);
     } else {
       job.motion = generated;
       if (c.seconds > 0) {
@@ -622,6 +666,7 @@ void App::apply(const ui::Command& command) {
           [&](const ui::cmd::SelectClip& c) {
             if (!dataset || c.clip < 0 || c.clip >= static_cast<int>(dataset->clips.size())) return;
             view.data.selected_clip = c.clip;
+            view.sequence.playing = false;
             try {
               const Clip& clip = dataset->clips[c.clip];
               const std::string from = dataset->source == "demo" ? "the demo corpus"
@@ -675,6 +720,7 @@ void App::apply(const ui::Command& command) {
           [&](const ui::cmd::SetLabels& c) {
             if (!need_model()) return;
             record_edit("labels", c.merge, true);
+            view.sequence.playing = false;  // the Generate panel's clip shows its change
             const ModelConfig& cfg = bundle->model.config;
             const std::vector<float> from = label_centre(*bundle, g.activity, g.emotion_a, g.emotion_b, g.emotion_mix);
             g.activity = std::clamp(c.activity, 0, std::max(cfg.A - 1, 0));
@@ -690,6 +736,7 @@ void App::apply(const ui::Command& command) {
           [&](const ui::cmd::SetZ& c) {
             if (!need_model() || static_cast<int>(c.z.size()) != bundle->model.config.Z) return;
             record_edit("latent code", c.merge, true);
+            view.sequence.playing = false;  // the Generate panel's clip shows its change
             g.z = c.z;
             if (g.origin.rfind("edited", 0) != 0) g.origin = "edited " + g.origin;
             regenerate = true;
@@ -697,6 +744,7 @@ void App::apply(const ui::Command& command) {
           [&](const ui::cmd::Randomise& c) {
             if (!need_model()) return;
             record_edit("randomise", false, false);
+            view.sequence.playing = false;  // the Generate panel's clip shows its change
             g.z = sample_code(*bundle, g.activity, g.emotion_a, g.emotion_b, g.emotion_mix, c.seed);
             g.origin = std::string(bundle->label_latents ? "sample near the labels' codes" : "prior sample") +
                        ", seed " + std::to_string(c.seed);
@@ -706,6 +754,7 @@ void App::apply(const ui::Command& command) {
           [&](const ui::cmd::ResetZ&) {
             if (!need_model()) return;
             record_edit("reset", false, false);
+            view.sequence.playing = false;  // the Generate panel's clip shows its change
             g.z = label_centre(*bundle, g.activity, g.emotion_a, g.emotion_b, g.emotion_mix);
             g.origin = bundle->label_latents ? "the labels' centre" : "the prior's centre";
             reference.reset();
@@ -716,6 +765,7 @@ void App::apply(const ui::Command& command) {
             try {
               EncodedClip e = encode_clip(*bundle, *dataset, c.clip, ws);
               record_edit("encode", false, false);
+              view.sequence.playing = false;  // the Generate panel's clip shows its change
               g.z = e.z;
               g.activity = dataset->clips[c.clip].activity;
               g.emotion_a = g.emotion_b = dataset->clips[c.clip].emotion;
@@ -733,6 +783,7 @@ void App::apply(const ui::Command& command) {
               if (bundle->model.config.C() == 0) throw Error("Restyling needs a conditional SAAE (it is fed the emotion).");
               EncodedClip e = encode_clip(*bundle, *dataset, c.clip, ws);
               record_edit("restyle", false, false);
+              view.sequence.playing = false;  // the Generate panel's clip shows its change
               g.z = e.z;
               g.activity = dataset->clips[c.clip].activity;
               const int source_emotion = dataset->clips[c.clip].emotion;
@@ -756,6 +807,7 @@ void App::apply(const ui::Command& command) {
           [&](const ui::cmd::Interpolate& c) {
             if (!need_model() || g.stored[0].size() != g.z.size() || g.stored[1].size() != g.z.size()) return;
             record_edit("interpolation", c.merge, true);
+            view.sequence.playing = false;  // the Generate panel's clip shows its change
             const float s = std::clamp(c.t, 0.0f, 1.0f);
             for (std::size_t i = 0; i < g.z.size(); ++i) g.z[i] = (1 - s) * g.stored[0][i] + s * g.stored[1][i];
             char buf[48];
@@ -782,7 +834,7 @@ void App::apply(const ui::Command& command) {
           [&](const ui::cmd::SetFootLock& c) {
             ui.foot_lock = c.on;
             // Only a generated clip is locked; a dataset clip in view stays as it is.
-            if (bundle && view.gen.origin.rfind("clip ", 0) != 0) regenerate = true;
+            if (plays_generated()) regenerate = true;
           },
           [&](const ui::cmd::ExportBvh& c) { export_motion(c.path, c.frames, c.fps, false); },
           [&](const ui::cmd::ExportGltf& c) { export_motion(c.path, c.frames, c.fps, true); },
@@ -793,6 +845,14 @@ void App::apply(const ui::Command& command) {
           [&](const ui::cmd::DropFiles& c) {
             for (const std::string& p : c.paths) open_dropped(p);
           },
+          [&](const ui::cmd::AddSegment&) { apply_sequence(command); },
+          [&](const ui::cmd::RemoveSegment&) { apply_sequence(command); },
+          [&](const ui::cmd::MoveSegment&) { apply_sequence(command); },
+          [&](const ui::cmd::EditSegment&) { apply_sequence(command); },
+          [&](const ui::cmd::SetTransition&) { apply_sequence(command); },
+          [&](const ui::cmd::ClearSequence&) { apply_sequence(command); },
+          [&](const ui::cmd::PlaySequence&) { apply_sequence(command); },
+          [&](const ui::cmd::SetClipSeconds&) { apply_sequence(command); },
           [&](const ui::cmd::CancelVideo&) {
             if (!video) return;
             video.reset();  // the writer abandons the file: nothing is left behind
@@ -809,7 +869,8 @@ void App::apply(const ui::Command& command) {
 
 App::EditState App::edit_state() const {
   const ui::GenerateView& g = view.gen;
-  return EditState{g.activity, g.emotion_a, g.emotion_b, g.emotion_mix, g.z, g.origin, reference, {}};
+  return EditState{g.activity, g.emotion_a, g.emotion_b, g.emotion_mix, g.z, g.origin, reference,
+                   view.sequence.segments, view.sequence.transition_s, {}};
 }
 
 void App::record_edit(const std::string& what, bool merge, bool drag) {
@@ -833,6 +894,10 @@ void App::restore_edit(EditState s) {
   g.z = std::move(s.z);
   g.origin = std::move(s.origin);
   reference = std::move(s.reference);
+  ui::SequenceView& seq = view.sequence;
+  seq.segments = std::move(s.segments);
+  seq.transition_s = s.transition;
+  if (seq.segments.empty()) seq.playing = false;
   regenerate = true;
 }
 
@@ -871,6 +936,7 @@ void App::open_clip(const std::string& path) {
     const std::string name = std::filesystem::path(path).filename().string();
     play(std::move(m), std::nullopt, "clip " + name + "  (a file, " + std::filesystem::path(path).parent_path().string() + ")");
     view.gen.origin = "clip " + name;  // exported as it is, never foot-locked
+    view.sequence.playing = false;
     d.selected_clip = -1;
     d.error.clear();
   } catch (const std::exception& e) {

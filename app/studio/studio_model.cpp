@@ -52,25 +52,6 @@ std::vector<float> condition(const ModelConfig& config, int activity, int emotio
   return c;
 }
 
-Motion decode_motion(const ModelBundle& bundle, const std::vector<float>& z, const std::vector<float>& c,
-                     int frames, float frame_time, Workspace& ws) {
-  const ModelConfig& cfg = bundle.model.config;
-  if (static_cast<int>(z.size()) != cfg.Z) throw Error("generate: the code has " + std::to_string(z.size()) +
-                                                       " values, the model expects " + std::to_string(cfg.Z));
-  if (static_cast<int>(c.size()) != cfg.C()) throw Error("generate: wrong label vector size");
-  frames = std::max(frames, 2);
-  FeatureMatrix y(frames, cfg.D);
-  decode(bundle.model, z.data(), c.empty() ? nullptr : c.data(), 1, frames, y.data(), ws);
-  if (static_cast<int>(bundle.norm_mean.size()) == cfg.D && static_cast<int>(bundle.norm_std.size()) == cfg.D)
-    for (int f = 0; f < frames; ++f)
-      for (int d = 0; d < cfg.D; ++d) y(f, d) = y(f, d) * bundle.norm_std[d] + bundle.norm_mean[d];
-  FeatureRig rig = rig_of(bundle);
-  rig.frame_time = frame_time;
-  Motion m = features_to_motion(y, rig);
-  m.frame_time = frame_time;
-  return m;
-}
-
 namespace {
 Window middle_window(const Dataset& dataset, int clip, int T) {
   const int frames = dataset.clips.at(static_cast<std::size_t>(clip)).frames;

@@ -2,9 +2,10 @@
 // a dataset into training windows, a model bundle into playable motion, and
 // a model plus dataset into the latent map.
 //
-// Generation is a pure function of (model, z, labels): decode ~1 ms, then
-// de-normalise and rebuild a Motion, so the App can re-run it on every slider
-// change. The feature rig (skeleton, trajectory joint, constant translations)
+// Generation is a pure function of (model, z, labels) through the clip plan
+// of core/synthesis/clip_plan.h (app/studio/studio_sequence.cpp makes the
+// plan), so the App can re-run it on every slider change and export exactly
+// what plays. The feature rig (skeleton, trajectory joint, constant translations)
 // travels in the model file's feature_layout JSON, so a model file alone is
 // enough to generate, without the dataset it was trained on.
 #pragma once
@@ -34,11 +35,6 @@ bool compatible(const ModelBundle& bundle, const Dataset& dataset);
 // c for one sample: onehot(activity) ++ ((1-mix) onehot(ea) + mix onehot(eb))
 // for a conditional model, empty otherwise.
 std::vector<float> condition(const ModelConfig& config, int activity, int emotion_a, int emotion_b, float mix);
-
-// Decodes z with c for `frames` frames into a Motion (de-normalised, on the
-// bundle's rig, starting at the origin facing +Z).
-Motion decode_motion(const ModelBundle& bundle, const std::vector<float>& z, const std::vector<float>& c,
-                     int frames, float frame_time, Workspace& ws);
 
 // The code of a clip's window of T frames (from its middle) with the clip's
 // own labels, and the window itself as a Motion (the original).

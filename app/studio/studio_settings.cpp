@@ -72,6 +72,19 @@ StudioSettings load_settings(const std::string& dir, std::string& warning) {
       read(*l, "z", s.last.z);
       read(*l, "origin", s.last.origin);
     }
+    if (auto q = j.find("sequence"); q != j.end() && q->is_object()) {
+      read(*q, "transition_s", s.transition_s);
+      if (auto segs = q->find("segments"); segs != q->end() && segs->is_array())
+        for (const json& e : *segs) {
+          ui::SegmentView v;
+          read(e, "activity", v.activity);
+          read(e, "emotion_a", v.emotion_a);
+          read(e, "emotion_b", v.emotion_b);
+          read(e, "mix", v.mix);
+          read(e, "seconds", v.seconds);
+          s.sequence.push_back(v);
+        }
+    }
     ui::UiState& u = s.ui;
     read(j, "data_path", u.data_path);
     read(j, "model_path", u.model_path);
@@ -121,6 +134,13 @@ StudioSettings load_settings(const std::string& dir, std::string& warning) {
 
 void save_settings(const std::string& dir, const StudioSettings& s) {
   const ui::UiState& u = s.ui;
+  json segments = json::array();
+  for (const ui::SegmentView& v : s.sequence)
+    segments.push_back({{"activity", v.activity},
+                        {"emotion_a", v.emotion_a},
+                        {"emotion_b", v.emotion_b},
+                        {"mix", v.mix},
+                        {"seconds", v.seconds}});
   json j = {{"recent", s.recent},
             {"last_data", s.last_data},
             {"last_generated",
@@ -131,6 +151,7 @@ void save_settings(const std::string& dir, const StudioSettings& s) {
               {"mix", s.last.mix},
               {"z", s.last.z},
               {"origin", s.last.origin}}},
+            {"sequence", {{"transition_s", s.transition_s}, {"segments", segments}}},
             {"data_path", u.data_path},
             {"model_path", u.model_path},
             {"export_path", u.export_path},

@@ -29,6 +29,9 @@ struct StudioSettings {
   std::vector<std::string> recent;  // dataset folders (and "demo"), most recent first
   std::string last_data;            // opened at start when no --data is given
   LastGenerated last;               // opened at start when no --model is given
+  // The timeline's sequence (its labels are indices into the model's).
+  std::vector<ui::SegmentView> sequence;
+  float transition_s = 0.5f;
   ui::UiState ui;                   // the persistent part: paths, hyperparameters, toggles, camera
 };
 

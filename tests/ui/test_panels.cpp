@@ -128,7 +128,7 @@ TEST_CASE("the whole studio frame runs headless at several sizes without emittin
     for (int i = 0; i < 3; ++i) h.raw_frame([&] { ui::studio_frame(v, u, cmds); });
     CHECK(cmds.empty());
     // Every panel window exists and lies inside the display.
-    for (const char* name : {"Data", "Training", "Generate", "Latent map", "Export", "Timeline"}) {
+    for (const char* name : {"Data", "Training", "Generate", "Latent map", "Export", "Timeline", "Sequence"}) {
       ImGui::NewFrame();
       const bool found = ImGui::Begin(name);
       const ImVec2 p = ImGui::GetWindowPos(), s = ImGui::GetWindowSize();

@@ -13,6 +13,9 @@ Layout default_layout(float w, float h) {
   const float right = std::clamp(w * 0.29f, 320.0f, 440.0f);
   const float timeline = 66;
   const float body = h - top;
+  // The sequence's rows above the timeline: a header and four segments at
+  // the default size, fewer on a small display.
+  const float sequence = std::clamp(body * 0.2f, 90.0f, 170.0f);
   Layout l;
   l.data = {0, top, left, body * 0.44f};
   l.training = {0, top + body * 0.44f, left, body * 0.56f};
@@ -20,7 +23,8 @@ Layout default_layout(float w, float h) {
   l.latent_map = {w - right, top + body * 0.49f, right, body * 0.30f};
   l.exporting = {w - right, top + body * 0.79f, right, body * 0.21f};
   l.timeline = {left, h - timeline, w - left - right, timeline};
-  l.viewport = {left, top, w - left - right, body - timeline};
+  l.sequence = {left, h - timeline - sequence, w - left - right, sequence};
+  l.viewport = {left, top, w - left - right, body - timeline - sequence};
   return l;
 }
 
@@ -53,11 +57,12 @@ void menu_bar(const StudioView& view, UiState& ui, std::vector<Command>& out) {
     ImGui::TextUnformatted("1. Data: press \"Demo corpus\" (loaded at first start) or open a folder.");
     ImGui::TextUnformatted("2. Training: press Start and watch the loss curves fall.");
     ImGui::TextUnformatted("3. Generate: pick an activity and emotion, drag the sliders or the map.");
-    ImGui::TextUnformatted("4. Export: write the motion as BVH (Ctrl+E).");
+    ImGui::TextUnformatted("4. Sequence: add labelled segments, tick \"play sequence\" to play them as one clip.");
+    ImGui::TextUnformatted("5. Export: write what plays as BVH (Ctrl+E) or glTF.");
     ImGui::Separator();
     ImGui::TextUnformatted("Viewport: left drag orbits, middle or shift drag pans, the wheel zooms.");
     ImGui::TextUnformatted("Keys: space play/pause, arrows step, R randomise, Ctrl+S save model,");
-    ImGui::TextUnformatted("      Ctrl+Z undo, Ctrl+Shift+Z redo (labels, sliders, the map's point).");
+    ImGui::TextUnformatted("      Ctrl+Z undo, Ctrl+Shift+Z redo (labels, sliders, the map's point, the sequence).");
     ImGui::TextUnformatted("Drop a .bvh/.glb/.gltf clip, a dataset folder or a .safetensors model on the window.");
     ImGui::EndMenu();
   }
@@ -87,6 +92,7 @@ void studio_frame(const StudioView& view, UiState& ui, std::vector<Command>& out
   window("Latent map", l.latent_map, reset, [&] { latent_map_panel(view, ui, out); });
   window("Export", l.exporting, reset, [&] { export_panel(view, ui, out); });
   window("Timeline", l.timeline, reset, [&] { timeline_panel(view, ui, out); });
+  window("Sequence", l.sequence, reset, [&] { sequence_panel(view, ui, out); });
   // A caption in the viewport says what is playing, or what to do first.
   ImDrawList* bg = ImGui::GetBackgroundDrawList();
   const char* caption = view.play.has_motion ? view.play.title.c_str()

@@ -75,11 +75,19 @@ void export_panel(const StudioView& view, UiState& ui, std::vector<Command>& out
   }
   ImGui::SetNextItemWidth(-70);
   ImGui::InputText("file", &ui.export_path);
-  ImGui::SetNextItemWidth(80);
-  ImGui::InputFloat("seconds", &ui.export_seconds, 0, 0, "%.1f");
-  if (ImGui::IsItemHovered())
-    ImGui::SetTooltip("Length of an exported generated clip; 0 exports the frames that play (a dataset clip: all of it).");
-  if (!(ui.export_seconds >= 0 && ui.export_seconds <= 36000)) ui.export_seconds = 10;
+  if (view.sequence.playing) {
+    // A sequence is as long as its segments.
+    ImGui::Text("the sequence, %.1f s", view.play.frames / std::max(view.play.fps, 1.0f));
+  } else {
+    ImGui::SetNextItemWidth(80);
+    ImGui::InputFloat("seconds", &ui.export_seconds, 0, 0, "%.1f");
+    if (ImGui::IsItemHovered())
+      ImGui::SetTooltip("Length of a generated clip: it plays and exports this long (0: one model window). "
+                        "A dataset clip exports this much of it (0: all).");
+    if (!(ui.export_seconds >= 0 && ui.export_seconds <= 36000)) ui.export_seconds = 10;
+    // The clip that plays is decoded again once the length is typed, not on every key.
+    if (ImGui::IsItemDeactivatedAfterEdit()) out.push_back(cmd::SetClipSeconds{ui.export_seconds});
+  }
   ImGui::SameLine();
   ImGui::SetNextItemWidth(60);
   ImGui::InputFloat("fps", &ui.export_fps, 0, 0, "%.0f");
