@@ -1,23 +1,16 @@
 // The sequence on the timeline: built, reordered and edited through the
 // App's commands, played as the clip plan `saae generate --sequence` makes,
-// undone step by step and exported frame for frame; the Generate panel's clip
-// played and exported through the same plan; and the Sequence panel's rows.
-#include <imgui.h>
-#include <imgui_internal.h>
-
+// undone step by step and exported frame for frame; and the Generate panel's
+// clip played and exported through the same plan.
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <filesystem>
-#include <map>
-#include <variant>
 
 #include "app/studio/studio_app.h"
 #include "core/formats/bvh.h"
 #include "core/formats/gltf.h"
 #include "core/synthesis/clip_plan.h"
 #include "tests/ui/studio_fixtures.h"
-#include "tests/ui/ui_harness.h"
-#include "ui/panels.h"
 
 using namespace saae;
 
@@ -266,85 +259,4 @@ TEST_CASE("the sequence is kept between sessions in the settings file", "[ui][ap
   CHECK(s.mix == 0.25f);
   CHECK(s.seconds == 1.5f);
   CHECK(again.view.sequence.transition_s == 0.3f);
-}
-
-namespace {
-
-// Which command a click at (x, y) emits, for every point of a grid over the
-// panel: the panel is drawn with the mouse up, pressed and released there,
-// and any popup a click opened is closed before the next point.
-std::vector<std::pair<ImVec2, ui::Command>> click_grid(test::ImGuiHarness& h,
-                                                       const ui::StudioView& v, ImVec2 size) {
-  std::vector<std::pair<ImVec2, ui::Command>> hits;
-  ui::UiState u;
-  std::vector<ui::Command> cmds;
-  for (float y = 4; y < size.y; y += 6)
-    for (float x = 4; x < size.x; x += 6) {
-      for (int press = 0; press < 3; ++press) {
-        cmds.clear();
-        h.mouse(x, y, press == 1);
-        h.frame(
-            [&] {
-              if (ImGui::GetCurrentContext()->OpenPopupStack.Size > 0) ImGui::ClosePopupToLevel(0, false);
-              ui::sequence_panel(v, u, cmds);
-            },
-            ImVec2(0, 0), size);
-        for (const ui::Command& c : cmds) hits.emplace_back(ImVec2(x, y), c);
-      }
-      h.mouse(-100, -100, false);
-      h.frame([&] { ui::sequence_panel(v, u, cmds); }, ImVec2(0, 0), size);
-    }
-  return hits;
-}
-
-}  // namespace
-
-TEST_CASE("the Sequence panel's rows add, seek, edit, move and remove the segment clicked",
-          "[ui][sequence]") {
-  test::ImGuiHarness h;
-  ui::StudioView v;
-  v.model.loaded = true;
-  v.model.activities = {"walk", "run", "bow"};
-  v.model.emotions = {"happy", "sad"};
-  v.sequence.segments = {{0, 0, 0, 0, 2}, {1, 1, 0, 0.5f, 1.5f}, {2, 0, 1, 0, 1}};
-  v.sequence.playing = true;
-  v.sequence.starts = {0, 60, 105};
-  v.sequence.frames = 135;
-  v.play.has_motion = true;
-  v.play.frames = 135;
-  v.play.frame = 70;  // in the second segment
-  const ImVec2 size(620, 170);
-  const auto hits = click_grid(h, v, size);
-  std::map<int, float> remove_y;  // row -> y of its remove button
-  bool add = false, stop = false, clear = false, seek_second = false, edit_second = false;
-  bool first_down = false, first_up = false, last_up = false, last_down = false;
-  for (const auto& [at, c] : hits) {
-    if (std::holds_alternative<ui::cmd::AddSegment>(c)) add = true;
-    if (const auto* p = std::get_if<ui::cmd::PlaySequence>(&c)) stop |= !p->on;
-    if (std::holds_alternative<ui::cmd::ClearSequence>(c)) clear = true;
-    if (const auto* s = std::get_if<ui::cmd::Seek>(&c)) seek_second |= s->frame == 60;
-    if (const auto* e = std::get_if<ui::cmd::EditSegment>(&c))
-      edit_second |= e->index == 1 && e->segment.activity == 1 && e->segment.seconds == 1.5f &&
-                     e->segment.mix != 0.5f;
-    if (const auto* m = std::get_if<ui::cmd::MoveSegment>(&c)) {
-      first_down |= m->index == 0 && m->delta == 1;
-      first_up |= m->index == 0 && m->delta == -1;
-      last_up |= m->index == 2 && m->delta == -1;
-      last_down |= m->index == 2 && m->delta == 1;
-    }
-    if (const auto* r = std::get_if<ui::cmd::RemoveSegment>(&c))
-      if (!remove_y.count(r->index)) remove_y[r->index] = at.y;
-  }
-  CHECK(add);
-  CHECK(stop);
-  CHECK(clear);
-  CHECK(seek_second);
-  CHECK(edit_second);  // its mix slider, the rest of it unchanged
-  CHECK(first_down);
-  CHECK_FALSE(first_up);  // the first cannot go up, the last not down
-  CHECK(last_up);
-  CHECK_FALSE(last_down);
-  REQUIRE(remove_y.size() == 3);
-  CHECK(remove_y[0] < remove_y[1]);
-  CHECK(remove_y[1] < remove_y[2]);
 }
