@@ -67,13 +67,13 @@ void sequence_panel(const StudioView& view, UiState& /*ui*/, std::vector<Command
         "Plays the segments as one clip (and Export writes it); off plays the Generate panel's "
         "clip.");
   ImGui::SameLine();
-  if (ImGui::Button("Add current labels")) out.push_back(cmd::AddSegment{2.0f, -1});
+  if (ImGui::Button("Add labels")) out.push_back(cmd::AddSegment{2.0f, -1});
   if (ImGui::IsItemHovered())
     ImGui::SetTooltip("A segment of 2 s with the Generate panel's activity and emotion (blend).");
   ImGui::SameLine();
   float transition = s.transition_s;
-  ImGui::SetNextItemWidth(90);
-  if (ImGui::DragFloat("transition", &transition, 0.01f, 0.0f, 10.0f, "%.2f s",
+  ImGui::SetNextItemWidth(120);
+  if (ImGui::DragFloat("##transition", &transition, 0.01f, 0.0f, 10.0f, "transition %.2f s",
                        ImGuiSliderFlags_AlwaysClamp))
     out.push_back(cmd::SetTransition{transition, dragging()});
   if (ImGui::IsItemHovered())
@@ -82,7 +82,7 @@ void sequence_panel(const StudioView& view, UiState& /*ui*/, std::vector<Command
   float total = 0;
   for (const SegmentView& seg : s.segments) total += seg.seconds;
   ImGui::SameLine();
-  ImGui::TextDisabled("%d segments, %.1f s", static_cast<int>(s.segments.size()), total);
+  ImGui::TextDisabled("%d, %.1f s", static_cast<int>(s.segments.size()), total);
   ImGui::SameLine();
   ImGui::BeginDisabled(s.segments.empty());
   if (ImGui::SmallButton("Clear")) out.push_back(cmd::ClearSequence{});
