@@ -22,7 +22,7 @@ struct Rect {
   float x = 0, y = 0, w = 0, h = 0;
 };
 struct Layout {
-  Rect data, training, generate, latent_map, timeline, exporting, viewport;
+  Rect data, training, generate, latent_map, timeline, sequence, exporting, viewport;
   Rect compare;  // inside the viewport, at its top right; its height follows its contents
 };
 Layout default_layout(float display_w, float display_h);
@@ -32,6 +32,8 @@ void training_panel(const StudioView& view, UiState& ui, std::vector<Command>& o
 void generate_panel(const StudioView& view, UiState& ui, std::vector<Command>& out);
 void latent_map_panel(const StudioView& view, UiState& ui, std::vector<Command>& out);
 void timeline_panel(const StudioView& view, UiState& ui, std::vector<Command>& out);
+// The sequence on the timeline: segments to add, edit, reorder and play as one clip.
+void sequence_panel(const StudioView& view, UiState& ui, std::vector<Command>& out);
 void export_panel(const StudioView& view, UiState& ui, std::vector<Command>& out);
 // The Compare view's toggles: which characters, side by side or overlaid,
 // foot contacts and trails (a small window in the viewport's corner).

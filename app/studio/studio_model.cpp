@@ -52,6 +52,15 @@ std::vector<float> condition(const ModelConfig& config, int activity, int emotio
   return c;
 }
 
+namespace {
+Window middle_window(const Dataset& dataset, int clip, int T) {
+  const int frames = dataset.clips.at(static_cast<std::size_t>(clip)).frames;
+  if (frames < T) throw Error(dataset.clips[clip].name + ": " + std::to_string(frames) +
+                              " frames, shorter than the model's window of " + std::to_string(T));
+  return Window{clip, (frames - T) / 2, T};
+}
+}  // namespace
+
 Motion decode_motion(const ModelBundle& bundle, const std::vector<float>& z, const std::vector<float>& c,
                      int frames, float frame_time, Workspace& ws) {
   const ModelConfig& cfg = bundle.model.config;
@@ -70,15 +79,6 @@ Motion decode_motion(const ModelBundle& bundle, const std::vector<float>& z, con
   m.frame_time = frame_time;
   return m;
 }
-
-namespace {
-Window middle_window(const Dataset& dataset, int clip, int T) {
-  const int frames = dataset.clips.at(static_cast<std::size_t>(clip)).frames;
-  if (frames < T) throw Error(dataset.clips[clip].name + ": " + std::to_string(frames) +
-                              " frames, shorter than the model's window of " + std::to_string(T));
-  return Window{clip, (frames - T) / 2, T};
-}
-}  // namespace
 
 EncodedClip encode_clip(const ModelBundle& bundle, const Dataset& dataset, int clip, Workspace& ws) {
   const ModelConfig& cfg = bundle.model.config;
