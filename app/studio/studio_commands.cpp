@@ -12,6 +12,7 @@
 #include <filesystem>
 
 #include "app/studio/studio_app.h"
+#include "app/studio/overloaded.h"
 #include "core/motion/foot_contacts.h"
 #include "core/motion/foot_lock.h"
 #include "core/motion/kinematics.h"
@@ -24,13 +25,6 @@
 namespace saae::app {
 
 namespace {
-
-template <class... F>
-struct overloaded : F... {
-  using F::operator()...;
-};
-template <class... F>
-overloaded(F...) -> overloaded<F...>;
 
 ModelKind core_kind(ui::ModelKind k) {
   switch (k) {

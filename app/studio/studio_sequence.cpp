@@ -12,17 +12,11 @@
 #include <cstdio>
 
 #include "app/studio/studio_app.h"
+#include "app/studio/overloaded.h"
 
 namespace saae::app {
 
 namespace {
-
-template <class... F>
-struct overloaded : F... {
-  using F::operator()...;
-};
-template <class... F>
-overloaded(F...) -> overloaded<F...>;
 
 // The longest segment and transition the panel accepts: an hour, as
 // parse_sequence does for `saae generate --sequence`.

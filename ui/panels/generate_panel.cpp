@@ -10,6 +10,7 @@
 
 #include "ui/latent_math.h"
 #include "ui/panels.h"
+#include "ui/panels/label_combo.h"
 
 namespace saae::ui {
 
@@ -18,21 +19,6 @@ namespace {
 // The last item is held and was already held last frame: a change now
 // continues a drag rather than starting one.
 bool dragging() { return ImGui::IsItemActive() && !ImGui::IsItemActivated(); }
-
-bool label_combo(const char* label, const std::vector<std::string>& names, int& index) {
-  if (names.empty()) return false;
-  index = std::clamp(index, 0, static_cast<int>(names.size()) - 1);
-  bool changed = false;
-  if (ImGui::BeginCombo(label, names[index].c_str())) {
-    for (int i = 0; i < static_cast<int>(names.size()); ++i)
-      if (ImGui::Selectable(names[i].c_str(), i == index)) {
-        index = i;
-        changed = true;
-      }
-    ImGui::EndCombo();
-  }
-  return changed;
-}
 
 void labels(const StudioView& view, std::vector<Command>& out) {
   const ModelView& m = view.model;

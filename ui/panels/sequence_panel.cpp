@@ -11,6 +11,7 @@
 #include <cstdio>
 
 #include "ui/panels.h"
+#include "ui/panels/label_combo.h"
 
 namespace saae::ui {
 
@@ -20,22 +21,6 @@ namespace {
 // continues a drag rather than starting one.
 bool dragging() {
   return ImGui::IsItemActive() && !ImGui::IsItemActivated();
-}
-
-bool name_combo(const char* id, const std::vector<std::string>& names, int& index) {
-  if (names.empty()) return false;
-  index = std::clamp(index, 0, static_cast<int>(names.size()) - 1);
-  bool changed = false;
-  ImGui::SetNextItemWidth(-FLT_MIN);
-  if (ImGui::BeginCombo(id, names[index].c_str())) {
-    for (int i = 0; i < static_cast<int>(names.size()); ++i)
-      if (ImGui::Selectable(names[i].c_str(), i == index)) {
-        index = i;
-        changed = true;
-      }
-    ImGui::EndCombo();
-  }
-  return changed;
 }
 
 // The segment the playhead is in, or -1 when the sequence does not play.
@@ -126,11 +111,11 @@ void sequence_panel(const StudioView& view, UiState& /*ui*/, std::vector<Command
     if (i == current) ImGui::PopStyleColor();
     if (labelled) {
       ImGui::TableNextColumn();
-      changed |= name_combo("##activity", m.activities, seg.activity);
+      changed |= label_combo("##activity", m.activities, seg.activity, true);
       ImGui::TableNextColumn();
-      changed |= name_combo("##emotion", m.emotions, seg.emotion_a);
+      changed |= label_combo("##emotion", m.emotions, seg.emotion_a, true);
       ImGui::TableNextColumn();
-      changed |= name_combo("##blend", m.emotions, seg.emotion_b);
+      changed |= label_combo("##blend", m.emotions, seg.emotion_b, true);
       ImGui::TableNextColumn();
       ImGui::SetNextItemWidth(-FLT_MIN);
       if (ImGui::SliderFloat("##mix", &seg.mix, 0.0f, 1.0f, "%.2f")) {
