@@ -466,6 +466,12 @@ def train(args):
         st_io.write_atomic(csv, loss_history_csv(history, epoch_rows).encode())
         say(f"wrote {args.out} and {csv} ({step} steps, L_rec {last[0]:.4f}, val L_rec {val:.4f})")
     if launched:
+        # The DDP wrapper goes first, while the process group still holds its
+        # own reference: left to the end, the wrapper's Reducer drops the
+        # group's last reference and ~ProcessGroupGloo joins a gloo worker
+        # that waits for the GIL this thread holds (a hang of torch 1.13 seen
+        # once in the torch:ddp test, rank 0 stuck after writing its model).
+        del net
         dist.barrier()
         dist.destroy_process_group()
     return 0
