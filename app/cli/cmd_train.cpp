@@ -125,6 +125,12 @@ int cmd_train(int argc, char** argv) {
       ->capture_default_str();
   cli.add_option("--threads", threads, "Compute threads (0: all cores but one)")->check(CLI::NonNegativeNumber);
   cli.add_option("--seed", seed, "Seed of the split, initial weights, batch order and prior samples");
+  // Training seeds compared on one test split (the split `saae eval --seed`
+  // makes) need the split's seed apart from the training's.
+  std::uint64_t split_seed = 0;
+  auto* split_opt = cli.add_option("--split-seed", split_seed,
+                                   "Seed of the train/validation/test split alone (default: --seed), so that "
+                                   "several training seeds can be scored on the same test clips");
   cli.add_option("--save-every", save_every, "Also save every N epochs (0: only at the end)")
       ->check(CLI::NonNegativeNumber);
   cli.add_option("--lr", lr,
@@ -180,7 +186,7 @@ int cmd_train(int argc, char** argv) {
     if (kind == ModelKind::seq2seq && cfg.prior == PriorKind::mixture)
       throw Error("--prior mixture needs an adversarial model (saae or csaae)");
     const int stride = std::max(1, cfg.T / 4);
-    TrainingData td = make_training_data(dataset, cfg.T, stride, seed);
+    TrainingData td = make_training_data(dataset, cfg.T, stride, split_opt->count() ? split_seed : seed);
     std::fprintf(stderr,
                  "saae train: %s: %zu clips (%zu train, %zu val), %d training windows of %d frames, "
                  "D = %d, %zu activities, %zu emotions; model %s (%s)\n",
