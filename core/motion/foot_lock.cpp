@@ -165,6 +165,19 @@ std::vector<Eigen::Vector3f> poles(const Leg& leg, int frames, int joints,
   return out;
 }
 
+// The sum over frames and tracks of the third difference's length: the
+// jerk of `tracks` tracks of points stored frame after frame (up to the
+// constant 1 / dt^3, which cancels where two are compared).
+double track_jerk(const std::vector<Eigen::Vector3f>& p, int frames, int tracks) {
+  double sum = 0;
+  for (int f = 3; f < frames; ++f)
+    for (int k = 0; k < tracks; ++k) {
+      const auto at = [&](int g) { return p[size_t(g) * tracks + k].cast<double>(); };
+      sum += (at(f) - 3 * at(f - 1) + 3 * at(f - 2) - at(f - 3)).norm();
+    }
+  return sum;
+}
+
 }  // namespace
 
 Motion foot_lock(const Motion& in, const FootLockOptions& options, FootLockStats* stats) {
@@ -299,45 +312,85 @@ Motion foot_lock(const Motion& in, const FootLockOptions& options, FootLockStats
 
     const std::vector<Eigen::Vector3f> pole = poles(leg, F, J, P);
     const int pelvis = in.skeleton.joints[leg.hip].parent;
-    for (int f = 0; f < F; ++f) {
-      const Eigen::Vector3f& ankle = pos(f, leg.ankle);
-      const Eigen::Vector3f& toe = pos(f, leg.toe);
-      // The toe's goal, and the ankle's: the foot keeps its own turn (its
-      // roll from heel to toe included), so the ankle sits where that turn
-      // puts it behind the toe.
-      const Eigen::Vector3f toe_goal = smooth[f] + c[f];
-      Eigen::Vector3f target = ankle + (toe_goal - toe);
-      const float low = std::min(target.y(), toe_goal.y());
-      const bool lifted = options.keep_above_ground && low < ground;
-      if (lifted) target.y() += ground - low;
-      st.lifted_frames += lifted;
-      const Eigen::Quaternionf& q_target = rot(f, leg.ankle);
+    // The leg solved for the correction `cc`: its local rotations written to
+    // `out`, and the world positions of its knee, ankle and toe on each
+    // frame (three per frame) returned for the jerk guard below.
+    FootLockStats leg_st;
+    const auto solve = [&](const std::vector<Eigen::Vector3f>& cc, FootLockStats& s) {
+      std::vector<Eigen::Vector3f> moved(size_t(F) * 3);
+      for (int f = 0; f < F; ++f) {
+        const Eigen::Vector3f& ankle = pos(f, leg.ankle);
+        const Eigen::Vector3f& toe = pos(f, leg.toe);
+        // The toe's goal, and the ankle's: the foot keeps its own turn (its
+        // roll from heel to toe included), so the ankle sits where that turn
+        // puts it behind the toe.
+        const Eigen::Vector3f toe_goal = smooth[f] + cc[f];
+        Eigen::Vector3f target = ankle + (toe_goal - toe);
+        const float low = std::min(target.y(), toe_goal.y());
+        const bool lifted = options.keep_above_ground && low < ground;
+        if (lifted) target.y() += ground - low;
+        s.lifted_frames += lifted;
+        const Eigen::Quaternionf& q_target = rot(f, leg.ankle);
 
-      // Soft reach: a held foot the hip has moved away from would pull the
-      // leg straight, and a knee snapping straight is a pop. Past 95% of the
-      // leg's length (or the raw pose's own extension, if more) the target
-      // comes closer along an exponential that never quite reaches full
-      // extension, as Holden's IK softening does; a target no farther than
-      // the raw pose's own ankle is never changed by it, so the curve stays
-      // continuous where it meets the raw leg's reach.
-      {
-        const Eigen::Vector3f& hip = pos(f, leg.hip);
-        const float L = (pos(f, leg.knee) - hip).norm() + (ankle - pos(f, leg.knee)).norm();
-        const float start = std::max(0.95f * L, (ankle - hip).norm());
-        const Eigen::Vector3f d = target - hip;
-        const float r = d.norm();
-        if (r > start && L > 0) {
-          const float room = std::max(L - start, 1e-4f * L);
-          target = hip + d * ((start + room * (1.0f - std::exp(-(r - start) / room))) / r);
+        // Soft reach: a held foot the hip has moved away from would pull the
+        // leg straight, and a knee snapping straight is a pop. Past 95% of the
+        // leg's length (or the raw pose's own extension, if more) the target
+        // comes closer along an exponential that never quite reaches full
+        // extension, as Holden's IK softening does; a target no farther than
+        // the raw pose's own ankle is never changed by it, so the curve stays
+        // continuous where it meets the raw leg's reach.
+        {
+          const Eigen::Vector3f& hip = pos(f, leg.hip);
+          const float L = (pos(f, leg.knee) - hip).norm() + (ankle - pos(f, leg.knee)).norm();
+          const float start = std::max(0.95f * L, (ankle - hip).norm());
+          const Eigen::Vector3f d = target - hip;
+          const float r = d.norm();
+          if (r > start && L > 0) {
+            const float room = std::max(L - start, 1e-4f * L);
+            target = hip + d * ((start + room * (1.0f - std::exp(-(r - start) / room))) / r);
+          }
         }
+        const TwoBoneIk ik = two_bone_ik(pos(f, leg.hip), pos(f, leg.knee), ankle, target, pole[f]);
+        s.unreachable += !ik.reached;
+        const Eigen::Quaternionf hip_world = (ik.hip * rot(f, leg.hip)).normalized();
+        const Eigen::Quaternionf knee_world = (ik.knee * rot(f, leg.knee)).normalized();
+        out.rotation(f, leg.hip) = (rot(f, pelvis).conjugate() * hip_world).normalized();
+        out.rotation(f, leg.knee) = (hip_world.conjugate() * knee_world).normalized();
+        out.rotation(f, leg.ankle) = (knee_world.conjugate() * q_target).normalized();
+        // The foot keeps its world turn, so the toe keeps its offset from the ankle.
+        moved[size_t(f) * 3 + 0] = ik.knee_position;
+        moved[size_t(f) * 3 + 1] = ik.ankle_position;
+        moved[size_t(f) * 3 + 2] = ik.ankle_position + (toe - ankle);
       }
-      const TwoBoneIk ik = two_bone_ik(pos(f, leg.hip), pos(f, leg.knee), ankle, target, pole[f]);
-      st.unreachable += !ik.reached;
-      const Eigen::Quaternionf hip_world = (ik.hip * rot(f, leg.hip)).normalized();
-      const Eigen::Quaternionf knee_world = (ik.knee * rot(f, leg.knee)).normalized();
-      out.rotation(f, leg.hip) = (rot(f, pelvis).conjugate() * hip_world).normalized();
-      out.rotation(f, leg.knee) = (hip_world.conjugate() * knee_world).normalized();
-      out.rotation(f, leg.ankle) = (knee_world.conjugate() * q_target).normalized();
+      return moved;
+    };
+    // Jerk guard. Taking a slide out means making it up in the swing, and
+    // on a clip whose raw legs are smooth the corrections' turns (each
+    // transition matches position and velocity, not acceleration) can add
+    // more jerk than the low-passed track takes out. An animator would
+    // rather keep a trace of the slide than get a pop, so when the solved
+    // leg's jerk (its knee, ankle and toe) is above the raw leg's, the
+    // correction is low-passed over a little more time, half a frame of
+    // sigma at a time, until it is not; the plants then drift by a fraction
+    // of what they slid. Past the last step the most low-passed try is kept.
+    std::vector<Eigen::Vector3f> raw(size_t(F) * 3);
+    for (int f = 0; f < F; ++f) {
+      raw[size_t(f) * 3 + 0] = pos(f, leg.knee);
+      raw[size_t(f) * 3 + 1] = pos(f, leg.ankle);
+      raw[size_t(f) * 3 + 2] = pos(f, leg.toe);
+    }
+    const double raw_jerk = track_jerk(raw, F, 3);
+    std::vector<Eigen::Vector3f> cc = c;
+    for (int tries = 0;; ++tries) {
+      FootLockStats s;
+      const double jerk = track_jerk(solve(cc, s), F, 3);
+      if (jerk <= raw_jerk || tries == options.jerk_guard_steps) {
+        st.lifted_frames += s.lifted_frames;
+        st.unreachable += s.unreachable;
+        st.smoothed_legs += tries > 0;
+        break;
+      }
+      cc = smooth_track(c, fps, 0.5f * float(tries + 1) / fps);
     }
   }
   if (stats) *stats = st;

@@ -61,6 +61,10 @@ struct FootLockOptions {
   // Whether the ankle and the toe are kept above the ground on every frame,
   // in contact or not.
   bool keep_above_ground = true;
+  // How many times the jerk guard may low-pass a leg's correction further
+  // (half a frame of sigma more each time) to keep the leg's jerk no higher
+  // than the raw leg's; 0: no guard.
+  int jerk_guard_steps = 4;
 };
 
 struct FootLockStats {
@@ -69,6 +73,7 @@ struct FootLockStats {
   int locked_frames = 0;  // leg-frames fully locked (in a contact)
   int lifted_frames = 0;  // leg-frames whose foot was under the ground and raised to it
   int unreachable = 0;    // leg-frames whose target was out of the leg's reach
+  int smoothed_legs = 0;  // legs whose correction the jerk guard low-passed further
 };
 
 // The clip with its feet locked. For each leg (find_legs) the toe follows
@@ -93,8 +98,10 @@ struct FootLockStats {
 // world is Y up. Without legs (or frames) the input comes back unchanged.
 //
 // Removing a slide means making it up in the swing, which raises the jerk;
-// the low-pass takes out more than that on generated clips (measured in
-// README's Measured section).
+// the low-pass takes out more than that on most generated clips, and where
+// it does not, the jerk guard (jerk_guard_steps) low-passes that leg's
+// correction further until the leg is no jerkier than it came in (measured
+// in README's Measured section).
 Motion foot_lock(const Motion& in, const FootLockOptions& options = {},
                  FootLockStats* stats = nullptr);
 

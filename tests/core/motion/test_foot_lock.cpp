@@ -522,3 +522,37 @@ TEST_CASE(
   CHECK(lowest_foot(out) >= ground - 1e-3f);
   CHECK(lowest_foot(out) >= lowest_foot(in));
 }
+
+TEST_CASE("foot lock's jerk guard smooths a correction that makes the legs jerkier than they were",
+          "[foot_lock]") {
+  // A clean walk sliding at 60 cm/s: its slide can only be made up in its
+  // swings, which raises its jerk (7,454 to 8,780 without the guard); the
+  // guard low-passes both legs' corrections until the legs are no jerkier
+  // than they came in (6,821), and most of the slide stays out (skating 59
+  // to 4.8 unguarded, 7.8 guarded).
+  const Motion sliding = sliding_walk(1.0f, 30.0f, 60);
+  FootLockOptions unguarded;
+  unguarded.jerk_guard_steps = 0;
+  FootLockStats guarded_stats, unguarded_stats;
+  const Motion guarded = foot_lock(sliding, {}, &guarded_stats);
+  const Motion plain = foot_lock(sliding, unguarded, &unguarded_stats);
+  const Plausibility in = plausibility(sliding), g = plausibility(guarded), u = plausibility(plain);
+  INFO("jerk " << in.jerk << " -> " << u.jerk << " unguarded, " << g.jerk << " guarded; skating "
+               << in.foot_skating << " -> " << u.foot_skating << ", " << g.foot_skating);
+  CHECK(unguarded_stats.smoothed_legs == 0);
+  CHECK(guarded_stats.smoothed_legs == 2);
+  CHECK(u.jerk > in.jerk);
+  CHECK(g.jerk <= in.jerk);
+  CHECK(g.foot_skating < 0.2 * in.foot_skating);
+  CHECK(guarded_stats.contacts == unguarded_stats.contacts);
+
+  // Where the lock already lowers the jerk (a jittering walk: the low-passed
+  // track takes the feet's jitter out) the guard leaves the correction alone.
+  const Motion shaky = jittery(sliding_walk(1.0f, 30.0f, 0), 0.7f);
+  FootLockStats shaky_stats;
+  const Motion shaky_guarded = foot_lock(shaky, {}, &shaky_stats);
+  const Motion shaky_plain = foot_lock(shaky, unguarded);
+  INFO("jittering walk: jerk " << plausibility(shaky).jerk << " -> " << plausibility(shaky_plain).jerk);
+  CHECK(shaky_stats.smoothed_legs == 0);
+  CHECK(shaky_guarded.rotations == shaky_plain.rotations);
+}
