@@ -42,14 +42,18 @@ inline std::optional<ModelBundle> load_model_or_report(const char* cmd, const st
 // The label index for a conditional model, or 0 with a note for models that
 // ignore the labels. An empty value is allowed only when the model ignores
 // labels (or, with `fallback`, gives that index). Throws saae::Error.
+// Whether a model's clips depend on the labels asked for: a conditional
+// model's, and an SAAE's with one prior mode per label pair.
+inline bool uses_labels(const ModelConfig& cfg) {
+  return cfg.kind == ModelKind::csaae || (cfg.kind == ModelKind::saae && cfg.prior == PriorKind::mixture);
+}
+
 inline int label_index(const char* cmd, const ModelBundle& b, const std::string& value,
                        bool activity, bool required) {
   const std::vector<std::string>& names = activity ? b.activities : b.emotions;
   const char* kind = activity ? "activity" : "emotion";
   const ModelConfig& cfg = b.model.config;
-  const bool uses_labels =
-      cfg.kind == ModelKind::csaae || (cfg.kind == ModelKind::saae && cfg.prior == PriorKind::mixture);
-  if (!uses_labels) {
+  if (!uses_labels(cfg)) {
     if (!value.empty())
       std::fprintf(stderr, "saae %s: note: a %s model ignores the %s label\n", cmd,
                    std::string(model_kind_name(cfg.kind)).c_str(), kind);
@@ -83,7 +87,9 @@ struct ClipArgs {
 inline CLI::Option* add_clip_options(CLI::App& cli, ClipArgs& a, const std::string& what = "") {
   const std::string pre = what.empty() ? "" : what + ": ";
   cli.add_option("--activity", a.activity, pre + "activity label (conditional models)");
-  cli.add_option("--emotion", a.emotion, pre + "emotion / style label (conditional models)");
+  cli.add_option("--emotion", a.emotion,
+                 pre + "emotion / style label (conditional models), or a blend of two: sad+happy@0.3 is sad with 30% "
+                       "of happy");
   CLI::Option* seed = cli.add_option("--seed", a.seed, pre + "seed of the latent path");
   auto* frames = cli.add_option("--frames", a.frames, pre + "frames to generate, any number (default: the model's window)")
                      ->check(CLI::PositiveNumber);
@@ -93,7 +99,7 @@ inline CLI::Option* add_clip_options(CLI::App& cli, ClipArgs& a, const std::stri
   cli.add_flag("--loop", a.loop, pre + "make the last frame flow into the first (game loops)");
   cli.add_option("--sequence", a.sequence,
                  pre + "labelled segments joined by smooth transitions, activity:emotion:seconds,... "
-                       "(e.g. walk:neutral:3,run:angry:2,bow:sad:2)")
+                       "(e.g. walk:neutral:3,run:angry:2,bow:sad+happy@0.5:2, the emotion as --emotion takes it)")
       ->excludes(frames);
   cli.add_option("--transition", a.transition, pre + "--sequence: seconds of each transition (default 0.5)")
       ->check(CLI::Range(0.0, 60.0));
@@ -121,7 +127,14 @@ inline ClipPlan clip_plan(const char* cmd, const ModelBundle& bundle, const Clip
     return plan;
   }
   plan.activity = label_index(cmd, bundle, a.activity, true, true);
-  plan.emotion = label_index(cmd, bundle, a.emotion, false, true);
+  if (a.emotion.find('+') != std::string::npos && uses_labels(bundle.model.config)) {
+    const EmotionBlend e = parse_emotion_blend(bundle, a.emotion);
+    plan.emotion = e.emotion;
+    plan.emotion_b = e.emotion_b;
+    plan.mix = e.mix;
+  } else {
+    plan.emotion = label_index(cmd, bundle, a.emotion, false, true);
+  }
   plan.frames = a.seconds > 0 ? segment_frames(bundle, a.seconds) : a.frames;
   return plan;
 }

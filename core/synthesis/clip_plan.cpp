@@ -43,6 +43,32 @@ int segment_frames(const ModelBundle& bundle, double seconds) {
   return std::max(1, static_cast<int>(std::lround(seconds * model_fps(bundle))));
 }
 
+EmotionBlend parse_emotion_blend(const ModelBundle& bundle, const std::string& text) {
+  EmotionBlend out;
+  const auto plus = text.find('+');
+  if (plus == std::string::npos) {
+    out.emotion = find_label(bundle.emotions, text, "emotion");
+    return out;
+  }
+  const auto at = text.find('@', plus);
+  if (at == std::string::npos || text.find('+', plus + 1) != std::string::npos)
+    throw Error("emotion blend '" + text + "': expected one emotion, or two as EMOTION+EMOTION@MIX (e.g. sad+happy@0.3)");
+  out.emotion = find_label(bundle.emotions, text.substr(0, plus), "emotion");
+  out.emotion_b = find_label(bundle.emotions, text.substr(plus + 1, at - plus - 1), "emotion");
+  const std::string mix = text.substr(at + 1);
+  std::size_t used = 0;
+  double v = -1;
+  try {
+    v = std::stod(mix, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used == 0 || used != mix.size() || !(v >= 0 && v <= 1))
+    throw Error("emotion blend '" + text + "': the mix '" + mix + "' must be a number from 0 to 1");
+  out.mix = static_cast<float>(v);
+  return out;
+}
+
 std::vector<ClipSegment> parse_sequence(const ModelBundle& bundle, const std::string& text) {
   std::vector<ClipSegment> out;
   std::stringstream ss(text);
@@ -57,7 +83,14 @@ std::vector<ClipSegment> parse_sequence(const ModelBundle& bundle, const std::st
       throw Error(where + ": expected activity:emotion:seconds, e.g. walk:neutral:3");
     ClipSegment s;
     s.activity = find_label(bundle.activities, piece.substr(0, a), "activity");
-    s.emotion = find_label(bundle.emotions, piece.substr(a + 1, b - a - 1), "emotion");
+    try {
+      const EmotionBlend e = parse_emotion_blend(bundle, piece.substr(a + 1, b - a - 1));
+      s.emotion = e.emotion;
+      s.emotion_b = e.emotion_b;
+      s.mix = e.mix;
+    } catch (const Error& e) {
+      throw Error(where + ": " + e.what());
+    }
     const std::string secs = piece.substr(b + 1);
     std::size_t used = 0;
     try {

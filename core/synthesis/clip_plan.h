@@ -65,9 +65,20 @@ double model_fps(const ModelBundle& bundle);
 // Frames of a segment of `seconds` at the model's rate (at least 1).
 int segment_frames(const ModelBundle& bundle, double seconds);
 
-// Parses "walk:neutral:3,run:angry:2,bow:sad:2" (activity:emotion:seconds,
-// labels by name, case-insensitive). Throws saae::Error naming the piece
-// that is wrong (an unknown label lists the known ones).
+// An emotion, or a blend of two: "sad", or "sad+happy@0.3" (sad with 30%
+// of happy, as the studio's blend slider makes). Labels by name,
+// case-insensitive; throws saae::Error naming what is wrong.
+struct EmotionBlend {
+  int emotion = 0;
+  int emotion_b = -1;  // -1: no second emotion
+  float mix = 0;       // 0: all `emotion`, 1: all `emotion_b`
+};
+EmotionBlend parse_emotion_blend(const ModelBundle& bundle, const std::string& text);
+
+// Parses "walk:neutral:3,run:angry:2,bow:sad+happy@0.5:2"
+// (activity:emotion:seconds, the emotion as parse_emotion_blend reads it).
+// Throws saae::Error naming the piece that is wrong (an unknown label lists
+// the known ones).
 std::vector<ClipSegment> parse_sequence(const ModelBundle& bundle, const std::string& text);
 
 // Normalised features (frames, D) of the planned clip, before the inverse

@@ -222,6 +222,38 @@ TEST_CASE("a sequence with a bad piece is refused naming it", "[clip_plan]") {
   CHECK_THROWS_AS(parse_sequence(b, ""), Error);
 }
 
+TEST_CASE("an emotion blend is read from EMOTION+EMOTION@MIX, in a sequence too", "[clip_plan]") {
+  const ModelBundle& b = tiny_demo_model().bundle;
+  const auto index = [&](const std::string& name) {
+    return static_cast<int>(std::find(b.emotions.begin(), b.emotions.end(), name) - b.emotions.begin());
+  };
+  const EmotionBlend plain = parse_emotion_blend(b, "sad");
+  CHECK(plain.emotion == index("sad"));
+  CHECK(plain.emotion_b == -1);
+  const EmotionBlend mixed = parse_emotion_blend(b, "Sad+happy@0.3");
+  CHECK(mixed.emotion == index("sad"));
+  CHECK(mixed.emotion_b == index("happy"));
+  CHECK(mixed.mix == Approx(0.3f));
+  const std::vector<ClipSegment> seq = parse_sequence(b, "walk:neutral:1,run:angry+sad@0.75:2");
+  REQUIRE(seq.size() == 2);
+  CHECK(seq[0].emotion_b == -1);
+  CHECK(seq[1].emotion == index("angry"));
+  CHECK(seq[1].emotion_b == index("sad"));
+  CHECK(seq[1].mix == Approx(0.75f));
+  CHECK(seq[1].seconds == 2);
+  // The blend changes the clip: the same plan with and without it differ.
+  ClipPlan with, without;
+  with.segments = {seq[1]};
+  without.segments = {seq[1]};
+  without.segments[0].emotion_b = -1;
+  without.segments[0].mix = 0;
+  CHECK((plan_features(b, with) - plan_features(b, without)).norm() > 1e-3);
+  CHECK_THROWS_WITH(parse_emotion_blend(b, "sad+happy"), Catch::Contains("EMOTION+EMOTION@MIX"));
+  CHECK_THROWS_WITH(parse_emotion_blend(b, "sad+happy@1.5"), Catch::Contains("from 0 to 1"));
+  CHECK_THROWS_WITH(parse_emotion_blend(b, "sad+glum@0.5"), Catch::Contains("unknown emotion 'glum'"));
+  CHECK_THROWS_WITH(parse_sequence(b, "walk:sad+x@0.5:2"), Catch::Contains("piece 1"));
+}
+
 TEST_CASE("motion stats see a statue, a seam and a loop", "[clip_plan][metrics]") {
   const TinyDemoModel& m = tiny_demo_model();
   const DemoCorpusOptions o;
