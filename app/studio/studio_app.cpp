@@ -302,39 +302,45 @@ int App::run() {
 
 // ---------------------------------------------------------------- 4. Viewport
 
+std::vector<Actor> App::compare_actors(const std::vector<CompareActor>& cast, bool overlaid) {
+  std::vector<Actor> actors;
+  float sep = 0;
+  if (!overlaid)
+    for (const CompareActor& c : cast) {
+      Eigen::Vector3f lo, hi;
+      motion_bounds(c.motion, lo, hi);
+      sep = std::max(sep, std::max(hi.x() - lo.x(), 0.45f * (hi.y() - lo.y())) * 1.3f);
+    }
+  const float mid = 0.5f * static_cast<float>(cast.size() - 1);
+  for (std::size_t i = 0; i < cast.size(); ++i) {
+    const CompareActor& c = cast[i];
+    actors.push_back(Actor{&c.motion, c.color, (static_cast<float>(i) - mid) * sep, &c.contacts});
+  }
+  return actors;
+}
+
+std::vector<Actor> App::clip_actors(const Motion& motion, const Motion* reference) {
+  std::vector<Actor> actors;
+  Actor gen{&motion, actor_color(0), 0.0f};
+  if (reference) {
+    // A body width apart: the original left (blue), the model's version
+    // right (orange).
+    Eigen::Vector3f lo, hi;
+    motion_bounds(*reference, lo, hi);
+    const float sep = std::max(hi.x() - lo.x(), 0.45f * (hi.y() - lo.y())) * 1.3f;
+    actors.push_back(Actor{reference, actor_color(1), -0.5f * sep});
+    gen.x_offset = 0.5f * sep;
+  }
+  actors.push_back(gen);
+  return actors;
+}
+
 bool App::stage_scene(float aspect, Scene& scene, Camera& camera) const {
   if (!view.play.has_motion || generated.frames == 0) return false;
-  std::vector<Actor> actors;
   const bool compare = ui.compare.on && !compare_cast.empty();
-  if (compare) {
-    // Side by side in the legend's order, left to right, a body width apart;
-    // overlaid, all on the spot where each clip starts.
-    float sep = 0;
-    if (!ui.compare.overlaid)
-      for (const CompareActor& c : compare_cast) {
-        Eigen::Vector3f lo, hi;
-        motion_bounds(c.motion, lo, hi);
-        sep = std::max(sep, std::max(hi.x() - lo.x(), 0.45f * (hi.y() - lo.y())) * 1.3f);
-      }
-    const float mid = 0.5f * static_cast<float>(compare_cast.size() - 1);
-    for (std::size_t i = 0; i < compare_cast.size(); ++i) {
-      const CompareActor& c = compare_cast[i];
-      actors.push_back(Actor{&c.motion, c.color, (static_cast<float>(i) - mid) * sep, &c.contacts});
-    }
-  } else {
-    const bool pair = reference && ui.side_by_side && reference->frames > 0;
-    Actor gen{&generated, actor_color(0), 0.0f};
-    if (pair) {
-      // Side by side, a body width apart: the original left (blue), the
-      // model's version right (orange).
-      Eigen::Vector3f lo, hi;
-      motion_bounds(*reference, lo, hi);
-      const float sep = std::max(hi.x() - lo.x(), 0.45f * (hi.y() - lo.y())) * 1.3f;
-      actors.push_back(Actor{&*reference, actor_color(1), -0.5f * sep});
-      gen.x_offset = 0.5f * sep;
-    }
-    actors.push_back(gen);
-  }
+  const bool pair = reference && ui.side_by_side && reference->frames > 0;
+  const std::vector<Actor> actors = compare ? compare_actors(compare_cast, ui.compare.overlaid)
+                                            : clip_actors(generated, pair ? &*reference : nullptr);
   try {
     const Stage stage = make_stage(actors);
     // The compared clips loop at their own length while the playing one runs on.

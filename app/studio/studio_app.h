@@ -25,6 +25,7 @@
 #include "core/motion/foot_contacts.h"
 #include "core/nn/saae_workspace.h"
 #include "core/synthesis/clip_plan.h"
+#include "render/motion_scene.h"
 #include "render/renderer.h"
 #include "render/video.h"
 #include "ui/damage.h"
@@ -172,10 +173,16 @@ struct App {
 
   // A preview video being written, a few frames each UI frame so the window
   // stays live (and Cancel works) while a long clip is rendered.
+  // It shows what the view shows: the Compare view's characters when it is
+  // on (laid out as in the view, with its marks), else the playing clip,
+  // beside its original when that is shown.
   struct VideoJob {
     std::unique_ptr<VideoWriter> writer;
     Motion motion;
     std::optional<Motion> reference;
+    std::vector<CompareActor> cast;  // the Compare view's characters; empty: motion (and reference)
+    bool overlaid = false;
+    Marks marks;
     std::vector<std::string> caption;
     double fps = 30;
     int next = 0, count = 0;
@@ -259,6 +266,11 @@ struct App {
   // The characters on stage this frame and the camera that frames them in a
   // viewport of aspect w/h; false when nothing plays.
   bool stage_scene(float aspect, Scene& scene, Camera& camera) const;
+  // The characters laid out on stage: the Compare view's, side by side
+  // (left to right, a body width apart) or overlaid; or one clip, beside
+  // its original (blue, left) when `reference` is given.
+  static std::vector<Actor> compare_actors(const std::vector<CompareActor>& cast, bool overlaid);
+  static std::vector<Actor> clip_actors(const Motion& motion, const Motion* reference);
   void write_outputs();
   std::vector<unsigned char> screenshot_rgba(int& w, int& h);
 };

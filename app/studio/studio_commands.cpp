@@ -473,6 +473,17 @@ namespace {
 
 // The colour of each character of the Compare view: the recording blue, as
 // beside a reconstruction elsewhere in the studio, the model's clip orange.
+// The name of role_color's colour, for a video's caption.
+const char* compare_color_name(ui::CompareRole role) {
+  switch (role) {
+    case ui::CompareRole::Real: return "blue";
+    case ui::CompareRole::Reconstruction: return "green";
+    case ui::CompareRole::Restyle: return "violet";
+    case ui::CompareRole::Generated: return "orange";
+  }
+  return "orange";
+}
+
 glm::vec3 role_color(ui::CompareRole role) {
   switch (role) {
     case ui::CompareRole::Real: return actor_color(1);
@@ -693,12 +704,29 @@ void App::start_video(const ui::cmd::ExportVideo& c) {
         job.motion.frames = frames;
       }
     }
-    const bool pair = reference && ui.side_by_side && reference->frames > 0;
+    const bool compare = ui.compare.on && !compare_cast.empty();
+    const bool pair = !compare && reference && ui.side_by_side && reference->frames > 0;
     if (pair) job.reference = reference;
     job.caption = {view.play.title};
     if (pair) job.caption.push_back("left (blue): the original clip, right (orange): the model's version");
+    double seconds = job.motion.duration();
+    if (compare) {
+      // The Compare view's characters, looping as in the view, for the
+      // length asked (0: as long as the longest of them).
+      job.cast = compare_cast;
+      job.overlaid = ui.compare.overlaid;
+      job.marks.trail_frames = ui.compare.trails ? ui.compare.trail_frames : 0;
+      job.marks.contacts = ui.compare.contacts;
+      std::string legend = job.overlaid ? "overlaid: " : "left to right: ";
+      for (std::size_t i = 0; i < view.compare.cast.size(); ++i)
+        legend += (i ? ", " : "") + view.compare.cast[i].label + " (" + compare_color_name(view.compare.cast[i].role) + ")";
+      job.caption = {legend};
+      seconds = 0;
+      for (const CompareActor& a : job.cast) seconds = std::max(seconds, double(a.motion.duration()));
+      if (c.seconds > 0) seconds = c.seconds;
+    }
     job.fps = c.fps;
-    job.count = std::max(1, static_cast<int>(std::floor(job.motion.duration() * c.fps)));
+    job.count = std::max(1, static_cast<int>(std::floor(seconds * c.fps)));
     job.writer = std::make_unique<VideoWriter>(c.path, kVideoWidth, kVideoHeight, c.fps);
     video = std::move(job);
     e.error.clear();
@@ -713,27 +741,20 @@ void App::advance_video(double budget_ms) {
   const auto t0 = std::chrono::steady_clock::now();
   try {
     VideoJob& j = *video;
-    std::vector<Actor> actors;
-    if (j.reference) {
-      Eigen::Vector3f lo, hi;
-      motion_bounds(*j.reference, lo, hi);
-      const float sep = std::max(hi.x() - lo.x(), 0.45f * (hi.y() - lo.y())) * 1.3f;
-      actors.push_back(Actor{&*j.reference, actor_color(1), -0.5f * sep});
-      actors.push_back(Actor{&j.motion, actor_color(0), 0.5f * sep});
-    } else {
-      actors.push_back(Actor{&j.motion, actor_color(0), 0.0f});
-    }
+    const std::vector<Actor> actors =
+        j.cast.empty() ? clip_actors(j.motion, j.reference ? &*j.reference : nullptr) : compare_actors(j.cast, j.overlaid);
     const Stage stage = make_stage(actors);
     Renderer& r = image_renderer();
-    const float ft = std::max(j.motion.frame_time, 1e-6f);
+    const float ft = std::max(j.cast.empty() ? j.motion.frame_time : j.cast.front().motion.frame_time, 1e-6f);
     do {
-      const int f = std::min(j.motion.frames - 1, static_cast<int>(std::lround(j.next / j.fps / ft)));
+      const int at = static_cast<int>(std::lround(j.next / j.fps / ft));
+      const int f = j.cast.empty() ? std::min(j.motion.frames - 1, at) : at % std::max(stage.frames, 1);
       Camera camera;
       camera.yaw_deg = ui.camera.yaw_deg;
       camera.pitch_deg = ui.camera.pitch_deg;
       frame_camera(camera, actors, stage, ui.camera.follow ? f : 0, float(kVideoWidth) / kVideoHeight);
       camera.distance *= ui.camera.zoom;
-      Image shot = r.render_image(make_scene(actors, stage, f, false), camera, kVideoWidth, kVideoHeight);
+      Image shot = r.render_image(make_scene(actors, stage, f, j.marks), camera, kVideoWidth, kVideoHeight);
       draw_caption(shot, j.caption);
       j.writer->add_frame(shot);
       ++j.next;

@@ -8,6 +8,7 @@
 #include "core/base/atomic_file.h"
 #include "render/video.h"
 #include "tests/render/gif_decoder.h"
+#include "tests/render/palette_pixels.h"
 #include "tests/test_paths.h"
 #include "tests/ui/studio_fixtures.h"
 
@@ -95,4 +96,52 @@ TEST_CASE("Export video says ffmpeg is missing for an MP4, and Cancel leaves not
   CHECK(read_file(mp4).substr(4, 4) == "ftyp");
   for (const auto& e : fs::directory_iterator(o.config_dir))
     CHECK(e.path().filename().string().find(".tmp-") == std::string::npos);
+}
+
+TEST_CASE("Export video of the Compare view shows its characters as the view lays them out",
+          "[ui][app][video][compare]") {
+  auto o = test::headless("app-video-compare");
+  o.model = test::write_model(o.config_dir, 5, true);
+  app::App app(o);
+  REQUIRE(app.bundle);
+  app.apply(ui::cmd::SelectClip{0});
+  ui::CompareSettings s;
+  s.on = true;
+  app.apply(ui::cmd::SetCompare{s});
+  test::frames(app, 1);
+  REQUIRE(app.compare_cast.size() == 4);
+  const std::string path = o.config_dir + "/compare.gif";
+  app.apply(ui::cmd::ExportVideo{path, 0.2f, 10});
+  REQUIRE(app.view.exporting.error.empty());
+  REQUIRE(app.video);
+  // The caption names the characters left to right, each with its colour.
+  REQUIRE(app.video->caption.size() == 1);
+  const std::string& caption = app.video->caption[0];
+  CHECK(caption.rfind("left to right: real: ", 0) == 0);
+  CHECK(caption.find("(blue)") < caption.find("(green)"));
+  CHECK(caption.find("(violet)") < caption.find("(orange)"));
+  app.wait_for_video();
+  CHECK(app.view.exporting.error.empty());
+  const test::DecodedGif gif = test::decode_gif(read_file(path));
+  REQUIRE(gif.frames.size() == 2);
+  // The first frame as an image, above the caption: the four colours, left
+  // to right in the legend's order.
+  const test::GifFrame& f = gif.frames[0];
+  REQUIRE(f.w == gif.width);
+  REQUIRE(f.h == gif.height);
+  const int rows = gif.height - 80;
+  Image img(gif.width, rows);
+  for (int i = 0; i < gif.width * rows; ++i) {
+    const int c = f.indices[static_cast<std::size_t>(i)];
+    for (int k = 0; k < 3; ++k) img.rgba[static_cast<std::size_t>(i) * 4 + k] = gif.palette[c * 3 + k];
+    img.rgba[static_cast<std::size_t>(i) * 4 + 3] = 255;
+  }
+  std::vector<glm::vec3> palette(ui::kCompareRoles);
+  for (const auto& c : app.compare_cast) palette[static_cast<std::size_t>(c.role)] = c.color;
+  const auto spans = test::colour_spans(img, palette, 16);
+  for (int i = 0; i < 4; ++i) {
+    INFO("role " << i << ": " << spans[i].count << " pixels, x " << spans[i].x_lo << ".." << spans[i].x_hi);
+    CHECK(spans[i].count > 100);
+    if (i + 1 < 4) CHECK(spans[i].x_mean + 40 < spans[i + 1].x_mean);
+  }
 }
