@@ -124,6 +124,25 @@ int run_epochs(const TrainerOptions& o, long steps_per_epoch) {
   if (o.min_steps > 0) e = std::max(e, (o.min_steps + steps_per_epoch - 1) / steps_per_epoch);
   return static_cast<int>(std::min<long>(e, 1000000));
 }
+
+// How long a run of `windows` training windows in batches of B is, and the
+// peak learning rate that length gives: one reckoning for the first
+// snapshot (which the caller reads before the run starts) and the run.
+struct RunLength {
+  long steps_per_epoch = 0;
+  int epochs = 0;
+  long total_steps = 0;
+  float peak_lr = 0;
+};
+
+RunLength run_length(const TrainerOptions& o, int windows, int B) {
+  RunLength r;
+  r.steps_per_epoch = std::max(1, windows / B);
+  r.epochs = run_epochs(o, r.steps_per_epoch);
+  r.total_steps = r.steps_per_epoch * r.epochs;
+  r.peak_lr = budget_lr(o.lr, o.lr_full_steps, r.total_steps);
+  return r;
+}
 }  // namespace
 
 const char* lr_schedule_name(LrSchedule s) { return s == LrSchedule::cosine ? "cosine" : "constant"; }
@@ -176,9 +195,10 @@ Trainer::Trainer(SaaeModel model, WindowSet train, WindowSet val, TrainerOptions
   if (options_.snapshot_every < 1) options_.snapshot_every = 1;
   auto first = std::make_shared<TrainerSnapshot>();
   first->model = initial_model_;
-  first->epochs_total = run_epochs(options_, std::max(1, train_.count() / cfg.B));
-  first->lr = budget_lr(options_.lr, options_.lr_full_steps,
-                        std::max(1, train_.count() / cfg.B) * static_cast<long>(first->epochs_total));
+  const RunLength length = run_length(options_, train_.count(), cfg.B);
+  first->epochs_total = length.epochs;
+  first->steps_per_epoch = length.steps_per_epoch;
+  first->lr = length.peak_lr;
   snapshot_ = std::move(first);
 }
 
@@ -311,10 +331,11 @@ void Trainer::run() {
                                        options_.adversarial_ramp_steps, 0);
     const int B = cfg.B;
     const int N = train_.count();
-    r.steps_per_epoch = std::max(1, N / B);
-    r.epochs_total = run_epochs(options_, r.steps_per_epoch);
-    r.total_steps = r.steps_per_epoch * r.epochs_total;
-    r.base_lr = budget_lr(options_.lr, options_.lr_full_steps, r.total_steps);
+    const RunLength length = run_length(options_, N, B);
+    r.steps_per_epoch = length.steps_per_epoch;
+    r.epochs_total = length.epochs;
+    r.total_steps = length.total_steps;
+    r.base_lr = length.peak_lr;
     r.lr = r.base_lr;
     apply_lr(r.opt, r.lr, r.adv_ratio);
     r.good_model = r.model;
