@@ -104,6 +104,10 @@ App::App(StudioOptions o) : options(std::move(o)) {
   }
   if (!options.model.empty()) apply(ui::cmd::LoadModel{options.model});
   first_sight();
+  // The first map is in before the first frame, as the dataset and the
+  // model are: the studio opens with its Latent map drawn and a model's
+  // label latents known.
+  wait_for_map();
   if (options.train) apply(ui::cmd::StartTraining{ui.train});
 }
 
@@ -154,7 +158,9 @@ void App::frame(double dt) {
   tick_age += dt;
   tick = tick_age >= 0.5;
   if (tick) tick_age = 0;
+  poll_training_prep();
   poll_trainer();
+  poll_map();
   poll_dataset();
   ImGui::NewFrame();
   pending.clear();

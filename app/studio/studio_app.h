@@ -77,6 +77,12 @@ struct App {
   // Blocks until a dataset being read in the background is installed (or
   // its error shown); for tests and scripted runs.
   void wait_for_dataset();
+  // Blocks until a Start's training windows are cut and its trainer runs
+  // (or its error shown); for tests and scripted runs.
+  void wait_for_training_start();
+  // Blocks until the latent map being computed is in; for tests and
+  // scripted runs.
+  void wait_for_map();
   // Writes the rest of a video being exported now; for tests and scripted runs.
   void wait_for_video();
 
@@ -107,12 +113,31 @@ struct App {
   // until the new one is ready.
   std::future<std::unique_ptr<Dataset>> dataset_loading;
   std::string dataset_loading_path;
+  // A Start's training and validation windows, cut from `dataset` on a
+  // thread of its own (half a second for Bandai dataset-2, a visible stall
+  // on the UI's thread); the dataset is not replaced until they are done.
+  struct TrainingPrep {
+    ModelConfig config;
+    WindowSet train, val;
+    ModelBundle file_template;  // normalisation and labels, for the trainer's files
+    TrainerOptions options;
+    std::string status;
+  };
+  std::future<TrainingPrep> training_prep;
   std::optional<ModelBundle> bundle;  // the model the Generate panel uses
   bool bundle_from_trainer = false;   // follows the trainer's snapshots
   bool bundle_has_own_label_latents = false;  // from its file or the trainer's end, not from the map
   std::string bundle_file;            // the model file `bundle` is (loaded or saved); empty: unsaved
   std::string model_source;           // how the model was made, for the caption: "model m.safetensors", ...
   LatentMap map;                      // codes of the dataset's clips under `bundle`
+  // The map being computed on a thread of its own (encoding every clip of
+  // Bandai dataset-2 takes half a second, a stall once a second while
+  // training if it ran on the UI's thread), from a copy of the model; the
+  // dataset is not replaced until it is done. map_again: asked for again
+  // meanwhile, so another one starts when this one is in.
+  std::future<LatentMap> map_job;
+  int map_job_z = 0;
+  bool map_again = false;
   Workspace ws;                       // decode / encode scratch of the UI thread
   Motion generated;                   // what plays
   std::optional<Motion> reference;    // the original beside it (encode, restyle)
@@ -218,6 +243,8 @@ struct App {
   void poll_dataset();
   void install_dataset(std::unique_ptr<Dataset> d, const std::string& path);
   void start_training(const ui::TrainSettings& settings);
+  // Starts the trainer once its windows are cut (training_prep is ready).
+  void poll_training_prep();
   void poll_trainer();
   void set_model(ModelBundle b, bool from_trainer);
   // A code still at its labels' centre (or the prior's) follows the centre
@@ -227,6 +254,10 @@ struct App {
   // labels and code, else a clip of the dataset (a walk where there is one).
   void first_sight();
   void refresh_map();
+  // Takes in a finished map job: the Latent map panel's points and axes,
+  // and the label latents of a model without its own.
+  void poll_map();
+  void install_map(LatentMap m);
   void decode_current();
   void update_compare();
   // Does the view play the sequence (a model, segments, and Play sequence on)?

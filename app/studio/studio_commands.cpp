@@ -10,6 +10,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <future>
 
 #include "app/studio/studio_app.h"
 #include "app/studio/overloaded.h"
@@ -112,6 +113,13 @@ void App::wait_for_dataset() {
 }
 
 void App::install_dataset(std::unique_ptr<Dataset> d, const std::string& path) {
+  // A Start's windows are being cut from the dataset that is open: let them
+  // finish (and the trainer, which owns copies, start) before it goes.
+  wait_for_training_start();
+  // A map of the old dataset's clips is of no use now: let it finish and drop it.
+  if (map_job.valid()) map_job.wait();
+  map_job = {};
+  map_again = false;
   dataset = std::move(d);
   ui::DataView& v = view.data;
   v.error.clear();
@@ -142,31 +150,36 @@ void App::start_training(const ui::TrainSettings& s) {
     t.error = "Open a dataset before training.";
     return;
   }
-  if (active(trainer.get())) {
+  if (active(trainer.get()) || training_prep.valid()) {
     t.error = "Training is already running: stop it first.";
     return;
   }
-  try {
-    if (trainer) trainer.reset();  // a finished one: joined already
-    ModelConfig cfg;
+  if (trainer) trainer.reset();  // a finished one: joined already
+  // The windows are cut on a thread of their own; poll_training_prep starts
+  // the trainer when they are. `dataset` stays in place until then
+  // (install_dataset waits for it).
+  const Dataset* d = dataset.get();
+  training_prep = std::async(std::launch::async, [d, s] {
+    TrainingPrep p;
+    ModelConfig& cfg = p.config;
     cfg.kind = core_kind(s.kind);
     cfg.B = s.batch;
     cfg.T = s.window;
     cfg.H = s.hidden;
     cfg.Z = s.latent;
-    cfg.D = dataset->dim();
-    cfg.A = static_cast<int>(dataset->activities.size());
-    cfg.E = static_cast<int>(dataset->emotions.size());
-    const Split split = split_by_clip(*dataset, s.seed);
-    const NormStats norm = compute_norm_stats(*dataset, split.train);
+    cfg.D = d->dim();
+    cfg.A = static_cast<int>(d->activities.size());
+    cfg.E = static_cast<int>(d->emotions.size());
+    const Split split = split_by_clip(*d, s.seed);
+    const NormStats norm = compute_norm_stats(*d, split.train);
     const int stride = std::max(1, cfg.T / 4);
-    WindowSet train = make_window_set(*dataset, norm, split.train, cfg.T, stride);
-    WindowSet val = make_window_set(*dataset, norm, split.val, cfg.T, cfg.T);
-    if (train.count() == 0)
+    p.train = make_window_set(*d, norm, split.train, cfg.T, stride);
+    p.val = make_window_set(*d, norm, split.val, cfg.T, cfg.T);
+    if (p.train.count() == 0)
       throw Error("no training window: every training clip is shorter than the window of " + std::to_string(cfg.T) +
                   " frames");
-    train_template = model_file_template(*dataset, norm);
-    TrainerOptions o;
+    p.file_template = model_file_template(*d, norm);
+    TrainerOptions& o = p.options;
     o.epochs = s.epochs;
     o.min_steps = s.min_steps;
     o.lr_schedule = s.cosine ? LrSchedule::cosine : LrSchedule::constant;
@@ -179,17 +192,39 @@ void App::start_training(const ui::TrainSettings& s) {
     o.adversarial_lr_ratio = kTrainingDefaults.adversarial_lr_ratio;
     o.adversarial_ramp_steps = kTrainingDefaults.adversarial_ramp_steps;
     o.snapshot_every = 10;
-    o.file_template = train_template;
-    trainer = std::make_unique<Trainer>(make_model(cfg, s.seed), std::move(train), std::move(val), std::move(o));
+    o.file_template = p.file_template;
+    p.status = "training " + std::string(ui::model_kind_name(s.kind)) + " on " + std::to_string(d->clips.size()) +
+               " clips";
+    return p;
+  });
+  t.error.clear();
+  t.status = "cutting the training windows...";
+}
+
+void App::poll_training_prep() {
+  if (!training_prep.valid() || training_prep.wait_for(std::chrono::seconds(0)) != std::future_status::ready)
+    return;
+  ui::TrainingView& t = view.training;
+  try {
+    TrainingPrep p = training_prep.get();
+    train_template = p.file_template;
+    const std::uint64_t seed = p.options.seed;
+    trainer = std::make_unique<Trainer>(make_model(p.config, seed), std::move(p.train), std::move(p.val),
+                                        std::move(p.options));
     trainer->start();
     seen.reset();
     t.error.clear();
-    t.status = "training " + std::string(ui::model_kind_name(s.kind)) + " on " + std::to_string(dataset->clips.size()) +
-               " clips";
+    t.status = p.status;
   } catch (const std::exception& e) {
     trainer.reset();
     t.error = e.what();
+    t.status.clear();
   }
+}
+
+void App::wait_for_training_start() {
+  if (training_prep.valid()) training_prep.wait();
+  poll_training_prep();
 }
 
 void App::poll_trainer() {
@@ -364,7 +399,6 @@ void App::first_sight() {
 
 void App::refresh_map() {
   ui::ModelView& m = view.model;
-  // Re-encoding every clip costs a few ms; while training, once a second is plenty.
   if (!bundle || !dataset || !compatible(*bundle, *dataset)) {
     m.map.clear();
     if (bundle && bundle->pca) {
@@ -372,14 +406,47 @@ void App::refresh_map() {
     }
     return;
   }
+  // While training, once a second is plenty.
   if (bundle_from_trainer && map_age < 1.0) return;
-  map_age = 0;
-  try {
-    map = latent_map(*bundle, *dataset, !bundle_has_own_label_latents);
-  } catch (const std::exception& e) {
-    view.gen.error = e.what();
+  if (map_job.valid()) {
+    map_again = true;
     return;
   }
+  map_age = 0;
+  auto model = std::make_shared<const ModelBundle>(*bundle);
+  const Dataset* d = dataset.get();
+  const bool fit = !bundle_has_own_label_latents;
+  map_job_z = bundle->model.config.Z;
+  map_job = std::async(std::launch::async, [model, d, fit] { return latent_map(*model, *d, fit); });
+}
+
+void App::poll_map() {
+  if (!map_job.valid() || map_job.wait_for(std::chrono::seconds(0)) != std::future_status::ready) return;
+  try {
+    LatentMap m = map_job.get();
+    // A model of another shape came in meanwhile: its own map follows.
+    if (bundle && dataset && bundle->model.config.Z == map_job_z && compatible(*bundle, *dataset))
+      install_map(std::move(m));
+  } catch (const std::exception& e) {
+    view.gen.error = e.what();
+  }
+  if (map_again) {
+    map_again = false;
+    map_age = 1e9;
+    refresh_map();
+  }
+}
+
+void App::wait_for_map() {
+  while (map_job.valid()) {
+    map_job.wait();
+    poll_map();
+  }
+}
+
+void App::install_map(LatentMap computed) {
+  ui::ModelView& m = view.model;
+  map = std::move(computed);
   if (!bundle_has_own_label_latents && map.label_latents) {
     bundle->label_latents = map.label_latents;
     follow_centre();  // the labels' codes are known now: a centred code moves to them

@@ -57,8 +57,14 @@ inline double motion_difference(const Motion& a, const Motion& b) {
   return s / static_cast<double>(a.rotations.size());
 }
 
+// n frames, each with the latent map (computed on a thread of its own)
+// taken in before the next, so that a test sees the map a frame after the
+// change that asked for it.
 inline void frames(app::App& app, int n) {
-  for (int i = 0; i < n; ++i) app.frame(1.0 / 60);
+  for (int i = 0; i < n; ++i) {
+    app.frame(1.0 / 60);
+    app.wait_for_map();
+  }
 }
 
 }  // namespace saae::test

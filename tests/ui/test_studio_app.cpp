@@ -133,6 +133,10 @@ TEST_CASE("Start then Stop leaves a consistent trainer and a usable model", "[ui
   s.hidden = 16;
   s.latent = 4;
   app.apply(ui::cmd::StartTraining{s});
+  // The windows are cut on a thread of their own; the trainer starts on a
+  // later frame.
+  REQUIRE(app.view.training.error.empty());
+  app.wait_for_training_start();
   REQUIRE(app.view.training.error.empty());
   REQUIRE(app.trainer);
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
@@ -173,7 +177,21 @@ TEST_CASE("Start then Stop leaves a consistent trainer and a usable model", "[ui
   CHECK(load_model_file(path).model.config.Z == 4);
   s.epochs = 1;
   app.apply(ui::cmd::StartTraining{s});
+  app.wait_for_training_start();
   CHECK(app.trainer);
+  // A window longer than every clip: the error comes back from the
+  // preparing thread into the Training panel, and no trainer starts.
+  app.apply(ui::cmd::StopTraining{});
+  while (app.trainer && std::chrono::steady_clock::now() < deadline + std::chrono::seconds(60)) {
+    app.frame(1.0 / 60);
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  REQUIRE_FALSE(app.trainer);
+  s.window = 100000;
+  app.apply(ui::cmd::StartTraining{s});
+  app.wait_for_training_start();
+  CHECK_FALSE(app.trainer);
+  CHECK(app.view.training.error.find("no training window") != std::string::npos);
 }
 
 TEST_CASE("loading a corrupt model shows an error and keeps the previous model", "[ui][app]") {
