@@ -60,45 +60,120 @@ void pack_panels(const float* M, long ld, long rows, long p0, long kc, long widt
   }
 }
 
-}  // namespace
+// Every depth chunk of M's rows in panels of `width` rows; chunk p0's
+// panels start at rows_padded * p0, as every chunk before it is kKc deep.
+void pack_all(const float* M, long ld, long rows, long d, long width, bool b_side, PackedRows& out) {
+  out.rows = M;
+  out.ld = ld;
+  out.m = rows;
+  out.d = d;
+  out.b_side = b_side;
+  const long padded = (rows + width - 1) / width * width;
+  out.panels.resize(static_cast<std::size_t>(std::max(0L, padded * d)));
+  for (long p0 = 0; p0 < d && rows > 0; p0 += kKc)
+    pack_panels(M, ld, rows, p0, std::min(kKc, d - p0), width, out.panels.data() + padded * p0);
+}
 
-void cross_dots(const float* A, long lda, const float* B, long ldb, float* C, long ldc, long m,
-                long n, long d, CrossDotsScratch& scratch) {
-  if (m <= 0 || n <= 0) return;
-  if (d <= 0) {
-    for (long i = 0; i < m; ++i) std::fill_n(C + i * ldc, n, 0.0f);
-    return;
-  }
-  const long mp = (m + kMr - 1) / kMr * kMr, np = (n + kNr - 1) / kNr * kNr;
-  scratch.a.resize(static_cast<std::size_t>(mp * kKc));
-  scratch.b.resize(static_cast<std::size_t>(np * kKc));
-  for (long p0 = 0; p0 < d; p0 += kKc) {
-    const long kc = std::min(kKc, d - p0);
-    const bool first = p0 == 0;
-    pack_panels(A, lda, m, p0, kc, kMr, scratch.a.data());
-    pack_panels(B, ldb, n, p0, kc, kNr, scratch.b.data());
-    for (long j = 0; j < n; j += kNr) {
-      const float* bp = scratch.b.data() + j * kc;
-      for (long i = 0; i < m; i += kMr) {
-        const float* ap = scratch.a.data() + i * kc;
-        if (i + kMr <= m && j + kNr <= n) {
-          tile_6x16(kc, ap, bp, C + i * ldc + j, ldc, first);
-          continue;
-        }
-        // An edge tile runs in a full local tile holding the valid part of
-        // C, so its sums continue in the same order as the inner tiles'.
-        float edge[kMr * kNr] = {};
-        const long mi = std::min(kMr, m - i), nj = std::min(kNr, n - j);
-        if (!first)
-          for (long r = 0; r < mi; ++r) std::copy_n(C + (i + r) * ldc + j, nj, edge + r * kNr);
-        tile_6x16(kc, ap, bp, edge, kNr, first);
-        for (long r = 0; r < mi; ++r) std::copy_n(edge + r * kNr, nj, C + (i + r) * ldc + j);
+// The product over one depth chunk of kc values from A's panels (mp rows
+// padded) and B's (np padded), onto C; `first` starts the sums.
+void chunk_product(const float* a_chunk, const float* b_chunk, long m, long n, long kc, bool first, float* C,
+                   long ldc) {
+  for (long j = 0; j < n; j += kNr) {
+    const float* bp = b_chunk + j * kc;
+    for (long i = 0; i < m; i += kMr) {
+      const float* ap = a_chunk + i * kc;
+      if (i + kMr <= m && j + kNr <= n) {
+        tile_6x16(kc, ap, bp, C + i * ldc + j, ldc, first);
+        continue;
       }
+      // An edge tile runs in a full local tile holding the valid part of
+      // C, so its sums continue in the same order as the inner tiles'.
+      float edge[kMr * kNr] = {};
+      const long mi = std::min(kMr, m - i), nj = std::min(kNr, n - j);
+      if (!first)
+        for (long r = 0; r < mi; ++r) std::copy_n(C + (i + r) * ldc + j, nj, edge + r * kNr);
+      tile_6x16(kc, ap, bp, edge, kNr, first);
+      for (long r = 0; r < mi; ++r) std::copy_n(edge + r * kNr, nj, C + (i + r) * ldc + j);
     }
   }
 }
 
+bool zero_depth(long m, long n, long d, float* C, long ldc) {
+  if (m <= 0 || n <= 0) return true;
+  if (d > 0) return false;
+  for (long i = 0; i < m; ++i) std::fill_n(C + i * ldc, n, 0.0f);
+  return true;
+}
+
+}  // namespace
+
+void pack_rows(const float* A, long lda, long m, long d, PackedRows& out) {
+  pack_all(A, lda, m, d, kMr, false, out);
+}
+
+void pack_rows_b(const float* B, long ldb, long n, long d, PackedRows& out) {
+  pack_all(B, ldb, n, d, kNr, true, out);
+}
+
+void cross_dots(const PackedRows& A, const float* B, long ldb, float* C, long ldc, long n,
+                CrossDotsScratch& scratch) {
+  const long m = A.m, d = A.d;
+  if (zero_depth(m, n, d, C, ldc)) return;
+  const long mp = (m + kMr - 1) / kMr * kMr, np = (n + kNr - 1) / kNr * kNr;
+  scratch.b.resize(static_cast<std::size_t>(np * kKc));
+  for (long p0 = 0; p0 < d; p0 += kKc) {
+    const long kc = std::min(kKc, d - p0);
+    pack_panels(B, ldb, n, p0, kc, kNr, scratch.b.data());
+    chunk_product(A.panels.data() + mp * p0, scratch.b.data(), m, n, kc, p0 == 0, C, ldc);
+  }
+}
+
+void cross_dots(const PackedRows& A, const PackedRows& B, float* C, long ldc) {
+  const long m = A.m, n = B.m, d = A.d;
+  if (zero_depth(m, n, d, C, ldc)) return;
+  const long mp = (m + kMr - 1) / kMr * kMr, np = (n + kNr - 1) / kNr * kNr;
+  for (long p0 = 0; p0 < d; p0 += kKc)
+    chunk_product(A.panels.data() + mp * p0, B.panels.data() + np * p0, m, n, std::min(kKc, d - p0), p0 == 0,
+                  C, ldc);
+}
+
+void cross_dots(const float* A, long lda, const float* B, long ldb, float* C, long ldc, long m,
+                long n, long d, CrossDotsScratch& scratch) {
+  PackedRows packed;
+  packed.panels = std::move(scratch.a);  // reuse the scratch's allocation
+  pack_rows(A, lda, m, d, packed);
+  cross_dots(packed, B, ldb, C, ldc, n, scratch);
+  scratch.a = std::move(packed.panels);
+}
+
 #else
+
+// Without the register tile nothing is packed: a PackedRows is where its rows are.
+void pack_rows(const float* A, long lda, long m, long d, PackedRows& out) {
+  out.rows = A;
+  out.ld = lda;
+  out.m = m;
+  out.d = d;
+  out.b_side = false;
+}
+
+void pack_rows_b(const float* B, long ldb, long n, long d, PackedRows& out) {
+  pack_rows(B, ldb, n, d, out);
+  out.b_side = true;
+}
+
+void cross_dots(const float* A, long lda, const float* B, long ldb, float* C, long ldc, long m,
+                long n, long d, CrossDotsScratch&);
+
+void cross_dots(const PackedRows& A, const float* B, long ldb, float* C, long ldc, long n,
+                CrossDotsScratch& scratch) {
+  cross_dots(A.rows, A.ld, B, ldb, C, ldc, A.m, n, A.d, scratch);
+}
+
+void cross_dots(const PackedRows& A, const PackedRows& B, float* C, long ldc) {
+  CrossDotsScratch unused;
+  cross_dots(A.rows, A.ld, B.rows, B.ld, C, ldc, A.m, B.m, A.d, unused);
+}
 
 void cross_dots(const float* A, long lda, const float* B, long ldb, float* C, long ldc, long m,
                 long n, long d, CrossDotsScratch&) {

@@ -50,38 +50,53 @@ std::vector<ParzenResult> parzen_log_likelihood(const RowMatrixXf& test, const R
   const Eigen::Index bi_max = std::min<Eigen::Index>(block_rows, std::max<Eigen::Index>(n, 1));
   const Eigen::Index bj_max = std::min<Eigen::Index>(block_rows, N);
   const long test_blocks = static_cast<long>((n + bi_max - 1) / bi_max);
+  // A thread takes its test blocks in groups of kGroup, each packed once;
+  // each generated block is packed once per group and met by every block
+  // of it (the packing of both sides per product took a quarter of the
+  // time; a group's packed rows are kGroup x 256 x d floats, 36 MB for the
+  // benchmark's d = 8,704). Each test row still meets the generated blocks
+  // in the same order, so the sums are the same.
+  constexpr long kGroup = 4;
   for_row_blocks(test_blocks, 1, [&](long k0, long k1) {
-    CrossDotsScratch scratch;
+    std::vector<PackedRows> test_packed(static_cast<std::size_t>(kGroup));
+    PackedRows gen_packed;
     std::vector<float> dots(static_cast<std::size_t>(bi_max * bj_max));
     Eigen::ArrayXd dist(bj_max);
-    for (long k = k0; k < k1; ++k) {
-      const Eigen::Index i0 = k * bi_max, bi = std::min<Eigen::Index>(bi_max, n - i0);
+    for (long g0 = k0; g0 < k1; g0 += kGroup) {
+      const long g1 = std::min(k1, g0 + kGroup);
+      for (long k = g0; k < g1; ++k) {
+        const Eigen::Index i0 = k * bi_max, bi = std::min<Eigen::Index>(bi_max, n - i0);
+        pack_rows(test.data() + i0 * d, d, bi, d, test_packed[static_cast<std::size_t>(k - g0)]);
+      }
       for (Eigen::Index j0 = 0; j0 < N; j0 += bj_max) {
         const Eigen::Index bj = std::min<Eigen::Index>(bj_max, N - j0);
-        cross_dots(test.data() + i0 * d, d, generated.data() + j0 * d, d, dots.data(), bj, bi, bj,
-                   d, scratch);
-        for (Eigen::Index a = 0; a < bi; ++a) {
-          const Eigen::Index row = i0 + a;
-          const Eigen::Map<const Eigen::ArrayXf> dot(dots.data() + a * bj, bj);
-          // Rounding can make the expanded distance slightly negative.
-          auto db = dist.head(bj);
-          db = (Eigen::Map<const Eigen::ArrayXd>(g_sq.data() + j0, bj) + x_sq[row] -
-                2.0 * dot.cast<double>())
-                   .max(0.0);
-          const double block_min = db.minCoeff();
-          double& m = run_min[row];
-          if (block_min < m) {
-            // A nearer sample: rescale the sums to the new minimum.
-            for (int s = 0; s < S; ++s) {
-              double& sum = run_sum[static_cast<std::size_t>(s) * n + row];
-              sum = std::isinf(m) ? 0.0 : sum * std::exp((block_min - m) * inv2s2[s]);
+        pack_rows_b(generated.data() + j0 * d, d, bj, d, gen_packed);
+        for (long k = g0; k < g1; ++k) {
+          const Eigen::Index i0 = k * bi_max, bi = std::min<Eigen::Index>(bi_max, n - i0);
+          cross_dots(test_packed[static_cast<std::size_t>(k - g0)], gen_packed, dots.data(), bj);
+          for (Eigen::Index a = 0; a < bi; ++a) {
+            const Eigen::Index row = i0 + a;
+            const Eigen::Map<const Eigen::ArrayXf> dot(dots.data() + a * bj, bj);
+            // Rounding can make the expanded distance slightly negative.
+            auto db = dist.head(bj);
+            db = (Eigen::Map<const Eigen::ArrayXd>(g_sq.data() + j0, bj) + x_sq[row] -
+                  2.0 * dot.cast<double>())
+                     .max(0.0);
+            const double block_min = db.minCoeff();
+            double& m = run_min[row];
+            if (block_min < m) {
+              // A nearer sample: rescale the sums to the new minimum.
+              for (int s = 0; s < S; ++s) {
+                double& sum = run_sum[static_cast<std::size_t>(s) * n + row];
+                sum = std::isinf(m) ? 0.0 : sum * std::exp((block_min - m) * inv2s2[s]);
+              }
+              m = block_min;
             }
-            m = block_min;
-          }
-          for (int s = 0; s < S; ++s) {
-            // Every term of this block is below e^-cut for this bandwidth.
-            if ((block_min - m) * inv2s2[s] > cut) continue;
-            run_sum[static_cast<std::size_t>(s) * n + row] += ((db - m) * -inv2s2[s]).exp().sum();
+            for (int s = 0; s < S; ++s) {
+              // Every term of this block is below e^-cut for this bandwidth.
+              if ((block_min - m) * inv2s2[s] > cut) continue;
+              run_sum[static_cast<std::size_t>(s) * n + row] += ((db - m) * -inv2s2[s]).exp().sum();
+            }
           }
         }
       }

@@ -95,6 +95,23 @@ TEST_CASE("cross_dots matches dot products in double at every edge", "[parzen]")
     }
     for (int j = 19; j < 40; ++j) CHECK(c[i * 40 + j] == -1.0f);  // outside C: untouched
   }
+  // A packed once and used against two blocks of b gives the same sums,
+  // bit for bit, as packing it in each call.
+  PackedRows packed;
+  pack_rows(a.data() + 3 * 530, 530, 7, 530, packed);
+  for (int first : {5, 11}) {
+    std::vector<float> once(7 * 40, -1.0f), each(7 * 40, -1.0f);
+    cross_dots(packed, b.data() + first * 530, 530, once.data(), 40, 19, scratch);
+    cross_dots(a.data() + 3 * 530, 530, b.data() + first * 530, 530, each.data(), 40, 7, 19, 530, scratch);
+    CHECK(once == each);
+    CHECK(once[0] != -1.0f);
+    // And with B packed too.
+    PackedRows packed_b;
+    pack_rows_b(b.data() + first * 530, 530, 19, 530, packed_b);
+    std::vector<float> both(7 * 40, -1.0f);
+    cross_dots(packed, packed_b, both.data(), 40);
+    CHECK(both == each);
+  }
 }
 
 TEST_CASE("Parzen of a single sample at the test point is the Gaussian normaliser", "[parzen]") {
