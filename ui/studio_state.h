@@ -155,6 +155,7 @@ struct SegmentView {
   int emotion_b = 0;
   float mix = 0;  // 0: all emotion_a, 1: all emotion_b
   float seconds = 2;
+  float transition = -1;  // seconds of the cross-fade into the next segment; < 0: the sequence's
   bool operator==(const SegmentView&) const = default;
 };
 

@@ -99,7 +99,8 @@ inline CLI::Option* add_clip_options(CLI::App& cli, ClipArgs& a, const std::stri
   cli.add_flag("--loop", a.loop, pre + "make the last frame flow into the first (game loops)");
   cli.add_option("--sequence", a.sequence,
                  pre + "labelled segments joined by smooth transitions, activity:emotion:seconds,... "
-                       "(e.g. walk:neutral:3,run:angry:2,bow:sad+happy@0.5:2, the emotion as --emotion takes it)")
+                       "(e.g. walk:neutral:3,run:angry:2,bow:sad+happy@0.5:2, the emotion as --emotion takes it); a fourth "
+                       "field is the seconds of that segment's transition into the next (walk:neutral:3:1)")
       ->excludes(frames);
   cli.add_option("--transition", a.transition, pre + "--sequence: seconds of each transition (default 0.5)")
       ->check(CLI::Range(0.0, 60.0));

@@ -31,6 +31,7 @@ ui::SegmentView clamp_segment(const ModelConfig& cfg, ui::SegmentView s) {
   s.emotion_b = std::clamp(s.emotion_b, 0, std::max(cfg.E - 1, 0));
   s.mix = std::isfinite(s.mix) ? std::clamp(s.mix, 0.0f, 1.0f) : 0.0f;
   s.seconds = std::isfinite(s.seconds) ? std::clamp(s.seconds, 0.05f, kMaxSeconds) : 2.0f;
+  s.transition = std::isfinite(s.transition) && s.transition >= 0 ? std::min(s.transition, kMaxSeconds) : -1.0f;
   return s;
 }
 
@@ -40,6 +41,7 @@ ClipSegment clip_segment(const ModelConfig& cfg, const ui::SegmentView& v) {
   c.activity = cfg.C() > 0 ? s.activity : 0;
   c.emotion = cfg.C() > 0 ? s.emotion_a : 0;
   c.seconds = s.seconds;
+  c.transition_s = s.transition;
   if (cfg.C() > 0 && s.mix > 0 && s.emotion_b != s.emotion_a) {
     c.emotion_b = s.emotion_b;
     c.mix = s.mix;

@@ -82,6 +82,7 @@ StudioSettings load_settings(const std::string& dir, std::string& warning) {
           read(e, "emotion_b", v.emotion_b);
           read(e, "mix", v.mix);
           read(e, "seconds", v.seconds);
+          read(e, "transition", v.transition);
           s.sequence.push_back(v);
         }
     }
@@ -151,7 +152,8 @@ void save_settings(const std::string& dir, const StudioSettings& s) {
                         {"emotion_a", v.emotion_a},
                         {"emotion_b", v.emotion_b},
                         {"mix", v.mix},
-                        {"seconds", v.seconds}});
+                        {"seconds", v.seconds},
+                        {"transition", v.transition}});
   json j = {{"recent", s.recent},
             {"last_data", s.last_data},
             {"last_generated",

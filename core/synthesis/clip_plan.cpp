@@ -77,29 +77,41 @@ std::vector<ClipSegment> parse_sequence(const ModelBundle& bundle, const std::st
   while (std::getline(ss, piece, ',')) {
     ++index;
     const std::string where = "--sequence piece " + std::to_string(index) + " '" + piece + "'";
-    const auto a = piece.find(':');
-    const auto b = a == std::string::npos ? a : piece.find(':', a + 1);
-    if (b == std::string::npos || piece.find(':', b + 1) != std::string::npos)
-      throw Error(where + ": expected activity:emotion:seconds, e.g. walk:neutral:3");
+    std::vector<std::string> fields;
+    for (std::size_t from = 0;;) {
+      const auto colon = piece.find(':', from);
+      fields.push_back(piece.substr(from, colon == std::string::npos ? std::string::npos : colon - from));
+      if (colon == std::string::npos) break;
+      from = colon + 1;
+    }
+    if (fields.size() != 3 && fields.size() != 4)
+      throw Error(where + ": expected activity:emotion:seconds[:transition], e.g. walk:neutral:3 or walk:neutral:3:1");
     ClipSegment s;
-    s.activity = find_label(bundle.activities, piece.substr(0, a), "activity");
+    s.activity = find_label(bundle.activities, fields[0], "activity");
     try {
-      const EmotionBlend e = parse_emotion_blend(bundle, piece.substr(a + 1, b - a - 1));
+      const EmotionBlend e = parse_emotion_blend(bundle, fields[1]);
       s.emotion = e.emotion;
       s.emotion_b = e.emotion_b;
       s.mix = e.mix;
     } catch (const Error& e) {
       throw Error(where + ": " + e.what());
     }
-    const std::string secs = piece.substr(b + 1);
-    std::size_t used = 0;
-    try {
-      s.seconds = std::stod(secs, &used);
-    } catch (const std::exception&) {
-      used = 0;
-    }
-    if (used == 0 || used != secs.size() || !(s.seconds > 0) || !std::isfinite(s.seconds) || s.seconds > 3600)
-      throw Error(where + ": '" + secs + "' is not a length in seconds (more than 0, at most 3600)");
+    // A length in seconds, (0, 3600]; a transition may also be 0 (a cut).
+    const auto seconds = [&](const std::string& field, bool zero_ok) {
+      std::size_t used = 0;
+      double v = -1;
+      try {
+        v = std::stod(field, &used);
+      } catch (const std::exception&) {
+        used = 0;
+      }
+      if (used == 0 || used != field.size() || !std::isfinite(v) || v > 3600 || (zero_ok ? v < 0 : !(v > 0)))
+        throw Error(where + ": '" + field + "' is not a length in seconds (" +
+                    (zero_ok ? "0 or more" : "more than 0") + ", at most 3600)");
+      return v;
+    };
+    s.seconds = seconds(fields[2], false);
+    if (fields.size() == 4) s.transition_s = seconds(fields[3], true);
     out.push_back(s);
   }
   if (out.empty()) throw Error("--sequence is empty; expected e.g. walk:neutral:3,run:angry:2");
@@ -149,7 +161,8 @@ FeatureMatrix plan_features(const ModelBundle& bundle, const ClipPlan& plan) {
     const int n = lengths[i];
     // The overlap with the next segment: the transition, but never more than
     // half of either segment, so each keeps a stretch of its own labels.
-    const int k = i + 1 < plan.segments.size() ? std::min({wanted, n / 2, lengths[i + 1] / 2}) : 0;
+    const int fade = s.transition_s >= 0 ? static_cast<int>(std::lround(s.transition_s * model_fps(bundle))) : wanted;
+    const int k = i + 1 < plan.segments.size() ? std::min({fade, n / 2, lengths[i + 1] / 2}) : 0;
     const FeatureMatrix piece = piece_features(bundle, plan, s.activity, s.emotion, s.emotion_b, s.mix, n + k,
                                                plan.seed + 0x9e3779b97f4a7c15ull * i);
     FeatureMatrix own = piece.topRows(n);

@@ -43,6 +43,9 @@ struct ClipSegment {
   double seconds = 1;
   int emotion_b = -1;  // a second emotion blended in by `mix`; -1: none
   float mix = 0;       // 0: all `emotion`, 1: all `emotion_b`
+  // Seconds of the cross-fade into the next segment; < 0: the plan's
+  // transition_s.
+  double transition_s = -1;
 };
 
 struct ClipPlan {
@@ -75,8 +78,10 @@ struct EmotionBlend {
 };
 EmotionBlend parse_emotion_blend(const ModelBundle& bundle, const std::string& text);
 
-// Parses "walk:neutral:3,run:angry:2,bow:sad+happy@0.5:2"
-// (activity:emotion:seconds, the emotion as parse_emotion_blend reads it).
+// Parses "walk:neutral:3,run:angry:2:1,bow:sad+happy@0.5:2"
+// (activity:emotion:seconds[:transition], the emotion as
+// parse_emotion_blend reads it, the transition the seconds of the
+// cross-fade into the next segment, when not the plan's).
 // Throws saae::Error naming the piece that is wrong (an unknown label lists
 // the known ones).
 std::vector<ClipSegment> parse_sequence(const ModelBundle& bundle, const std::string& text);

@@ -148,6 +148,19 @@ TEST_CASE(
   app.apply(ui::cmd::Undo{});
   test::frames(app, 1);
   CHECK(max_difference(app.generated, abc) == 0);  // the sequence before both edits
+  // The first segment's own cut into the second: the plan with that
+  // segment's transition, one undo step.
+  ui::SegmentView cut = app.view.sequence.segments[0];
+  cut.transition = 0;
+  app.apply(ui::cmd::EditSegment{0, cut, false});
+  test::frames(app, 1);
+  std::vector<ClipSegment> with_cut = plan;
+  with_cut[0].transition_s = 0;
+  CHECK(max_difference(app.generated, make_clip(b, rig, sequence_plan(app, with_cut))) == 0);
+  CHECK(max_difference(app.generated, abc) > 1e-4);
+  app.apply(ui::cmd::Undo{});
+  test::frames(app, 1);
+  CHECK(max_difference(app.generated, abc) == 0);
 
   // Reorder: the last segment up, then undo and redo it.
   app.apply(ui::cmd::MoveSegment{2, -1});
@@ -249,6 +262,9 @@ TEST_CASE("the sequence is kept between sessions in the settings file", "[ui][ap
     app.apply(ui::cmd::SetLabels{1, 2, 3, 0.25f});
     app.apply(ui::cmd::AddSegment{1.5f});
     app.apply(ui::cmd::SetTransition{0.3f});
+    ui::SegmentView own = app.view.sequence.segments[0];
+    own.transition = 0.75f;
+    app.apply(ui::cmd::EditSegment{0, own, false});
   }
   app::App again(o);
   REQUIRE(again.view.sequence.segments.size() == 1);
@@ -258,5 +274,6 @@ TEST_CASE("the sequence is kept between sessions in the settings file", "[ui][ap
   CHECK(s.emotion_b == 3);
   CHECK(s.mix == 0.25f);
   CHECK(s.seconds == 1.5f);
+  CHECK(s.transition == 0.75f);
   CHECK(again.view.sequence.transition_s == 0.3f);
 }

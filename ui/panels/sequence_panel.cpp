@@ -1,6 +1,7 @@
 // The Sequence panel: labelled segments (activity, an emotion or a blend of
-// two, seconds) that play and export as one clip, each cross-faded into the
-// next over the transition, as `saae generate --sequence` makes them. Add
+// two, seconds, the cross-fade into the next) that play and export as one
+// clip, each cross-faded into the next over its own transition or the
+// sequence's, as `saae generate --sequence` makes them. Add
 // takes the Generate panel's labels; every row can be edited, moved or
 // removed while the sequence plays. Each change is one command (a drag one
 // undo step, through `merge`); the App decodes the clip again once per edit.
@@ -82,7 +83,7 @@ void sequence_panel(const StudioView& view, UiState& /*ui*/, std::vector<Command
   const int n = static_cast<int>(s.segments.size());
   const ImGuiTableFlags flags = ImGuiTableFlags_RowBg | ImGuiTableFlags_ScrollY |
                                 ImGuiTableFlags_SizingStretchProp | ImGuiTableFlags_BordersInnerV;
-  if (!ImGui::BeginTable("segments", labelled ? 7 : 3, flags,
+  if (!ImGui::BeginTable("segments", labelled ? 8 : 4, flags,
                          ImVec2(0, ImGui::GetContentRegionAvail().y)))
     return;
   ImGui::TableSetupScrollFreeze(0, 1);
@@ -94,6 +95,7 @@ void sequence_panel(const StudioView& view, UiState& /*ui*/, std::vector<Command
     ImGui::TableSetupColumn("mix", ImGuiTableColumnFlags_WidthStretch, 0.7f);
   }
   ImGui::TableSetupColumn("seconds", ImGuiTableColumnFlags_WidthStretch, 0.7f);
+  ImGui::TableSetupColumn("into next", ImGuiTableColumnFlags_WidthStretch, 0.8f);
   ImGui::TableSetupColumn("##order", ImGuiTableColumnFlags_WidthFixed, 72);
   ImGui::TableHeadersRow();
   for (int i = 0; i < n; ++i) {
@@ -130,6 +132,28 @@ void sequence_panel(const StudioView& view, UiState& /*ui*/, std::vector<Command
                          ImGuiSliderFlags_AlwaysClamp)) {
       changed = true;
       merge = dragging();
+    }
+    ImGui::TableNextColumn();
+    // The cross-fade into the next segment: the sequence's transition until
+    // this row's is set (dragged or typed); the last row has none.
+    if (i + 1 < n) {
+      const bool own = seg.transition >= 0;
+      float t = own ? seg.transition : s.transition_s;
+      ImGui::SetNextItemWidth(-FLT_MIN);
+      if (ImGui::DragFloat("##into", &t, 0.01f, 0.0f, 10.0f, own ? "%.2f s" : "%.2f s (all)",
+                           ImGuiSliderFlags_AlwaysClamp)) {
+        seg.transition = t;
+        changed = true;
+        merge = dragging();
+      }
+      if (ImGui::IsItemHovered())
+        ImGui::SetTooltip(own ? "This segment's cross-fade into the next (0: a cut). Right-click: back to the "
+                                "sequence's transition."
+                              : "The sequence's transition; drag to give this segment its own.");
+      if (own && ImGui::IsItemClicked(ImGuiMouseButton_Right)) {
+        seg.transition = -1;
+        changed = true;
+      }
     }
     ImGui::TableNextColumn();
     ImGui::BeginDisabled(i == 0);

@@ -254,6 +254,32 @@ TEST_CASE("an emotion blend is read from EMOTION+EMOTION@MIX, in a sequence too"
   CHECK_THROWS_WITH(parse_sequence(b, "walk:sad+x@0.5:2"), Catch::Contains("piece 1"));
 }
 
+TEST_CASE("a segment's own transition replaces the plan's at its end", "[clip_plan]") {
+  const ModelBundle& b = tiny_demo_model().bundle;
+  const std::vector<ClipSegment> seq = parse_sequence(b, "walk:neutral:2:0,run:angry:2:1.5,walk:sad:2");
+  REQUIRE(seq.size() == 3);
+  CHECK(seq[0].transition_s == 0);
+  CHECK(seq[1].transition_s == 1.5);
+  CHECK(seq[2].transition_s < 0);
+  CHECK_THROWS_WITH(parse_sequence(b, "walk:neutral:2:-1"), Catch::Contains("'-1' is not a length"));
+  CHECK_THROWS_WITH(parse_sequence(b, "walk:neutral:2:1:1"), Catch::Contains("activity:emotion:seconds[:transition]"));
+  // Two segments: the first's own cut (0 s) is the plan with no transition,
+  // and differs from the plan's 0.5 s cross-fade; its own 0.5 s is that.
+  ClipPlan own, none, plan_wide;
+  own.segments = {seq[0], seq[2]};
+  own.transition_s = 0.5;
+  none.segments = {seq[0], seq[2]};
+  none.segments[0].transition_s = -1;
+  none.transition_s = 0;
+  plan_wide = none;
+  plan_wide.transition_s = 0.5;
+  const FeatureMatrix a = plan_features(b, own), c = plan_features(b, none), w = plan_features(b, plan_wide);
+  CHECK((a - c).norm() == 0);
+  CHECK((a - w).norm() > 1e-3);
+  own.segments[0].transition_s = 0.5;
+  CHECK((plan_features(b, own) - w).norm() == 0);
+}
+
 TEST_CASE("motion stats see a statue, a seam and a loop", "[clip_plan][metrics]") {
   const TinyDemoModel& m = tiny_demo_model();
   const DemoCorpusOptions o;
