@@ -140,7 +140,7 @@ void sequence_panel(const StudioView& view, UiState& /*ui*/, std::vector<Command
       const bool own = seg.transition >= 0;
       float t = own ? seg.transition : s.transition_s;
       ImGui::SetNextItemWidth(-FLT_MIN);
-      if (ImGui::DragFloat("##into", &t, 0.01f, 0.0f, 10.0f, own ? "%.2f s" : "%.2f s (all)",
+      if (ImGui::DragFloat("##into", &t, 0.01f, 0.0f, 10.0f, own ? "%.2f s" : "(%.2f s)",
                            ImGuiSliderFlags_AlwaysClamp)) {
         seg.transition = t;
         changed = true;
@@ -149,7 +149,7 @@ void sequence_panel(const StudioView& view, UiState& /*ui*/, std::vector<Command
       if (ImGui::IsItemHovered())
         ImGui::SetTooltip(own ? "This segment's cross-fade into the next (0: a cut). Right-click: back to the "
                                 "sequence's transition."
-                              : "The sequence's transition; drag to give this segment its own.");
+                              : "(In brackets) the sequence's transition; drag to give this segment its own.");
       if (own && ImGui::IsItemClicked(ImGuiMouseButton_Right)) {
         seg.transition = -1;
         changed = true;
