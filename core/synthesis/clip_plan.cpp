@@ -30,6 +30,18 @@ FeatureMatrix piece_features(const ModelBundle& bundle, const ClipPlan& plan, in
   return decode_frames(bundle, codes, activity, emotion, frames, emotion_b, mix);
 }
 
+// `text` read whole as a number; NaN when it is not one (or has more after it).
+double whole_number(const std::string& text) {
+  std::size_t used = 0;
+  double v = std::nan("");
+  try {
+    v = std::stod(text, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  return used > 0 && used == text.size() ? v : std::nan("");
+}
+
 // The loop's cross-fade length for a clip of n frames and windows of T.
 int loop_blend(int n, int T) { return std::clamp(T / 4, 4, std::max(1, n / 2)); }
 
@@ -56,14 +68,8 @@ EmotionBlend parse_emotion_blend(const ModelBundle& bundle, const std::string& t
   out.emotion = find_label(bundle.emotions, text.substr(0, plus), "emotion");
   out.emotion_b = find_label(bundle.emotions, text.substr(plus + 1, at - plus - 1), "emotion");
   const std::string mix = text.substr(at + 1);
-  std::size_t used = 0;
-  double v = -1;
-  try {
-    v = std::stod(mix, &used);
-  } catch (const std::exception&) {
-    used = 0;
-  }
-  if (used == 0 || used != mix.size() || !(v >= 0 && v <= 1))
+  const double v = whole_number(mix);
+  if (!(v >= 0 && v <= 1))
     throw Error("emotion blend '" + text + "': the mix '" + mix + "' must be a number from 0 to 1");
   out.mix = static_cast<float>(v);
   return out;
@@ -98,14 +104,8 @@ std::vector<ClipSegment> parse_sequence(const ModelBundle& bundle, const std::st
     }
     // A length in seconds, (0, 3600]; a transition may also be 0 (a cut).
     const auto seconds = [&](const std::string& field, bool zero_ok) {
-      std::size_t used = 0;
-      double v = -1;
-      try {
-        v = std::stod(field, &used);
-      } catch (const std::exception&) {
-        used = 0;
-      }
-      if (used == 0 || used != field.size() || !std::isfinite(v) || v > 3600 || (zero_ok ? v < 0 : !(v > 0)))
+      const double v = whole_number(field);
+      if (!std::isfinite(v) || v > 3600 || (zero_ok ? v < 0 : !(v > 0)))
         throw Error(where + ": '" + field + "' is not a length in seconds (" +
                     (zero_ok ? "0 or more" : "more than 0") + ", at most 3600)");
       return v;
