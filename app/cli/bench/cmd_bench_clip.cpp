@@ -18,6 +18,7 @@
 #include <string>
 #include <vector>
 
+#include "app/cli/bench/bench_stats.h"
 #include "app/cli/cli_parse.h"
 #include "app/cli/commands.h"
 #include "core/base/error.h"
@@ -36,12 +37,6 @@ namespace {
 
 using clock_type = std::chrono::steady_clock;
 
-double median_of(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  const std::size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
-
 // Median milliseconds of `reps` runs of f after two warm-up runs.
 template <class F>
 double time_ms(int reps, F&& f) {
@@ -52,7 +47,7 @@ double time_ms(int reps, F&& f) {
     const double t = std::chrono::duration<double, std::milli>(clock_type::now() - t0).count();
     if (r >= 2) ms.push_back(t);
   }
-  return median_of(ms);
+  return median(ms);
 }
 
 ModelBundle demo_bundle() {

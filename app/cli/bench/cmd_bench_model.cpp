@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "app/cli/bench/bench_peer.h"
+#include "app/cli/bench/bench_stats.h"
 #include "app/cli/cli_parse.h"
 #include "app/cli/commands.h"
 #include "core/base/error.h"
@@ -30,12 +31,6 @@ namespace saae::app {
 namespace {
 
 using clock_type = std::chrono::steady_clock;
-
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  const std::size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
 
 // Busy CPU-seconds of the whole machine and of this process, to report how
 // much CPU other processes took during the run (as the peer does).
