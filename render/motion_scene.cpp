@@ -58,6 +58,11 @@ glm::vec3 actor_color(int i) {
   return {c[0], c[1], c[2]};
 }
 
+const char* actor_color_name(int i) {
+  static constexpr std::array<const char*, 6> names{"orange", "blue", "green", "violet", "yellow", "red"};
+  return names[static_cast<size_t>(((i % 6) + 6) % 6)];
+}
+
 float nice_grid_spacing(float size) {
   const float target = std::max(size, 1e-12f) / 4.0f;
   const float decade = std::pow(10.0f, std::floor(std::log10(target)));

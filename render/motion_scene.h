@@ -31,6 +31,8 @@ struct Actor {
 // The i-th colour of the character palette (orange, blue, green, violet, ...),
 // chosen to stay distinct from each other and from the grey ground.
 glm::vec3 actor_color(int i);
+// Its name, for captions: "orange", "blue", "green", "violet", ...
+const char* actor_color_name(int i);
 
 struct Stage {
   glm::vec3 lo{0.0f}, hi{0.0f};  // all actors over all frames (offsets included)

@@ -541,25 +541,19 @@ namespace {
 // The colour of each character of the Compare view: the recording blue, as
 // beside a reconstruction elsewhere in the studio, the model's clip orange.
 // The name of role_color's colour, for a video's caption.
-const char* compare_color_name(ui::CompareRole role) {
+// Each role's place in the character palette: the generated clip orange,
+// as everywhere else, the real clip blue, as beside its reconstruction.
+int role_palette_index(ui::CompareRole role) {
   switch (role) {
-    case ui::CompareRole::Real: return "blue";
-    case ui::CompareRole::Reconstruction: return "green";
-    case ui::CompareRole::Restyle: return "violet";
-    case ui::CompareRole::Generated: return "orange";
+    case ui::CompareRole::Real: return 1;
+    case ui::CompareRole::Reconstruction: return 2;
+    case ui::CompareRole::Restyle: return 3;
+    case ui::CompareRole::Generated: return 0;
   }
-  return "orange";
+  return 0;
 }
 
-glm::vec3 role_color(ui::CompareRole role) {
-  switch (role) {
-    case ui::CompareRole::Real: return actor_color(1);
-    case ui::CompareRole::Reconstruction: return actor_color(2);
-    case ui::CompareRole::Restyle: return actor_color(3);
-    case ui::CompareRole::Generated: return actor_color(0);
-  }
-  return actor_color(0);
-}
+glm::vec3 role_color(ui::CompareRole role) { return actor_color(role_palette_index(role)); }
 
 }  // namespace
 
@@ -786,7 +780,7 @@ void App::start_video(const ui::cmd::ExportVideo& c) {
       job.marks.contacts = ui.compare.contacts;
       std::string legend = job.overlaid ? "overlaid: " : "left to right: ";
       for (std::size_t i = 0; i < view.compare.cast.size(); ++i)
-        legend += (i ? ", " : "") + view.compare.cast[i].label + " (" + compare_color_name(view.compare.cast[i].role) + ")";
+        legend += (i ? ", " : "") + view.compare.cast[i].label + " (" + actor_color_name(role_palette_index(view.compare.cast[i].role)) + ")";
       job.caption = {legend};
       seconds = 0;
       for (const CompareActor& a : job.cast) seconds = std::max(seconds, double(a.motion.duration()));

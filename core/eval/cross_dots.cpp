@@ -62,12 +62,11 @@ void pack_panels(const float* M, long ld, long rows, long p0, long kc, long widt
 
 // Every depth chunk of M's rows in panels of `width` rows; chunk p0's
 // panels start at rows_padded * p0, as every chunk before it is kKc deep.
-void pack_all(const float* M, long ld, long rows, long d, long width, bool b_side, PackedRows& out) {
+void pack_all(const float* M, long ld, long rows, long d, long width, PackedRows& out) {
   out.rows = M;
   out.ld = ld;
   out.m = rows;
   out.d = d;
-  out.b_side = b_side;
   const long padded = (rows + width - 1) / width * width;
   out.panels.resize(static_cast<std::size_t>(std::max(0L, padded * d)));
   for (long p0 = 0; p0 < d && rows > 0; p0 += kKc)
@@ -108,11 +107,11 @@ bool zero_depth(long m, long n, long d, float* C, long ldc) {
 }  // namespace
 
 void pack_rows(const float* A, long lda, long m, long d, PackedRows& out) {
-  pack_all(A, lda, m, d, kMr, false, out);
+  pack_all(A, lda, m, d, kMr, out);
 }
 
 void pack_rows_b(const float* B, long ldb, long n, long d, PackedRows& out) {
-  pack_all(B, ldb, n, d, kNr, true, out);
+  pack_all(B, ldb, n, d, kNr, out);
 }
 
 void cross_dots(const PackedRows& A, const float* B, long ldb, float* C, long ldc, long n,
@@ -154,12 +153,10 @@ void pack_rows(const float* A, long lda, long m, long d, PackedRows& out) {
   out.ld = lda;
   out.m = m;
   out.d = d;
-  out.b_side = false;
 }
 
 void pack_rows_b(const float* B, long ldb, long n, long d, PackedRows& out) {
   pack_rows(B, ldb, n, d, out);
-  out.b_side = true;
 }
 
 void cross_dots(const float* A, long lda, const float* B, long ldb, float* C, long ldc, long m,

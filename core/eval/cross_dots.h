@@ -29,7 +29,6 @@ struct CrossDotsScratch {
 struct PackedRows {
   const float* rows = nullptr;
   long ld = 0, m = 0, d = 0;
-  bool b_side = false;  // packed as B (cross_dots' second operand) rather than A
   std::vector<float> panels;
 };
 void pack_rows(const float* A, long lda, long m, long d, PackedRows& out);
