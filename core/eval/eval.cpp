@@ -491,7 +491,7 @@ EvalReport evaluate_models(const EvalData& data, const Evaluator& evaluator, con
     mm.reconstruction = reconstruction_error(m, test_rows, test_act, test_emo);
     say("eval: " + mm.name + ": test reconstruction MSE " + std::to_string(mm.reconstruction.mse) +
         " (predicting the mean pose: " + std::to_string(mm.reconstruction.mse_mean_pose) + ")");
-    std::vector<double> fid, div, mmod, acc_a, acc_e, re_e, re_a, skate, jerk, skate_raw, jerk_raw;
+    std::vector<double> fid, div, mmod, acc_a, acc_e, re_e, re_a, re_src, skate, jerk, skate_raw, jerk_raw;
     for (int s = 0; s < o.seeds; ++s) {
       const std::uint64_t seed = o.seed + 1000 + std::uint64_t(s);
       std::mt19937_64 rng(seed);
@@ -515,6 +515,7 @@ EvalReport evaluate_models(const EvalData& data, const Evaluator& evaluator, con
         const EvaluatorOutput ro = evaluate(evaluator, rx.data(), n_test, T);
         re_e.push_back(agreement(ro.emotion, target));
         re_a.push_back(agreement(ro.activity, test_act));
+        re_src.push_back(agreement(ro.activity, real_test.activity));
       }
       Plausibility p;
       const Plausibility raw = mean_plausibility(ds, m.stats, rows, &p);
@@ -537,6 +538,7 @@ EvalReport evaluate_models(const EvalData& data, const Evaluator& evaluator, con
       mm.emotion_acc = mean_ci(acc_e);
       mm.restyle_emotion = mean_ci(re_e);
       mm.restyle_activity = mean_ci(re_a);
+      mm.restyle_activity_as_source = mean_ci(re_src);
     }
     rep.models.push_back(std::move(mm));
   }
@@ -595,6 +597,7 @@ std::string eval_report_json(const EvalReport& r) {
     if (m.emotion_acc) o["emotion_acc"] = ci_json(*m.emotion_acc);
     if (m.restyle_emotion) o["restyle_emotion_acc"] = ci_json(*m.restyle_emotion);
     if (m.restyle_activity) o["restyle_activity_kept"] = ci_json(*m.restyle_activity);
+    if (m.restyle_activity_as_source) o["restyle_activity_as_source"] = ci_json(*m.restyle_activity_as_source);
     models.push_back(std::move(o));
   }
   j["models"] = std::move(models);

@@ -245,6 +245,48 @@ TEST_CASE("evaluate_models reports every metric where it applies, on tiny models
   CHECK(eval_report_markdown(rep).find("| csaae |") != std::string::npos);
 }
 
+TEST_CASE("restyle reports the activity kept against the true label and against the evaluator's reading of "
+          "the source clip", "[eval][restyle]") {
+  const Dataset ds = small_demo();
+  const EvalData data = make_eval_data(ds, 16, 4, 1);
+  EvaluatorSetup s;
+  s.epochs = 2;  // a weak evaluator, which misreads some real clips
+  const Evaluator ev = prepare_evaluator(data, 1, s);
+  const TrainedModel t = tiny_trained(data, ModelKind::csaae, 30);
+  EvalOptions o;
+  o.n_gen = 50;
+  o.n_metric = 20;
+  o.seeds = 1;
+  const EvalReport rep = evaluate_models(data, ev, {eval_model(t)}, o);
+  REQUIRE(rep.models.size() == 1);
+  const ModelMetrics& mm = rep.models[0];
+  REQUIRE(mm.restyle_activity_as_source.has_value());
+
+  // The same restyle by hand: seed o.seed + 1000 is the first metric seed.
+  std::vector<int> act, emo;
+  for (const Window& w : data.test) {
+    act.push_back(ds.clips[w.clip].activity);
+    emo.push_back(ds.clips[w.clip].emotion);
+  }
+  const int n = static_cast<int>(data.test.size());
+  const NormStats real_stats = compute_norm_stats(ds, data.split.train);
+  const std::vector<float> rx = evaluator_inputs(ds, real_stats, window_rows(ds, real_stats, data.test));
+  const std::vector<int> real_reading = evaluate(ev, rx.data(), n, data.T).activity;
+  const EvalModel m = eval_model(t);
+  const RowMatrixXf re = restyle_rows(m, window_rows(ds, t.stats, data.test), act, emo,
+                                      restyle_targets(emo, t.model.config.E, o.seed + 1000));
+  const std::vector<float> x = evaluator_inputs(ds, t.stats, re);
+  const std::vector<int> restyled = evaluate(ev, x.data(), n, data.T).activity;
+  CHECK(mm.restyle_activity->mean == Approx(agreement(restyled, act)));
+  CHECK(mm.restyle_activity_as_source->mean == Approx(agreement(restyled, real_reading)));
+  // Where the evaluator misreads real clips the two differ.
+  if (agreement(real_reading, act) < 1.0 && agreement(restyled, act) != agreement(restyled, real_reading))
+    CHECK(mm.restyle_activity->mean != Approx(mm.restyle_activity_as_source->mean));
+  const nlohmann::json j = nlohmann::json::parse(eval_report_json(rep));
+  CHECK(j["models"][0].at("restyle_activity_as_source").at("mean").get<double>() ==
+        Approx(mm.restyle_activity_as_source->mean));
+}
+
 TEST_CASE("reconstruction error is the model's L_rec on test windows beside predicting the mean pose",
           "[eval][reconstruction]") {
   const Dataset ds = small_demo();
