@@ -372,6 +372,14 @@ def train(args):
     epochs = math.ceil(total / steps_per_epoch)
     # saae train's budget_lr: a run longer than --lr-full-steps peaks lower.
     peak = args.lr * math.sqrt(args.lr_full_steps / total) if 0 < args.lr_full_steps < total else args.lr
+    # saae train's adversarial_ramp_length: a run that its --epochs set (not
+    # --steps, not lengthened to --min-steps) ends the ramp by its
+    # --adversarial-ramp-epochs-th epoch at the latest.
+    # An --adversarial-ramp given is the ramp whatever the run's length.
+    ramp = 2000 if args.adversarial_ramp is None else args.adversarial_ramp
+    if (args.adversarial_ramp is None and ramp > 0 and args.adversarial_ramp_epochs > 0 and args.steps < 0
+            and args.epochs * steps_per_epoch >= total):
+        ramp = min(ramp, args.adversarial_ramp_epochs * steps_per_epoch)
     opts = st_model.make_optimizers(model, peak)
     prev = json.loads(init_meta["training"]) if init_meta else {}
     if lead:
@@ -402,7 +410,7 @@ def train(args):
             z_real = torch.randn(B, cfg["Z"], generator=prior_gen).to(device)
             lr = st_model.scheduled_lr(args.schedule, peak, step, total, args.warmup, args.floor)
             st_model.set_lr(opts, lr, st_model.adversarial_ratio_at(
-                0.1, args.adversarial_lr_ratio, args.adversarial_ramp, int(prev.get("steps", 0)) + step))
+                0.1, args.adversarial_lr_ratio, ramp, int(prev.get("steps", 0)) + step))
             out = st_model.train_step(net, model, opts, x, c, z_real)
             losses = torch.stack([out[k].to(device).float() for k in ("L_rec", "L_D", "L_G", "acc")])
             if world > 1:
@@ -497,8 +505,12 @@ def main(argv=None):
     p.add_argument("--adversarial-lr-ratio", type=float, default=0.5,
                    help="the discriminator's and regulariser's lr over the autoencoder's, reached after "
                         "--adversarial-ramp steps from 0.1 (saae train's defaults)")
-    p.add_argument("--adversarial-ramp", type=int, default=2000,
-                   help="steps over which the adversarial ratio grows from 0.1 (0: the ratio throughout)")
+    p.add_argument("--adversarial-ramp", type=int, default=None,
+                   help="steps over which the adversarial ratio grows from 0.1 (default 2000; 0: the ratio "
+                        "throughout); given, it is the ramp whatever the run's length")
+    p.add_argument("--adversarial-ramp-epochs", type=int, default=18,
+                   help="a run that its --epochs set ends the ramp by this epoch at the latest; one lengthened to "
+                        "--min-steps keeps --adversarial-ramp (0: --adversarial-ramp alone), as saae train")
     p.add_argument("--steps", type=int, default=-1,
                    help="optimisation steps (0: none, only the latents are fitted again; default: --epochs, "
                         "at least --min-steps)")

@@ -150,13 +150,21 @@ int cmd_train(int argc, char** argv) {
   std::string disc_labels;
   float adv_ratio = kTrainingDefaults.adversarial_lr_ratio;
   long adv_ramp = kTrainingDefaults.adversarial_ramp_steps;
+  int adv_ramp_epochs = kTrainingDefaults.adversarial_ramp_epochs;
   cli.add_option("--adversarial-lr-ratio", adv_ratio,
                  "Learning rate of the discriminator and the regulariser over --lr, reached after "
                  "--adversarial-ramp steps (the reference model's: 0.1 with --adversarial-ramp 0)")
       ->check(CLI::Range(1e-4, 10.0))
       ->capture_default_str();
-  cli.add_option("--adversarial-ramp", adv_ramp,
-                 "Steps over which that ratio grows linearly from 0.1 (0: constant from the start)")
+  CLI::Option* ramp_opt =
+      cli.add_option("--adversarial-ramp", adv_ramp,
+                     "Steps over which that ratio grows linearly from 0.1 (0: constant from the start); given, "
+                     "it is the ramp whatever the run's length")
+          ->check(CLI::NonNegativeNumber)
+          ->capture_default_str();
+  cli.add_option("--adversarial-ramp-epochs", adv_ramp_epochs,
+                 "A run whose length its --epochs set ends the ramp by this epoch at the latest; a run lengthened "
+                 "to --min-steps (a small corpus) keeps --adversarial-ramp (0: --adversarial-ramp alone)")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
   cli.add_option("--disc-labels", disc_labels,
@@ -205,6 +213,8 @@ int cmd_train(int argc, char** argv) {
     opt.adversarial_lr_ratio = adv_ratio;
     opt.adversarial_lr_start = std::min(kTrainingDefaults.adversarial_lr_start, adv_ratio);
     opt.adversarial_ramp_steps = adv_ramp;
+    // Steps given are the ramp; only the default shortens with the epochs.
+    opt.adversarial_ramp_epochs = ramp_opt->count() > 0 ? 0 : adv_ramp_epochs;
     opt.save_every = save_every;
     opt.save_path = out;
     opt.snapshot_every = 5;
@@ -213,8 +223,9 @@ int cmd_train(int argc, char** argv) {
     Trainer trainer(make_model(cfg, seed), std::move(td.train), std::move(td.val), opt);
     {
       const auto first = trainer.latest();
-      std::fprintf(stderr, "saae train: %d epochs, peak learning rate %.3g (%s)\n", first->epochs_total, first->lr,
-                   first->lr < lr ? "--lr for a longer run, see --lr-full-steps" : "--lr");
+      std::fprintf(stderr, "saae train: %d epochs, peak learning rate %.3g (%s), adversarial ramp %ld steps\n",
+                   first->epochs_total, first->lr, first->lr < lr ? "--lr for a longer run, see --lr-full-steps" : "--lr",
+                   first->adversarial_ramp_steps);
     }
     const StopSignals signals;
     trainer.start();

@@ -191,6 +191,7 @@ void App::start_training(const ui::TrainSettings& s) {
     o.adversarial_lr_start = kTrainingDefaults.adversarial_lr_start;
     o.adversarial_lr_ratio = kTrainingDefaults.adversarial_lr_ratio;
     o.adversarial_ramp_steps = kTrainingDefaults.adversarial_ramp_steps;
+    o.adversarial_ramp_epochs = kTrainingDefaults.adversarial_ramp_epochs;
     o.snapshot_every = 10;
     o.file_template = p.file_template;
     p.status = "training " + std::string(ui::model_kind_name(s.kind)) + " on " + std::to_string(d->clips.size()) +

@@ -106,6 +106,7 @@ struct Trainer::Run {
   float lr = 0;       // the learning rate of the current step
   float base_lr = 0;  // the schedule's peak (set_lr and NaN recovery move it)
   float adv_ratio = 0.1f;  // the adversarial phases' lr over lr at the current step
+  long adv_ramp_steps = 0;  // over which adv_ratio grows (adversarial_ramp_length)
   long total_steps = 0;
   int epochs_total = 0;
   int nan_recoveries = 0, save_failures = 0;
@@ -133,6 +134,7 @@ struct RunLength {
   int epochs = 0;
   long total_steps = 0;
   float peak_lr = 0;
+  long adversarial_ramp_steps = 0;
 };
 
 RunLength run_length(const TrainerOptions& o, int windows, int B) {
@@ -141,6 +143,8 @@ RunLength run_length(const TrainerOptions& o, int windows, int B) {
   r.epochs = run_epochs(o, r.steps_per_epoch);
   r.total_steps = r.steps_per_epoch * r.epochs;
   r.peak_lr = budget_lr(o.lr, o.lr_full_steps, r.total_steps);
+  r.adversarial_ramp_steps = adversarial_ramp_length(o.adversarial_ramp_steps, o.adversarial_ramp_epochs, o.epochs,
+                                                     r.epochs, r.steps_per_epoch);
   return r;
 }
 }  // namespace
@@ -157,6 +161,11 @@ float adversarial_ratio_at(float start, float ratio, long ramp_steps, long step)
   if (ramp_steps <= 0 || step >= ramp_steps) return ratio;
   const double t = static_cast<double>(std::max(0L, step)) / static_cast<double>(ramp_steps);
   return static_cast<float>(start + (ratio - start) * t);
+}
+
+long adversarial_ramp_length(long ramp_steps, int ramp_epochs, int asked_epochs, int epochs, long steps_per_epoch) {
+  if (ramp_steps <= 0 || ramp_epochs <= 0 || epochs != asked_epochs) return ramp_steps;
+  return std::min(ramp_steps, long(ramp_epochs) * steps_per_epoch);
 }
 
 float budget_lr(float lr, long full_steps, long total_steps) {
@@ -199,6 +208,7 @@ Trainer::Trainer(SaaeModel model, WindowSet train, WindowSet val, TrainerOptions
   first->epochs_total = length.epochs;
   first->steps_per_epoch = length.steps_per_epoch;
   first->lr = length.peak_lr;
+  first->adversarial_ramp_steps = length.adversarial_ramp_steps;
   snapshot_ = std::move(first);
 }
 
@@ -259,6 +269,7 @@ void Trainer::publish(Run& r, TrainerState s, const std::string& message) {
   snap->steps_per_epoch = r.steps_per_epoch;
   snap->steps_per_second = r.steps_per_second;
   snap->lr = r.lr;
+  snap->adversarial_ramp_steps = r.adv_ramp_steps;
   snap->nan_recoveries = r.nan_recoveries;
   snap->save_failures = r.save_failures;
   snap->saved = r.saved;
@@ -327,11 +338,12 @@ void Trainer::run() {
     const ModelConfig& cfg = initial_model_.config;
     r.model = initial_model_;
     r.opt = make_optimizers(r.model);
-    r.adv_ratio = adversarial_ratio_at(options_.adversarial_lr_start, options_.adversarial_lr_ratio,
-                                       options_.adversarial_ramp_steps, 0);
     const int B = cfg.B;
     const int N = train_.count();
     const RunLength length = run_length(options_, N, B);
+    r.adv_ramp_steps = length.adversarial_ramp_steps;
+    r.adv_ratio = adversarial_ratio_at(options_.adversarial_lr_start, options_.adversarial_lr_ratio,
+                                       r.adv_ramp_steps, 0);
     r.steps_per_epoch = length.steps_per_epoch;
     r.epochs_total = length.epochs;
     r.total_steps = length.total_steps;
@@ -379,7 +391,7 @@ void Trainer::run() {
           r.lr = scheduled_lr(options_.lr_schedule, r.base_lr, r.step, r.total_steps, options_.lr_warmup,
                               options_.lr_floor);
         r.adv_ratio = adversarial_ratio_at(options_.adversarial_lr_start, options_.adversarial_lr_ratio,
-                                           options_.adversarial_ramp_steps, r.step);
+                                           r.adv_ramp_steps, r.step);
         apply_lr(r.opt, r.lr, r.adv_ratio);
         const StepLosses l = train_step(r.model, r.opt, x.data(), c.empty() ? nullptr : c.data(),
                                         z_real.data(), r.ws);

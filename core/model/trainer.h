@@ -81,6 +81,12 @@ float scheduled_lr(LrSchedule schedule, float lr, long step, long total, float w
 // for longer runs, lr itself for shorter ones or when full_steps <= 0.
 float budget_lr(float lr, long full_steps, long total_steps);
 
+// The steps over which a run's adversarial ratio grows: ramp_steps, or fewer
+// for a run of `epochs` epochs of `steps_per_epoch` steps that its own
+// epochs set (not lengthened to min_steps): at most ramp_epochs of them.
+// 0 (a constant ratio) stays 0.
+long adversarial_ramp_length(long ramp_steps, int ramp_epochs, int asked_epochs, int epochs, long steps_per_epoch);
+
 // The training recipe that `saae train` and the studio's Training panel
 // start from (both show it): the default network with batches of 32 windows,
 // `epochs` passes over the training windows but at least `min_steps` steps,
@@ -110,6 +116,18 @@ float budget_lr(float lr, long full_steps, long total_steps);
 // the warm-up lifts the recognition of clips from z ~ p(z) from 83% to 91%
 // of the real clips' (activity; a constant 0.5 gave 90.5%, a 4,000-step
 // warm-up 89.2%, and both reconstructed worse).
+//
+// A run whose epochs set its length reaches that 0.5 by its 18th epoch at
+// the latest (adversarial_ramp_epochs): Bandai dataset-1 (174 clips, 36
+// steps an epoch) runs 1,800 steps in all, so a 2,000-step warm-up never
+// reached full strength there, and its clips from z ~ p(z) were recognised
+// at 80.8% +- 1.8% of the real clips' (activity, three training seeds);
+// warmed up over 640 steps, 91.3% +- 2.3%. On dataset-2 18 epochs are
+// 1,998 steps, within two steps of the 2,000 measured above. A small corpus lengthened to
+// min_steps (the demo: 10 steps an epoch, 64 epochs) keeps the 2,000 steps
+// and so a weak adversary to its end: a 640-step warm-up cost it
+// recognition (activity 0.911 against 0.941) and reconstruction (0.242
+// against 0.177), a 180-step one more (activity 0.892).
 struct TrainingDefaults {
   int epochs = 50;
   long min_steps = 640;
@@ -120,6 +138,7 @@ struct TrainingDefaults {
   float adversarial_lr_start = 0.1f;
   float adversarial_lr_ratio = 0.5f;
   long adversarial_ramp_steps = 2000;
+  int adversarial_ramp_epochs = 18;
 };
 inline constexpr TrainingDefaults kTrainingDefaults{};
 
@@ -140,6 +159,10 @@ struct TrainerOptions {
   // TrainingDefaults); 0 keeps it constant.
   float adversarial_lr_start = 0.1f;
   long adversarial_ramp_steps = 0;
+  // When > 0, a run whose length its epochs set (not lengthened to
+  // min_steps) ends the ramp after at most this many epochs' steps
+  // (adversarial_ramp_length).
+  int adversarial_ramp_epochs = 0;
   LrSchedule lr_schedule = LrSchedule::constant;
   float lr_warmup = 0.05f;    // cosine: fraction of the steps spent warming up
   float lr_floor = 0.05f;     // cosine: the last step's lr as a fraction of lr
@@ -190,6 +213,7 @@ struct TrainerSnapshot {
   long steps_per_epoch = 0;
   double steps_per_second = 0;
   float lr = 0;               // current autoencoder learning rate
+  long adversarial_ramp_steps = 0;  // the run's, adversarial_ramp_length
   int nan_recoveries = 0;
   int save_failures = 0;
   bool saved = false;         // the final model was written to save_path

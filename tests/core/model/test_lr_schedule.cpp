@@ -79,3 +79,37 @@ TEST_CASE("the adversarial learning-rate ratio warms up linearly, then holds", "
   CHECK(kTrainingDefaults.adversarial_lr_start == Approx(0.1f));
   CHECK(kTrainingDefaults.adversarial_lr_ratio > kTrainingDefaults.adversarial_lr_start);
 }
+
+TEST_CASE("a run that its epochs set ends the adversarial ramp by ramp_epochs, and one lengthened to min_steps "
+          "keeps the ramp's steps", "[trainer][lr]") {
+  // Bandai dataset-1: 36 steps an epoch, 50 epochs: 18 epochs are 648 steps.
+  CHECK(adversarial_ramp_length(2000, 18, 50, 50, 36) == 648);
+  // dataset-2: 111 steps an epoch; 18 epochs are 1,998 steps.
+  CHECK(adversarial_ramp_length(2000, 18, 50, 50, 111) == 1998);
+  // A larger corpus: 18 epochs are longer than the ramp, which stays.
+  CHECK(adversarial_ramp_length(2000, 18, 50, 50, 300) == 2000);
+  // The demo: 10 steps an epoch, lengthened from 50 to 64 epochs by min_steps.
+  CHECK(adversarial_ramp_length(2000, 18, 50, 64, 10) == 2000);
+  // No epoch rule, or a constant ratio.
+  CHECK(adversarial_ramp_length(2000, 0, 50, 50, 36) == 2000);
+  CHECK(adversarial_ramp_length(0, 18, 50, 50, 36) == 0);
+  CHECK(kTrainingDefaults.adversarial_ramp_epochs == 18);
+
+  // The trainer uses it and reports it: 40 windows of batch 8 are 5 steps an
+  // epoch, so 2 ramp epochs are 10 steps of an 8-epoch run.
+  test::TinySetup s = test::tiny_setup(ModelKind::saae, 40);
+  TrainerOptions o = test::tiny_options(8);
+  o.adversarial_lr_start = 0.1f;
+  o.adversarial_lr_ratio = 0.5f;
+  o.adversarial_ramp_steps = 1000;
+  o.adversarial_ramp_epochs = 2;
+  Trainer t(s.model, s.train, s.val, o);
+  CHECK(t.latest()->adversarial_ramp_steps == 10);
+  t.start();
+  t.join();
+  CHECK(t.latest()->adversarial_ramp_steps == 10);
+  // Lengthened by min_steps, the same run keeps the 1,000 steps.
+  o.min_steps = 60;
+  Trainer u(s.model, s.train, s.val, o);
+  CHECK(u.latest()->adversarial_ramp_steps == 1000);
+}
