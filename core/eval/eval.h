@@ -154,10 +154,10 @@ struct ModelMetrics {
   MeanCI fid, diversity, multimodality;
   std::optional<MeanCI> activity_acc, emotion_acc;  // csaae: recognised label == conditioned label
   std::optional<MeanCI> restyle_emotion, restyle_activity;  // csaae
-  // csaae: restyled clips recognised as the activity the evaluator recognises
-  // in their source clip. restyle_activity counts against the true label, so
-  // its ceiling is the evaluator's own accuracy on real test clips; this one
-  // separates what the restyle changes from what the evaluator misreads.
+  // csaae: restyled clips recognised as the activity the evaluator reads in
+  // their source clip. restyle_activity counts against the true label, which
+  // the evaluator misses on some real clips; this one tells whether the
+  // restyle loses the activity where the evaluator misreads the source.
   std::optional<MeanCI> restyle_activity_as_source;
   MeanCI foot_skating, jerk;          // of the clips as generate writes them (feet locked)
   MeanCI foot_skating_raw, jerk_raw;  // of the model's raw output

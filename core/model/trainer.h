@@ -122,10 +122,11 @@ long adversarial_ramp_length(long ramp_steps, int ramp_epochs, int asked_epochs,
 // steps an epoch) runs 1,800 steps in all, so a 2,000-step warm-up never
 // reached full strength there, and its clips from z ~ p(z) were recognised
 // at 80.8% +- 1.8% of the real clips' (activity, three training seeds);
-// warmed up over 640 steps, 91.3% +- 2.3%. On dataset-2 18 epochs are
-// 1,998 steps, within two steps of the 2,000 measured above. A small corpus lengthened to
-// min_steps (the demo: 10 steps an epoch, 64 epochs) keeps the 2,000 steps
-// and so a weak adversary to its end: a 640-step warm-up cost it
+// warmed up by its 18th epoch (648 steps), 90.6% +- 2.7%, for 3% more test
+// reconstruction error. On dataset-2 18 epochs are 1,998 steps, within two
+// steps of the 2,000 measured above. A small corpus lengthened to min_steps
+// (the demo: 10 steps an epoch, 64 epochs) keeps the 2,000 steps and so a
+// weak adversary to its end: a 640-step warm-up cost it
 // recognition (activity 0.911 against 0.941) and reconstruction (0.242
 // against 0.177), a 180-step one more (activity 0.892).
 struct TrainingDefaults {
