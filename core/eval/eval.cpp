@@ -148,6 +148,7 @@ Plausibility mean_plausibility(const Dataset& dataset, const NormStats& stats, c
       mean.foot_skating += p.foot_skating / N;
       mean.contact_fraction += p.contact_fraction / N;
       mean.jerk += p.jerk / N;
+      mean.hover_fraction += p.hover_fraction / N;
     }
     return mean;
   };
@@ -450,6 +451,7 @@ EvalReport evaluate_models(const EvalData& data, const Evaluator& evaluator, con
     const Plausibility p = mean_plausibility(ds, real_stats, real_test_rows);
     rep.real.foot_skating = {p.foot_skating, 0, 1};
     rep.real.jerk = {p.jerk, 0, 1};
+    rep.real.hover = {p.hover_fraction, 0, 1};
   }
   say("eval: real test windows " + std::to_string(n_test) + ", evaluator accuracy activity " +
       std::to_string(rep.real.activity_acc) + ", emotion " + std::to_string(rep.real.emotion_acc));
@@ -491,7 +493,8 @@ EvalReport evaluate_models(const EvalData& data, const Evaluator& evaluator, con
     mm.reconstruction = reconstruction_error(m, test_rows, test_act, test_emo);
     say("eval: " + mm.name + ": test reconstruction MSE " + std::to_string(mm.reconstruction.mse) +
         " (predicting the mean pose: " + std::to_string(mm.reconstruction.mse_mean_pose) + ")");
-    std::vector<double> fid, div, mmod, acc_a, acc_e, re_e, re_a, re_src, skate, jerk, skate_raw, jerk_raw;
+    std::vector<double> fid, div, mmod, acc_a, acc_e, re_e, re_a, re_src, skate, jerk, skate_raw, jerk_raw,
+        hover, hover_raw;
     for (int s = 0; s < o.seeds; ++s) {
       const std::uint64_t seed = o.seed + 1000 + std::uint64_t(s);
       std::mt19937_64 rng(seed);
@@ -523,6 +526,8 @@ EvalReport evaluate_models(const EvalData& data, const Evaluator& evaluator, con
       jerk.push_back(p.jerk);
       skate_raw.push_back(raw.foot_skating);
       jerk_raw.push_back(raw.jerk);
+      hover.push_back(p.hover_fraction);
+      hover_raw.push_back(raw.hover_fraction);
       if ((s + 1) % 5 == 0 || s + 1 == o.seeds)
         say("eval: " + mm.name + ": seed " + std::to_string(s + 1) + "/" + std::to_string(o.seeds));
     }
@@ -533,6 +538,8 @@ EvalReport evaluate_models(const EvalData& data, const Evaluator& evaluator, con
     mm.jerk = mean_ci(jerk);
     mm.foot_skating_raw = mean_ci(skate_raw);
     mm.jerk_raw = mean_ci(jerk_raw);
+    mm.hover = mean_ci(hover);
+    mm.hover_raw = mean_ci(hover_raw);
     if (cond) {
       mm.activity_acc = mean_ci(acc_a);
       mm.emotion_acc = mean_ci(acc_e);
@@ -575,7 +582,8 @@ std::string eval_report_json(const EvalReport& r) {
                {"diversity", ci_json(r.real.diversity)},
                {"multimodality", ci_json(r.real.multimodality)},
                {"foot_skating", r.real.foot_skating.mean},
-               {"jerk", r.real.jerk.mean}};
+               {"jerk", r.real.jerk.mean},
+               {"hover_fraction", r.real.hover.mean}};
   nlohmann::json models = nlohmann::json::array();
   for (const ModelMetrics& m : r.models) {
     nlohmann::json o{{"model", m.kind},
@@ -592,7 +600,9 @@ std::string eval_report_json(const EvalReport& r) {
                      {"foot_skating", ci_json(m.foot_skating)},
                      {"jerk", ci_json(m.jerk)},
                      {"foot_skating_raw", ci_json(m.foot_skating_raw)},
-                     {"jerk_raw", ci_json(m.jerk_raw)}};
+                     {"jerk_raw", ci_json(m.jerk_raw)},
+                     {"hover_fraction", ci_json(m.hover)},
+                     {"hover_fraction_raw", ci_json(m.hover_raw)}};
     if (m.activity_acc) o["activity_acc"] = ci_json(*m.activity_acc);
     if (m.emotion_acc) o["emotion_acc"] = ci_json(*m.emotion_acc);
     if (m.restyle_emotion) o["restyle_emotion_acc"] = ci_json(*m.restyle_emotion);

@@ -161,6 +161,7 @@ struct ModelMetrics {
   std::optional<MeanCI> restyle_activity_as_source;
   MeanCI foot_skating, jerk;          // of the clips as generate writes them (feet locked)
   MeanCI foot_skating_raw, jerk_raw;  // of the model's raw output
+  MeanCI hover, hover_raw;  // Plausibility::hover_fraction, as generate writes them and raw
   // Median distance of generated windows to their nearest training window
   // over the same for real test windows (median_nearest_distance): 1 is as
   // new as unseen takes, near 0 copies.
@@ -173,7 +174,7 @@ struct ModelMetrics {
 struct RealMetrics {
   double activity_acc = 0, emotion_acc = 0;
   MeanCI fid_train_test, diversity, multimodality;
-  MeanCI foot_skating, jerk;
+  MeanCI foot_skating, jerk, hover;
   int test_windows = 0;
 };
 

@@ -3,6 +3,7 @@
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <map>
 #include <random>
 
@@ -118,6 +119,15 @@ Plausibility plausibility(const Motion& motion, double contact_height) {
   }
   out.foot_skating = contacts ? skate / double(contacts) : 0.0;
   out.contact_fraction = foot_frames ? double(contacts) / double(foot_frames) : 0.0;
+  if (!feet.empty()) {
+    std::vector<float> lowest(motion.frames, std::numeric_limits<float>::max());
+    for (int f = 0; f < motion.frames; ++f)
+      for (int j : feet) lowest[f] = std::min(lowest[f], float(p[size_t(f) * J + j].y() - ground));
+    const int half = dt > 0 ? static_cast<int>(std::lround(0.5 / dt)) : 15;
+    int hovering = 0;
+    for (float h : lowest_within(lowest, half)) hovering += h >= contact_height;
+    out.hover_fraction = double(hovering) / motion.frames;
+  }
   double jerk = 0;
   long n = 0;
   for (int f = 3; f < motion.frames; ++f) {

@@ -34,6 +34,11 @@ struct Plausibility {
   double foot_skating = 0;  // mean horizontal foot speed in contact, skeleton units per second
   double contact_fraction = 0;  // fraction of foot-frames judged in contact
   double jerk = 0;          // mean |d^3 p / dt^3| over joints and frames, units per s^3
+  // Fraction of frames on which the body floats: no foot comes within the
+  // contact height H of the ground in the second around the frame (half a
+  // second either side). A jump's flight is shorter than that, so real
+  // clips of people on the ground score about 0.
+  double hover_fraction = 0;
 };
 
 // Foot skating as in Holden et al. / Zhang et al. (mode-adaptive networks): a

@@ -111,6 +111,16 @@ std::vector<Leg> find_legs(const Skeleton& skeleton) {
   return legs;
 }
 
+std::vector<float> lowest_within(const std::vector<float>& values, int half_window) {
+  const int n = static_cast<int>(values.size()), h = std::max(0, half_window);
+  std::vector<float> out(values.size());
+  for (int f = 0; f < n; ++f) {
+    const int a = std::max(0, f - h), b = std::min(n - 1, f + h);
+    out[f] = *std::min_element(values.begin() + a, values.begin() + b + 1);
+  }
+  return out;
+}
+
 float leg_length(const Skeleton& skeleton) {
   const std::vector<Leg> legs = find_legs(skeleton);
   if (legs.empty()) return 0.5f * rest_height(skeleton);

@@ -97,6 +97,14 @@ float leg_length(const Skeleton& skeleton);
 std::vector<Eigen::Vector3f> smooth_track(const std::vector<Eigen::Vector3f>& track, float fps,
                                           float sigma_seconds);
 
+// For each frame, the least of `values` within `half_window` frames either
+// side (a running minimum; the window is cut short at the clip's ends).
+// Given each frame's lowest foot height above the ground, it tells a body
+// that floats from one that jumps: a jump lifts both feet for well under a
+// second, so over a window of one second the least is about 0 wherever the
+// body stands, runs or jumps, and above 0 only where it stays off the ground.
+std::vector<float> lowest_within(const std::vector<float>& values, int half_window);
+
 // Contacts of the given joints (e.g. foot_joints, or each Leg's toe) over the
 // clip, judged on their smoothed world positions. The speed of a frame is the
 // smaller of its backward and forward differences: the foot is at rest on

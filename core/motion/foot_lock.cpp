@@ -1,7 +1,8 @@
 // core/motion/foot_lock.cpp
 //
 //   1. two_bone_ik: the solve in double, as three rotations about the hip.
-//   2. foot_lock: the held targets of each contact, their blends, the solve.
+//   2. foot_lock: the body settled onto the ground where it floats, the held
+//      targets of each contact, their blends, the solve.
 #include "core/motion/foot_lock.h"
 
 #include <algorithm>
@@ -178,17 +179,147 @@ double track_jerk(const std::vector<Eigen::Vector3f>& p, int frames, int tracks)
   return sum;
 }
 
+// A foot's long contacts cut where holding one spot would drag the leg away.
+// A generated foot may stand on the ground while the body glides along it
+// for seconds; held at one spot for all of that, the leg would be pulled out
+// sideways, ever straighter, until it points at a spot a metre behind. So a
+// contact longer than `longest` frames (a plant of a walk or a run is
+// shorter, and is never cut) ends once its smooth track has left a patch of
+// ground `reach` across (the lock holds it at the stillest frame in it), and
+// the next begins `gap` frames later: the foot steps after the body, as a
+// person's does. A piece left shorter than `shortest` frames at a contact's
+// end is dropped, the step running on to the next contact. `steps` gets the
+// index, in the result, of each contact that such a cut began.
+std::vector<ContactRun> split_glides(const std::vector<ContactRun>& runs,
+                                     const std::vector<Eigen::Vector3f>& smooth, float reach, int longest,
+                                     int gap, int shortest, std::vector<size_t>& steps) {
+  std::vector<ContactRun> out;
+  const auto flat = [](const Eigen::Vector3f& v) { return std::hypot(v.x(), v.z()); };
+  for (const ContactRun& run : runs) {
+    if (reach <= 0 || run.length() <= longest) {
+      out.push_back(run);
+      continue;
+    }
+    int a = run.first;
+    bool cut = false;
+    while (a <= run.last) {
+      // The piece grows while the diagonal of its frames' bounding box on
+      // the ground is under `reach`: no two of them are farther apart, so
+      // wherever in it the lock holds the toe, no frame is pulled farther.
+      int b = a;
+      Eigen::Vector3f lo = smooth[a], hi = smooth[a];
+      while (b < run.last) {
+        const Eigen::Vector3f next_lo = lo.cwiseMin(smooth[b + 1]), next_hi = hi.cwiseMax(smooth[b + 1]);
+        if (flat(next_hi - next_lo) > reach) break;
+        lo = next_lo, hi = next_hi, ++b;
+      }
+      if (cut && b - a + 1 < shortest) break;
+      if (cut) steps.push_back(out.size());
+      out.push_back({a, b});
+      if (b == run.last) break;
+      a = b + 1 + gap;
+      cut = true;
+    }
+  }
+  return out;
+}
+
+// The joint that carries the body: of the first leg's pelvis and the joints
+// above it, the one nearest the root whose translation changes over the clip
+// (Bandai's Hips under a joint_Root that stays at the origin), else the root.
+int body_joint(const Motion& m, const Leg& leg) {
+  const float tolerance = 1e-4f * leg_length(m.skeleton);
+  int found = 0;
+  bool any = false;
+  for (int j = m.skeleton.joints[leg.hip].parent; j >= 0; j = m.skeleton.joints[j].parent) {
+    for (int f = 1; f < m.frames; ++f)
+      if ((m.translation(f, j) - m.translation(0, j)).cwiseAbs().maxCoeff() > tolerance) {
+        found = j, any = true;
+        break;
+      }
+  }
+  return any ? found : 0;
+}
+
+// The body lowered where it floats. Per frame, h is the lowest toe's height
+// above the ground on the contacts' smooth tracks, and e the least h within
+// half a settle window either side (lowest_within): a body that stands, runs
+// or jumps touches the ground within every second, so e is about 0, and it is
+// above 0 only where the body stays off the ground for longer than a jump.
+// e is smoothed by a Gaussian cut at the same half window (a third of it
+// one deviation), which keeps it under h on every frame: e on every frame of
+// the kernel is a minimum over a window that holds the frame itself. So no
+// foot is pushed under the ground. The body comes down by e less what
+// remains, (height / 2) tanh(2 e / height) for the contacts' entering height:
+// a float is left within half that height of the ground, where the lock then
+// finds the foot's contacts and plants it, and a foot that hovers no higher
+// than a generated plant often does is left almost as it was (it comes down
+// by about 4 e^3 / (3 height^2)). The clip comes back as it was when nothing
+// comes down by more than a thousandth of the leg's length.
+Motion settle_on_ground(const Motion& in, const std::vector<Leg>& legs, const FootLockOptions& options,
+                        int* lowered_frames) {
+  *lowered_frames = 0;
+  const int F = in.frames;
+  const float fps = in.fps() > 0 ? in.fps() : 30.0f;
+  const int half = static_cast<int>(std::lround(0.5f * options.settle_seconds * fps));
+  if (half < 1 || F < 2) return in;
+  std::vector<int> toes;
+  for (const Leg& leg : legs) toes.push_back(leg.toe);
+  const FootContacts contacts = find_contacts(in, toes, options.contacts);
+  std::vector<float> h(F, std::numeric_limits<float>::max());
+  for (size_t l = 0; l < toes.size(); ++l)
+    for (int f = 0; f < F; ++f) h[f] = std::min(h[f], contacts.smooth[l][f].y() - contacts.ground);
+  for (float& v : h) v = std::max(0.0f, v);
+  const std::vector<float> e = lowest_within(h, half);
+
+  const float leg = leg_length(in.skeleton);
+  const float height = options.contacts.height > 0 ? options.contacts.height : 0.04f * leg;
+  const double sigma = half / 3.0;
+  std::vector<float> down(F, 0.0f);
+  float most = 0;
+  for (int f = 0; f < F; ++f) {
+    double sum = 0, weight = 0;
+    for (int k = -half; k <= half; ++k) {
+      if (f + k < 0 || f + k >= F) continue;
+      const double w = std::exp(-0.5 * k * k / (sigma * sigma));
+      sum += w * e[f + k], weight += w;
+    }
+    const double s = sum / weight;
+    down[f] = static_cast<float>(s - 0.5 * height * std::tanh(2.0 * s / height));
+    most = std::max(most, down[f]);
+  }
+  if (most <= 1e-3f * leg) return in;
+
+  Motion out = in;
+  const int body = body_joint(in, legs.front());
+  const int parent = in.skeleton.joints[body].parent;
+  std::vector<Eigen::Vector3f> pos;
+  std::vector<Eigen::Quaternionf> rot;
+  for (int f = 0; f < F; ++f) {
+    if (down[f] <= 0) continue;
+    Eigen::Quaternionf parent_world = Eigen::Quaternionf::Identity();
+    if (parent >= 0) {
+      forward_kinematics(in, f, pos, &rot);
+      parent_world = rot[parent];
+    }
+    out.translation(f, body) += parent_world.conjugate() * Eigen::Vector3f(0, -down[f], 0);
+    *lowered_frames += down[f] > 1e-3f * leg;
+  }
+  return out;
+}
+
 }  // namespace
 
-Motion foot_lock(const Motion& in, const FootLockOptions& options, FootLockStats* stats) {
+Motion foot_lock(const Motion& source, const FootLockOptions& options, FootLockStats* stats) {
   FootLockStats st;
-  Motion out = in;
-  const std::vector<Leg> legs = find_legs(in.skeleton);
-  const int F = in.frames, J = in.joint_count();
-  if (legs.empty() || F == 0) {
+  const std::vector<Leg> legs = find_legs(source.skeleton);
+  if (legs.empty() || source.frames == 0) {
     if (stats) *stats = st;
-    return out;
+    return source;
   }
+  const Motion in = settle_on_ground(source, legs, options, &st.lowered_frames);
+  Motion out = in;
+  const int F = in.frames, J = in.joint_count();
 
   std::vector<Eigen::Vector3f> P(size_t(F) * J);
   std::vector<Eigen::Quaternionf> R(size_t(F) * J);
@@ -212,10 +343,27 @@ Motion foot_lock(const Motion& in, const FootLockOptions& options, FootLockStats
   const int blend = std::max(1, static_cast<int>(std::lround(options.blend_seconds * fps)));
   st.legs = static_cast<int>(legs.size());
 
+  const float leg_len = leg_length(in.skeleton);
+  const int step_gap = std::max(1, static_cast<int>(std::lround(options.step_seconds * fps)));
+  const int shortest = std::max(1, static_cast<int>(std::lround(options.contacts.min_seconds * fps)));
+  const int longest = static_cast<int>(std::lround(options.glide_seconds * fps));
   for (size_t l = 0; l < legs.size(); ++l) {
     const Leg& leg = legs[l];
-    const std::vector<ContactRun>& runs = contacts.runs[l];
     const std::vector<Eigen::Vector3f>& smooth = contacts.smooth[l];
+    // The toe's horizontal speed on its smooth track (per frame, central
+    // differences), by which a contact's stillest frame is found, here and below.
+    std::vector<float> speed(F);
+    for (int f = 0; f < F; ++f) {
+      const int a = std::max(0, f - 1), b = std::min(F - 1, f + 1);
+      const Eigen::Vector3f d = b > a ? Eigen::Vector3f((smooth[b] - smooth[a]) / float(b - a))
+                                      : Eigen::Vector3f::Zero();
+      speed[f] = std::hypot(d.x(), d.z());
+    }
+    std::vector<size_t> steps;  // the contacts that begin after a step cut out of a glide
+    const std::vector<ContactRun> runs =
+        split_glides(contacts.runs[l], smooth, options.hold_reach * leg_len, longest, step_gap, shortest,
+                     steps);
+    st.steps += static_cast<int>(steps.size());
     // Where the toe goes: its low-passed track moved by the correction c.
     // The low-pass is gentle (a Gaussian of 0.05 s by default) and takes out
     // the frame-to-frame jitter of generated feet, in the swing as in a
@@ -253,11 +401,8 @@ Motion foot_lock(const Motion& in, const FootLockOptions& options, FootLockStats
       // often hovers over the floor as it stands; a planted one touches it.
       int still = run.first;
       float slowest = std::numeric_limits<float>::max();
-      for (int f = run.first; f <= run.last; ++f) {
-        const Eigen::Vector3f v = velocity(f);
-        const float speed = std::hypot(v.x(), v.z());
-        if (speed < slowest) slowest = speed, still = f;
-      }
+      for (int f = run.first; f <= run.last; ++f)
+        if (speed[f] < slowest) slowest = speed[f], still = f;
       const Eigen::Vector3f spot(smooth[still].x(), ground, smooth[still].z());
       for (int f = run.first; f <= run.last; ++f) c[f] = spot - smooth[f];
       st.contacts += 1;
@@ -308,6 +453,17 @@ Motion foot_lock(const Motion& in, const FootLockOptions& options, FootLockStats
       }
       fade(a, 1, (n - 1) / 2, false);
       fade(b, -1, (n - 1) / 2, false);
+    }
+    // A step cut out of a glide lifts the foot, as a step does, rather than
+    // sweeping it along the ground: a bump of step_lift leg lengths at its
+    // middle, smooth at both ends (sin^2), over the swing the curves above
+    // have already made.
+    for (size_t r : steps) {
+      const int a = runs[r - 1].last, b = runs[r].first, n = b - a;
+      for (int f = a + 1; f < b; ++f) {
+        const double w = std::sin(M_PI * double(f - a) / n);
+        c[f].y() += static_cast<float>(options.step_lift * leg_len * w * w);
+      }
     }
 
     const std::vector<Eigen::Vector3f> pole = poles(leg, F, J, P);

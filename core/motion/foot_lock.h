@@ -65,6 +65,21 @@ struct FootLockOptions {
   // (half a frame of sigma more each time) to keep the leg's jerk no higher
   // than the raw leg's; 0: no guard.
   int jerk_guard_steps = 4;
+  // The window, in seconds, over which a body must touch the ground somewhere
+  // not to be lowered onto it: a body whose feet all stay off the ground for
+  // longer (a jump's flight is well under a second) floats, and comes down
+  // before its feet are locked. 0: the body is never moved.
+  float settle_seconds = 1.0f;
+  // A contact longer than glide_seconds is let go once the toe has drifted
+  // hold_reach leg lengths from the spot it is held at, and the foot is
+  // planted again after a step of step_seconds that lifts it by step_lift
+  // leg lengths: without this a foot standing while the body glides would be
+  // held until the leg points far behind. The plants of a walk or a run are
+  // shorter and never cut. hold_reach 0: every contact is held whole.
+  float glide_seconds = 1.0f;
+  float hold_reach = 0.3f;
+  float step_seconds = 0.4f;
+  float step_lift = 0.03f;
 };
 
 struct FootLockStats {
@@ -74,28 +89,38 @@ struct FootLockStats {
   int lifted_frames = 0;  // leg-frames whose foot was under the ground and raised to it
   int unreachable = 0;    // leg-frames whose target was out of the leg's reach
   int smoothed_legs = 0;  // legs whose correction the jerk guard low-passed further
+  int steps = 0;           // steps cut out of gliding contacts (glide_seconds, hold_reach)
+  int lowered_frames = 0;  // frames on which the floating body was lowered (settle_seconds)
 };
 
-// The clip with its feet locked. For each leg (find_legs) the toe follows
-// its low-passed track (find_contacts' `smooth`, a gentle Gaussian that
-// takes out generated feet's frame-to-frame jitter) plus a correction. In
-// each contact run the toe holds one spot on the ground: the mean of its
-// smooth track over the run, at the ground's height (a generated foot often
-// hovers over the floor as it stands). The foot keeps its own turn, so it
-// still rolls from heel to toe while the toe stays put. Out of a contact the
-// correction rides a cubic Hermite curve whose slope cancels the foot's
-// velocity at the contact's end, so the toe's position and velocity are
-// continuous: a swing of up to two blends carries the whole horizontal
-// correction from one plant to the next, a longer one fades it out over one
-// blend after a contact and in over one before the next; the correction
-// down onto the ground fades within a blend (or half the swing), so the
-// swing keeps its clearance. The hip and knee are solved with two_bone_ik
-// keeping the knee's bend direction, and the ankle's local rotation is set
-// so that the foot's world rotation is the raw one. Only the local
-// rotations of hips, knees and ankles change: the skeleton, translations,
-// root, upper body and toes' local rotations are kept. Every frame's ankle
-// and toe are kept above the ground (unless keep_above_ground is off). The
-// world is Y up. Without legs (or frames) the input comes back unchanged.
+// The clip with its feet locked. First, where the body floats (no toe comes
+// near the ground within settle_seconds around a frame), it is lowered onto
+// the ground by moving the joint that carries it (the pelvis, or the joint
+// nearest the root above it whose translation moves), smoothly and never so
+// far that a foot would go under the ground: a generated clip that crouches
+// at a standing height for a few seconds would otherwise stay in the air,
+// since the lock only holds feet that are near the ground. Then for each leg
+// (find_legs) the toe follows its low-passed track (find_contacts' `smooth`,
+// a gentle Gaussian that takes out generated feet's frame-to-frame jitter)
+// plus a correction. A contact longer than glide_seconds whose foot drifts
+// is cut into several, a step apart (hold_reach). In each contact the toe
+// holds one spot on the ground: where its smooth track is slowest, at the
+// ground's height (a generated foot often hovers over the floor as it
+// stands). The foot keeps its own turn, so it still rolls from heel to toe
+// while the toe stays put. Out of a contact the correction rides a cubic
+// Hermite curve whose slope cancels the foot's velocity at the contact's
+// end, so the toe's position and velocity are continuous: a swing of up to
+// two blends carries the whole horizontal correction from one plant to the
+// next, a longer one fades it out over one blend after a contact and in over
+// one before the next; the correction down onto the ground fades within a
+// blend (or half the swing), so the swing keeps its clearance. The hip and
+// knee are solved with two_bone_ik keeping the knee's bend direction, and
+// the ankle's local rotation is set so that the foot's world rotation is the
+// raw one. Past the settling's move of the body, only the local rotations of
+// hips, knees and ankles change: the skeleton, translations, root, upper
+// body and toes' local rotations are kept. Every frame's ankle and toe are
+// kept above the ground (unless keep_above_ground is off). The world is Y
+// up. Without legs (or frames) the input comes back unchanged.
 //
 // Removing a slide means making it up in the swing, which raises the jerk;
 // the low-pass takes out more than that on most generated clips, and where

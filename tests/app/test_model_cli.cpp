@@ -1,6 +1,7 @@
 // saae train, generate, restyle and encode, run in-process on the demo
 // corpus with the tiny configuration (one epoch: about a second).
 #include <catch2/catch.hpp>
+#include <cmath>
 
 #include <cstdio>
 #include <filesystem>
@@ -177,14 +178,18 @@ TEST_CASE("saae generate makes seconds, loops and sequences, feet locked unless 
       gen("l.bvh", {"--activity", "walk", "--emotion", "happy", "--frames", "90", "--loop", "--no-foot-lock"}).second;
   CHECK(loop.frames == 90);
   CHECK(saae::motion_stats(loop).loop_gap_over_step < 1.5);
-  // The lock moves legs only (a one-epoch model's feet may find no contact
-  // to lock, so the lock itself is tested in core/motion): the root is the
-  // same with and without it.
+  // The lock moves the legs, and lowers a body that floats (a one-epoch
+  // model's often does; the lock itself is tested in core/motion): the root
+  // keeps its ground track with and without it, and never goes up.
   const saae::Motion locked = gen("k.bvh", {"--activity", "run", "--emotion", "angry", "--frames", "60"}).second;
   const saae::Motion raw =
       gen("r.bvh", {"--activity", "run", "--emotion", "angry", "--frames", "60", "--no-foot-lock"}).second;
   REQUIRE(locked.frames == raw.frames);
-  for (int f = 0; f < 60; f += 7) CHECK((locked.translation(f, 0) - raw.translation(f, 0)).norm() < 1e-3f);
+  for (int f = 0; f < 60; f += 7) {
+    const Eigen::Vector3f d = locked.translation(f, 0) - raw.translation(f, 0);
+    CHECK(std::hypot(d.x(), d.z()) < 1e-3f);
+    CHECK(d.y() < 1e-3f);
+  }
   // Bad plans exit 1 naming what is wrong; conflicting options exit 2.
   CHECK_THAT(gen("x.bvh", {"--sequence", "walk:neutral:3,swim:sad:2"}, 1).first, Catch::Contains("swim"));
   CHECK_THAT(gen("x.bvh", {"--sequence", "walk:neutral"}, 1).first, Catch::Contains("activity:emotion:seconds"));

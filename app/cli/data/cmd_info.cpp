@@ -63,7 +63,8 @@ int cmd_info(int argc, char** argv) {
                    {"loop_gap_over_step", ms.loop_gap_over_step},
                    {"foot_skating", pl.foot_skating},
                    {"contact_fraction", pl.contact_fraction},
-                   {"jerk", pl.jerk}};
+                   {"jerk", pl.jerk},
+                   {"hover_fraction", pl.hover_fraction}};
     if (gltf) {
       j["format"] = "glTF";
       j["generator"] = gltf->generator;
@@ -101,8 +102,8 @@ int cmd_info(int argc, char** argv) {
   }
   std::printf("motion: median angular speed %.3f rad/s, acceleration p99/median %.2f, loop gap %.2f frame steps\n",
               ms.median_angular_speed, ms.accel_p99_over_median, ms.loop_gap_over_step);
-  std::printf("feet: skating %.3g units/s over %.0f%% contact frames, jerk %.4g units/s^3\n", pl.foot_skating,
-              100 * pl.contact_fraction, pl.jerk);
+  std::printf("feet: skating %.3g units/s over %.0f%% contact frames, jerk %.4g units/s^3, off the ground %.0f%% of frames\n",
+              pl.foot_skating, 100 * pl.contact_fraction, pl.jerk, 100 * pl.hover_fraction);
   std::printf("warnings: %zu\n", r.warnings.size());
   for (const auto& w : r.warnings) std::printf("  %s\n", w.c_str());
   return 0;

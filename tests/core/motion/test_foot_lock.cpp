@@ -556,3 +556,127 @@ TEST_CASE("foot lock's jerk guard smooths a correction that makes the legs jerki
   CHECK(shaky_stats.smoothed_legs == 0);
   CHECK(shaky_guarded.rotations == shaky_plain.rotations);
 }
+
+TEST_CASE("lowest_within is a running minimum cut short at the clip's ends", "[foot_lock]") {
+  const std::vector<float> v{5, 3, 4, 9, 8, 7, 1, 6};
+  CHECK(lowest_within(v, 0) == v);
+  CHECK(lowest_within(v, 1) == std::vector<float>{3, 3, 3, 4, 7, 1, 1, 1});
+  CHECK(lowest_within(v, 2) == std::vector<float>{3, 3, 3, 3, 1, 1, 1, 1});
+  CHECK(lowest_within({}, 3).empty());
+}
+
+namespace {
+
+// The biped standing with straight legs for `seconds`, its hips at 85 plus
+// lift(t) (t in seconds) and moving forward at `glide` cm/s: the legs never
+// step, whatever the hips do.
+template <class Lift>
+Motion standing(float seconds, float glide, Lift&& lift) {
+  const float fps = 30;
+  Motion m = make_rest_motion(biped(), static_cast<int>(seconds * fps), 1.0f / fps);
+  for (int f = 0; f < m.frames; ++f)
+    m.translation(f, 0) = Eigen::Vector3f(0, 85 + lift(f / fps), glide * f / fps);
+  return m;
+}
+
+// The lowest toe's height over the clip's lowest toe, per frame.
+std::vector<float> toe_heights(const Motion& m) {
+  const std::vector<Eigen::Vector3f> p = world_positions(m);
+  std::vector<float> h(m.frames, 1e30f);
+  float ground = 1e30f;
+  for (int f = 0; f < m.frames; ++f)
+    for (const Leg& leg : find_legs(m.skeleton)) {
+      h[f] = std::min(h[f], p[size_t(f) * m.joint_count() + leg.toe].y());
+      ground = std::min(ground, h[f]);
+    }
+  for (float& v : h) v -= ground;
+  return h;
+}
+
+float smoothstep(float a, float b, float t) {
+  const float u = std::clamp((t - a) / (b - a), 0.0f, 1.0f);
+  return u * u * (3 - 2 * u);
+}
+
+}  // namespace
+
+TEST_CASE("foot lock brings a floating body down onto the ground and keeps a jump", "[foot_lock]") {
+  // Standing, then floating 20 cm up from 1.7 s to 4.3 s with straight legs
+  // (no foot near the ground for 2.6 s), then down, then a jump of 20 cm
+  // lasting 0.4 s at 5.4 s.
+  const auto lift = [](float t) {
+    const float jump = std::abs(t - 5.6f) < 0.2f ? std::pow(std::cos(float(M_PI) * (t - 5.6f) / 0.4f), 2.0f) : 0.0f;
+    return 20 * (smoothstep(1.7f, 2.0f, t) - smoothstep(4.0f, 4.3f, t)) + 20 * jump;
+  };
+  const Motion in = standing(7.0f, 0, lift);
+  const Plausibility before = plausibility(in);
+  // The float counts where no foot comes near the ground for a whole second
+  // around the frame; the jump is shorter and does not.
+  INFO("hover " << before.hover_fraction);
+  // 2.3 s with both feet off the ground by more than the contact height,
+  // less the half second at each end that has a foot down within it.
+  CHECK(before.hover_fraction > 1.2 / 7.0);
+  CHECK(before.hover_fraction < 1.8 / 7.0);
+  FootLockStats stats;
+  const Motion out = foot_lock(in, {}, &stats);
+  const Plausibility after = plausibility(out);
+  CHECK(stats.lowered_frames > 30);
+  CHECK(after.hover_fraction == 0);
+  const std::vector<float> h_in = toe_heights(in), h_out = toe_heights(out);
+  const float contact = 0.04f * leg_length(in.skeleton);
+  for (int f = 0; f < in.frames; ++f) {
+    INFO("frame " << f);
+    // No foot is pushed under the ground, and in the float's middle the
+    // feet are near enough the ground for the lock to plant them. (The body
+    // comes down over about a second at each end of the float: a frame is
+    // known to float only when no foot comes down within half a second of
+    // it, and the lowering is smoothed over the same half second.)
+    CHECK(h_out[f] >= -1e-3f);
+    if (f >= 80 && f <= 100) CHECK(h_out[f] < contact);
+    // The standing start and the jump, which touch the ground within every
+    // second, are left as they were: the jump keeps its height.
+    if (f < 40 || f > 150) CHECK(std::abs(h_out[f] - h_in[f]) < 1e-3f);
+  }
+  CHECK(h_in[168] > 19.0f);  // the jump's top, kept
+  // Without the settling (settle_seconds 0) the body stays in the air.
+  FootLockOptions off;
+  off.settle_seconds = 0;
+  FootLockStats off_stats;
+  CHECK(plausibility(foot_lock(in, off, &off_stats)).hover_fraction > 1.2 / 7.0);
+  CHECK(off_stats.lowered_frames == 0);
+}
+
+TEST_CASE("foot lock steps after a body that glides instead of pulling the legs out", "[foot_lock]") {
+  // Both feet stand on the ground while the body glides 1.6 m in 4 s: slow
+  // enough to read as contacts all along.
+  const Motion in = standing(4.0f, 40, [](float) { return 0.0f; });
+  const float leg = leg_length(in.skeleton);
+  const Leg left = find_legs(in.skeleton)[0];
+  const auto worst_lag = [&](const Motion& out) {
+    const std::vector<Eigen::Vector3f> p = world_positions(in), q = world_positions(out);
+    float worst = 0;
+    for (int f = 0; f < in.frames; ++f) {
+      const Eigen::Vector3f d = q[size_t(f) * in.joint_count() + left.toe] - p[size_t(f) * in.joint_count() + left.toe];
+      worst = std::max(worst, std::hypot(d.x(), d.z()));
+    }
+    return worst;
+  };
+  // Held whole (hold_reach 0), each foot would stay at its first spot until
+  // the leg, pulled straight, points far behind the body.
+  FootLockOptions whole;
+  whole.hold_reach = 0;
+  FootLockStats whole_stats;
+  const Motion held = foot_lock(in, whole, &whole_stats);
+  CHECK(whole_stats.steps == 0);
+  CHECK(worst_lag(held) > 0.75f * leg);
+  // Let go once it has drifted hold_reach from its spot, it steps after the
+  // body: never much more than that from where the raw foot is, and held
+  // still between its steps.
+  FootLockStats stats;
+  const FootLockOptions options;
+  const Motion out = foot_lock(in, options, &stats);
+  INFO("steps " << stats.steps << ", worst lag " << worst_lag(out) << " of a leg of " << leg);
+  CHECK(stats.steps >= 4);
+  CHECK(worst_lag(out) < 1.2f * options.hold_reach * leg);
+  CHECK(plausibility(out).foot_skating < 0.5 * plausibility(in).foot_skating);
+}
