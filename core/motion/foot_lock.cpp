@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <optional>
 
 #include "core/motion/kinematics.h"
 
@@ -255,25 +256,24 @@ int body_joint(const Motion& m, const Leg& leg) {
 // finds the foot's contacts and plants it, and a foot that hovers no higher
 // than a generated plant often does is left almost as it was (it comes down
 // by about 4 e^3 / (3 height^2)). The clip comes back as it was when nothing
-// comes down by more than a thousandth of the leg's length.
-Motion settle_on_ground(const Motion& in, const std::vector<Leg>& legs, const FootLockOptions& options,
-                        int* lowered_frames) {
+// comes down by more than a thousandth of the leg's length: then nothing is
+// returned, and the caller keeps the clip and the `contacts` (find_contacts
+// of its legs' toes) it passed in.
+std::optional<Motion> settle_on_ground(const Motion& in, const FootContacts& contacts, const Leg& leg,
+                                       const FootLockOptions& options, int* lowered_frames) {
   *lowered_frames = 0;
   const int F = in.frames;
   const float fps = in.fps() > 0 ? in.fps() : 30.0f;
   const int half = static_cast<int>(std::lround(0.5f * options.settle_seconds * fps));
-  if (half < 1 || F < 2) return in;
-  std::vector<int> toes;
-  for (const Leg& leg : legs) toes.push_back(leg.toe);
-  const FootContacts contacts = find_contacts(in, toes, options.contacts);
+  if (half < 1 || F < 2) return std::nullopt;
   std::vector<float> h(F, std::numeric_limits<float>::max());
-  for (size_t l = 0; l < toes.size(); ++l)
+  for (size_t l = 0; l < contacts.smooth.size(); ++l)
     for (int f = 0; f < F; ++f) h[f] = std::min(h[f], contacts.smooth[l][f].y() - contacts.ground);
   for (float& v : h) v = std::max(0.0f, v);
   const std::vector<float> e = lowest_within(h, half);
 
-  const float leg = leg_length(in.skeleton);
-  const float height = options.contacts.height > 0 ? options.contacts.height : 0.04f * leg;
+  const float leg_len = leg_length(in.skeleton);
+  const float height = options.contacts.height > 0 ? options.contacts.height : 0.04f * leg_len;
   const double sigma = half / 3.0;
   std::vector<float> down(F, 0.0f);
   float most = 0;
@@ -288,10 +288,10 @@ Motion settle_on_ground(const Motion& in, const std::vector<Leg>& legs, const Fo
     down[f] = static_cast<float>(s - 0.5 * height * std::tanh(2.0 * s / height));
     most = std::max(most, down[f]);
   }
-  if (most <= 1e-3f * leg) return in;
+  if (most <= 1e-3f * leg_len) return std::nullopt;
 
   Motion out = in;
-  const int body = body_joint(in, legs.front());
+  const int body = body_joint(in, leg);
   const int parent = in.skeleton.joints[body].parent;
   std::vector<Eigen::Vector3f> pos;
   std::vector<Eigen::Quaternionf> rot;
@@ -303,7 +303,7 @@ Motion settle_on_ground(const Motion& in, const std::vector<Leg>& legs, const Fo
       parent_world = rot[parent];
     }
     out.translation(f, body) += parent_world.conjugate() * Eigen::Vector3f(0, -down[f], 0);
-    *lowered_frames += down[f] > 1e-3f * leg;
+    *lowered_frames += down[f] > 1e-3f * leg_len;
   }
   return out;
 }
@@ -317,7 +317,14 @@ Motion foot_lock(const Motion& source, const FootLockOptions& options, FootLockS
     if (stats) *stats = st;
     return source;
   }
-  const Motion in = settle_on_ground(source, legs, options, &st.lowered_frames);
+  std::vector<int> toes;
+  for (const Leg& leg : legs) toes.push_back(leg.toe);
+  FootContacts contacts = find_contacts(source, toes, options.contacts);
+  // The contacts are found again only on a clip the settling has moved.
+  const std::optional<Motion> settled =
+      settle_on_ground(source, contacts, legs.front(), options, &st.lowered_frames);
+  const Motion& in = settled ? *settled : source;
+  if (settled) contacts = find_contacts(in, toes, options.contacts);
   Motion out = in;
   const int F = in.frames, J = in.joint_count();
 
@@ -335,9 +342,6 @@ Motion foot_lock(const Motion& source, const FootLockOptions& options, FootLockS
   const auto pos = [&](int f, int j) -> const Eigen::Vector3f& { return P[size_t(f) * J + j]; };
   const auto rot = [&](int f, int j) -> const Eigen::Quaternionf& { return R[size_t(f) * J + j]; };
 
-  std::vector<int> toes;
-  for (const Leg& leg : legs) toes.push_back(leg.toe);
-  const FootContacts contacts = find_contacts(in, toes, options.contacts);
   const float ground = contacts.ground;
   const float fps = in.fps() > 0 ? in.fps() : 30.0f;
   const int blend = std::max(1, static_cast<int>(std::lround(options.blend_seconds * fps)));
@@ -350,15 +354,12 @@ Motion foot_lock(const Motion& source, const FootLockOptions& options, FootLockS
   for (size_t l = 0; l < legs.size(); ++l) {
     const Leg& leg = legs[l];
     const std::vector<Eigen::Vector3f>& smooth = contacts.smooth[l];
-    // The toe's horizontal speed on its smooth track (per frame, central
-    // differences), by which a contact's stillest frame is found, here and below.
-    std::vector<float> speed(F);
-    for (int f = 0; f < F; ++f) {
+    // The toe's velocity on its smooth track (per frame, central differences).
+    const auto velocity = [&](int f) -> Eigen::Vector3f {
       const int a = std::max(0, f - 1), b = std::min(F - 1, f + 1);
-      const Eigen::Vector3f d = b > a ? Eigen::Vector3f((smooth[b] - smooth[a]) / float(b - a))
-                                      : Eigen::Vector3f::Zero();
-      speed[f] = std::hypot(d.x(), d.z());
-    }
+      return b > a ? Eigen::Vector3f((smooth[b] - smooth[a]) / float(b - a))
+                   : Eigen::Vector3f::Zero();
+    };
     std::vector<size_t> steps;  // the contacts that begin after a step cut out of a glide
     const std::vector<ContactRun> runs =
         split_glides(contacts.runs[l], smooth, options.hold_reach * leg_len, longest, step_gap, shortest,
@@ -375,16 +376,11 @@ Motion foot_lock(const Motion& source, const FootLockOptions& options, FootLockS
     // curve's parameter): the toe stands still in the contact, so the
     // correction's slope cancels the smooth track's velocity there, and the
     // toe leaves and meets the ground with no step in its speed.
-    const auto velocity = [&](int f) -> Eigen::Vector3f {
-      const int a = std::max(0, f - 1), b = std::min(F - 1, f + 1);
-      return b > a ? Eigen::Vector3f((smooth[b] - smooth[a]) / float(b - a))
-                   : Eigen::Vector3f::Zero();
-    };
     // The slope is capped at the contacts' default entering speed (a leg
     // length per second): a contact's end can be a frame where the foot is
     // still coming down fast, and cancelling all of that speed would swing
     // the foot far off its path.
-    const float most = leg_length(in.skeleton) / fps;  // per frame
+    const float most = leg_len / fps;  // per frame
     const auto ends = [&](int f, int step, int frames) {
       Eigen::Vector3f v = velocity(f);
       if (v.norm() > most) v *= most / v.norm();
@@ -401,8 +397,11 @@ Motion foot_lock(const Motion& source, const FootLockOptions& options, FootLockS
       // often hovers over the floor as it stands; a planted one touches it.
       int still = run.first;
       float slowest = std::numeric_limits<float>::max();
-      for (int f = run.first; f <= run.last; ++f)
-        if (speed[f] < slowest) slowest = speed[f], still = f;
+      for (int f = run.first; f <= run.last; ++f) {
+        const Eigen::Vector3f v = velocity(f);
+        const float speed = std::hypot(v.x(), v.z());
+        if (speed < slowest) slowest = speed, still = f;
+      }
       const Eigen::Vector3f spot(smooth[still].x(), ground, smooth[still].z());
       for (int f = run.first; f <= run.last; ++f) c[f] = spot - smooth[f];
       st.contacts += 1;
