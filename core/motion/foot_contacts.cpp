@@ -168,6 +168,15 @@ float rest_height(const Skeleton& skeleton) {
   return hi.y() - lo.y();
 }
 
+ContactThresholds contact_thresholds(const ContactOptions& options, const Skeleton& skeleton) {
+  // Defaults are fractions of the leg, so they hold in any unit and body size.
+  const float leg = std::max(1e-6f, leg_length(skeleton));
+  ContactThresholds out;
+  out.height = options.height > 0 ? options.height : 0.04f * leg;
+  out.speed = options.speed > 0 ? options.speed : 1.0f * leg;
+  return out;
+}
+
 FootContacts find_contacts(const Motion& motion, const std::vector<int>& feet,
                            const ContactOptions& options) {
   FootContacts out;
@@ -193,10 +202,8 @@ FootContacts find_contacts(const Motion& motion, const std::vector<int>& feet,
     out.ground = F > 0 && !feet.empty() ? ground : 0.0f;
   }
 
-  // Defaults are fractions of the leg, so they hold in any unit and body size.
-  const float leg = std::max(1e-6f, leg_length(motion.skeleton));
-  const float enter_h = options.height > 0 ? options.height : 0.04f * leg;
-  const float enter_v = options.speed > 0 ? options.speed : 1.0f * leg;
+  const ContactThresholds enter = contact_thresholds(options, motion.skeleton);
+  const float enter_h = enter.height, enter_v = enter.speed;
   const float factor = std::max(1.0f, options.exit_factor);
   const float exit_h = enter_h * factor, exit_v = enter_v * factor;
   const int min_length = std::max(1, static_cast<int>(std::lround(options.min_seconds * fps)));

@@ -65,6 +65,16 @@ struct ContactOptions {
   std::optional<float> ground;  // ground height; unset: the lowest smoothed foot height of the clip
 };
 
+// The height and horizontal speed under which a foot enters contact, in the
+// skeleton's units: options.height and options.speed where they are set,
+// else their defaults as fractions of the leg (leg_length below). The
+// foot-locking pass reads them too, so the two never disagree on a default.
+struct ContactThresholds {
+  float height = 0;  // skeleton units
+  float speed = 0;   // units per second
+};
+ContactThresholds contact_thresholds(const ContactOptions& options, const Skeleton& skeleton);
+
 // A contact: frames first..last, inclusive.
 struct ContactRun {
   int first = 0;

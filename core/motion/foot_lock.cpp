@@ -242,6 +242,28 @@ int body_joint(const Motion& m, const Leg& leg) {
   return any ? found : 0;
 }
 
+// `values` smoothed from below: the least of them within `half` frames
+// either side (lowest_within), then a Gaussian of `sigma` frames cut at the
+// same window and normalised over the frames inside the clip. It is never
+// above `values`: every frame of a frame's kernel took a minimum over a
+// window that holds the frame itself. Negated in and out, it smooths from
+// above and is never under them.
+std::vector<double> smooth_under(const std::vector<float>& values, int half, double sigma) {
+  const int F = static_cast<int>(values.size());
+  const std::vector<float> least = lowest_within(values, half);
+  std::vector<double> out(values.size());
+  for (int f = 0; f < F; ++f) {
+    double sum = 0, weight = 0;
+    for (int k = -half; k <= half; ++k) {
+      if (f + k < 0 || f + k >= F) continue;
+      const double w = std::exp(-0.5 * k * k / (sigma * sigma));
+      sum += w * least[f + k], weight += w;
+    }
+    out[f] = sum / weight;
+  }
+  return out;
+}
+
 // The body lowered where it floats. Per frame, h is the lowest toe's height
 // above the ground on the contacts' smooth tracks, and e the least h within
 // half a settle window either side (lowest_within): a body that stands, runs
@@ -251,11 +273,11 @@ int body_joint(const Motion& m, const Leg& leg) {
 // one deviation), which keeps it under h on every frame: e on every frame of
 // the kernel is a minimum over a window that holds the frame itself. So no
 // foot is pushed under the ground. The body comes down by e less what
-// remains, (height / 2) tanh(2 e / height) for the contacts' entering height:
-// a float is left within half that height of the ground, where the lock then
-// finds the foot's contacts and plants it, and a foot that hovers no higher
-// than a generated plant often does is left almost as it was (it comes down
-// by about 4 e^3 / (3 height^2)). The clip comes back as it was when nothing
+// remains, k tanh(e / k) for k the settle_leave fraction of the contacts'
+// entering height: a float is left within k of the ground, where the lock
+// then finds the foot's contacts and plants it, and a foot that hovers much
+// less than k is left almost as it was (it comes down by about e^3 / (3 k^2)).
+// The clip comes back as it was when nothing
 // comes down by more than a thousandth of the leg's length: then nothing is
 // returned, and the caller keeps the clip and the `contacts` (find_contacts
 // of its legs' toes) it passed in.
@@ -270,22 +292,15 @@ std::optional<Motion> settle_on_ground(const Motion& in, const FootContacts& con
   for (size_t l = 0; l < contacts.smooth.size(); ++l)
     for (int f = 0; f < F; ++f) h[f] = std::min(h[f], contacts.smooth[l][f].y() - contacts.ground);
   for (float& v : h) v = std::max(0.0f, v);
-  const std::vector<float> e = lowest_within(h, half);
+  const std::vector<double> e = smooth_under(h, half, half / 3.0);
 
   const float leg_len = leg_length(in.skeleton);
-  const float height = options.contacts.height > 0 ? options.contacts.height : 0.04f * leg_len;
-  const double sigma = half / 3.0;
+  const double leave = std::max(0.0f, options.settle_leave) * contact_thresholds(options.contacts, in.skeleton).height;
   std::vector<float> down(F, 0.0f);
   float most = 0;
   for (int f = 0; f < F; ++f) {
-    double sum = 0, weight = 0;
-    for (int k = -half; k <= half; ++k) {
-      if (f + k < 0 || f + k >= F) continue;
-      const double w = std::exp(-0.5 * k * k / (sigma * sigma));
-      sum += w * e[f + k], weight += w;
-    }
-    const double s = sum / weight;
-    down[f] = static_cast<float>(s - 0.5 * height * std::tanh(2.0 * s / height));
+    const double s = e[f];
+    down[f] = static_cast<float>(leave > 0 ? s - leave * std::tanh(s / leave) : s);
     most = std::max(most, down[f]);
   }
   if (most <= 1e-3f * leg_len) return std::nullopt;
@@ -351,6 +366,7 @@ Motion foot_lock(const Motion& source, const FootLockOptions& options, FootLockS
   const int step_gap = std::max(1, static_cast<int>(std::lround(options.step_seconds * fps)));
   const int shortest = std::max(1, static_cast<int>(std::lround(options.contacts.min_seconds * fps)));
   const int longest = static_cast<int>(std::lround(options.glide_seconds * fps));
+  const float enter_speed = contact_thresholds(options.contacts, in.skeleton).speed;
   for (size_t l = 0; l < legs.size(); ++l) {
     const Leg& leg = legs[l];
     const std::vector<Eigen::Vector3f>& smooth = contacts.smooth[l];
@@ -376,11 +392,11 @@ Motion foot_lock(const Motion& source, const FootLockOptions& options, FootLockS
     // curve's parameter): the toe stands still in the contact, so the
     // correction's slope cancels the smooth track's velocity there, and the
     // toe leaves and meets the ground with no step in its speed.
-    // The slope is capped at the contacts' default entering speed (a leg
+    // The slope is capped at the contacts' entering speed (by default a leg
     // length per second): a contact's end can be a frame where the foot is
     // still coming down fast, and cancelling all of that speed would swing
     // the foot far off its path.
-    const float most = leg_len / fps;  // per frame
+    const float most = enter_speed / fps;  // per frame
     const auto ends = [&](int f, int step, int frames) {
       Eigen::Vector3f v = velocity(f);
       if (v.norm() > most) v *= most / v.norm();
@@ -472,20 +488,15 @@ Motion foot_lock(const Motion& source, const FootLockOptions& options, FootLockS
     // frame (three per frame) returned for the jerk guard below.
     FootLockStats leg_st;
     const auto solve = [&](const std::vector<Eigen::Vector3f>& cc, FootLockStats& s) {
-      std::vector<Eigen::Vector3f> moved(size_t(F) * 3);
+      // The ankle's target on each frame.
+      std::vector<Eigen::Vector3f> targets(F);
       for (int f = 0; f < F; ++f) {
         const Eigen::Vector3f& ankle = pos(f, leg.ankle);
-        const Eigen::Vector3f& toe = pos(f, leg.toe);
+        const Eigen::Vector3f& hip = pos(f, leg.hip);
         // The toe's goal, and the ankle's: the foot keeps its own turn (its
         // roll from heel to toe included), so the ankle sits where that turn
         // puts it behind the toe.
-        const Eigen::Vector3f toe_goal = smooth[f] + cc[f];
-        Eigen::Vector3f target = ankle + (toe_goal - toe);
-        const float low = std::min(target.y(), toe_goal.y());
-        const bool lifted = options.keep_above_ground && low < ground;
-        if (lifted) target.y() += ground - low;
-        s.lifted_frames += lifted;
-        const Eigen::Quaternionf& q_target = rot(f, leg.ankle);
+        targets[f] = ankle + (smooth[f] + cc[f] - pos(f, leg.toe));
 
         // Soft reach: a held foot the hip has moved away from would pull the
         // leg straight, and a knee snapping straight is a pop. Past 95% of the
@@ -494,17 +505,63 @@ Motion foot_lock(const Motion& source, const FootLockOptions& options, FootLockS
         // extension, as Holden's IK softening does; a target no farther than
         // the raw pose's own ankle is never changed by it, so the curve stays
         // continuous where it meets the raw leg's reach.
-        {
-          const Eigen::Vector3f& hip = pos(f, leg.hip);
-          const float L = (pos(f, leg.knee) - hip).norm() + (ankle - pos(f, leg.knee)).norm();
-          const float start = std::max(0.95f * L, (ankle - hip).norm());
-          const Eigen::Vector3f d = target - hip;
-          const float r = d.norm();
-          if (r > start && L > 0) {
-            const float room = std::max(L - start, 1e-4f * L);
-            target = hip + d * ((start + room * (1.0f - std::exp(-(r - start) / room))) / r);
-          }
+        const float L = (pos(f, leg.knee) - hip).norm() + (ankle - pos(f, leg.knee)).norm();
+        const float start = std::max(0.95f * L, (ankle - hip).norm());
+        const Eigen::Vector3f d = targets[f] - hip;
+        const float r = d.norm();
+        if (r > start && L > 0) {
+          const float room = std::max(L - start, 1e-4f * L);
+          targets[f] = hip + d * ((start + room * (1.0f - std::exp(-(r - start) / room))) / r);
         }
+      }
+      // The bend low-passed: each target slides along its line from the hip
+      // to the smoothed hip-to-target distance. The distance, not the
+      // target, is smoothed, so a held foot stays on its spot but for the
+      // hip's own jitter along the leg, which the raw leg carried as well.
+      // Averages of reachable distances are reachable, so the soft reach
+      // holds.
+      if (options.bend_smooth_seconds > 0) {
+        std::vector<Eigen::Vector3f> reach(F, Eigen::Vector3f::Zero());
+        for (int f = 0; f < F; ++f) reach[f].x() = (targets[f] - pos(f, leg.hip)).norm();
+        reach = smooth_track(reach, fps, options.bend_smooth_seconds);
+        for (int f = 0; f < F; ++f) {
+          const Eigen::Vector3f d = targets[f] - pos(f, leg.hip);
+          const float r = d.norm();
+          if (r > 0) targets[f] = pos(f, leg.hip) + d * (reach[f].x() / r);
+        }
+      }
+      // Above the ground: each frame's target is raised by what its ankle or
+      // toe (which sits where the foot's own turn puts it) has under the
+      // ground. Raised frame by frame, a foot that swings down past the
+      // ground would stop there with a kink in its speed, a pop in the leg's
+      // turn (measured, the clamp was most of the lock's angular acceleration
+      // peaks on long walks). So the lift is smoothed as the settling's
+      // lowering is: the most any frame within 3 sigma needs, then a
+      // Gaussian cut at the same window, which is at least what each frame
+      // needs, since every frame in its kernel took a maximum over a window
+      // that holds it.
+      if (options.keep_above_ground) {
+        std::vector<float> negated_need(F, 0.0f);
+        bool any = false;
+        for (int f = 0; f < F; ++f) {
+          const float low = std::min(targets[f].y(), targets[f].y() + (pos(f, leg.toe) - pos(f, leg.ankle)).y());
+          negated_need[f] = std::min(0.0f, low - ground);
+          any = any || negated_need[f] < 0;
+          s.lifted_frames += negated_need[f] < 0;
+        }
+        const double sigma = options.bend_smooth_seconds * fps;  // frames
+        const std::vector<double> lift =
+            any && sigma > 1.0 / 3 ? smooth_under(negated_need, static_cast<int>(std::ceil(3 * sigma)), sigma)
+                                   : std::vector<double>(negated_need.begin(), negated_need.end());
+        // Negated: the lift is the larger of the two (max guards the rounding).
+        for (int f = 0; f < F; ++f) targets[f].y() += std::max(-negated_need[f], static_cast<float>(-lift[f]));
+      }
+      std::vector<Eigen::Vector3f> moved(size_t(F) * 3);
+      for (int f = 0; f < F; ++f) {
+        const Eigen::Vector3f& ankle = pos(f, leg.ankle);
+        const Eigen::Vector3f& toe = pos(f, leg.toe);
+        const Eigen::Vector3f& target = targets[f];
+        const Eigen::Quaternionf& q_target = rot(f, leg.ankle);
         const TwoBoneIk ik = two_bone_ik(pos(f, leg.hip), pos(f, leg.knee), ankle, target, pole[f]);
         s.unreachable += !ik.reached;
         const Eigen::Quaternionf hip_world = (ik.hip * rot(f, leg.hip)).normalized();

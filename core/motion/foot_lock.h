@@ -61,6 +61,16 @@ struct FootLockOptions {
   // Whether the ankle and the toe are kept above the ground on every frame,
   // in contact or not.
   bool keep_above_ground = true;
+  // The standard deviation, in seconds, of the Gaussian that low-passes each
+  // leg's hip-to-ankle distance, and with it the knee's bend, before the
+  // solve. A generated knee's bend jitters; in the raw clip that jitter
+  // moves the ankle, and once the ankle is held or its track smoothed it
+  // would move the knee instead, swinging the thigh to make up each flicker
+  // (measured, it doubled the knee's jerk). The lift that keeps the feet
+  // above the ground is smoothed over the same deviation, so a foot that
+  // swings down past the floor meets it without a kink in its speed.
+  // 0: the bend is left as it comes, and the lift is frame by frame.
+  float bend_smooth_seconds = 0.05f;
   // How many times the jerk guard may low-pass a leg's correction further
   // (half a frame of sigma more each time) to keep the leg's jerk no higher
   // than the raw leg's; 0: no guard.
@@ -70,6 +80,16 @@ struct FootLockOptions {
   // longer (a jump's flight is well under a second) floats, and comes down
   // before its feet are locked. 0: the body is never moved.
   float settle_seconds = 1.0f;
+  // How far above the ground a floating body is left, as a fraction of the
+  // contacts' entering height (contact_thresholds): where its feet stay e
+  // off the ground it comes down by e - k height tanh(e / (k height)) for
+  // k = settle_leave, so a small hover is left almost as it is and a float
+  // ends within k height of the ground. A standing body's straight legs
+  // cannot be stretched down by the IK, so what the settling leaves is what
+  // the clip shows: half the height left the stands of a demo model 1.5 to
+  // 4 cm up, over the hover metric's contact height (2.2 cm on that body);
+  // a quarter brings most of them under it (README's Measured section).
+  float settle_leave = 0.25f;
   // A contact longer than glide_seconds is let go once the toe has drifted
   // hold_reach leg lengths from the spot it is held at, and the foot is
   // planted again after a step of step_seconds that lifts it by step_lift
@@ -116,7 +136,9 @@ struct FootLockStats {
 // blend (or half the swing), so the swing keeps its clearance. The hip and
 // knee are solved with two_bone_ik keeping the knee's bend direction, and
 // the ankle's local rotation is set so that the foot's world rotation is the
-// raw one. Past the settling's move of the body, only the local rotations of
+// raw one; the leg's bend is low-passed first (bend_smooth_seconds), so the
+// knee does not take up the jitter the ankle no longer has. Past the
+// settling's move of the body, only the local rotations of
 // hips, knees and ankles change: the skeleton, translations, root, upper
 // body and toes' local rotations are kept. Every frame's ankle and toe are
 // kept above the ground (unless keep_above_ground is off). The world is Y

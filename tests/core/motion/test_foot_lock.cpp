@@ -390,16 +390,18 @@ TEST_CASE("foot lock stops a sliding walk's feet in any unit and frame rate", "[
         CHECK(p[size_t(f) * in.joint_count() + j] == q[size_t(f) * in.joint_count() + j]);
 
     // Inside a contact the toe holds still: exactly where the leg reaches
-    // easily, within 1.5% of the body's height where the held foot is near
+    // easily, within 2% of the body's height where the held foot is near
     // the leg's full extension and the soft reach keeps the knee from
-    // snapping straight (this walk's stance legs are nearly straight).
+    // snapping straight (this walk's stance legs are nearly straight), and
+    // at the contact's ends, where the bend's low-pass already feels the
+    // swing's bent knee (1.73% measured; 1.5% before that low-pass).
     const FootContacts contacts = find_contacts(in, {legs[0].toe});
     REQUIRE(!contacts.runs[0].empty());
     const ContactRun run = contacts.runs[0][contacts.runs[0].size() / 2];
     const Eigen::Vector3f held = q[size_t(run.first) * in.joint_count() + legs[0].toe];
     for (int f = run.first; f <= run.last; ++f)
       CHECK((q[size_t(f) * in.joint_count() + legs[0].toe] - held).norm() <
-            0.015f * rest_height(in.skeleton));
+            0.02f * rest_height(in.skeleton));
   }
 }
 
@@ -419,11 +421,30 @@ TEST_CASE("foot lock keeps every foot above a given ground", "[foot_lock]") {
   const std::vector<Eigen::Vector3f> q = world_positions(out);
   for (int f = run.first; f <= run.last; ++f) {
     // On it where the leg reaches, a little over it where the soft reach
-    // keeps a nearly straight stance leg from snapping straight.
+    // keeps a nearly straight stance leg from snapping straight (and the
+    // bend's low-pass rounds that off).
     const float y = q[size_t(f) * out.joint_count() + leg.toe].y();
     CHECK(y >= ground - 1e-3f);
-    CHECK(y <= ground + 0.015f * rest_height(in.skeleton));
+    CHECK(y <= ground + 0.02f * rest_height(in.skeleton));
   }
+  // The lift is smoothed: a foot that swings down past this ground meets it
+  // without the kink in its speed that raising frame by frame gives (which
+  // the options without the bend's low-pass, and so without the smoothing, keep).
+  FootLockOptions hard = options;
+  hard.bend_smooth_seconds = 0;
+  const std::vector<Eigen::Vector3f> r = world_positions(foot_lock(in, hard));
+  const auto sharpest = [&](const std::vector<Eigen::Vector3f>& w) {
+    float most = 0;
+    for (int f = 2; f < out.frames; ++f) {
+      const auto y = [&](int g) { return w[size_t(g) * out.joint_count() + leg.toe].y(); };
+      most = std::max(most, std::abs(y(f) - 2 * y(f - 1) + y(f - 2)));
+    }
+    return most;
+  };
+  INFO("largest second difference of the toe's height: smoothed lift " << sharpest(q) << ", frame by frame "
+                                                                       << sharpest(r));
+  CHECK(sharpest(q) < 0.8f * sharpest(r));
+  CHECK(lowest_foot(foot_lock(in, hard)) >= ground - 1e-3f);
 }
 
 TEST_CASE("foot lock leaves a clip without legs unchanged", "[foot_lock]") {
@@ -471,9 +492,16 @@ TEST_CASE("foot lock leaves a walk that does not slide nearly as it was", "[foot
   const Leg leg = find_legs(in.skeleton)[0];
   const FootContacts contacts = find_contacts(in, {leg.toe});
   const ContactRun run = contacts.runs[0][1];
+  // The bend's low-pass (bend_smooth_seconds) moves a held toe along the leg
+  // by its bias on a hip-to-ankle distance that curves as the hip passes
+  // over the foot (up to 0.035 units on this 170-unit body), and the
+  // smoothed lift above the ground raises it by a little of what the frames
+  // around it need: up to 0.165 units in all (1.65 mm on a person), and 0.41
+  // two frames before the foot lifts, where the low-pass already feels the
+  // swing's bent knee; under 1e-3 with neither.
   for (int f = run.first + 2; f <= run.last - 2; ++f)
     CHECK((p[size_t(f) * in.joint_count() + leg.toe] - q[size_t(f) * in.joint_count() + leg.toe])
-              .norm() < 1e-3f);
+              .norm() < (f < run.last - 2 ? 0.2f : 0.5f));
 }
 
 namespace {
@@ -482,12 +510,17 @@ namespace {
 // clip's are: the root by up to `amount` in each direction and each leg's
 // hip, knee and ankle turned by up to `amount` / 100 radians, a fixed
 // pseudo-random sequence per frame.
-Motion jittery(Motion m, float amount) {
-  std::uint32_t state = 777;
-  const auto jitter = [&] {
+// A fixed pseudo-random sequence in [-1, 1) (a linear congruential generator).
+struct Jitter {
+  std::uint32_t state;
+  float operator()() {
     state = state * 1664525u + 1013904223u;
     return float(state >> 8) / float(1u << 23) - 1.0f;
-  };
+  }
+};
+
+Motion jittery(Motion m, float amount) {
+  Jitter jitter{777};
   for (int f = 0; f < m.frames; ++f) {
     m.translation(f, 0) += amount * Eigen::Vector3f(jitter(), jitter(), jitter());
     for (int j = 4; j < m.joint_count(); ++j)
@@ -529,12 +562,16 @@ TEST_CASE("foot lock's jerk guard smooths a correction that makes the legs jerki
   // swings, which raises its jerk (7,454 to 8,780 without the guard); the
   // guard low-passes both legs' corrections until the legs are no jerkier
   // than they came in (6,821), and most of the slide stays out (skating 59
-  // to 4.8 unguarded, 7.8 guarded).
+  // to 4.8 unguarded, 7.8 guarded). That is without the bend's low-pass,
+  // which on its own brings this walk's jerk down to 6,167 with the slide
+  // out (skating 2.2; checked at the end), so that the guard has nothing to do.
   const Motion sliding = sliding_walk(1.0f, 30.0f, 60);
-  FootLockOptions unguarded;
+  FootLockOptions guarded_options;
+  guarded_options.bend_smooth_seconds = 0;
+  FootLockOptions unguarded = guarded_options;
   unguarded.jerk_guard_steps = 0;
   FootLockStats guarded_stats, unguarded_stats;
-  const Motion guarded = foot_lock(sliding, {}, &guarded_stats);
+  const Motion guarded = foot_lock(sliding, guarded_options, &guarded_stats);
   const Motion plain = foot_lock(sliding, unguarded, &unguarded_stats);
   const Plausibility in = plausibility(sliding), g = plausibility(guarded), u = plausibility(plain);
   INFO("jerk " << in.jerk << " -> " << u.jerk << " unguarded, " << g.jerk << " guarded; skating "
@@ -550,11 +587,21 @@ TEST_CASE("foot lock's jerk guard smooths a correction that makes the legs jerki
   // track takes the feet's jitter out) the guard leaves the correction alone.
   const Motion shaky = jittery(sliding_walk(1.0f, 30.0f, 0), 0.7f);
   FootLockStats shaky_stats;
-  const Motion shaky_guarded = foot_lock(shaky, {}, &shaky_stats);
+  const Motion shaky_guarded = foot_lock(shaky, guarded_options, &shaky_stats);
   const Motion shaky_plain = foot_lock(shaky, unguarded);
   INFO("jittering walk: jerk " << plausibility(shaky).jerk << " -> " << plausibility(shaky_plain).jerk);
   CHECK(shaky_stats.smoothed_legs == 0);
   CHECK(shaky_guarded.rotations == shaky_plain.rotations);
+
+  // With the bend's low-pass (the default) the sliding walk's slide comes
+  // out and its jerk goes down, the guard untouched: the knee no longer
+  // swings to make up what the held ankle does not do.
+  FootLockStats default_stats;
+  const Plausibility d = plausibility(foot_lock(sliding, {}, &default_stats));
+  INFO("default: jerk " << d.jerk << ", skating " << d.foot_skating);
+  CHECK(default_stats.smoothed_legs == 0);
+  CHECK(d.jerk < 0.9 * in.jerk);
+  CHECK(d.foot_skating < 0.1 * in.foot_skating);
 }
 
 TEST_CASE("lowest_within is a running minimum cut short at the clip's ends", "[foot_lock]") {
@@ -634,8 +681,10 @@ TEST_CASE("foot lock brings a floating body down onto the ground and keeps a jum
     CHECK(h_out[f] >= -1e-3f);
     if (f >= 80 && f <= 100) CHECK(h_out[f] < contact);
     // The standing start and the jump, which touch the ground within every
-    // second, are left as they were: the jump keeps its height.
-    if (f < 40 || f > 150) CHECK(std::abs(h_out[f] - h_in[f]) < 1e-3f);
+    // second, are left as they were: the jump keeps its height. (Within
+    // 0.01 units: the smoothed lift above the ground raises the feet by up
+    // to 0.0065 around the frames whose ankles it must lift.)
+    if (f < 40 || f > 150) CHECK(std::abs(h_out[f] - h_in[f]) < 1e-2f);
   }
   CHECK(h_in[168] > 19.0f);  // the jump's top, kept
   // Without the settling (settle_seconds 0) the body stays in the air.
@@ -644,6 +693,32 @@ TEST_CASE("foot lock brings a floating body down onto the ground and keeps a jum
   FootLockStats off_stats;
   CHECK(plausibility(foot_lock(in, off, &off_stats)).hover_fraction > 1.2 / 7.0);
   CHECK(off_stats.lowered_frames == 0);
+}
+
+TEST_CASE("foot lock brings a straight-legged stand that hovers down to the ground", "[foot_lock]") {
+  // A body standing on straight legs rises 3 cm, under the contacts'
+  // entering height (3.6 cm on this 90 cm leg), for 3 s, and comes back
+  // down. The IK cannot stretch a straight leg down to the ground, so only
+  // the settling can plant these feet: it leaves a float within a quarter of
+  // the entering height (settle_leave), 0.8 cm here, where half of it left
+  // them 1.6 cm up (and a demo model's stands, whose feet rise unevenly, 1.5
+  // to 4 cm: over the hover metric's contact height).
+  const auto lift = [](float t) { return 3 * (smoothstep(1.2f, 1.5f, t) - smoothstep(4.5f, 4.8f, t)); };
+  const Motion in = standing(6.0f, 0, lift);
+  const float contact = 0.04f * leg_length(in.skeleton);
+  const std::vector<float> h_in = toe_heights(in);
+  CHECK(h_in[90] > 0.8f * contact);
+  CHECK(h_in[90] < contact);
+  const std::vector<float> h_out = toe_heights(foot_lock(in));
+  FootLockOptions half;
+  half.settle_leave = 0.5f;
+  const std::vector<float> h_half = toe_heights(foot_lock(in, half));
+  INFO("toe height at 3 s: raw " << h_in[90] << ", settled " << h_out[90] << ", leaving half " << h_half[90]);
+  for (int f = 75; f <= 105; ++f) {
+    CHECK(h_out[f] >= -1e-3f);
+    CHECK(h_out[f] < 0.3f * contact);
+    CHECK(h_half[f] > 0.4f * contact);
+  }
 }
 
 TEST_CASE("foot lock steps after a body that glides instead of pulling the legs out", "[foot_lock]") {
@@ -679,4 +754,41 @@ TEST_CASE("foot lock steps after a body that glides instead of pulling the legs 
   CHECK(stats.steps >= 4);
   CHECK(worst_lag(out) < 1.2f * options.hold_reach * leg);
   CHECK(plausibility(out).foot_skating < 0.5 * plausibility(in).foot_skating);
+}
+
+TEST_CASE("foot lock's bend low-pass keeps a jittering knee from swinging the thigh", "[foot_lock]") {
+  // A walk whose knees flicker as a generated clip's do: each knee's bend
+  // turned by up to 0.05 radians, a fixed pseudo-random sequence per frame.
+  // In the raw clip the flicker moves the ankle and leaves the knee where it
+  // is; the lock holds the ankle (and takes the toe's jitter out of its
+  // track), so without the bend's low-pass the flicker has to come out at
+  // the knee, which the IK swings about the hip to make up each one.
+  Motion in = sliding_walk(1.0f, 30.0f, 0);
+  const std::vector<Leg> legs = find_legs(in.skeleton);
+  Jitter jitter{4242};
+  for (int f = 0; f < in.frames; ++f)
+    for (const Leg& leg : legs)
+      in.rotation(f, leg.knee) = (rot_x(0.05f * jitter()) * in.rotation(f, leg.knee)).normalized();
+  const auto knee_jerk = [&](const Motion& m) {
+    const std::vector<Eigen::Vector3f> p = world_positions(m);
+    const int J = m.joint_count();
+    double sum = 0;
+    for (const Leg& leg : legs)
+      for (int f = 3; f < m.frames; ++f) {
+        const auto at = [&](int g) { return p[size_t(g) * J + leg.knee].cast<double>(); };
+        sum += (at(f) - 3 * at(f - 1) + 3 * at(f - 2) - at(f - 3)).norm();
+      }
+    return sum;
+  };
+  FootLockOptions unsmoothed;
+  unsmoothed.bend_smooth_seconds = 0;
+  unsmoothed.jerk_guard_steps = 0;
+  FootLockOptions smoothed = unsmoothed;
+  smoothed.bend_smooth_seconds = FootLockOptions{}.bend_smooth_seconds;
+  const double raw = knee_jerk(in), without = knee_jerk(foot_lock(in, unsmoothed)),
+               with = knee_jerk(foot_lock(in, smoothed));
+  INFO("knee jerk raw " << raw << ", locked without the bend's low-pass " << without << ", with it " << with);
+  CHECK(without > 1.5 * raw);
+  CHECK(with < 0.6 * without);
+  CHECK(with < raw);
 }
