@@ -1,5 +1,6 @@
 #include "core/synthesis/synthesis.h"
 
+#include <functional>
 #include <optional>
 #include <algorithm>
 #include <cctype>
@@ -111,9 +112,79 @@ FeatureMatrix stitch_windows(const float* y, const std::vector<int>& starts, int
   return out;
 }
 
+int stitch_reach(int T) { return std::min(T / 2, T - 2 * stitch_overlap(T)); }
+
+int aligned_window_count(int frames, int T) {
+  if (frames <= T) return 1;
+  // Each window after the first adds at least T - overlap - reach frames:
+  // it may skip `reach` of its first frames.
+  const int least = std::max(1, T - stitch_overlap(T) - stitch_reach(T));
+  return 1 + (frames - T + least - 1) / least;
+}
+
+FeatureMatrix aligned_stitch(const std::function<const float*(int)>& window, int n, int T, int D, int frames) {
+  const int overlap = stitch_overlap(T);
+  const int reach = stitch_reach(T);
+  const auto frame = [&](int k, int t) {
+    return Eigen::Map<const Eigen::RowVectorXf>(window(k) + static_cast<std::size_t>(t) * D, D);
+  };
+  FeatureMatrix out = FeatureMatrix::Zero(frames, D);
+  Eigen::VectorXf weight = Eigen::VectorXf::Zero(frames);
+  // Window k's frames first..T-1 land at out frames from `at` on.
+  int first = 0, at = 0;
+  for (int k = 0; k < n; ++k) {
+    int next_first = 0;
+    const bool last = k + 1 == n || at + (T - first) >= frames;
+    if (!last) {
+      // Skip the next window's first frames, so that the frames it cross-
+      // fades in over are the ones that best continue this window's last.
+      // (Cutting this window's end instead would give the same shifts and
+      // waste the same frames.) Ties go to the smaller skip.
+      double best = 0;
+      for (int skip = 0; skip <= reach; ++skip) {
+        double cost = 0;
+        for (int i = 0; i < overlap; ++i)
+          cost += (frame(k, T - overlap + i) - frame(k + 1, skip + i)).cast<double>().squaredNorm();
+        if (skip == 0 || cost < best) {
+          best = cost;
+          next_first = skip;
+        }
+      }
+    }
+    const int in = k > 0 ? overlap : 0, out_ramp = last ? 0 : overlap;
+    for (int t = first; t < T; ++t) {
+      const int f = at + (t - first);
+      if (f >= frames) break;
+      // Complementary linear ramps, as in stitch_windows. (A smoothstep,
+      // whose slope starts and ends at zero, took the 30 s clips' peaks of
+      // angular acceleration lower still, but its steeper middle made the
+      // joins' steps larger, and a loop's gap with them: README.)
+      float w = 1.0f;
+      if (t - first < in) w = std::min(w, static_cast<float>(t - first + 1) / static_cast<float>(in + 1));
+      if (T - t <= out_ramp) w = std::min(w, static_cast<float>(T - t) / static_cast<float>(out_ramp + 1));
+      out.row(f) += w * frame(k, t);
+      weight(f) += w;
+    }
+    if (last) {
+      if (at + (T - first) < frames)
+        throw Error("aligned_stitch: " + std::to_string(n) + " windows cover " + std::to_string(at + T - first) +
+                    " of " + std::to_string(frames) + " frames");
+      break;
+    }
+    at += T - first - overlap;
+    first = next_first;
+  }
+  for (int f = 0; f < frames; ++f)
+    if (weight(f) > 0) out.row(f) /= weight(f);
+  return out;
+}
+
+FeatureMatrix aligned_stitch(const float* y, int n, int T, int D, int frames) {
+  return aligned_stitch([&](int k) { return y + static_cast<std::size_t>(k) * T * D; }, n, T, D, frames);
+}
+
 int window_count(const ModelBundle& bundle, int frames) {
-  const int T = bundle.model.config.T;
-  return static_cast<int>(window_starts(frames, T, stitch_overlap(T)).size());
+  return aligned_window_count(frames, bundle.model.config.T);
 }
 
 std::vector<float> latent_path(const ModelBundle& bundle, std::mt19937_64& rng, int activity,
@@ -164,8 +235,7 @@ FeatureMatrix decode_frames(const ModelBundle& bundle, const std::vector<float>&
   const ModelConfig& cfg = bundle.model.config;
   emotion = blend_ends(cfg, emotion, emotion_b, mix);
   if (frames < 1) throw Error("the number of frames must be positive");
-  const std::vector<int> starts = window_starts(frames, cfg.T, stitch_overlap(cfg.T));
-  const int n = static_cast<int>(starts.size());
+  const int n = aligned_window_count(frames, cfg.T);
   std::vector<float> z(static_cast<std::size_t>(n) * cfg.Z);
   if (codes.size() == static_cast<std::size_t>(cfg.Z)) {
     for (int k = 0; k < n; ++k) std::copy(codes.begin(), codes.end(), z.begin() + k * cfg.Z);
@@ -176,10 +246,28 @@ FeatureMatrix decode_frames(const ModelBundle& bundle, const std::vector<float>&
                 " codes for " + std::to_string(n) + " windows");
   }
   const std::vector<float> c = conditions(cfg, activity, emotion, n, emotion_b, mix);
-  std::vector<float> y(static_cast<std::size_t>(n) * cfg.T * cfg.D);
+  // The windows are decoded as the joins reach them, in batches that grow
+  // from what the clip needs when no join skips a frame: n covers the worst
+  // case, which a clip seldom comes near. Each window decodes alone (a
+  // batch's windows do not mix), so the batches change no frame.
+  const std::size_t window_size = static_cast<std::size_t>(cfg.T) * cfg.D;
+  std::vector<float> y(static_cast<std::size_t>(n) * window_size);
+  const int C = cfg.C();
+  int decoded = 0;
+  int batch = static_cast<int>(window_starts(frames, cfg.T, stitch_overlap(cfg.T)).size());
   Workspace ws;
-  decode(bundle.model, z.data(), or_null(c), n, cfg.T, y.data(), ws);
-  return stitch_windows(y.data(), starts, cfg.T, cfg.D, frames);
+  const auto window = [&](int k) {
+    while (k >= decoded) {
+      const int count = std::min(n - decoded, std::max(batch, 1));
+      decode(bundle.model, z.data() + static_cast<std::size_t>(decoded) * cfg.Z,
+             c.empty() ? nullptr : c.data() + static_cast<std::size_t>(decoded) * C, count, cfg.T,
+             y.data() + decoded * window_size, ws);
+      decoded += count;
+      batch = std::max(1, decoded / 2);
+    }
+    return static_cast<const float*>(y.data() + k * window_size);
+  };
+  return aligned_stitch(window, n, cfg.T, cfg.D, frames);
 }
 
 ClipCodes encode_frames(const ModelBundle& bundle, const FeatureMatrix& x, int activity,

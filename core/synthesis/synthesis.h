@@ -13,6 +13,7 @@
 // error that lists the known ones.
 #pragma once
 
+#include <functional>
 #include <random>
 #include <string>
 #include <vector>
@@ -38,6 +39,28 @@ int stitch_overlap(int T);
 // linear cross-fades wherever windows overlap.
 FeatureMatrix stitch_windows(const float* y, const std::vector<int>& starts, int T, int D, int frames);
 
+// How many of its first frames aligned_stitch may skip of a window: T/2
+// (less where T/2 would leave no frames of its own between the overlaps).
+int stitch_reach(int T);
+// Places n generated windows y (n, T, D) one after the other into
+// (frames, D), each overlapping the last by stitch_overlap(T) frames, and at
+// each join skips up to stitch_reach(T) of the next window's first frames,
+// so that the frames it cross-fades in over are the ones that best continue
+// the window before (least squared difference). A window then adds
+// T - overlap - reach frames at worst. Windows decoded on their own each
+// start at a phase of their own: two strides cross-faded out of step blend
+// into a lurch at the join, where strides that meet in step blend into
+// one; a skip of up to T/2 finds the step of any cycle up to T/2 long. The
+// cross-fades are linear, as stitch_windows's. Throws saae::Error when the
+// n windows cannot cover the frames (aligned_window_count(frames, T) of
+// them always can).
+FeatureMatrix aligned_stitch(const float* y, int n, int T, int D, int frames);
+// The same, each window (T, D) asked for as the joins reach it: window(k)
+// for k = 0, 1, ... in order, never past the last the frames need.
+FeatureMatrix aligned_stitch(const std::function<const float*(int)>& window, int n, int T, int D, int frames);
+// How many windows aligned_stitch may need for `frames` frames.
+int aligned_window_count(int frames, int T);
+
 // n latent codes (n, Z) that move smoothly, drawn for the labels: from the
 // fitted Gaussian for Seq2Seq, around the label pair's training codes for a
 // csaae with label latents, from the label pair's mode for the mixture
@@ -51,8 +74,9 @@ std::vector<float> latent_path(const ModelBundle& bundle, std::mt19937_64& rng, 
                                int emotion, int n, int emotion_b = -1, float mix = 0);
 
 // Decodes codes (n, Z) with the labels and stitches `frames` frames of
-// normalised features. codes may hold one code (used for every window) or
-// as many as window_starts(frames, T, stitch_overlap(T)) has windows.
+// normalised features, joined by aligned_stitch. codes may hold one code
+// (used for every window) or window_count(bundle, frames) of them (the
+// joins' worst case: those they leave over at the end go unused).
 // With an emotion blend (emotion_b >= 0, 0 < mix < 1) the decoder's emotion
 // one-hot becomes (1 - mix) e_emotion + mix e_emotion_b; mix 0 (or emotion_b
 // < 0) decodes the pair alone and mix 1 exactly (activity, emotion_b). Throws
@@ -60,7 +84,8 @@ std::vector<float> latent_path(const ModelBundle& bundle, std::mt19937_64& rng, 
 FeatureMatrix decode_frames(const ModelBundle& bundle, const std::vector<float>& codes,
                             int activity, int emotion, int frames, int emotion_b = -1,
                             float mix = 0);
-// How many windows decode_frames uses for `frames` frames.
+// How many codes decode_frames takes for `frames` frames: enough for the
+// joins' worst case (aligned_window_count).
 int window_count(const ModelBundle& bundle, int frames);
 
 // The codes of a clip's normalised features (frames >= T), one per window.

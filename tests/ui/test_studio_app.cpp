@@ -69,6 +69,11 @@ TEST_CASE("changing the emotion changes the decoded clip", "[ui][app]") {
   frames(app, 1);
   const Motion neutral = app.generated;
   REQUIRE(neutral.frames > 0);
+  app.apply(ui::cmd::SetFootLock{false});
+  frames(app, 1);
+  const Motion raw_neutral = app.generated;
+  app.apply(ui::cmd::SetFootLock{true});
+  frames(app, 1);
   app.apply(ui::cmd::SetLabels{0, 2, 2, 0});  // sad
   frames(app, 1);
   const Motion sad = app.generated;
@@ -78,15 +83,15 @@ TEST_CASE("changing the emotion changes the decoded clip", "[ui][app]") {
   frames(app, 1);
   CHECK(motion_difference(app.generated, sad) > 1e-4);
   // Back to neutral gives the first motion again. The code has moved with
-  // the labels there and back, which leaves it a rounding away from where it
-  // was, and the foot lock's contact decisions (where a contact starts, and
-  // where a long one is cut for a step) can turn on that over a 10 s clip,
-  // each moving a step by a frame: the motion is close to the first (7.5%
-  // of the way to the sad one, measured), far from the sad one, and exactly
-  // what the plan of these labels and this code decodes.
+  // the labels there and back, which leaves it a rounding away from where
+  // it was, and whole-frame choices over a 10 s clip can turn on that: the
+  // foot lock's (where a contact starts, where a long one is cut for a
+  // step) and the joins' (how many frames a window skips to meet the one
+  // before in step, core/synthesis/synthesis.h). So the model's raw output
+  // is checked against the first's, and the clip as the view shows it
+  // against what the plan of these labels and this code decodes.
   app.apply(ui::cmd::SetLabels{0, 0, 0, 0});
   frames(app, 1);
-  CHECK(motion_difference(app.generated, neutral) < 0.1 * motion_difference(neutral, sad));
   ClipPlan plan;
   plan.activity = 0;
   plan.emotion = 0;
@@ -94,6 +99,9 @@ TEST_CASE("changing the emotion changes the decoded clip", "[ui][app]") {
   plan.frames = app.generated.frames;
   plan.foot_lock = app.ui.foot_lock;
   CHECK(motion_difference(app.generated, make_clip(*app.bundle, app::rig_of(*app.bundle), plan)) < 1e-6);
+  app.apply(ui::cmd::SetFootLock{false});
+  frames(app, 1);
+  CHECK(motion_difference(app.generated, raw_neutral) < 0.01 * motion_difference(neutral, sad));
 }
 
 TEST_CASE("dragging the latent map point in a studio frame changes z and the motion", "[ui][app]") {

@@ -1,5 +1,6 @@
 #include <catch2/catch.hpp>
 
+#include <cmath>
 #include <random>
 
 #include "core/base/error.h"
@@ -34,6 +35,65 @@ TEST_CASE("stitched windows cross-fade linearly in their overlap", "[synthesis]"
   const FeatureMatrix one = stitch_windows(y.data(), {0}, T, D, 5);
   CHECK(one.rows() == 5);
   CHECK(one(4, 1) == 1.0f);
+}
+
+TEST_CASE("aligned stitching slides each window to meet the one before in step", "[synthesis]") {
+  // Windows of a sine of period 16, each starting at a phase of its own, as
+  // windows decoded on their own do. Cross-faded where they fall, two sines
+  // out of step blend into a dip and a jolt; slid into step they blend into
+  // the same sine.
+  const int T = 32, D = 1, n = 10;
+  const float step = 2.0f * 3.14159265f / 16.0f;
+  const float phases[n] = {0.0f, 2.1f, 4.4f, 1.3f, 5.6f, 3.0f, 0.7f, 3.9f, 5.1f, 2.5f};
+  std::vector<float> y(static_cast<std::size_t>(n) * T * D);
+  for (int k = 0; k < n; ++k)
+    for (int t = 0; t < T; ++t) y[k * T + t] = std::sin(step * t + phases[k]);
+  const int frames = 100;
+  REQUIRE(aligned_window_count(frames, T) <= n);
+  const FeatureMatrix out = aligned_stitch(y.data(), n, T, D, frames);
+  REQUIRE(out.rows() == frames);
+  // A sine's swing: x(f)^2 + x(f + 4)^2 is 1 on every frame for a period of
+  // 16 (a quarter period apart, sin^2 + cos^2). In step, each join keeps it,
+  // give or take the slide's rounding to whole frames (a phase error of at
+  // most half a frame) and steps stay the sine's (at most 2 sin(step / 2)).
+  const auto least_swing = [](const FeatureMatrix& x) {
+    float least = 2;
+    for (int f = 0; f + 4 < x.rows(); ++f) least = std::min(least, x(f, 0) * x(f, 0) + x(f + 4, 0) * x(f + 4, 0));
+    return least;
+  };
+  float worst_step = 0;
+  for (int f = 1; f < frames; ++f) worst_step = std::max(worst_step, std::abs(out(f, 0) - out(f - 1, 0)));
+  CHECK(least_swing(out) > 0.9f);
+  CHECK(worst_step < 1.2f * 2.0f * std::sin(step / 2.0f));
+  // Placed where they fall (stitch_windows, the same overlap), the sines
+  // cross-fade out of step and a join loses much of the swing.
+  std::vector<int> starts;
+  for (int k = 0; k < n && (starts.empty() || starts.back() + T < frames); ++k)
+    starts.push_back(k * (T - stitch_overlap(T)));
+  CHECK(least_swing(stitch_windows(y.data(), starts, T, D, frames)) < 0.6f);
+  // Too few windows for the frames is an error, not a short clip.
+  CHECK_THROWS_AS(aligned_stitch(y.data(), 2, T, D, frames), Error);
+  // One window is passed through, cut to the frames asked for.
+  const FeatureMatrix one = aligned_stitch(y.data(), 1, T, D, 20);
+  CHECK(one.rows() == 20);
+  CHECK(one(5, 0) == y[5]);
+}
+
+TEST_CASE("aligned_window_count windows cover any length whatever the joins choose", "[synthesis]") {
+  // Random windows make the joins slide every which way.
+  const int T = 16, D = 3;
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<float> u(-1.0f, 1.0f);
+  for (int frames : {1, 15, 16, 17, 40, 99, 300}) {
+    const int n = aligned_window_count(frames, T);
+    std::vector<float> y(static_cast<std::size_t>(n) * T * D);
+    for (float& v : y) v = u(rng);
+    const FeatureMatrix out = aligned_stitch(y.data(), n, T, D, frames);
+    CHECK(out.rows() == frames);
+    CHECK(out.allFinite());
+  }
+  CHECK(aligned_window_count(16, 16) == 1);
+  CHECK(aligned_window_count(17, 16) == 2);
 }
 
 TEST_CASE("labels are found case-insensitively and unknown ones list the known", "[synthesis]") {
