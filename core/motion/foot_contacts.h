@@ -106,6 +106,8 @@ float leg_length(const Skeleton& skeleton);
 // `sigma_seconds` <= 0 or under a third of a frame returns the track as it is.
 std::vector<Eigen::Vector3f> smooth_track(const std::vector<Eigen::Vector3f>& track, float fps,
                                           float sigma_seconds);
+// The same low-pass of one value per frame.
+std::vector<float> smooth_values(const std::vector<float>& values, float fps, float sigma_seconds);
 
 // For each frame, the least of `values` within `half_window` frames either
 // side (a running minimum; the window is cut short at the clip's ends).

@@ -521,13 +521,13 @@ Motion foot_lock(const Motion& source, const FootLockOptions& options, FootLockS
       // Averages of reachable distances are reachable, so the soft reach
       // holds.
       if (options.bend_smooth_seconds > 0) {
-        std::vector<Eigen::Vector3f> reach(F, Eigen::Vector3f::Zero());
-        for (int f = 0; f < F; ++f) reach[f].x() = (targets[f] - pos(f, leg.hip)).norm();
-        reach = smooth_track(reach, fps, options.bend_smooth_seconds);
+        std::vector<float> reach(F);
+        for (int f = 0; f < F; ++f) reach[f] = (targets[f] - pos(f, leg.hip)).norm();
+        reach = smooth_values(reach, fps, options.bend_smooth_seconds);
         for (int f = 0; f < F; ++f) {
           const Eigen::Vector3f d = targets[f] - pos(f, leg.hip);
           const float r = d.norm();
-          if (r > 0) targets[f] = pos(f, leg.hip) + d * (reach[f].x() / r);
+          if (r > 0) targets[f] = pos(f, leg.hip) + d * (reach[f] / r);
         }
       }
       // Above the ground: each frame's target is raised by what its ankle or
