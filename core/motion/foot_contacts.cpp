@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 #include <string>
+#include <type_traits>
 
 #include "core/motion/kinematics.h"
 
@@ -132,21 +133,28 @@ float leg_length(const Skeleton& skeleton) {
 
 namespace {
 
-// Zero of each kind gaussian_low_pass sums (not 0 * a sample, which a NaN
-// in the clip's first frame would spoil everywhere).
-double zero_of(double) {
-  return 0.0;
+// Each sample is summed in double and written back as float.
+double widen(float v) {
+  return v;
 }
-Eigen::Vector3d zero_of(const Eigen::Vector3d&) {
-  return Eigen::Vector3d::Zero();
+Eigen::Vector3d widen(const Eigen::Vector3f& v) {
+  return v.cast<double>();
+}
+void narrow(double v, float& out) {
+  out = static_cast<float>(v);
+}
+void narrow(const Eigen::Vector3d& v, Eigen::Vector3f& out) {
+  out = v.cast<float>();
 }
 
-// The Gaussian low-pass of smooth_track and smooth_values, on doubles or
-// vectors of doubles, sigma in frames (at least a third of a frame).
+// The Gaussian low-pass of smooth_track and smooth_values.
 template <class Value>
-std::vector<Value> gaussian_low_pass(const std::vector<Value>& track, double sigma) {
+std::vector<Value> gaussian_low_pass(const std::vector<Value>& track, float fps,
+                                     float sigma_seconds) {
+  using Wide = decltype(widen(Value{}));
+  const double sigma = double(sigma_seconds) * double(fps > 0 ? fps : 30.0f);  // in frames
   const int n = static_cast<int>(track.size());
-  if (n == 0) return track;
+  if (!(sigma >= 1.0 / 3.0) || n == 0) return track;
   const int reach = static_cast<int>(std::ceil(3.0 * sigma));
   std::vector<double> kernel(size_t(reach) + 1);
   for (int k = 0; k <= reach; ++k) kernel[k] = std::exp(-0.5 * k * k / (sigma * sigma));
@@ -154,20 +162,23 @@ std::vector<Value> gaussian_low_pass(const std::vector<Value>& track, double sig
   // Past an end the track is continued by its point reflection about the
   // end frame, which keeps a straight line straight: a foot still moving at
   // the clip's last frame is not pulled back towards where it was.
-  const auto sample = [&](int g) -> Value {
-    if (g < 0) return 2.0 * track[0] - track[std::min(n - 1, -g)];
-    if (g >= n) return 2.0 * track[n - 1] - track[std::max(0, 2 * (n - 1) - g)];
-    return track[g];
+  const auto sample = [&](int g) -> Wide {
+    if (g < 0) return 2.0 * widen(track[0]) - widen(track[std::min(n - 1, -g)]);
+    if (g >= n) return 2.0 * widen(track[n - 1]) - widen(track[std::max(0, 2 * (n - 1) - g)]);
+    return widen(track[g]);
   };
   for (int f = 0; f < n; ++f) {
-    Value sum = zero_of(track[0]);
+    // A true zero to start from, not 0 * a sample: a NaN in the clip's first
+    // frame would otherwise spoil every frame.
+    Wide sum{};
+    if constexpr (!std::is_arithmetic_v<Wide>) sum.setZero();
     double weight = 0;
     for (int g = f - reach; g <= f + reach; ++g) {
       const double w = kernel[size_t(std::abs(g - f))];
       sum += w * sample(g);
       weight += w;
     }
-    out[f] = sum / weight;
+    narrow(Wide(sum / weight), out[f]);
   }
   return out;
 }
@@ -176,22 +187,11 @@ std::vector<Value> gaussian_low_pass(const std::vector<Value>& track, double sig
 
 std::vector<Eigen::Vector3f> smooth_track(const std::vector<Eigen::Vector3f>& track, float fps,
                                           float sigma_seconds) {
-  const double sigma = double(sigma_seconds) * double(fps > 0 ? fps : 30.0f);  // in frames
-  if (!(sigma >= 1.0 / 3.0)) return track;
-  std::vector<Eigen::Vector3d> wide(track.size());
-  for (size_t f = 0; f < track.size(); ++f) wide[f] = track[f].cast<double>();
-  wide = gaussian_low_pass(wide, sigma);
-  std::vector<Eigen::Vector3f> out(track.size());
-  for (size_t f = 0; f < track.size(); ++f) out[f] = wide[f].cast<float>();
-  return out;
+  return gaussian_low_pass(track, fps, sigma_seconds);
 }
 
 std::vector<float> smooth_values(const std::vector<float>& values, float fps, float sigma_seconds) {
-  const double sigma = double(sigma_seconds) * double(fps > 0 ? fps : 30.0f);  // in frames
-  if (!(sigma >= 1.0 / 3.0)) return values;
-  std::vector<double> wide(values.begin(), values.end());
-  wide = gaussian_low_pass(wide, sigma);
-  return std::vector<float>(wide.begin(), wide.end());
+  return gaussian_low_pass(values, fps, sigma_seconds);
 }
 
 float rest_height(const Skeleton& skeleton) {

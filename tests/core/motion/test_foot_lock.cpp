@@ -612,6 +612,46 @@ TEST_CASE("lowest_within is a running minimum cut short at the clip's ends", "[f
   CHECK(lowest_within({}, 3).empty());
 }
 
+TEST_CASE("smooth_values and smooth_track are one Gaussian low-pass that keeps a line straight",
+          "[foot_lock]") {
+  const float fps = 32, sigma = 2.0f / fps;  // two frames exactly, so the kernel reaches 6
+  // A ramp, ends included: past an end the track is its point reflection.
+  std::vector<float> ramp(20);
+  for (int f = 0; f < 20; ++f) ramp[f] = 3.0f * f - 7.0f;
+  const std::vector<float> smoothed_ramp = smooth_values(ramp, fps, sigma);
+  for (int f = 0; f < 20; ++f) CHECK(smoothed_ramp[f] == Approx(ramp[f]).margin(1e-4));
+  // A spike in the middle spreads evenly to both sides and keeps its sum.
+  std::vector<float> spike(41, 0.0f);
+  spike[20] = 1.0f;
+  const std::vector<float> spread = smooth_values(spike, fps, sigma);
+  double total = 0;
+  for (float v : spread) total += v;
+  CHECK(total == Approx(1.0).margin(1e-6));
+  CHECK(spread[20] == Approx(1.0 / (2.0 * std::sqrt(2.0 * M_PI))).epsilon(0.01));
+  for (int k = 1; k <= 6; ++k) CHECK(spread[20 - k] == Approx(spread[20 + k]));
+  CHECK(spread[20 - 7] == 0.0f);  // the kernel is cut at 3 sigma
+  // Under a third of a frame nothing moves.
+  CHECK(smooth_values(spike, fps, 0.1f / fps) == spike);
+  // Each axis of a track is the same low-pass of its values.
+  std::vector<Eigen::Vector3f> track(41);
+  for (int f = 0; f < 41; ++f) track[f] = Eigen::Vector3f(spike[f], ramp[f % 20], -2.0f * spike[f]);
+  const std::vector<Eigen::Vector3f> smoothed_track = smooth_track(track, fps, sigma);
+  std::vector<float> ys(41);
+  for (int f = 0; f < 41; ++f) ys[f] = track[f].y();
+  const std::vector<float> smoothed_ys = smooth_values(ys, fps, sigma);
+  for (int f = 0; f < 41; ++f) {
+    CHECK(smoothed_track[f].x() == Approx(spread[f]).margin(1e-7));
+    CHECK(smoothed_track[f].y() == Approx(smoothed_ys[f]).margin(1e-5));
+    CHECK(smoothed_track[f].z() == Approx(-2.0f * spread[f]));
+  }
+  // A NaN spoils only the frames within reach of it.
+  std::vector<float> spoiled = ramp;
+  spoiled[0] = std::nanf("");
+  const std::vector<float> after = smooth_values(spoiled, fps, sigma);
+  CHECK(std::isnan(after[6]));
+  CHECK(after[7] == Approx(ramp[7]).margin(1e-4));
+}
+
 namespace {
 
 // The biped standing with straight legs for `seconds`, its hips at 85 plus
