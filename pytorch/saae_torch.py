@@ -14,9 +14,7 @@ Everything here follows the Eigen code it must agree with step for step
     adversarial ratio its warm-up (adversarial_ratio_at; the spec's 0.1
     throughout with no warm-up).
 With disc_labels (csaae only) the discriminator sees [z ; c]: z_real is
-paired with the batch's own c, and so is Enc(x, c). With motion_weight the
-reconstruction loss weighs each feature of a window by its motion
-(rec_loss).
+paired with the batch's own c, and so is Enc(x, c).
 """
 
 import math
@@ -41,21 +39,6 @@ def condition_width(cfg):
 
 def disc_input_width(cfg):
     return cfg["Z"] + (condition_width(cfg) if cfg.get("disc_labels") else 0)
-
-
-def rec_loss(y, x, motion_weight=0.0):
-    """saae_net.h's rec_loss: the mean of w (y - x)^2 over (B,T,D), with
-    w[b, k] = (1 + a v[b, k] / mean(v)) / (1 + a) for a = motion_weight and
-    v the variance of x[b, :, k] over the window's frames (all 1 for a = 0
-    or a batch where nothing moves). Returns it and the plain mean."""
-    sq = (y - x) ** 2
-    mse = sq.mean()
-    if not motion_weight:
-        return mse, mse
-    v = x.detach().var(dim=1, unbiased=False)  # (B, D)
-    v_mean = v.mean()
-    w = torch.where(v_mean > 0, (1 + motion_weight * v / v_mean) / (1 + motion_weight), torch.ones_like(v))
-    return (w.unsqueeze(1) * sq).mean(), mse
 
 
 class Saae(nn.Module):
@@ -89,12 +72,10 @@ class Saae(nn.Module):
 
     def forward(self, phase, x, c, z_real=None):
         """One phase's loss, so that DistributedDataParallel sees a forward
-        before each backward: 'ae' (L_rec to descend, its plain mean); 'd'
-        (L_D, accuracy), the encoder run without gradient; 'g' L_G."""
+        before each backward: 'ae' L_rec; 'd' (L_D, accuracy), the encoder
+        run without gradient; 'g' L_G."""
         if phase == "ae":
-            y = self.decode(self.encode(x, c), c, x.shape[1])
-            loss, mse = rec_loss(y, x, self.cfg.get("motion_weight", 0.0))
-            return loss, mse.detach()
+            return F.mse_loss(self.decode(self.encode(x, c), c, x.shape[1]), x)
         if phase == "d":
             with torch.no_grad():
                 z_fake = self.encode(x, c)
@@ -162,12 +143,11 @@ def train_step(net, model, opts, x, c, z_real):
     ae, d, g = groups(model)
     opt_ae, opt_d, opt_g = opts
     model.zero_grad(set_to_none=True)
-    L_rec, mse = net("ae", x, c)
+    L_rec = net("ae", x, c)
     L_rec.backward()
     n_ae = nn.utils.clip_grad_norm_(ae, CLIP)
     opt_ae.step()
-    # L_rec is the plain mean, as saae train logs it, whatever the weights.
-    out = {"L_rec": mse, "L_D": torch.zeros(()), "L_G": torch.zeros(()), "acc": torch.zeros(()),
+    out = {"L_rec": L_rec.detach(), "L_D": torch.zeros(()), "L_G": torch.zeros(()), "acc": torch.zeros(()),
            "norm_ae": n_ae, "norm_d": torch.zeros(()), "norm_g": torch.zeros(())}
     if model.cfg["kind"] == "seq2seq":
         return out

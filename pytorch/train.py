@@ -95,8 +95,6 @@ def config_json(cfg):
     keys = ["kind", "B", "T", "D", "H", "Z", "A", "E", "disc_width", "prior"]
     out = {k: cfg[k] for k in keys}
     out["disc_labels"] = bool(cfg.get("disc_labels")) and cfg["kind"] == "csaae"
-    if cfg.get("motion_weight"):  # as saae train writes it: only where it is not 0
-        out["motion_weight"] = float(cfg["motion_weight"])
     return json.dumps(out, sort_keys=True, separators=(",", ":"))
 
 
@@ -293,8 +291,6 @@ def val_loss(model, win, cfg, rank, world, device, batch):
 
 
 def make_config(args, win, init_cfg):
-    if args.motion_weight is not None and not 0 <= args.motion_weight <= 1000:
-        raise ValueError(f"--motion-weight {args.motion_weight}: expected a number from 0 to 1000")
     if init_cfg is not None:
         cfg = dict(init_cfg)
         if args.model and args.model != cfg["kind"]:
@@ -304,8 +300,6 @@ def make_config(args, win, init_cfg):
                              f"--disc-labels {args.disc_labels} cannot change a trained discriminator")
         if args.batch:
             cfg["B"] = args.batch
-        if args.motion_weight is not None:
-            cfg["motion_weight"] = args.motion_weight
         return cfg
     kind = args.model or "saae"
     B, T, H, Z = st_model.PRESETS[args.config]
@@ -316,8 +310,7 @@ def make_config(args, win, init_cfg):
            # saae train's choice: a csaae's discriminator sees the labels
            # with the default and small networks, not with tiny (the peer's math).
            "disc_labels": kind == "csaae" and (args.disc_labels == "on" if args.disc_labels is not None
-                                               else args.config != "tiny"),
-           "motion_weight": args.motion_weight or 0.0}
+                                               else args.config != "tiny")}
     if args.disc_labels == "on" and kind != "csaae":
         raise ValueError("--disc-labels on needs a csaae (the discriminator sees the labels)")
     return cfg
@@ -509,9 +502,6 @@ def main(argv=None):
     p.add_argument("--disc-labels", choices=["on", "off"],
                    help="csaae: the discriminator sees [z ; c] (the model file's config disc_labels; "
                         "default on, off with --config tiny, as saae train)")
-    p.add_argument("--motion-weight", type=float, default=None,
-                   help="weight of motion in the reconstruction loss (the model file's config motion_weight, "
-                        "as saae train --motion-weight; default 0, the plain mean, or the --init file's)")
     p.add_argument("--adversarial-lr-ratio", type=float, default=0.5,
                    help="the discriminator's and regulariser's lr over the autoencoder's, reached after "
                         "--adversarial-ramp steps from 0.1 (saae train's defaults)")

@@ -171,12 +171,6 @@ int cmd_train(int argc, char** argv) {
                  "csaae: the discriminator judges each code with its labels, so that z carries no label "
                  "(on by default with --config default or small; off is the reference model)")
       ->check(CLI::IsMember({"on", "off"}));
-  float motion_weight = -1;
-  cli.add_option("--motion-weight", motion_weight,
-                 "Weight of motion in the reconstruction loss: each feature of a window counts in "
-                 "proportion to 1 + this x its variance over the window's frames / the batch's mean "
-                 "variance (0: the plain mean, the reference model's and the default)")
-      ->check(CLI::Range(0.0, 1000.0));
   if (const int rc = parse_or_exit(cli, argc, argv); rc >= 0) return rc;
 
   try {
@@ -196,7 +190,6 @@ int cmd_train(int argc, char** argv) {
       if (kind != ModelKind::csaae) throw Error("--disc-labels needs a conditional model (--model csaae)");
       cfg.disc_labels = disc_labels == "on";
     }
-    if (motion_weight >= 0) cfg.motion_weight = motion_weight;
     cfg.prior = prior == "mixture" ? PriorKind::mixture : PriorKind::gaussian;
     if (kind == ModelKind::seq2seq && cfg.prior == PriorKind::mixture)
       throw Error("--prior mixture needs an adversarial model (saae or csaae)");

@@ -34,21 +34,10 @@ FloatTensor mat_tensor(const Eigen::MatrixXf& m) {
 }
 
 json config_to_json(const ModelConfig& c) {
-  json j = {{"kind", std::string(model_kind_name(c.kind))},
-            {"B", c.B},
-            {"T", c.T},
-            {"D", c.D},
-            {"H", c.H},
-            {"Z", c.Z},
-            {"A", c.A},
-            {"E", c.E},
-            {"disc_width", c.disc_width},
-            {"disc_labels", c.disc_labels},
-            {"prior", c.prior == PriorKind::mixture ? "mixture" : "gaussian"}};
-  // Only where it is not the reference's plain mean, so that such files keep
-  // the config they always had.
-  if (c.motion_weight != 0) j["motion_weight"] = c.motion_weight;
-  return j;
+  return {{"kind", std::string(model_kind_name(c.kind))},
+          {"B", c.B}, {"T", c.T}, {"D", c.D}, {"H", c.H}, {"Z", c.Z}, {"A", c.A}, {"E", c.E},
+          {"disc_width", c.disc_width}, {"disc_labels", c.disc_labels},
+          {"prior", c.prior == PriorKind::mixture ? "mixture" : "gaussian"}};
 }
 
 ModelConfig config_from_json(const json& j, const std::string& name) {
@@ -84,14 +73,6 @@ ModelConfig config_from_json(const json& j, const std::string& name) {
     if (!j["disc_labels"].is_boolean())
       throw Error(name + ": not a usable SAAE model: config disc_labels is not true or false");
     c.disc_labels = j["disc_labels"].get<bool>() && c.kind == ModelKind::csaae;
-  }
-  if (j.contains("motion_weight")) {
-    const json& w = j["motion_weight"];
-    if (!w.is_number() || !std::isfinite(w.get<double>()) || w.get<double>() < 0 ||
-        w.get<double>() > 1000)
-      throw Error(name +
-                  ": not a usable SAAE model: config motion_weight is not a number from 0 to 1000");
-    c.motion_weight = w.get<float>();
   }
   const std::string prior = j.value("prior", "gaussian");
   if (prior == "mixture") c.prior = PriorKind::mixture;

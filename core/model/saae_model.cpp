@@ -170,9 +170,7 @@ StepLosses train_step(SaaeModel& m, Optimizers& opt, const float* x, const float
   std::span<float> penc(m.enc), pdec(m.dec), pdisc(m.disc);
 
   // 1. Reconstruction: Adam on encoder + decoder, clipped together.
-  // The logs report the plain mean, as the validation does; the motion
-  // weights change only what the step descends.
-  ae_loss_grad(genc.data(), gdec.data(), m.enc.data(), m.dec.data(), d, x, c, B, T, ws, &out.L_rec);
+  out.L_rec = ae_loss_grad(genc.data(), gdec.data(), m.enc.data(), m.dec.data(), d, x, c, B, T, ws);
   {
     const std::span<float> g[] = {genc, gdec};
     out.norm_ae = clip_global_norm(g, clip_norm);
@@ -229,7 +227,7 @@ float reconstruction_loss(const SaaeModel& m, const float* x, const float* c, in
   const NetDims d = net_dims(m.config);
   encoder_forward(m.enc.data(), d, x, c, B, T, ws);
   decoder_forward(m.dec.data(), d, ws.z.data(), c, B, T, ws);
-  return rec_loss(d, B, T, 0.0, false, ws);
+  return rec_loss(d, B, T, false, ws);
 }
 
 // ---- priors -------------------------------------------------------------------

@@ -47,12 +47,6 @@ struct ModelConfig {
   // is the reference definition (saae-model.md), as the bench and tiny
   // configurations keep it.
   bool disc_labels = false;
-  // Weight of motion in the reconstruction loss (saae_net.h, rec_loss): 0 is
-  // the reference's plain mean; a > 0 weighs each feature of a window by how
-  // much it moves within the window, so that a small motion (one arm waving
-  // while the body stands) is not averaged away. Training only: the network
-  // and its outputs are the same whatever it is.
-  float motion_weight = 0;
   // Width of the condition vector fed to encoder and decoder: A+E for csaae, else 0.
   int C() const { return kind == ModelKind::csaae ? A + E : 0; }
   // Width of the discriminator's input: Z, or Z + C when it sees the labels.

@@ -24,8 +24,6 @@ struct NetDims {
   int D, H, Z, C, W;
   // The discriminator sees [z ; c] instead of z alone (ModelConfig::disc_labels).
   bool disc_c = false;
-  // ModelConfig::motion_weight, the weight of motion in the training L_rec.
-  double motion_weight = 0;
   // Width of the discriminator's input: Z, or Z + C when it sees the labels.
   int Zd() const { return Z + (disc_c ? C : 0); }
 };
@@ -231,72 +229,29 @@ S sigmoid(S x) {
   return x >= 0 ? S(1) / (S(1) + std::exp(-x)) : std::exp(x) / (S(1) + std::exp(x));
 }
 
-// The weights of L_rec's terms into ws.rec_w (B, D): for a = motion_weight,
-//   w_bk = (1 + a v_bk / v_mean) / (1 + a),
-// v_bk the variance of feature k of window b over its T frames and v_mean
-// the mean of v over the batch, so that the weights average to 1. A feature
-// that moves within its window counts for more than one that holds still.
-// All weights are 1 when a = 0 or nothing moves.
+// L_rec = mean over B,T,D of (y - x)^2 with y = Dec(Enc(x)). Writes dL/dy
+// into ws.dy (T,B,D) when want_grad. Needs ws.x_tm and ws.y_tm.
 template <class S>
-void motion_weights(const NetDims& d, int B, int T, double motion_weight, WorkspaceT<S>& ws) {
-  const long row = static_cast<long>(B) * d.D;  // one frame of the (T, B, D) batch
-  double v_sum = 0;
-  for (long j = 0; j < row; ++j) {
-    double mean = 0, var = 0;
-    for (int t = 0; t < T; ++t) mean += ws.x_tm[t * row + j];
-    mean /= T;
-    for (int t = 0; t < T; ++t) {
-      const double e = ws.x_tm[t * row + j] - mean;
-      var += e * e;
-    }
-    ws.rec_w[j] = static_cast<S>(var / T);
-    v_sum += var / T;
-  }
-  const double v_mean = v_sum / static_cast<double>(row);
-  for (long j = 0; j < row; ++j)
-    ws.rec_w[j] =
-        v_mean > 0
-            ? static_cast<S>((1 + motion_weight * ws.rec_w[j] / v_mean) / (1 + motion_weight))
-            : S(1);
-}
-
-// L_rec = mean over B,T,D of w_bk (y - x)^2 with y = Dec(Enc(x)), the weights
-// of motion_weights for motion_weight > 0 and all 1 otherwise (the plain mean
-// of saae-model.md). The weights come from x alone, so dL/dy = 2 w (y - x) / n
-// with n = T B D; it goes into ws.dy (T,B,D) when want_grad. `mse` (if not
-// null) gets the plain mean, which the logs and the validation report
-// whatever the weights. Needs ws.x_tm and ws.y_tm.
-template <class S>
-S rec_loss(const NetDims& d, int B, int T, double motion_weight, bool want_grad, WorkspaceT<S>& ws,
-           S* mse = nullptr) {
-  const long row = static_cast<long>(B) * d.D;
-  const long n = T * row;
-  const bool weighted = motion_weight > 0;
-  if (weighted) motion_weights(d, B, T, motion_weight, ws);
-  double sum = 0, weighted_sum = 0;
+S rec_loss(const NetDims& d, int B, int T, bool want_grad, WorkspaceT<S>& ws) {
+  const long n = static_cast<long>(T) * B * d.D;
+  double sum = 0;
   const S scale = S(2) / static_cast<S>(n);
-  for (long i = 0; i < n; i += row) {  // frame by frame: feature j of frame t is i + j
-    for (long j = 0; j < row; ++j) {
-      const S e = ws.y_tm[i + j] - ws.x_tm[i + j];
-      const S w = weighted ? ws.rec_w[j] : S(1);
-      sum += static_cast<double>(e) * e;
-      weighted_sum += static_cast<double>(w) * e * e;
-      if (want_grad) ws.dy[i + j] = scale * w * e;
-    }
+  for (long i = 0; i < n; ++i) {
+    const S e = ws.y_tm[i] - ws.x_tm[i];
+    sum += static_cast<double>(e) * e;
+    if (want_grad) ws.dy[i] = scale * e;
   }
-  if (mse) *mse = static_cast<S>(sum / static_cast<double>(n));
-  return static_cast<S>(weighted_sum / static_cast<double>(n));
+  return static_cast<S>(sum / static_cast<double>(n));
 }
 
-// Phase 1: L_rec (weighted by d.motion_weight) and its gradient w.r.t.
-// encoder and decoder (genc, gdec are overwritten); `mse` as in rec_loss.
-// Leaves the encoder's output in ws.z.
+// Phase 1: L_rec and its gradient w.r.t. encoder and decoder (genc, gdec are
+// overwritten). Leaves the encoder's output in ws.z.
 template <class S>
-S ae_loss_grad(S* genc, S* gdec, const S* enc, const S* dec, const NetDims& d, const S* x,
-               const S* c, int B, int T, WorkspaceT<S>& ws, S* mse = nullptr) {
+S ae_loss_grad(S* genc, S* gdec, const S* enc, const S* dec, const NetDims& d, const S* x, const S* c, int B,
+               int T, WorkspaceT<S>& ws) {
   encoder_forward(enc, d, x, c, B, T, ws);
   decoder_forward(dec, d, ws.z.data(), c, B, T, ws);
-  const S loss = rec_loss(d, B, T, d.motion_weight, true, ws, mse);
+  const S loss = rec_loss(d, B, T, true, ws);
   std::fill_n(genc, encoder_param_count(d), S(0));
   std::fill_n(gdec, decoder_param_count(d), S(0));
   decoder_backward(gdec, ws.dz.data(), dec, d, B, T, ws);
@@ -376,7 +331,6 @@ namespace saae {
 inline NetDims net_dims(const ModelConfig& c) {
   NetDims d{c.D, c.H, c.Z, c.C(), c.disc_width};
   d.disc_c = c.disc_labels && c.C() > 0;
-  d.motion_weight = c.motion_weight;
   return d;
 }
 
@@ -414,7 +368,6 @@ void WorkspaceT<S>::reserve(const ModelConfig& config, int B, int T) {
   grow(dH, tb * d.H);
   grow(dsum, b * G);
   grow(dy, tb * d.D);
-  grow(rec_w, b * d.D);
   grow(dzc, b * (d.Z + d.C));
   grow(dz, b * d.Z);
   grow(dz_in, 2 * b * d.Zd());

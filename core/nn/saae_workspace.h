@@ -50,7 +50,6 @@ struct WorkspaceT {
   AlignedVector<S> dH;    // (T, B, H) dL/d decoder outputs h_1..h_T
   AlignedVector<S> dsum;  // (B, 3H) sum over t of dgi (the constant input's gradient)
   AlignedVector<S> dy;    // (T, B, D) dL/dy
-  AlignedVector<S> rec_w;  // (B, D) weights of L_rec's terms (motion_weights)
   AlignedVector<S> dzc;   // (B, Z+C)
   AlignedVector<S> dz;    // (B, Z)
   // Discriminator over up to 2B codes (phase 2 stacks real over fake).

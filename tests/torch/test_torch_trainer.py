@@ -4,8 +4,7 @@
   parity  From the same initial weights, batches, prior samples and learning
           rates, 10 steps of the Eigen trainer (saae_torch_replay) and of
           pytorch/train.py --replay give the same losses within 1e-4
-          relative, for seq2seq, saae and csaae, and for a csaae whose
-          reconstruction loss is weighted by motion (--motion-weight 3).
+          relative, for seq2seq, saae and csaae.
   init    A model `saae train` wrote continues in train.py --init: with no
           step the weights come back bit for bit and the label latents and
           principal axes the Python side fits from them agree with the Eigen
@@ -82,13 +81,6 @@ def test_parity(a):
         run([a.replay_writer, "--windows", w, "--model", kind, "--steps", "10", "--out", r])
         out = train_py(["--replay", r, "--tol", "1e-4"])
         check(f"10 steps of {kind}" in out and "within" in out, f"{kind}: torch and Eigen losses within 1e-4")
-    # The reconstruction loss weighted by motion: the steps follow only if
-    # both sides weigh each term alike (the losses reported are the plain
-    # means, so step 1 agrees whatever the weights; the later ones do not).
-    r = os.path.join(a.work, "replay-csaae-motion.safetensors")
-    run([a.replay_writer, "--windows", w, "--model", "csaae", "--steps", "10", "--motion-weight", "3", "--out", r])
-    out = train_py(["--replay", r, "--tol", "1e-4"])
-    check("10 steps of csaae" in out and "within" in out, "csaae, motion weight 3: torch and Eigen losses within 1e-4")
 
 
 def test_init(a):

@@ -3,7 +3,6 @@
 // can run the very same steps and compare (tests/torch/test_torch_trainer.py).
 //
 //   saae_torch_replay --windows W.safetensors --model csaae --steps 10 --out REPLAY.safetensors
-//       [--seed N] [--motion-weight A]
 //
 // The file holds the initial weights under the model file's tensor names,
 // every step's batch (x (K,B,T,D), c (K,B,C), z_real (K,B,Z)), its learning
@@ -28,7 +27,6 @@ struct Args {
   std::string windows, kind = "csaae", out;
   long steps = 10;
   std::uint64_t seed = 1;
-  float motion_weight = 0;
 };
 
 Args parse(int argc, char** argv) {
@@ -45,15 +43,12 @@ Args parse(int argc, char** argv) {
       a.steps = std::stol(v);
     else if (k == "--seed")
       a.seed = std::stoull(v);
-    else if (k == "--motion-weight")
-      a.motion_weight = std::stof(v);
     else
       throw saae::Error("unknown option " + k);
   }
   if (a.windows.empty() || a.out.empty() || a.steps < 1)
     throw saae::Error(
-        "usage: saae_torch_replay --windows W --model KIND --steps K --out REPLAY [--seed N] "
-        "[--motion-weight A]");
+        "usage: saae_torch_replay --windows W --model KIND --steps K --out REPLAY [--seed N]");
   return a;
 }
 
@@ -79,7 +74,6 @@ int main(int argc, char** argv) {
                                    names("emotions"));
     if (cfg.T != train.T)
       throw Error(a.windows + ": windows of " + std::to_string(train.T) + " frames, tiny wants 16");
-    cfg.motion_weight = a.motion_weight;
     set_threads(1);
     SaaeModel model = make_model(cfg, a.seed);
     SafetensorsData st;
@@ -144,8 +138,7 @@ int main(int argc, char** argv) {
         {"A", cfg.A},
         {"E", cfg.E},
         {"disc_width", cfg.disc_width},
-        {"prior", "gaussian"},
-        {"motion_weight", cfg.motion_weight}}.dump();
+        {"prior", "gaussian"}}.dump();
     st.metadata["schedule"] = nlohmann::json{
         {"name", lr_schedule_name(def.schedule)},
         {"lr", def.lr},

@@ -3,7 +3,6 @@
 // encoder), in double by central differences, through the same templated
 // code that train_step runs in float.
 #include <catch2/catch.hpp>
-#include <cmath>
 
 #include "core/model/saae_net.h"
 #include "tests/core/gradcheck_util.h"
@@ -79,72 +78,13 @@ TEST_CASE("gradcheck L_rec wrt encoder and decoder", "[gradcheck]") {
   auto loss = [&] {
     encoder_forward(s.enc.data(), s.d, s.x.data(), s.c.data(), B, T, s.ws);
     decoder_forward(s.dec.data(), s.d, s.ws.z.data(), s.c.data(), B, T, s.ws);
-    return rec_loss(s.d, B, T, 0.0, false, s.ws);
+    return rec_loss(s.d, B, T, false, s.ws);
   };
   const double L = ae_loss_grad(genc.data(), gdec.data(), s.enc.data(), s.dec.data(), s.d, s.x.data(), s.c.data(),
                                 B, T, s.ws);
   CHECK(L == Approx(loss()).epsilon(1e-14));
   CHECK(gradcheck(s.enc, genc, loss) < 1e-6);
   CHECK(gradcheck(s.dec, gdec, loss) < 1e-6);
-}
-
-TEST_CASE("gradcheck L_rec weighted by motion wrt encoder and decoder", "[gradcheck]") {
-  Setup s;
-  s.d.motion_weight = 3.0;
-  const int B = s.cfg.B, T = s.cfg.T;
-  std::vector<double> genc(s.enc.size()), gdec(s.dec.size());
-  auto loss = [&] {
-    encoder_forward(s.enc.data(), s.d, s.x.data(), s.c.data(), B, T, s.ws);
-    decoder_forward(s.dec.data(), s.d, s.ws.z.data(), s.c.data(), B, T, s.ws);
-    return rec_loss(s.d, B, T, s.d.motion_weight, false, s.ws);
-  };
-  double mse = 0;
-  const double L = ae_loss_grad(genc.data(), gdec.data(), s.enc.data(), s.dec.data(), s.d,
-                                s.x.data(), s.c.data(), B, T, s.ws, &mse);
-  CHECK(L == Approx(loss()).epsilon(1e-14));
-  // The weights change what is descended, not what is reported.
-  CHECK(mse == Approx(rec_loss(s.d, B, T, 0.0, false, s.ws)).epsilon(1e-14));
-  CHECK(std::abs(L - mse) > 1e-3 * mse);
-  CHECK(gradcheck(s.enc, genc, loss) < 1e-6);
-  CHECK(gradcheck(s.dec, gdec, loss) < 1e-6);
-}
-
-TEST_CASE("motion weights: what moves in its window counts for more, and the weights average to 1",
-          "[model]") {
-  // Two windows of four frames and two features, time-major (T, B, D): only
-  // feature 0 of window 0 moves (0 2 0 2, variance 1); the rest hold still.
-  NetDims d{2, 1, 1, 0, 1};
-  const int B = 2, T = 4;
-  const long row = B * d.D, n = T * row;
-  WorkspaceT<double> ws;
-  ws.x_tm.assign(n, 5.0);
-  ws.y_tm.assign(n, 0.0);
-  ws.dy.assign(n, 0.0);
-  ws.rec_w.assign(row, 0.0);
-  for (int t = 0; t < T; ++t) ws.x_tm[t * row] = t % 2 ? 2.0 : 0.0;
-  // v = (1, 0, 0, 0), v_mean = 1/4: w = (1 + 3 * 4) / 4 for the moving
-  // feature and 1 / 4 for the others.
-  motion_weights(d, B, T, 3.0, ws);
-  CHECK(ws.rec_w[0] == Approx(3.25));
-  for (long j = 1; j < row; ++j) CHECK(ws.rec_w[j] == Approx(0.25));
-
-  // An error of 1 everywhere: the weighted mean is the plain one.
-  for (long i = 0; i < n; ++i) ws.y_tm[i] = ws.x_tm[i] + 1;
-  double mse = 0;
-  CHECK(rec_loss(d, B, T, 3.0, true, ws, &mse) == Approx(1.0));
-  CHECK(mse == Approx(1.0));
-  // An error on the moving feature alone weighs 3.25 times its plain share.
-  for (long i = 0; i < n; ++i) ws.y_tm[i] = ws.x_tm[i] + (i % row == 0 ? 1 : 0);
-  CHECK(rec_loss(d, B, T, 3.0, true, ws, &mse) == Approx(3.25 * 4 / 16));
-  CHECK(mse == Approx(4.0 / 16));
-  CHECK(ws.dy[row] == Approx(2 * 3.25 / 16));
-  CHECK(ws.dy[1] == 0.0);
-  // Weight 0 is the plain mean, and so is a batch where nothing moves.
-  CHECK(rec_loss(d, B, T, 0.0, true, ws, &mse) == Approx(4.0 / 16));
-  CHECK(ws.dy[row] == Approx(2.0 / 16));
-  for (int t = 0; t < T; ++t) ws.x_tm[t * row] = 1.0;
-  motion_weights(d, B, T, 3.0, ws);
-  for (long j = 0; j < row; ++j) CHECK(ws.rec_w[j] == 1.0);
 }
 
 TEST_CASE("gradcheck L_D wrt discriminator", "[gradcheck]") {

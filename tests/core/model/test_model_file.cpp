@@ -145,28 +145,6 @@ TEST_CASE("model file keeps a discriminator that sees the labels", "[model_file]
         discriminator_size(plain.model.config) + static_cast<std::size_t>(cfg.disc_width) * (cfg.A + cfg.E));
 }
 
-TEST_CASE("model file keeps the motion weight of the reconstruction loss", "[model_file]") {
-  ModelBundle b = tiny_bundle(ModelKind::csaae);
-  b.model.config.motion_weight = 2.5f;
-  const ModelBundle r = parse_model_file(model_file_bytes(b), "m.safetensors");
-  CHECK(r.model.config.motion_weight == 2.5f);
-  // The reference model's files say nothing of it and read back as 0.
-  SafetensorsData st = parse_safetensors(model_file_bytes(tiny_bundle(ModelKind::csaae)), "p");
-  CHECK(st.metadata.at("config").find("motion_weight") == std::string::npos);
-  CHECK(parse_model_file(safetensors_to_bytes(st), "p.safetensors").model.config.motion_weight ==
-        0.0f);
-  // A weight that is not a number from 0 to 1000 is refused by name.
-  std::string config = st.metadata.at("config");
-  REQUIRE(config.back() == '}');
-  for (const char* bad : {"-1", "1e9", "\"3\""}) {
-    SafetensorsData damaged = st;
-    damaged.metadata["config"] =
-        config.substr(0, config.size() - 1) + ",\"motion_weight\":" + bad + "}";
-    INFO("motion_weight " << bad);
-    CHECK_THAT(load_error(safetensors_to_bytes(damaged)), Catch::Contains("config motion_weight"));
-  }
-}
-
 TEST_CASE("model file loading refuses truncated and bit-flipped files", "[model_file][damage]") {
   const std::string bytes = model_file_bytes(tiny_bundle(ModelKind::saae));
   std::uint64_t n = 0;
