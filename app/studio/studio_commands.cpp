@@ -14,6 +14,7 @@
 
 #include "app/studio/studio_app.h"
 #include "app/studio/overloaded.h"
+#include "core/model/saae_model.h"
 #include "core/motion/foot_contacts.h"
 #include "core/motion/foot_lock.h"
 #include "core/motion/kinematics.h"
@@ -161,15 +162,16 @@ void App::start_training(const ui::TrainSettings& s) {
   const Dataset* d = dataset.get();
   training_prep = std::async(std::launch::async, [d, s] {
     TrainingPrep p;
+    // `saae train`'s default network, the panel's sizes on top: what the
+    // preset adds to the reference model (a csaae's discriminator that sees
+    // the labels) comes with it, as it does on the command line.
+    const int A = static_cast<int>(d->activities.size()), E = static_cast<int>(d->emotions.size());
     ModelConfig& cfg = p.config;
-    cfg.kind = core_kind(s.kind);
+    cfg = model_preset("default", core_kind(s.kind), d->dim(), A, E);
     cfg.B = s.batch;
     cfg.T = s.window;
     cfg.H = s.hidden;
     cfg.Z = s.latent;
-    cfg.D = d->dim();
-    cfg.A = static_cast<int>(d->activities.size());
-    cfg.E = static_cast<int>(d->emotions.size());
     const Split split = split_by_clip(*d, s.seed);
     const NormStats norm = compute_norm_stats(*d, split.train);
     const int stride = std::max(1, cfg.T / 4);

@@ -173,6 +173,9 @@ TEST_CASE("Start then Stop leaves a consistent trainer and a usable model", "[ui
   CHECK(app.view.play.title.find("prior's centre") == std::string::npos);
   REQUIRE(app.bundle);
   CHECK(app.bundle->model.config.Z == 4);
+  // The network is saae train's: a csaae's discriminator sees the labels.
+  CHECK(app.bundle->model.config.disc_labels);
+  CHECK(app.bundle->model.disc.size() == discriminator_size(app.bundle->model.config));
   REQUIRE_FALSE(app.view.training.train_curves.empty());
   const ui::LossSeries& rec = app.view.training.train_curves[0];
   CHECK(rec.x.size() >= 20);
@@ -185,6 +188,7 @@ TEST_CASE("Start then Stop leaves a consistent trainer and a usable model", "[ui
   app.apply(ui::cmd::SaveModel{path});
   CHECK(app.view.training.error.empty());
   CHECK(load_model_file(path).model.config.Z == 4);
+  CHECK(load_model_file(path).model.config.disc_labels);
   s.epochs = 1;
   app.apply(ui::cmd::StartTraining{s});
   app.wait_for_training_start();
