@@ -173,9 +173,16 @@ TEST_CASE("Start then Stop leaves a consistent trainer and a usable model", "[ui
   CHECK(app.view.play.title.find("prior's centre") == std::string::npos);
   REQUIRE(app.bundle);
   CHECK(app.bundle->model.config.Z == 4);
-  // The network is saae train's: a csaae's discriminator sees the labels.
+  // The network is saae train's: a csaae's discriminator sees the labels, so
+  // its first layer reads z and both one-hots, Z + A + E inputs.
   CHECK(app.bundle->model.config.disc_labels);
-  CHECK(app.bundle->model.disc.size() == discriminator_size(app.bundle->model.config));
+  const int labels =
+      static_cast<int>(app.dataset->activities.size() + app.dataset->emotions.size());
+  std::vector<int> first_layer;
+  for (const NamedTensor& t : named_tensors(app.bundle->model))
+    if (t.name == "disc.0.weight") first_layer = t.shape;
+  REQUIRE(first_layer.size() == 2);
+  CHECK(first_layer[1] == 4 + labels);
   REQUIRE_FALSE(app.view.training.train_curves.empty());
   const ui::LossSeries& rec = app.view.training.train_curves[0];
   CHECK(rec.x.size() >= 20);
