@@ -172,15 +172,12 @@ void App::start_training(const ui::TrainSettings& s) {
     cfg.T = s.window;
     cfg.H = s.hidden;
     cfg.Z = s.latent;
-    const Split split = split_by_clip(*d, s.seed);
-    const NormStats norm = compute_norm_stats(*d, split.train);
-    const int stride = std::max(1, cfg.T / 4);
-    p.train = make_window_set(*d, norm, split.train, cfg.T, stride);
-    p.val = make_window_set(*d, norm, split.val, cfg.T, cfg.T);
-    if (p.train.count() == 0)
-      throw Error("no training window: every training clip is shorter than the window of " + std::to_string(cfg.T) +
-                  " frames");
-    p.file_template = model_file_template(*d, norm);
+    // The windows `saae train` cuts: the same split, statistics and stride,
+    // and the same fallback for a dataset too small to split.
+    TrainingData td = make_training_data(*d, cfg.T, std::max(1, cfg.T / 4), s.seed);
+    p.train = std::move(td.train);
+    p.val = std::move(td.val);
+    p.file_template = model_file_template(*d, td.stats);
     TrainerOptions& o = p.options;
     o.epochs = s.epochs;
     o.min_steps = s.min_steps;

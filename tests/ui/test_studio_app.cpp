@@ -212,7 +212,7 @@ TEST_CASE("Start then Stop leaves a consistent trainer and a usable model", "[ui
   app.apply(ui::cmd::StartTraining{s});
   app.wait_for_training_start();
   CHECK_FALSE(app.trainer);
-  CHECK(app.view.training.error.find("no training window") != std::string::npos);
+  CHECK(app.view.training.error.find("frames a window needs") != std::string::npos);
 }
 
 TEST_CASE("loading a corrupt model shows an error and keeps the previous model", "[ui][app]") {
