@@ -290,6 +290,23 @@ def val_loss(model, win, cfg, rank, world, device, batch):
     return float(tot[0] / tot[1]) if tot[1] > 0 else -1.0
 
 
+def small_corpus(windows):
+    """saae train's small_corpus (core/model/trainer.h): the default 50 epochs
+    of batches of 32 come to fewer than the default 640 steps. The default
+    network is then 128 wide and trains at least 1920 steps."""
+    return -(-windows // 32) * 50 < 640
+
+
+def size_to_data(args, windows):
+    """saae train's default_run: --min-steps and --lr-full-steps not given
+    take the sized defaults (1920 on a small corpus with --config default)."""
+    small = args.config == "default" and args.init is None and small_corpus(windows)
+    if args.min_steps is None:
+        args.min_steps = 1920 if small else 640
+    if args.lr_full_steps is None:
+        args.lr_full_steps = 1920 if small else 640
+
+
 def make_config(args, win, init_cfg):
     if init_cfg is not None:
         cfg = dict(init_cfg)
@@ -305,6 +322,8 @@ def make_config(args, win, init_cfg):
     B, T, H, Z = st_model.PRESETS[args.config]
     if args.config == "default":
         B = 32  # saae train's default batch with the default network (kTrainingDefaults)
+        if small_corpus(win.count("train")):
+            H = 128  # and its width on a small corpus
     cfg = {"kind": kind, "B": args.batch or B, "T": T, "D": win.D, "H": args.hidden or H, "Z": args.latent or Z,
            "A": len(win.activities), "E": len(win.emotions), "disc_width": 256, "prior": "gaussian",
            # saae train's choice: a csaae's discriminator sees the labels
@@ -347,6 +366,7 @@ def train(args):
         raise ValueError(f"{args.windows} holds windows of {win.T} frames, the model wants {cfg['T']} "
                          f"(saae export-windows --window {cfg['T']})")
     N = win.count("train")
+    size_to_data(args, N)
     if N == 0:
         raise ValueError(f"{args.windows}: no training windows")
 
@@ -495,7 +515,8 @@ def main(argv=None):
     p.add_argument("--out", "-o", help="model file to write (MODEL.safetensors; MODEL.csv beside it)")
     p.add_argument("--init", help="continue from this model file (saae train's or this script's)")
     p.add_argument("--config", default="default", choices=sorted(st_model.PRESETS),
-                   help="network sizes: default (B 32, T 64, H 256, Z 32), small (H 128) or tiny (B 8, T 16, H 32, Z 8)")
+                   help="network sizes: default (B 32, T 64, H 256, Z 32; H 128 on a small corpus, at most 384 "
+                        "training windows, as saae train), small (H 128) or tiny (B 8, T 16, H 32, Z 8)")
     p.add_argument("--batch", type=int, default=0, help="windows per step and process (default: the configuration's)")
     p.add_argument("--hidden", type=int, default=0, help="GRU width H instead of the configuration's")
     p.add_argument("--latent", type=int, default=0, help="latent size Z instead of the configuration's")
@@ -515,11 +536,14 @@ def main(argv=None):
                    help="optimisation steps (0: none, only the latents are fitted again; default: --epochs, "
                         "at least --min-steps)")
     p.add_argument("--epochs", type=int, default=50, help="passes over the training windows without --steps")
-    p.add_argument("--min-steps", type=int, default=640, help="at least this many steps without --steps")
+    p.add_argument("--min-steps", type=int, default=None,
+                   help="at least this many steps without --steps (default 640; 1920 on a small corpus with "
+                        "--config default, as saae train)")
     p.add_argument("--lr", type=float, default=5e-3, help="autoencoder learning rate, the schedule's peak for a run "
                    "of at most --lr-full-steps steps (the adversarial ones follow it, see --adversarial-lr-ratio)")
-    p.add_argument("--lr-full-steps", type=int, default=640,
-                   help="a longer run peaks at --lr x sqrt(this / its steps), as saae train (0: --lr throughout)")
+    p.add_argument("--lr-full-steps", type=int, default=None,
+                   help="a longer run peaks at --lr x sqrt(this / its steps), as saae train (0: --lr throughout; "
+                        "default as --min-steps)")
     p.add_argument("--schedule", default="cosine", choices=["cosine", "constant"], help="as saae train's --schedule")
     p.add_argument("--warmup", type=float, default=0.05, help="cosine: fraction of the steps warming up")
     p.add_argument("--floor", type=float, default=0.05, help="cosine: the last step's lr as a fraction of --lr")

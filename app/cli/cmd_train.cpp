@@ -107,17 +107,25 @@ int cmd_train(int argc, char** argv) {
                  "Windows per step (default: " + std::to_string(kTrainingDefaults.batch) +
                      " with --config default, else the configuration's own)")
       ->check(CLI::Range(1, 4096));
-  cli.add_option("--hidden", hidden, "GRU width H, instead of the configuration's")->check(CLI::Range(2, 4096));
+  cli.add_option("--hidden", hidden,
+                 "GRU width H, instead of the configuration's (--config default: " +
+                     std::to_string(kTrainingDefaults.small_corpus_hidden) +
+                     " on a small corpus, one of at most " +
+                     std::to_string(small_corpus_max_windows()) + " training windows)")
+      ->check(CLI::Range(2, 4096));
   cli.add_option("--latent", latent, "Latent size Z, instead of the configuration's")->check(CLI::Range(1, 1024));
   cli.add_option("--config", config, "Network sizes: default (B 64, T 64, H 256, Z 32), small (H 128) or tiny")
       ->check(CLI::IsMember({"default", "small", "tiny", "bench"}));
   cli.add_option("--epochs", epochs, "Passes over the training windows (at least --min-steps steps)")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
-  cli.add_option("--min-steps", min_steps,
-                 "Train at least this many steps, with as many epochs as that takes (0: --epochs alone)")
-      ->check(CLI::NonNegativeNumber)
-      ->capture_default_str();
+  auto* min_steps_opt =
+      cli.add_option("--min-steps", min_steps,
+                     "Train at least this many steps, with as many epochs as that takes (0: "
+                     "--epochs alone; --config "
+                     "default on a small corpus (see --hidden): " +
+                         std::to_string(kTrainingDefaults.small_corpus_min_steps) + ")");
+  min_steps_opt->check(CLI::NonNegativeNumber)->capture_default_str();
   cli.add_option("--schedule", schedule,
                  "Learning rate over the run: cosine (warm-up, then a cosine decay from --lr) or constant "
                  "(the reference model's)")
@@ -139,11 +147,12 @@ int cmd_train(int argc, char** argv) {
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
   long lr_full_steps = kTrainingDefaults.lr_full_steps;
-  cli.add_option("--lr-full-steps", lr_full_steps,
-                 "A longer run peaks at --lr x sqrt(this / its steps), smaller steps for a longer run "
-                 "(0: --lr whatever the length)")
-      ->check(CLI::NonNegativeNumber)
-      ->capture_default_str();
+  auto* lr_full_opt =
+      cli.add_option("--lr-full-steps", lr_full_steps,
+                     "A longer run peaks at --lr x sqrt(this / its steps), smaller steps for "
+                     "a longer run (0: --lr whatever the length; --config default on a small "
+                     "corpus: its --min-steps)");
+  lr_full_opt->check(CLI::NonNegativeNumber)->capture_default_str();
   cli.add_option("--prior", prior, "Latent prior: gaussian or mixture (one mode per label pair)")
       ->check(CLI::IsMember({"gaussian", "mixture"}));
   cli.add_option("--fps", fps, "Resample clips to this frame rate (0: keep)")->check(CLI::NonNegativeNumber);
@@ -195,12 +204,21 @@ int cmd_train(int argc, char** argv) {
       throw Error("--prior mixture needs an adversarial model (saae or csaae)");
     const int stride = std::max(1, cfg.T / 4);
     TrainingData td = make_training_data(dataset, cfg.T, stride, split_opt->count() ? split_seed : seed);
-    std::fprintf(stderr,
-                 "saae train: %s: %zu clips (%zu train, %zu val), %d training windows of %d frames, "
-                 "D = %d, %zu activities, %zu emotions; model %s (%s)\n",
-                 dataset.source.c_str(), dataset.clips.size(), td.split.train.size(),
-                 td.split.val.size(), td.train.count(), cfg.T, cfg.D, dataset.activities.size(),
-                 dataset.emotions.size(), kind_name.c_str(), config.c_str());
+    // The default network is sized to the data: what is not given comes
+    // from default_run (core/model/trainer.h).
+    if (config == "default") {
+      const DefaultRun run = default_run(td.train.count(), cfg.H);
+      if (hidden <= 0) cfg.H = run.hidden;
+      if (min_steps_opt->count() == 0) min_steps = run.min_steps;
+      if (lr_full_opt->count() == 0) lr_full_steps = run.lr_full_steps;
+    }
+    std::fprintf(
+        stderr,
+        "saae train: %s: %zu clips (%zu train, %zu val), %d training windows of %d frames, "
+        "D = %d, %zu activities, %zu emotions; model %s (%s, H %d)\n",
+        dataset.source.c_str(), dataset.clips.size(), td.split.train.size(), td.split.val.size(),
+        td.train.count(), cfg.T, cfg.D, dataset.activities.size(), dataset.emotions.size(),
+        kind_name.c_str(), config.c_str(), cfg.H);
 
     TrainerOptions opt;
     opt.epochs = epochs;

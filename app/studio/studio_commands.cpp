@@ -141,6 +141,22 @@ void App::install_dataset(std::unique_ptr<Dataset> d, const std::string& path) {
   map = {};
   map_age = 1e9;
   refresh_map();
+  // While the Training panel's width and step budget are a default of
+  // saae train's (default_run: a small corpus trains a narrower network for
+  // more steps), they follow the dataset that is open; values of the user's
+  // own stay.
+  ui::TrainSettings& t = ui.train;
+  const int preset_H = model_preset("default", ModelKind::csaae, 1, 1, 1).H;
+  const auto is_default = [&](const DefaultRun& r) {
+    return t.hidden == r.hidden && t.min_steps == r.min_steps;
+  };
+  if (is_default(default_run(0, preset_H)) ||
+      is_default(default_run(small_corpus_max_windows() + 1, preset_H))) {
+    const DefaultRun run = default_run(
+        training_window_count(*dataset, t.window, std::max(1, t.window / 4), t.seed), preset_H);
+    t.hidden = run.hidden;
+    t.min_steps = static_cast<int>(run.min_steps);
+  }
 }
 
 // ---------------------------------------------------------------- training
@@ -186,7 +202,8 @@ void App::start_training(const ui::TrainSettings& s) {
     o.threads = 1;  // one core for the trainer, one for the UI
     o.nice = 10;    // and the UI's threads first when they want both
     o.lr = s.lr;
-    o.lr_full_steps = kTrainingDefaults.lr_full_steps;
+    // As saae train's without --lr-full-steps: the run length sized to the data.
+    o.lr_full_steps = default_run(p.train.count(), cfg.H).lr_full_steps;
     o.adversarial_lr_start = kTrainingDefaults.adversarial_lr_start;
     o.adversarial_lr_ratio = kTrainingDefaults.adversarial_lr_ratio;
     o.adversarial_ramp_steps = kTrainingDefaults.adversarial_ramp_steps;

@@ -140,8 +140,48 @@ struct TrainingDefaults {
   float adversarial_lr_ratio = 0.5f;
   long adversarial_ramp_steps = 2000;
   int adversarial_ramp_epochs = 18;
+  // A small corpus (small_corpus below) trains a network this wide for at
+  // least this many steps, with the learning rate's peak kept for runs of
+  // that length.
+  int small_corpus_hidden = 128;
+  long small_corpus_min_steps = 1920;
 };
 inline constexpr TrainingDefaults kTrainingDefaults{};
+
+// True when the default epochs over `windows` training windows, in batches
+// of the default size, come to fewer than the default min_steps: a corpus
+// whose run the step budget, not its data, sets (the demo corpus: 338
+// windows, 550 steps). Such a run is better spent on a network half as wide
+// for three times the steps, in about the same time: a step of the 128-wide
+// GRUs takes half as long on one thread and a third on two, and at 640 steps
+// of the 256-wide network two training seeds in three left some of the
+// demo's walks and runs standing, the decoder's motion dying out within a
+// window (README, Measured).
+inline bool small_corpus(long windows) {
+  const TrainingDefaults& d = kTrainingDefaults;
+  const long per_epoch = (windows + d.batch - 1) / d.batch;
+  return per_epoch * d.epochs < d.min_steps;
+}
+// The most training windows a small corpus has (384).
+inline long small_corpus_max_windows() {
+  const TrainingDefaults& d = kTrainingDefaults;
+  return ((d.min_steps + d.epochs - 1) / d.epochs - 1) * d.batch;
+}
+
+// The default network width and step budget for `windows` training windows:
+// small_corpus's, or `default_hidden` (the configuration's) with
+// kTrainingDefaults' min_steps and lr_full_steps.
+struct DefaultRun {
+  int hidden;
+  long min_steps;
+  long lr_full_steps;
+};
+inline DefaultRun default_run(long windows, int default_hidden) {
+  const TrainingDefaults& d = kTrainingDefaults;
+  if (small_corpus(windows))
+    return {d.small_corpus_hidden, d.small_corpus_min_steps, d.small_corpus_min_steps};
+  return {default_hidden, d.min_steps, d.lr_full_steps};
+}
 
 struct TrainerOptions {
   int epochs = 1;

@@ -38,15 +38,30 @@ WindowSet make_window_set(const Dataset& dataset, const NormStats& stats, std::s
   return w;
 }
 
+namespace {
+
+Split training_split(const Dataset& dataset, std::uint64_t seed) {
+  Split split = split_by_clip(dataset, seed);
+  if (split.train.empty()) {
+    // Too few clips to split: train on all of them, without validation.
+    split = {};
+    for (int i = 0; i < static_cast<int>(dataset.clips.size()); ++i) split.train.push_back(i);
+  }
+  return split;
+}
+
+}  // namespace
+
+long training_window_count(const Dataset& dataset, int T, int stride, std::uint64_t seed) {
+  if (dataset.clips.empty()) return 0;
+  return static_cast<long>(
+      make_windows(dataset, training_split(dataset, seed).train, T, stride).size());
+}
+
 TrainingData make_training_data(const Dataset& dataset, int T, int stride, std::uint64_t seed) {
   if (dataset.clips.empty()) throw Error(dataset.source + ": the dataset has no clips");
   TrainingData d;
-  d.split = split_by_clip(dataset, seed);
-  if (d.split.train.empty()) {
-    // Too few clips to split: train on all of them, without validation.
-    d.split = {};
-    for (int i = 0; i < static_cast<int>(dataset.clips.size()); ++i) d.split.train.push_back(i);
-  }
+  d.split = training_split(dataset, seed);
   d.stats = compute_norm_stats(dataset, d.split.train);
   d.train = make_window_set(dataset, d.stats, d.split.train, T, stride);
   d.val = make_window_set(dataset, d.stats, d.split.val, T, stride);

@@ -29,6 +29,10 @@ struct TrainingData {
 // Throws saae::Error if no training clip is at least T frames long.
 TrainingData make_training_data(const Dataset& dataset, int T, int stride, std::uint64_t seed);
 
+// How many training windows make_training_data would cut (the same split,
+// fallback and stride), without cutting them.
+long training_window_count(const Dataset& dataset, int T, int stride, std::uint64_t seed);
+
 // Windows of the listed clips, normalised, as a WindowSet.
 WindowSet make_window_set(const Dataset& dataset, const NormStats& stats, std::span<const int> clips,
                           int T, int stride);

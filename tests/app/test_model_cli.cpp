@@ -1,22 +1,23 @@
 // saae train, generate, restyle and encode, run in-process on the demo
 // corpus with the tiny configuration (one epoch: about a second).
+#include <unistd.h>
+
 #include <catch2/catch.hpp>
 #include <cmath>
-
 #include <cstdio>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
-#include <unistd.h>
 #include <vector>
 
 #include "app/cli/commands.h"
 #include "core/base/atomic_file.h"
+#include "core/data/demo_corpus.h"
 #include "core/eval/metrics.h"
 #include "core/formats/bvh.h"
-#include "core/data/demo_corpus.h"
 #include "core/model/model_file.h"
+#include "core/model/trainer.h"
 #include "tests/app/run_command.h"
 #include "tests/test_paths.h"
 
@@ -91,6 +92,28 @@ TEST_CASE("saae train on the demo corpus writes a loadable model and a loss CSV"
   CHECK(run(saae::app::cmd_train, {"train", "--data", "demo", "--model", "gan", "--out", none}, dir)
             .code == 2);
   CHECK(!std::filesystem::exists(none));
+}
+
+TEST_CASE("saae train sizes the default network to a small corpus, and --hidden still rules",
+          "[cli][train]") {
+  const auto dir = saae::test::scratch_dir("cli_train_sizing");
+  const auto train = [&](const std::string& name, std::vector<std::string> extra) {
+    const std::string model = (dir / (name + ".safetensors")).string();
+    std::vector<std::string> args = {"train",    "--data", "demo",        "--model", "csaae",
+                                     "--epochs", "1",      "--min-steps", "2",       "--threads",
+                                     "1",        "--out",  model};
+    args.insert(args.end(), extra.begin(), extra.end());
+    const Run r = run(saae::app::cmd_train, args, dir);
+    INFO(r.err);
+    REQUIRE(r.code == 0);
+    return saae::load_model_file(model).model.config;
+  };
+  // The demo corpus's 338 training windows make a small corpus.
+  CHECK(train("auto", {}).H == saae::kTrainingDefaults.small_corpus_hidden);
+  CHECK(train("wide", {"--hidden", "256"}).H == 256);
+  // Another configuration keeps its own width.
+  CHECK(train("tiny", {"--config", "tiny"}).H ==
+        saae::model_preset("tiny", saae::ModelKind::csaae, 1, 1, 1).H);
 }
 
 TEST_CASE("saae generate with an unknown label exits 1 and lists the known ones", "[cli][generate]") {

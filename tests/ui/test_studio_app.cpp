@@ -1,9 +1,8 @@
 // The App driven headless: commands applied as the panels would emit them,
 // and synthetic mouse input through whole frames.
-#include <catch2/catch.hpp>
-
 #include <imgui.h>
 
+#include <catch2/catch.hpp>
 #include <chrono>
 #include <filesystem>
 #include <nlohmann/json.hpp>
@@ -11,8 +10,10 @@
 
 #include "app/studio/studio_app.h"
 #include "core/base/atomic_file.h"
+#include "core/data/demo_corpus.h"
 #include "core/formats/bvh.h"
 #include "core/formats/gltf.h"
+#include "core/model/training_data.h"
 #include "core/synthesis/clip_plan.h"
 #include "tests/test_paths.h"
 #include "tests/ui/studio_fixtures.h"
@@ -213,6 +214,45 @@ TEST_CASE("Start then Stop leaves a consistent trainer and a usable model", "[ui
   app.wait_for_training_start();
   CHECK_FALSE(app.trainer);
   CHECK(app.view.training.error.find("frames a window needs") != std::string::npos);
+}
+
+TEST_CASE(
+    "the Training panel's width and step budget follow the open dataset while they are a default",
+    "[ui][app]") {
+  auto o = headless("app-sizing");
+  app::App app(o);
+  REQUIRE(app.dataset);
+  const ModelConfig preset = model_preset("default", ModelKind::csaae, 1, 1, 1);
+  // The demo corpus is small: saae train's narrower network, trained longer.
+  const long demo_windows = training_window_count(*app.dataset, 64, 16, app.ui.train.seed);
+  CHECK(demo_windows == make_training_data(*app.dataset, 64, 16, app.ui.train.seed).train.count());
+  REQUIRE(small_corpus(demo_windows));
+  CHECK(app.ui.train.hidden == kTrainingDefaults.small_corpus_hidden);
+  CHECK(app.ui.train.min_steps == kTrainingDefaults.small_corpus_min_steps);
+  // Five takes of every pair are no small corpus: the preset's width and
+  // step budget come back.
+  DemoCorpusOptions takes;
+  takes.takes = 5;
+  const std::filesystem::path folder = std::filesystem::path(o.config_dir) / "five-takes";
+  for (const LabelledMotion& m : demo_motions(takes)) {
+    const std::filesystem::path d =
+        folder / demo_activities().at(m.activity) / demo_emotions().at(m.emotion);
+    std::filesystem::create_directories(d);
+    save_bvh((d / (m.name + ".bvh")).string(), m.motion);
+  }
+  app.apply(ui::cmd::OpenDataset{folder.string()});
+  app.wait_for_dataset();
+  REQUIRE(app.dataset->clips.size() == 180);
+  CHECK_FALSE(small_corpus(training_window_count(*app.dataset, 64, 16, app.ui.train.seed)));
+  CHECK(app.ui.train.hidden == preset.H);
+  CHECK(app.ui.train.min_steps == kTrainingDefaults.min_steps);
+  // A width of the user's own stays, whatever opens.
+  app.ui.train.hidden = 96;
+  app.apply(ui::cmd::OpenDataset{"demo"});
+  app.wait_for_dataset();
+  REQUIRE(app.dataset->clips.size() == 108);
+  CHECK(app.ui.train.hidden == 96);
+  CHECK(app.ui.train.min_steps == kTrainingDefaults.min_steps);
 }
 
 TEST_CASE("loading a corrupt model shows an error and keeps the previous model", "[ui][app]") {

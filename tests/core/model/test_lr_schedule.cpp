@@ -113,3 +113,20 @@ TEST_CASE("a run that its epochs set ends the adversarial ramp by ramp_epochs, a
   Trainer u(s.model, s.train, s.val, o);
   CHECK(u.latest()->adversarial_ramp_steps == 1000);
 }
+
+TEST_CASE(
+    "a corpus too small for the default epochs' steps trains a narrower network for more steps",
+    "[trainer]") {
+  // 50 epochs of 12 batches of 32 are 600 steps, under the 640 of the
+  // budget; 13 batches are 650.
+  CHECK(saae::small_corpus(384));
+  CHECK_FALSE(saae::small_corpus(385));
+  CHECK(saae::small_corpus_max_windows() == 384);
+  const saae::DefaultRun small = saae::default_run(338, 256), large = saae::default_run(3552, 256);
+  CHECK(small.hidden == 128);
+  CHECK(small.min_steps == 1920);
+  CHECK(small.lr_full_steps == 1920);
+  CHECK(large.hidden == 256);
+  CHECK(large.min_steps == saae::kTrainingDefaults.min_steps);
+  CHECK(large.lr_full_steps == saae::kTrainingDefaults.lr_full_steps);
+}
