@@ -298,9 +298,12 @@ def small_corpus(windows):
 
 
 def size_to_data(args, windows):
-    """saae train's default_run: --min-steps and --lr-full-steps not given
-    take the sized defaults (1920 on a small corpus with --config default)."""
+    """saae train's default_run: --hidden, --min-steps and --lr-full-steps not
+    given take the sized defaults (128 and 1920 on a small corpus with
+    --config default; the preset's width and 640 otherwise)."""
     small = args.config == "default" and args.init is None and small_corpus(windows)
+    if small and not args.hidden:
+        args.hidden = 128
     if args.min_steps is None:
         args.min_steps = 1920 if small else 640
     if args.lr_full_steps is None:
@@ -322,8 +325,6 @@ def make_config(args, win, init_cfg):
     B, T, H, Z = st_model.PRESETS[args.config]
     if args.config == "default":
         B = 32  # saae train's default batch with the default network (kTrainingDefaults)
-        if small_corpus(win.count("train")):
-            H = 128  # and its width on a small corpus
     cfg = {"kind": kind, "B": args.batch or B, "T": T, "D": win.D, "H": args.hidden or H, "Z": args.latent or Z,
            "A": len(win.activities), "E": len(win.emotions), "disc_width": 256, "prior": "gaussian",
            # saae train's choice: a csaae's discriminator sees the labels
@@ -361,12 +362,12 @@ def train(args):
             raise ValueError(f"--init {args.init} has D = {init_cfg['D']}, the windows D = {win.D}")
         if init_cfg.get("prior", "gaussian") != "gaussian":
             raise ValueError(f"--init {args.init} has a {init_cfg['prior']} prior; this trainer has the gaussian one")
+    size_to_data(args, win.count("train"))
     cfg = make_config(args, win, init_cfg)
     if cfg["T"] != win.T:
         raise ValueError(f"{args.windows} holds windows of {win.T} frames, the model wants {cfg['T']} "
                          f"(saae export-windows --window {cfg['T']})")
     N = win.count("train")
-    size_to_data(args, N)
     if N == 0:
         raise ValueError(f"{args.windows}: no training windows")
 

@@ -119,12 +119,11 @@ int cmd_train(int argc, char** argv) {
   cli.add_option("--epochs", epochs, "Passes over the training windows (at least --min-steps steps)")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
-  auto* min_steps_opt =
-      cli.add_option("--min-steps", min_steps,
-                     "Train at least this many steps, with as many epochs as that takes (0: "
-                     "--epochs alone; --config "
-                     "default on a small corpus (see --hidden): " +
-                         std::to_string(kTrainingDefaults.small_corpus_min_steps) + ")");
+  auto* min_steps_opt = cli.add_option(
+      "--min-steps", min_steps,
+      "Train at least this many steps, with as many epochs as that takes (0: --epochs "
+      "alone; --config default on a small corpus, see --hidden: " +
+          std::to_string(kTrainingDefaults.small_corpus_min_steps) + ")");
   min_steps_opt->check(CLI::NonNegativeNumber)->capture_default_str();
   cli.add_option("--schedule", schedule,
                  "Learning rate over the run: cosine (warm-up, then a cosine decay from --lr) or constant "
