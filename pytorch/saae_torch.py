@@ -14,7 +14,10 @@ Everything here follows the Eigen code it must agree with step for step
     adversarial ratio its warm-up (adversarial_ratio_at; the spec's 0.1
     throughout with no warm-up).
 With disc_labels (csaae only) the discriminator sees [z ; c]: z_real is
-paired with the batch's own c, and so is Enc(x, c).
+paired with the batch's own c, and so is Enc(x, c). With reverse_encoder the
+encoder reads each window last frame first; with decoder_clock = n the
+decoder's input at step t is [k_t ; z ; c], k_t the sin and cos of
+2 pi t / p for p = 4, 8, ..., 4 * 2^(n-1) frames (saae_model.h).
 """
 
 import math
@@ -37,6 +40,20 @@ def condition_width(cfg):
     return cfg["A"] + cfg["E"] if cfg["kind"] == "csaae" else 0
 
 
+def clock_inputs(cfg):
+    return 2 * int(cfg.get("decoder_clock", 0))
+
+
+def decoder_clock(cfg, T, dtype=torch.float32, device=None):
+    """The decoder's clock (T, P): core/model/saae_net.h's decoder_clock_inputs."""
+    t = torch.arange(T, dtype=torch.float64, device=device)
+    cols = []
+    for k in range(int(cfg.get("decoder_clock", 0))):
+        a = 2.0 * math.pi * t / (4.0 * 2 ** k)
+        cols += [torch.sin(a), torch.cos(a)]
+    return (torch.stack(cols, 1) if cols else torch.zeros(T, 0, dtype=torch.float64, device=device)).to(dtype)
+
+
 def disc_input_width(cfg):
     return cfg["Z"] + (condition_width(cfg) if cfg.get("disc_labels") else 0)
 
@@ -49,13 +66,15 @@ class Saae(nn.Module):
         self.enc = nn.GRU(D + C, H)  # time-major; rows of weight_* are the gates r, u, n
         self.enc_z = nn.Linear(H, Z)
         self.dec_h0 = nn.Linear(Z + C, H)
-        self.dec = nn.GRU(Z + C, H)  # input [z ; c] at every step, no output feedback
+        self.dec = nn.GRU(clock_inputs(cfg) + Z + C, H)  # input [clock ; z ; c] at every step, no output feedback
         self.dec_y = nn.Linear(H, D)
         self.disc = nn.Sequential(nn.Linear(disc_input_width(cfg), W), nn.LeakyReLU(0.2), nn.Linear(W, W),
                                   nn.LeakyReLU(0.2), nn.Linear(W, 1))
 
     def encode(self, x, c):
         """x (B,T,D), c (B,C) -> z (B,Z); h_0 = 0."""
+        if self.cfg.get("reverse_encoder"):
+            x = x.flip(1)
         inp = torch.cat([x, c.unsqueeze(1).expand(-1, x.shape[1], -1)], 2) if c.shape[1] else x
         _, h = self.enc(inp.transpose(0, 1))
         return self.enc_z(h[0])
@@ -64,7 +83,11 @@ class Saae(nn.Module):
         """z (B,Z), c (B,C) -> y (B,T,D)."""
         zc = torch.cat([z, c], 1)
         h0 = torch.tanh(self.dec_h0(zc))
-        out, _ = self.dec(zc.unsqueeze(0).expand(T, -1, -1).contiguous(), h0.unsqueeze(0))
+        inp = zc.unsqueeze(0).expand(T, -1, -1)
+        if clock_inputs(self.cfg):
+            k = decoder_clock(self.cfg, T, zc.dtype, zc.device)
+            inp = torch.cat([k.unsqueeze(1).expand(-1, zc.shape[0], -1), inp], 2)
+        out, _ = self.dec(inp.contiguous(), h0.unsqueeze(0))
         return self.dec_y(out).transpose(0, 1)
 
     def critic(self, z, c):

@@ -91,10 +91,15 @@ class Windows:
 # ---- model files ------------------------------------------------------------------
 
 def config_json(cfg):
-    """The config metadata as the Eigen side writes it (keys sorted, disc_labels always)."""
+    """The config metadata as the Eigen side writes it (keys sorted, disc_labels always,
+    reverse_encoder and decoder_clock only when set)."""
     keys = ["kind", "B", "T", "D", "H", "Z", "A", "E", "disc_width", "prior"]
     out = {k: cfg[k] for k in keys}
     out["disc_labels"] = bool(cfg.get("disc_labels")) and cfg["kind"] == "csaae"
+    if cfg.get("reverse_encoder"):
+        out["reverse_encoder"] = True
+    if int(cfg.get("decoder_clock", 0)) > 0:
+        out["decoder_clock"] = int(cfg["decoder_clock"])
     return json.dumps(out, sort_keys=True, separators=(",", ":"))
 
 
@@ -104,6 +109,8 @@ def read_model(path):
         raise ValueError(f"{path}: not a SAAE model file")
     cfg = json.loads(meta["config"])
     cfg["disc_labels"] = bool(cfg.get("disc_labels", False))
+    cfg["reverse_encoder"] = bool(cfg.get("reverse_encoder", False))
+    cfg["decoder_clock"] = int(cfg.get("decoder_clock", 0))
     return meta, arrays, cfg
 
 
@@ -330,7 +337,13 @@ def make_config(args, win, init_cfg):
            # saae train's choice: a csaae's discriminator sees the labels
            # with the default and small networks, not with tiny (the peer's math).
            "disc_labels": kind == "csaae" and (args.disc_labels == "on" if args.disc_labels is not None
-                                               else args.config != "tiny")}
+                                               else args.config != "tiny"),
+           # and it reads its windows last frame first, its decoder a clock
+           # (saae_model.h's model_preset), where the others keep the reference.
+           "reverse_encoder": (args.reverse_encoder == "on" if args.reverse_encoder is not None
+                               else kind == "csaae" and args.config != "tiny"),
+           "decoder_clock": (args.decoder_clock if args.decoder_clock is not None
+                             else 5 if kind == "csaae" and args.config != "tiny" else 0)}
     if args.disc_labels == "on" and kind != "csaae":
         raise ValueError("--disc-labels on needs a csaae (the discriminator sees the labels)")
     return cfg
@@ -524,6 +537,12 @@ def main(argv=None):
     p.add_argument("--disc-labels", choices=["on", "off"],
                    help="csaae: the discriminator sees [z ; c] (the model file's config disc_labels; "
                         "default on, off with --config tiny, as saae train)")
+    p.add_argument("--reverse-encoder", choices=["on", "off"],
+                   help="the encoder reads each window last frame first (config reverse_encoder; default on for a "
+                        "csaae, off with --config tiny, as saae train)")
+    p.add_argument("--decoder-clock", type=int, choices=range(0, 17), metavar="N",
+                   help="octaves of the decoder's clock, periods 4, 8, ... frames (config decoder_clock; default 5 "
+                        "for a csaae, 0 with --config tiny or another model, as saae train)")
     p.add_argument("--adversarial-lr-ratio", type=float, default=0.5,
                    help="the discriminator's and regulariser's lr over the autoencoder's, reached after "
                         "--adversarial-ramp steps from 0.1 (saae train's defaults)")

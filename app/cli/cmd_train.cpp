@@ -179,6 +179,22 @@ int cmd_train(int argc, char** argv) {
                  "csaae: the discriminator judges each code with its labels, so that z carries no label "
                  "(on by default with --config default or small; off is the reference model)")
       ->check(CLI::IsMember({"on", "off"}));
+  std::string reverse_encoder;
+  int decoder_clock = -1;
+  cli.add_option("--reverse-encoder", reverse_encoder,
+                 "The encoder reads each window last frame first, so that z holds best the frames "
+                 "the decoder "
+                 "starts from (on by default for a csaae with --config default or small; off is "
+                 "the reference "
+                 "model)")
+      ->check(CLI::IsMember({"on", "off"}));
+  cli.add_option("--decoder-clock", decoder_clock,
+                 "Octaves of the clock the decoder reads beside [z ; c] at every step, sines of "
+                 "periods 4, 8, "
+                 "16, ... frames, for quick cycles such as a wave (default: 5 for a csaae with "
+                 "--config default "
+                 "or small; 0 is the reference decoder)")
+      ->check(CLI::Range(0, max_decoder_clock));
   if (const int rc = parse_or_exit(cli, argc, argv); rc >= 0) return rc;
 
   try {
@@ -198,6 +214,8 @@ int cmd_train(int argc, char** argv) {
       if (kind != ModelKind::csaae) throw Error("--disc-labels needs a conditional model (--model csaae)");
       cfg.disc_labels = disc_labels == "on";
     }
+    if (!reverse_encoder.empty()) cfg.reverse_encoder = reverse_encoder == "on";
+    if (decoder_clock >= 0) cfg.decoder_clock = decoder_clock;
     cfg.prior = prior == "mixture" ? PriorKind::mixture : PriorKind::gaussian;
     if (kind == ModelKind::seq2seq && cfg.prior == PriorKind::mixture)
       throw Error("--prior mixture needs an adversarial model (saae or csaae)");

@@ -34,10 +34,22 @@ FloatTensor mat_tensor(const Eigen::MatrixXf& m) {
 }
 
 json config_to_json(const ModelConfig& c) {
-  return {{"kind", std::string(model_kind_name(c.kind))},
-          {"B", c.B}, {"T", c.T}, {"D", c.D}, {"H", c.H}, {"Z", c.Z}, {"A", c.A}, {"E", c.E},
-          {"disc_width", c.disc_width}, {"disc_labels", c.disc_labels},
-          {"prior", c.prior == PriorKind::mixture ? "mixture" : "gaussian"}};
+  json j = {{"kind", std::string(model_kind_name(c.kind))},
+            {"B", c.B},
+            {"T", c.T},
+            {"D", c.D},
+            {"H", c.H},
+            {"Z", c.Z},
+            {"A", c.A},
+            {"E", c.E},
+            {"disc_width", c.disc_width},
+            {"disc_labels", c.disc_labels},
+            {"prior", c.prior == PriorKind::mixture ? "mixture" : "gaussian"}};
+  // Written only when set, so that a model of the reference definition has
+  // the config it always had (and older readers can still open it).
+  if (c.reverse_encoder) j["reverse_encoder"] = true;
+  if (c.decoder_clock > 0) j["decoder_clock"] = c.decoder_clock;
+  return j;
 }
 
 ModelConfig config_from_json(const json& j, const std::string& name) {
@@ -73,6 +85,19 @@ ModelConfig config_from_json(const json& j, const std::string& name) {
     if (!j["disc_labels"].is_boolean())
       throw Error(name + ": not a usable SAAE model: config disc_labels is not true or false");
     c.disc_labels = j["disc_labels"].get<bool>() && c.kind == ModelKind::csaae;
+  }
+  // Files of the reference definition, and all written before these existed, have neither key.
+  if (j.contains("reverse_encoder")) {
+    if (!j["reverse_encoder"].is_boolean())
+      throw Error(name + ": not a usable SAAE model: config reverse_encoder is not true or false");
+    c.reverse_encoder = j["reverse_encoder"].get<bool>();
+  }
+  if (j.contains("decoder_clock")) {
+    c.decoder_clock = get_int("decoder_clock");
+    if (c.decoder_clock > max_decoder_clock)
+      throw Error(name + ": not a usable SAAE model: config decoder_clock = " +
+                  std::to_string(c.decoder_clock) + " is more than " +
+                  std::to_string(max_decoder_clock) + " octaves");
   }
   const std::string prior = j.value("prior", "gaussian");
   if (prior == "mixture") c.prior = PriorKind::mixture;

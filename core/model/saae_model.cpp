@@ -23,12 +23,11 @@ ModelConfig model_preset(std::string_view name, ModelKind kind, int D, int A, in
   c.D = D;
   c.A = A;
   c.E = E;
-  if (name == "default") {
-    c.B = 64, c.T = 64, c.H = 256, c.Z = 32;
+  if (name == "default" || name == "small") {
+    c.B = 64, c.T = 64, c.H = name == "default" ? 256 : 128, c.Z = 32;
     c.disc_labels = kind == ModelKind::csaae;
-  } else if (name == "small") {
-    c.B = 64, c.T = 64, c.H = 128, c.Z = 32;
-    c.disc_labels = kind == ModelKind::csaae;
+    c.reverse_encoder = kind == ModelKind::csaae;
+    c.decoder_clock = kind == ModelKind::csaae ? 5 : 0;
   } else if (name == "tiny") {
     c.B = 8, c.T = 16, c.H = 32, c.Z = 8;
   } else if (name == "bench") {
@@ -91,21 +90,24 @@ struct TensorSpec {
 // The parameters of the three networks in PyTorch's order; `net` 0, 1, 2 are
 // encoder, decoder, discriminator.
 std::vector<std::pair<int, TensorSpec>> tensor_specs(const ModelConfig& c) {
-  const int H = c.H, G = 3 * H, C = c.C(), K = c.Z + C, W = c.disc_width, Zd = c.disc_input();
+  const int H = c.H, G = 3 * H, C = c.C(), K = c.Z + C, W = c.disc_width, Zd = c.disc_input(),
+            P = c.clock_inputs();
   const float gb = 1.0f / std::sqrt(static_cast<float>(H));
   auto lb = [](int fan_in) { return 1.0f / std::sqrt(static_cast<float>(fan_in)); };
+  // clang-format off
   return {
       {0, {"enc.weight_ih_l0", {G, c.D + C}, gb}}, {0, {"enc.weight_hh_l0", {G, H}, gb}},
       {0, {"enc.bias_ih_l0", {G}, gb}},            {0, {"enc.bias_hh_l0", {G}, gb}},
       {0, {"enc_z.weight", {c.Z, H}, lb(H)}},      {0, {"enc_z.bias", {c.Z}, lb(H)}},
       {1, {"dec_h0.weight", {H, K}, lb(K)}},       {1, {"dec_h0.bias", {H}, lb(K)}},
-      {1, {"dec.weight_ih_l0", {G, K}, gb}},       {1, {"dec.weight_hh_l0", {G, H}, gb}},
+      {1, {"dec.weight_ih_l0", {G, P + K}, gb}},   {1, {"dec.weight_hh_l0", {G, H}, gb}},
       {1, {"dec.bias_ih_l0", {G}, gb}},            {1, {"dec.bias_hh_l0", {G}, gb}},
       {1, {"dec_y.weight", {c.D, H}, lb(H)}},      {1, {"dec_y.bias", {c.D}, lb(H)}},
       {2, {"disc.0.weight", {W, Zd}, lb(Zd)}},     {2, {"disc.0.bias", {W}, lb(Zd)}},
       {2, {"disc.2.weight", {W, W}, lb(W)}},       {2, {"disc.2.bias", {W}, lb(W)}},
       {2, {"disc.4.weight", {1, W}, lb(W)}},       {2, {"disc.4.bias", {1}, lb(W)}},
   };
+  // clang-format on
 }
 
 std::size_t shape_size(const std::vector<int>& s) {
@@ -395,7 +397,7 @@ double flops_per_step(const ModelConfig& c) {
   const double B = c.B, T = c.T, D = c.D, H = c.H, Z = c.Z, C = c.A + c.E, W = c.disc_width;
   auto gru = [&](double I) { return T * 2 * B * 3 * H * (I + H); };
   const double enc = gru(D + C) + 2 * B * H * Z;
-  const double dec = 2 * B * (Z + C) * H + gru(Z + C) + T * 2 * B * H * D;
+  const double dec = 2 * B * (Z + C) * H + gru(Z + C + c.clock_inputs()) + T * 2 * B * H * D;
   const double disc = 2 * B * (c.disc_input() * W + W * W + W);
   return 3 * (enc + dec + enc + 3 * disc);
 }

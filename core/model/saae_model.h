@@ -47,17 +47,42 @@ struct ModelConfig {
   // is the reference definition (saae-model.md), as the bench and tiny
   // configurations keep it.
   bool disc_labels = false;
+  // The encoder reads the window from its last frame to its first, as
+  // Sutskever et al. (2014) reversed the source sentence: the state z is
+  // made of then holds the first frames best, which are the frames the
+  // decoder has to start from (and the phase of a quick cycle, a wave's,
+  // that a decoder running on from h_0 must continue).
+  bool reverse_encoder = false;
+  // Octaves of a clock fed to the decoder beside [z ; c] at every step:
+  // sin and cos of 2 pi t / p for periods p = 4, 8, ..., 4 * 2^(n-1) frames
+  // (decoder_clock_period). With [z ; c] alone, constant over the window, a
+  // cycle has to arise in the GRU's own dynamics and is hard to learn where
+  // it is fast and moves few joints (a wave: its forearm was reconstructed
+  // as the mean, never waving); the clock gives the decoder a time base
+  // whose sines z can phase. 0: the reference decoder.
+  int decoder_clock = 0;
   // Width of the condition vector fed to encoder and decoder: A+E for csaae, else 0.
   int C() const { return kind == ModelKind::csaae ? A + E : 0; }
   // Width of the discriminator's input: Z, or Z + C when it sees the labels.
   int disc_input() const { return Z + (disc_labels ? C() : 0); }
+  // The decoder's per-step clock inputs: 2 per octave.
+  int clock_inputs() const { return 2 * decoder_clock; }
 };
+
+// Period in frames of octave k of the decoder's clock (ModelConfig::decoder_clock).
+inline float decoder_clock_period(int k) {
+  return 4.0f * static_cast<float>(1 << k);
+}
+// The most octaves a model may have (a period of 4 * 2^15 frames is far past any window).
+inline constexpr int max_decoder_clock = 16;
 
 // The configurations of saae-model.md: "default" (B=64,T=64,H=256,Z=32),
 // "small" (H=128), "tiny" (B=8,T=16,H=32,Z=8) and "bench" (default sizes
 // with D=136, A=17, E=15 whatever D, A, E are passed). "default" and "small"
-// csaae models have a discriminator that sees the labels (disc_labels);
-// "tiny" and "bench" keep the reference math. Throws saae::Error on an
+// csaae models have a discriminator that sees the labels (disc_labels), a
+// reversed encoder and a decoder clock of 5 octaves (reverse_encoder,
+// decoder_clock); "tiny" and "bench", and the other kinds, keep the
+// reference math. Throws saae::Error on an
 // unknown name.
 ModelConfig model_preset(std::string_view name, ModelKind kind, int D, int A, int E);
 ModelKind parse_model_kind(std::string_view name);  // "seq2seq" | "saae" | "csaae"; throws saae::Error

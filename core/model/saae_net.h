@@ -24,6 +24,10 @@ struct NetDims {
   int D, H, Z, C, W;
   // The discriminator sees [z ; c] instead of z alone (ModelConfig::disc_labels).
   bool disc_c = false;
+  // The encoder reads the frames last to first (ModelConfig::reverse_encoder).
+  bool enc_reverse = false;
+  // The decoder's per-step clock inputs (ModelConfig::clock_inputs): 2 per octave.
+  int P = 0;
   // Width of the discriminator's input: Z, or Z + C when it sees the labels.
   int Zd() const { return Z + (disc_c ? C : 0); }
 };
@@ -52,7 +56,8 @@ inline long encoder_param_count(const NetDims& d) {
   return G * (d.D + d.C) + G * d.H + 2 * G + static_cast<long>(d.Z) * d.H + d.Z;
 }
 
-// Decoder: h_0 = tanh(W_0 [z ; c] + b_0), GRU with input [z ; c], y_t = W_y h_t + b_y.
+// Decoder: h_0 = tanh(W_0 [z ; c] + b_0), GRU with input [k_t ; z ; c], y_t = W_y h_t + b_y,
+// where k_t (P values) is the clock (decoder_clock_inputs; P = 0 in the reference).
 template <class P>
 struct DecoderLayout {
   P W_0, b_0, W_ih, W_hh, b_ih, b_hh, W_y, b_y;
@@ -64,7 +69,7 @@ DecoderLayout<P> decoder_layout(P base, const NetDims& d) {
   l.W_0 = base;
   l.b_0 = l.W_0 + d.H * K;
   l.W_ih = l.b_0 + d.H;
-  l.W_hh = l.W_ih + G * K;
+  l.W_hh = l.W_ih + G * (d.P + K);
   l.b_ih = l.W_hh + G * d.H;
   l.b_hh = l.b_ih + G;
   l.W_y = l.b_hh + G;
@@ -73,7 +78,7 @@ DecoderLayout<P> decoder_layout(P base, const NetDims& d) {
 }
 inline long decoder_param_count(const NetDims& d) {
   const long G = 3L * d.H, K = d.Z + d.C;
-  return d.H * K + d.H + G * K + G * d.H + 2 * G + static_cast<long>(d.D) * d.H + d.D;
+  return d.H * K + d.H + G * (d.P + K) + G * d.H + 2 * G + static_cast<long>(d.D) * d.H + d.D;
 }
 
 // Discriminator: Linear(Zd,W) - LeakyReLU(0.2) - Linear(W,W) - LeakyReLU(0.2) - Linear(W,1),
@@ -102,7 +107,9 @@ inline constexpr double leaky_slope = 0.2;
 // ---- encoder ------------------------------------------------------------------
 
 // x (B,T,D) batch-major as the caller holds it, c (B,C) -> ws.z (B,Z).
-// Keeps ws.x_tm and ws.enc for encoder_backward.
+// Keeps ws.x_tm (the frames in order, the reconstruction's target), ws.x_enc
+// (what the GRU read: the same, or last frame first when d.enc_reverse) and
+// ws.enc for encoder_backward.
 template <class S>
 void encoder_forward(const S* enc, const NetDims& d, const S* x, const S* c, int B, int T,
                      WorkspaceT<S>& ws) {
@@ -112,11 +119,20 @@ void encoder_forward(const S* enc, const NetDims& d, const S* x, const S* c, int
     for (int t = 0; t < T; ++t)
       std::copy_n(x + (static_cast<long>(b) * T + t) * d.D, d.D,
                   ws.x_tm.data() + (static_cast<long>(t) * B + b) * d.D);
+  const S* x_enc = ws.x_tm.data();
+  if (d.enc_reverse) {
+    const long slab = static_cast<long>(B) * d.D;
+    for (int t = 0; t < T; ++t)
+      std::copy_n(ws.x_tm.data() + static_cast<long>(T - 1 - t) * slab, slab,
+                  ws.x_rev.data() + t * slab);
+    x_enc = ws.x_rev.data();
+  }
   // The condition is copied too, so that every buffer the products read is
   // aligned alike (core/base/aligned.h) and the step is reproducible.
   if (d.C > 0) std::copy_n(c, static_cast<long>(B) * d.C, ws.c_in.data());
   std::fill_n(ws.enc.h.data(), static_cast<long>(B) * d.H, S(0));  // h_0 = 0
-  gru_forward<S>(ws.enc, ws.x_tm.data(), ws.c_in.data(), {L.W_ih, L.W_hh, L.b_ih, L.b_hh, d.D, d.C, d.H}, B, T);
+  gru_forward<S>(ws.enc, x_enc, ws.c_in.data(), {L.W_ih, L.W_hh, L.b_ih, L.b_hh, d.D, d.C, d.H}, B,
+                 T);
   linear_forward<S>(ws.z.data(), ws.enc.h.data() + static_cast<long>(T) * B * d.H, {L.W_z, L.b_z, d.H, d.Z}, B);
 }
 
@@ -131,11 +147,28 @@ void encoder_backward(S* genc, const S* dz, const S* enc, const NetDims& d, int 
   std::fill_n(dhT, static_cast<long>(B) * d.H, S(0));
   linear_backward<S>(dhT, {gL.W_z, gL.b_z}, dz, ws.enc.h.data() + static_cast<long>(T) * B * d.H,
                      {L.W_z, L.b_z, d.H, d.Z}, B);
-  gru_backward<S>({gL.W_ih, gL.W_hh, gL.b_ih, gL.b_hh}, nullptr, nullptr, nullptr, nullptr, dhT, ws.enc,
-                  ws.x_tm.data(), ws.c_in.data(), {L.W_ih, L.W_hh, L.b_ih, L.b_hh, d.D, d.C, d.H}, B, T, ws);
+  gru_backward<S>({gL.W_ih, gL.W_hh, gL.b_ih, gL.b_hh}, nullptr, nullptr, nullptr, nullptr, dhT,
+                  ws.enc, d.enc_reverse ? ws.x_rev.data() : ws.x_tm.data(), ws.c_in.data(),
+                  {L.W_ih, L.W_hh, L.b_ih, L.b_hh, d.D, d.C, d.H}, B, T, ws);
 }
 
 // ---- decoder ------------------------------------------------------------------
+
+// The clock (T, B, P) time-major: for octave k, sin and cos of 2 pi t / p_k
+// with p_k = decoder_clock_period(k), the same for every row of the batch.
+template <class S>
+void decoder_clock_inputs(const NetDims& d, int B, int T, S* out) {
+  for (int t = 0; t < T; ++t) {
+    S* row = out + static_cast<long>(t) * B * d.P;
+    for (int k = 0; k < d.P / 2; ++k) {
+      const double a =
+          2.0 * 3.14159265358979323846 * t / static_cast<double>(decoder_clock_period(k));
+      row[2 * k] = static_cast<S>(std::sin(a));
+      row[2 * k + 1] = static_cast<S>(std::cos(a));
+    }
+    for (int b = 1; b < B; ++b) std::copy_n(row, d.P, row + static_cast<long>(b) * d.P);
+  }
+}
 
 // z (B,Z), c (B,C) -> ws.y_tm (T,B,D) time-major. Keeps ws.zc and ws.dec.
 template <class S>
@@ -150,7 +183,9 @@ void decoder_forward(const S* dec, const NetDims& d, const S* z, const S* c, int
   S* h0 = ws.dec.h.data();  // (B,H) slab 0 of the GRU's states
   linear_forward<S>(h0, ws.zc.data(), {L.W_0, L.b_0, K, d.H}, B);
   MapR<S>(h0, B, d.H).array() = MapR<S>(h0, B, d.H).array().tanh();
-  gru_forward<S>(ws.dec, nullptr, ws.zc.data(), {L.W_ih, L.W_hh, L.b_ih, L.b_hh, 0, K, d.H}, B, T);
+  if (d.P > 0) decoder_clock_inputs(d, B, T, ws.clock.data());
+  gru_forward<S>(ws.dec, d.P > 0 ? ws.clock.data() : nullptr, ws.zc.data(),
+                 {L.W_ih, L.W_hh, L.b_ih, L.b_hh, d.P, K, d.H}, B, T);
   linear_forward<S>(ws.y_tm.data(), ws.dec.h.data() + static_cast<long>(B) * d.H, {L.W_y, L.b_y, d.H, d.D},
                     static_cast<long>(T) * B);
 }
@@ -168,8 +203,9 @@ void decoder_backward(S* gdec, S* dz, const S* dec, const NetDims& d, int B, int
   linear_backward<S>(ws.dH.data(), {gL.W_y, gL.b_y}, ws.dy.data(), Hs, {L.W_y, L.b_y, d.H, d.D}, TB);
   std::fill_n(ws.dzc.data(), static_cast<long>(B) * K, S(0));
   S* dh0 = ws.dh.data();
-  gru_backward<S>({gL.W_ih, gL.W_hh, gL.b_ih, gL.b_hh}, nullptr, ws.dzc.data(), dh0, ws.dH.data(), nullptr,
-                  ws.dec, nullptr, ws.zc.data(), {L.W_ih, L.W_hh, L.b_ih, L.b_hh, 0, K, d.H}, B, T, ws);
+  gru_backward<S>({gL.W_ih, gL.W_hh, gL.b_ih, gL.b_hh}, nullptr, ws.dzc.data(), dh0, ws.dH.data(),
+                  nullptr, ws.dec, d.P > 0 ? ws.clock.data() : nullptr, ws.zc.data(),
+                  {L.W_ih, L.W_hh, L.b_ih, L.b_hh, d.P, K, d.H}, B, T, ws);
   // Through h_0 = tanh(W_0 [z;c] + b_0); dh0 is reused in place as the pre-activation gradient.
   MapR<S>(dh0, B, d.H).array() *= S(1) - CMapR<S>(ws.dec.h.data(), B, d.H).array().square();
   linear_backward<S>(ws.dzc.data(), {gL.W_0, gL.b_0}, dh0, ws.zc.data(), {L.W_0, L.b_0, K, d.H}, B);
@@ -331,13 +367,15 @@ namespace saae {
 inline NetDims net_dims(const ModelConfig& c) {
   NetDims d{c.D, c.H, c.Z, c.C(), c.disc_width};
   d.disc_c = c.disc_labels && c.C() > 0;
+  d.enc_reverse = c.reverse_encoder;
+  d.P = c.clock_inputs();
   return d;
 }
 
 template <class S>
 void WorkspaceT<S>::reserve(const ModelConfig& config, int B, int T) {
   const NetDims d = net_dims(config);
-  const std::array<int, 6> dims{d.D, d.H, d.Z, d.C, d.W, d.Zd()};
+  const std::array<int, 7> dims{d.D, d.H, d.Z, d.C, d.W, d.Zd(), d.P};
   if (dims != this->dims) {  // another model: start from scratch
     *this = WorkspaceT<S>{};
     this->dims = dims;
@@ -358,6 +396,11 @@ void WorkspaceT<S>::reserve(const ModelConfig& config, int B, int T) {
   }
   grow(enc.gi, tb * G);
   grow(x_tm, tb * d.D);
+  if (d.enc_reverse) grow(x_rev, tb * d.D);
+  if (d.P > 0) {
+    grow(dec.gi, tb * G);
+    grow(clock, tb * d.P);
+  }
   grow(c_in, b * d.C);
   grow(z, b * d.Z);
   grow(zc, b * (d.Z + d.C));

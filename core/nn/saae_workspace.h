@@ -33,14 +33,16 @@ struct GruBuffers {
 template <class S>
 struct WorkspaceT {
   int cap_B = 0, cap_T = 0;       // sizes the buffers were reserved for
-  std::array<int, 6> dims{};       // D, H, Z, C, W, Zd of the model they were reserved for
+  std::array<int, 7> dims{};      // D, H, Z, C, W, Zd, P of the model they were reserved for
   // Encoder.
   AlignedVector<S> x_tm;  // (T, B, D) the input windows, time-major
+  AlignedVector<S> x_rev;  // (T, B, D) the same, last frame first (a reversed encoder's input)
   AlignedVector<S> c_in;  // (B, C) the condition
   GruBuffers<S> enc;
   AlignedVector<S> z;     // (B, Z) encoder output
   // Decoder.
   AlignedVector<S> zc;    // (B, Z+C) [z ; c]
+  AlignedVector<S> clock;  // (T, B, P) the decoder's clock inputs
   GruBuffers<S> dec;
   AlignedVector<S> y_tm;  // (T, B, D) decoder output, time-major
   // Backward scratch shared by encoder and decoder (they run one after the other).

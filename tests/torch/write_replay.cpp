@@ -3,6 +3,11 @@
 // can run the very same steps and compare (tests/torch/test_torch_trainer.py).
 //
 //   saae_torch_replay --windows W.safetensors --model csaae --steps 10 --out REPLAY.safetensors
+//                     [--clocked 1]
+//
+// --clocked 1 gives the model the default's encoder and decoder (reversed
+// reading, a clock of 3 octaves: periods 4, 8 and 16 frames) in the tiny
+// sizes, so that those are held to the same steps as the reference.
 //
 // The file holds the initial weights under the model file's tensor names,
 // every step's batch (x (K,B,T,D), c (K,B,C), z_real (K,B,Z)), its learning
@@ -27,6 +32,7 @@ struct Args {
   std::string windows, kind = "csaae", out;
   long steps = 10;
   std::uint64_t seed = 1;
+  bool clocked = false;
 };
 
 Args parse(int argc, char** argv) {
@@ -43,12 +49,15 @@ Args parse(int argc, char** argv) {
       a.steps = std::stol(v);
     else if (k == "--seed")
       a.seed = std::stoull(v);
+    else if (k == "--clocked")
+      a.clocked = v == "1";
     else
       throw saae::Error("unknown option " + k);
   }
   if (a.windows.empty() || a.out.empty() || a.steps < 1)
     throw saae::Error(
-        "usage: saae_torch_replay --windows W --model KIND --steps K --out REPLAY [--seed N]");
+        "usage: saae_torch_replay --windows W --model KIND --steps K --out REPLAY [--seed N] "
+        "[--clocked 1]");
   return a;
 }
 
@@ -72,6 +81,10 @@ int main(int argc, char** argv) {
     };
     ModelConfig cfg = model_preset("tiny", parse_model_kind(a.kind), train.D, names("activities"),
                                    names("emotions"));
+    if (a.clocked) {
+      cfg.reverse_encoder = true;
+      cfg.decoder_clock = 3;
+    }
     if (cfg.T != train.T)
       throw Error(a.windows + ": windows of " + std::to_string(train.T) + " frames, tiny wants 16");
     set_threads(1);
@@ -128,17 +141,21 @@ int main(int argc, char** argv) {
     st.tensors["replay.lr"] = tensor({K}, std::move(lrs));
     st.tensors["replay.losses"] = tensor({K, 4}, std::move(losses));
     st.tensors["replay.norms"] = tensor({K, 3}, std::move(norms));
-    st.metadata["config"] = nlohmann::json{
-        {"kind", a.kind},
-        {"B", B},
-        {"T", T},
-        {"D", D},
-        {"H", cfg.H},
-        {"Z", Z},
-        {"A", cfg.A},
-        {"E", cfg.E},
-        {"disc_width", cfg.disc_width},
-        {"prior", "gaussian"}}.dump();
+    nlohmann::json config = nlohmann::json{{"kind", a.kind},
+                                           {"B", B},
+                                           {"T", T},
+                                           {"D", D},
+                                           {"H", cfg.H},
+                                           {"Z", Z},
+                                           {"A", cfg.A},
+                                           {"E", cfg.E},
+                                           {"disc_width", cfg.disc_width},
+                                           {"prior", "gaussian"}};
+    if (a.clocked) {
+      config["reverse_encoder"] = true;
+      config["decoder_clock"] = cfg.decoder_clock;
+    }
+    st.metadata["config"] = config.dump();
     st.metadata["schedule"] = nlohmann::json{
         {"name", lr_schedule_name(def.schedule)},
         {"lr", def.lr},

@@ -12,9 +12,15 @@ using saae::test::gradcheck;
 using saae::test::random_vec;
 
 namespace {
-ModelConfig config_with(bool disc_labels) {
+// The reference networks, or the default's: an encoder that reads the frames
+// last to first and a decoder with a clock (ModelConfig::reverse_encoder,
+// decoder_clock).
+enum class Arch { reference, reversed_clocked };
+ModelConfig config_with(bool disc_labels, Arch arch = Arch::reference) {
   ModelConfig cfg = saae::test::check_config();
   cfg.disc_labels = disc_labels;
+  cfg.reverse_encoder = arch == Arch::reversed_clocked;
+  cfg.decoder_clock = arch == Arch::reversed_clocked ? 3 : 0;
   return cfg;
 }
 struct Setup {
@@ -23,7 +29,8 @@ struct Setup {
   std::mt19937_64 rng{7};
   std::vector<double> enc, dec, disc, x, c;
   WorkspaceT<double> ws;
-  explicit Setup(bool disc_labels = false) : cfg(config_with(disc_labels)), d(net_dims(cfg)) {
+  explicit Setup(bool disc_labels = false, Arch arch = Arch::reference)
+      : cfg(config_with(disc_labels, arch)), d(net_dims(cfg)) {
     enc = random_vec(encoder_param_count(d), rng, 0.6);
     dec = random_vec(decoder_param_count(d), rng, 0.6);
     disc = random_vec(disc_param_count(d), rng, 0.6);
@@ -41,7 +48,9 @@ double dot(const double* a, const std::vector<double>& b) {
 }  // namespace
 
 TEST_CASE("gradcheck encoder", "[gradcheck]") {
-  Setup s;
+  const Arch arch = GENERATE(Arch::reference, Arch::reversed_clocked);
+  CAPTURE(static_cast<int>(arch));
+  Setup s(false, arch);
   const int B = s.cfg.B, T = s.cfg.T;
   auto R = random_vec(B * s.d.Z, s.rng);
   auto loss = [&] {
@@ -55,7 +64,9 @@ TEST_CASE("gradcheck encoder", "[gradcheck]") {
 }
 
 TEST_CASE("gradcheck decoder", "[gradcheck]") {
-  Setup s;
+  const Arch arch = GENERATE(Arch::reference, Arch::reversed_clocked);
+  CAPTURE(static_cast<int>(arch));
+  Setup s(false, arch);
   const int B = s.cfg.B, T = s.cfg.T;
   auto z = random_vec(B * s.d.Z, s.rng);
   auto R = random_vec(static_cast<std::size_t>(T * B * s.d.D), s.rng);
@@ -72,7 +83,9 @@ TEST_CASE("gradcheck decoder", "[gradcheck]") {
 }
 
 TEST_CASE("gradcheck L_rec wrt encoder and decoder", "[gradcheck]") {
-  Setup s;
+  const Arch arch = GENERATE(Arch::reference, Arch::reversed_clocked);
+  CAPTURE(static_cast<int>(arch));
+  Setup s(false, arch);
   const int B = s.cfg.B, T = s.cfg.T;
   std::vector<double> genc(s.enc.size()), gdec(s.dec.size());
   auto loss = [&] {
@@ -127,4 +140,68 @@ TEST_CASE("gradcheck L_G wrt encoder", "[gradcheck]") {
   encoder_forward(s.enc.data(), s.d, s.x.data(), s.c.data(), B, T, s.ws);
   gen_loss_grad_cached(g.data(), s.enc.data(), s.disc.data(), s.d, B, T, s.ws);
   CHECK(gradcheck(s.enc, g, loss) < 1e-6);
+}
+
+TEST_CASE("a reversed encoder reads the frames last to first", "[model]") {
+  Setup fwd(false, Arch::reference), rev(false, Arch::reversed_clocked);
+  const int B = fwd.cfg.B, T = fwd.cfg.T, D = fwd.cfg.D;
+  REQUIRE(fwd.enc.size() == rev.enc.size());  // the same encoder, read the other way
+  std::vector<double> flipped(fwd.x.size());
+  for (int b = 0; b < B; ++b)
+    for (int t = 0; t < T; ++t)
+      std::copy_n(fwd.x.data() + (static_cast<long>(b) * T + t) * D, D,
+                  flipped.data() + (static_cast<long>(b) * T + (T - 1 - t)) * D);
+  encoder_forward(fwd.enc.data(), rev.d, fwd.x.data(), fwd.c.data(), B, T, rev.ws);
+  encoder_forward(fwd.enc.data(), fwd.d, flipped.data(), fwd.c.data(), B, T, fwd.ws);
+  double worst = 0, moved = 0;
+  for (int i = 0; i < B * fwd.d.Z; ++i)
+    worst = std::max(worst, std::abs(rev.ws.z[i] - fwd.ws.z[i]));
+  encoder_forward(fwd.enc.data(), fwd.d, fwd.x.data(), fwd.c.data(), B, T, fwd.ws);
+  for (int i = 0; i < B * fwd.d.Z; ++i)
+    moved = std::max(moved, std::abs(rev.ws.z[i] - fwd.ws.z[i]));
+  CHECK(worst < 1e-12);
+  CHECK(moved > 1e-3);  // and reading it the other way is not the same code
+}
+
+TEST_CASE("the decoder's clock: sines of periods 4, 8, 16 frames beside [z ; c]", "[model]") {
+  Setup ref(false, Arch::reference), clk(false, Arch::reversed_clocked);
+  const int B = ref.cfg.B, T = ref.cfg.T, K = ref.d.Z + ref.d.C, G = 3 * ref.cfg.H;
+  REQUIRE(clk.d.P == 6);
+  REQUIRE(decoder_param_count(clk.d) ==
+          decoder_param_count(ref.d) + static_cast<long>(G) * clk.d.P);
+  std::vector<double> k(static_cast<std::size_t>(T * B * clk.d.P));
+  decoder_clock_inputs(clk.d, B, T, k.data());
+  for (int t = 0; t < T; ++t)
+    for (int b = 0; b < B; ++b)
+      for (int o = 0; o < 3; ++o) {
+        const double a = 2 * M_PI * t / (4 << o);
+        const double* row = k.data() + (static_cast<long>(t) * B + b) * clk.d.P;
+        CHECK(row[2 * o] == Approx(std::sin(a)).margin(1e-12));
+        CHECK(row[2 * o + 1] == Approx(std::cos(a)).margin(1e-12));
+      }
+  // With the clock's columns of W_ih at zero the clocked decoder is the
+  // reference one: the clock's inputs come first in each row, then [z ; c].
+  auto Lr = decoder_layout(ref.dec.data(), ref.d);
+  auto Lc = decoder_layout(clk.dec.data(), clk.d);
+  std::copy(ref.dec.data(), Lr.W_ih, clk.dec.data());
+  for (int r = 0; r < G; ++r) {
+    std::fill_n(Lc.W_ih + static_cast<long>(r) * (clk.d.P + K), clk.d.P, 0.0);
+    std::copy_n(Lr.W_ih + static_cast<long>(r) * K, K,
+                Lc.W_ih + static_cast<long>(r) * (clk.d.P + K) + clk.d.P);
+  }
+  std::copy(Lr.W_hh, ref.dec.data() + ref.dec.size(), Lc.W_hh);
+  auto z = random_vec(B * ref.d.Z, ref.rng);
+  decoder_forward(ref.dec.data(), ref.d, z.data(), ref.c.data(), B, T, ref.ws);
+  decoder_forward(clk.dec.data(), clk.d, z.data(), ref.c.data(), B, T, clk.ws);
+  double worst = 0;
+  for (long i = 0; i < static_cast<long>(T) * B * ref.cfg.D; ++i)
+    worst = std::max(worst, std::abs(ref.ws.y_tm[i] - clk.ws.y_tm[i]));
+  CHECK(worst < 1e-12);
+  // and a clock column that is not zero makes the output move with t.
+  Lc.W_ih[0] = 0.5;
+  decoder_forward(clk.dec.data(), clk.d, z.data(), ref.c.data(), B, T, clk.ws);
+  worst = 0;
+  for (long i = 0; i < static_cast<long>(T) * B * ref.cfg.D; ++i)
+    worst = std::max(worst, std::abs(ref.ws.y_tm[i] - clk.ws.y_tm[i]));
+  CHECK(worst > 1e-6);
 }

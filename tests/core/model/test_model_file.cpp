@@ -145,6 +145,47 @@ TEST_CASE("model file keeps a discriminator that sees the labels", "[model_file]
         discriminator_size(plain.model.config) + static_cast<std::size_t>(cfg.disc_width) * (cfg.A + cfg.E));
 }
 
+TEST_CASE("model file keeps a reversed encoder and the decoder's clock", "[model_file]") {
+  ModelBundle b = tiny_bundle(ModelKind::csaae);
+  ModelConfig cfg = b.model.config;
+  cfg.reverse_encoder = true;
+  cfg.decoder_clock = 5;
+  b.model = make_model(cfg, 5);
+  const std::string bytes = model_file_bytes(b);
+  const SafetensorsData st = parse_safetensors(bytes, "m", true);
+  // The decoder's GRU reads 10 clock inputs before [z ; c].
+  CHECK(st.tensors.at("dec.weight_ih_l0").shape ==
+        std::vector<std::int64_t>{3 * cfg.H, 10 + cfg.Z + cfg.C()});
+  const ModelBundle r = parse_model_file(bytes, "m.safetensors");
+  CHECK(r.model.config.reverse_encoder);
+  CHECK(r.model.config.decoder_clock == 5);
+  // It decodes and encodes as the saved model did.
+  std::vector<float> z(static_cast<std::size_t>(cfg.Z), 0.3f), c(cfg.C(), 0.0f);
+  c[0] = c[cfg.A] = 1;
+  std::vector<float> y1(static_cast<std::size_t>(cfg.T) * cfg.D), y2(y1.size()), z1(z.size()),
+      z2(z.size());
+  Workspace ws;
+  decode(b.model, z.data(), c.data(), 1, cfg.T, y1.data(), ws);
+  decode(r.model, z.data(), c.data(), 1, cfg.T, y2.data(), ws);
+  CHECK(y1 == y2);
+  encode(b.model, y1.data(), c.data(), 1, cfg.T, z1.data(), ws);
+  encode(r.model, y1.data(), c.data(), 1, cfg.T, z2.data(), ws);
+  CHECK(z1 == z2);
+  // A reference model's config has neither key, as files had before them.
+  const std::string plain =
+      parse_safetensors(model_file_bytes(tiny_bundle(ModelKind::csaae)), "p", true)
+          .metadata.at("config");
+  CHECK(plain.find("reverse_encoder") == std::string::npos);
+  CHECK(plain.find("decoder_clock") == std::string::npos);
+  // A clock of more octaves than any window needs is a damaged file.
+  SafetensorsData bad = st;
+  std::string config = bad.metadata["config"];
+  config.replace(config.find("\"decoder_clock\":5"), 17, "\"decoder_clock\":99");
+  bad.metadata["config"] = config;
+  CHECK_THROWS_WITH(parse_model_file(safetensors_to_bytes(bad), "bad.safetensors"),
+                    Catch::Contains("bad.safetensors") && Catch::Contains("decoder_clock = 99"));
+}
+
 TEST_CASE("model file loading refuses truncated and bit-flipped files", "[model_file][damage]") {
   const std::string bytes = model_file_bytes(tiny_bundle(ModelKind::saae));
   std::uint64_t n = 0;
