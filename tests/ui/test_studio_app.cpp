@@ -184,6 +184,9 @@ TEST_CASE("Start then Stop leaves a consistent trainer and a usable model", "[ui
     if (t.name == "disc.0.weight") first_layer = t.shape;
   REQUIRE(first_layer.size() == 2);
   CHECK(first_layer[1] == 4 + labels);
+  // and its encoder reads the frames last to first, its decoder a clock.
+  CHECK(app.bundle->model.config.reverse_encoder);
+  CHECK(app.bundle->model.config.decoder_clock == 5);
   REQUIRE_FALSE(app.view.training.train_curves.empty());
   const ui::LossSeries& rec = app.view.training.train_curves[0];
   CHECK(rec.x.size() >= 20);
@@ -197,6 +200,7 @@ TEST_CASE("Start then Stop leaves a consistent trainer and a usable model", "[ui
   CHECK(app.view.training.error.empty());
   CHECK(load_model_file(path).model.config.Z == 4);
   CHECK(load_model_file(path).model.config.disc_labels);
+  CHECK(load_model_file(path).model.config.decoder_clock == 5);
   s.epochs = 1;
   app.apply(ui::cmd::StartTraining{s});
   app.wait_for_training_start();
