@@ -107,9 +107,9 @@ inline constexpr double leaky_slope = 0.2;
 // ---- encoder ------------------------------------------------------------------
 
 // x (B,T,D) batch-major as the caller holds it, c (B,C) -> ws.z (B,Z).
-// Keeps ws.x_tm (the frames in order, the reconstruction's target), ws.x_enc
-// (what the GRU read: the same, or last frame first when d.enc_reverse) and
-// ws.enc for encoder_backward.
+// Keeps ws.x_tm (the frames in order, the reconstruction's target), ws.x_rev
+// (last frame first, what the GRU read when d.enc_reverse) and ws.enc for
+// encoder_backward.
 template <class S>
 void encoder_forward(const S* enc, const NetDims& d, const S* x, const S* c, int B, int T,
                      WorkspaceT<S>& ws) {
@@ -375,7 +375,8 @@ inline NetDims net_dims(const ModelConfig& c) {
 template <class S>
 void WorkspaceT<S>::reserve(const ModelConfig& config, int B, int T) {
   const NetDims d = net_dims(config);
-  const std::array<int, 7> dims{d.D, d.H, d.Z, d.C, d.W, d.Zd(), d.P};
+  // Every field that sizes a buffer: a reversed encoder needs x_rev, a clock dec.gi and clock.
+  const std::array<int, 8> dims{d.D, d.H, d.Z, d.C, d.W, d.Zd(), d.P, d.enc_reverse ? 1 : 0};
   if (dims != this->dims) {  // another model: start from scratch
     *this = WorkspaceT<S>{};
     this->dims = dims;

@@ -33,7 +33,7 @@ struct GruBuffers {
 template <class S>
 struct WorkspaceT {
   int cap_B = 0, cap_T = 0;       // sizes the buffers were reserved for
-  std::array<int, 7> dims{};      // D, H, Z, C, W, Zd, P of the model they were reserved for
+  std::array<int, 8> dims{};  // D, H, Z, C, W, Zd, P, reversed of the model they were reserved for
   // Encoder.
   AlignedVector<S> x_tm;  // (T, B, D) the input windows, time-major
   AlignedVector<S> x_rev;  // (T, B, D) the same, last frame first (a reversed encoder's input)

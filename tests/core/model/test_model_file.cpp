@@ -171,6 +171,20 @@ TEST_CASE("model file keeps a reversed encoder and the decoder's clock", "[model
   encode(b.model, y1.data(), c.data(), 1, cfg.T, z1.data(), ws);
   encode(r.model, y1.data(), c.data(), 1, cfg.T, z2.data(), ws);
   CHECK(z1 == z2);
+  // One workspace serves a model that reads forwards, then one that reads
+  // backwards and is the same size otherwise: the second gets its buffer.
+  ModelConfig fwd_cfg = cfg;
+  fwd_cfg.reverse_encoder = false;
+  fwd_cfg.decoder_clock = 0;
+  ModelConfig rev_cfg = fwd_cfg;
+  rev_cfg.reverse_encoder = true;
+  std::vector<float> za(z.size()), zb(z.size()), zf(z.size());
+  Workspace shared, fresh;
+  encode(make_model(fwd_cfg, 3), y1.data(), c.data(), 1, cfg.T, za.data(), shared);
+  encode(make_model(rev_cfg, 3), y1.data(), c.data(), 1, cfg.T, zb.data(), shared);
+  encode(make_model(rev_cfg, 3), y1.data(), c.data(), 1, cfg.T, zf.data(), fresh);
+  CHECK(zb == zf);
+  CHECK(za != zb);
   // A reference model's config has neither key, as files had before them.
   const std::string plain =
       parse_safetensors(model_file_bytes(tiny_bundle(ModelKind::csaae)), "p", true)
