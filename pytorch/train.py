@@ -325,6 +325,12 @@ def make_config(args, win, init_cfg):
         if args.disc_labels is not None and (args.disc_labels == "on") != cfg["disc_labels"]:
             raise ValueError(f"--init {args.init} has disc_labels {str(cfg['disc_labels']).lower()}; "
                              f"--disc-labels {args.disc_labels} cannot change a trained discriminator")
+        if args.reverse_encoder is not None and (args.reverse_encoder == "on") != cfg["reverse_encoder"]:
+            raise ValueError(f"--init {args.init} has reverse_encoder {str(cfg['reverse_encoder']).lower()}; "
+                             f"--reverse-encoder {args.reverse_encoder} cannot change a trained encoder")
+        if args.decoder_clock is not None and args.decoder_clock != cfg["decoder_clock"]:
+            raise ValueError(f"--init {args.init} has decoder_clock {cfg['decoder_clock']}; "
+                             f"--decoder-clock {args.decoder_clock} cannot change a trained decoder")
         if args.batch:
             cfg["B"] = args.batch
         return cfg
