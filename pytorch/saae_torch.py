@@ -34,6 +34,7 @@ PRESETS = {  # B, T, H, Z as core/model/saae_model.cpp's model_preset
     "small": (64, 64, 128, 32),
     "tiny": (8, 16, 32, 8),
 }
+DEFAULT_DECODER_CLOCK = 5  # saae_model.h's default_decoder_clock: the default and small csaae's octaves
 
 
 def condition_width(cfg):

@@ -322,34 +322,33 @@ def make_config(args, win, init_cfg):
         cfg = dict(init_cfg)
         if args.model and args.model != cfg["kind"]:
             raise ValueError(f"--init {args.init} is a {cfg['kind']} model, not {args.model}")
-        if args.disc_labels is not None and (args.disc_labels == "on") != cfg["disc_labels"]:
-            raise ValueError(f"--init {args.init} has disc_labels {str(cfg['disc_labels']).lower()}; "
-                             f"--disc-labels {args.disc_labels} cannot change a trained discriminator")
-        if args.reverse_encoder is not None and (args.reverse_encoder == "on") != cfg["reverse_encoder"]:
-            raise ValueError(f"--init {args.init} has reverse_encoder {str(cfg['reverse_encoder']).lower()}; "
-                             f"--reverse-encoder {args.reverse_encoder} cannot change a trained encoder")
-        if args.decoder_clock is not None and args.decoder_clock != cfg["decoder_clock"]:
-            raise ValueError(f"--init {args.init} has decoder_clock {cfg['decoder_clock']}; "
-                             f"--decoder-clock {args.decoder_clock} cannot change a trained decoder")
+        # What the trained networks are built of cannot change.
+        for key, given, net in (("disc_labels", args.disc_labels, "discriminator"),
+                                ("reverse_encoder", args.reverse_encoder, "encoder"),
+                                ("decoder_clock", args.decoder_clock, "decoder")):
+            if given is not None and (given == "on" if isinstance(given, str) else given) != cfg[key]:
+                have = str(cfg[key]).lower() if isinstance(cfg[key], bool) else cfg[key]
+                raise ValueError(f"--init {args.init} has {key} {have}; "
+                                 f"--{key.replace('_', '-')} {given} cannot change a trained {net}")
         if args.batch:
             cfg["B"] = args.batch
         return cfg
     kind = args.model or "saae"
     B, T, H, Z = st_model.PRESETS[args.config]
+    extended = kind == "csaae" and args.config != "tiny"
     if args.config == "default":
         B = 32  # saae train's default batch with the default network (kTrainingDefaults)
     cfg = {"kind": kind, "B": args.batch or B, "T": T, "D": win.D, "H": args.hidden or H, "Z": args.latent or Z,
            "A": len(win.activities), "E": len(win.emotions), "disc_width": 256, "prior": "gaussian",
-           # saae train's choice: a csaae's discriminator sees the labels
-           # with the default and small networks, not with tiny (the peer's math).
+           # saae train's choice (saae_model.h's model_preset): with the
+           # default and small networks, not with tiny (the peer's math), a
+           # csaae's discriminator sees the labels, its encoder reads the
+           # windows last frame first and its decoder reads a clock.
            "disc_labels": kind == "csaae" and (args.disc_labels == "on" if args.disc_labels is not None
-                                               else args.config != "tiny"),
-           # and it reads its windows last frame first, its decoder a clock
-           # (saae_model.h's model_preset), where the others keep the reference.
-           "reverse_encoder": (args.reverse_encoder == "on" if args.reverse_encoder is not None
-                               else kind == "csaae" and args.config != "tiny"),
+                                               else extended),
+           "reverse_encoder": args.reverse_encoder == "on" if args.reverse_encoder is not None else extended,
            "decoder_clock": (args.decoder_clock if args.decoder_clock is not None
-                             else 5 if kind == "csaae" and args.config != "tiny" else 0)}
+                             else st_model.DEFAULT_DECODER_CLOCK if extended else 0)}
     if args.disc_labels == "on" and kind != "csaae":
         raise ValueError("--disc-labels on needs a csaae (the discriminator sees the labels)")
     return cfg

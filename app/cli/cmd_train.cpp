@@ -188,8 +188,9 @@ int cmd_train(int argc, char** argv) {
       ->check(CLI::IsMember({"on", "off"}));
   cli.add_option("--decoder-clock", decoder_clock,
                  "Octaves of the clock the decoder reads beside [z ; c] at every step, sines of "
-                 "periods 4, 8, 16, ... frames, for quick cycles such as a wave (default: 5 for a "
-                 "csaae with --config default or small; 0 is the reference decoder)")
+                 "periods 4, 8, 16, ... frames, for quick cycles such as a wave (default: " +
+                     std::to_string(default_decoder_clock) +
+                     " for a csaae with --config default or small; 0 is the reference decoder)")
       ->check(CLI::Range(0, max_decoder_clock));
   if (const int rc = parse_or_exit(cli, argc, argv); rc >= 0) return rc;
 

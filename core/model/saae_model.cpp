@@ -25,9 +25,11 @@ ModelConfig model_preset(std::string_view name, ModelKind kind, int D, int A, in
   c.E = E;
   if (name == "default" || name == "small") {
     c.B = 64, c.T = 64, c.H = name == "default" ? 256 : 128, c.Z = 32;
-    c.disc_labels = kind == ModelKind::csaae;
-    c.reverse_encoder = kind == ModelKind::csaae;
-    c.decoder_clock = kind == ModelKind::csaae ? 5 : 0;
+    // A csaae's additions to the reference model (saae_model.h, ModelConfig).
+    const bool conditional = kind == ModelKind::csaae;
+    c.disc_labels = conditional;
+    c.reverse_encoder = conditional;
+    c.decoder_clock = conditional ? default_decoder_clock : 0;
   } else if (name == "tiny") {
     c.B = 8, c.T = 16, c.H = 32, c.Z = 8;
   } else if (name == "bench") {

@@ -75,6 +75,8 @@ inline float decoder_clock_period(int k) {
 }
 // The most octaves a model may have (a period of 4 * 2^15 frames is far past any window).
 inline constexpr int max_decoder_clock = 16;
+// The octaves of the default and small csaae's clock: periods 4 to 64 frames.
+inline constexpr int default_decoder_clock = 5;
 
 // The configurations of saae-model.md: "default" (B=64,T=64,H=256,Z=32),
 // "small" (H=128), "tiny" (B=8,T=16,H=32,Z=8) and "bench" (default sizes
