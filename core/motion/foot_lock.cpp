@@ -1,6 +1,6 @@
 // core/motion/foot_lock.cpp
 //
-//   1. two_bone_ik: the solve in double, as three rotations about the hip.
+//   1. two_bone_ik: the solve in double: unbend, bend towards the pole, swing, twist.
 //   2. foot_lock: the body settled onto the ground where it floats, the held
 //      targets of each contact, their blends, the solve.
 #include "core/motion/foot_lock.h"
@@ -59,31 +59,38 @@ TwoBoneIk two_bone_ik(const Eigen::Vector3f& hip, const Eigen::Vector3f& knee,
     else if (l1 > eps)
       h = k = from_to(b - a, t - a);
   } else {
-    // Three rotations, as in Holden's "Simple Two Joint IK": r0 and r1 bend
-    // the hip and the knee about the leg's plane normal until the hip-ankle
-    // distance is right (so the knee's own rotation changes about its hinge
-    // only), r2 swings the leg onto the target, r3 twists it about the
-    // hip-target line so the knee points at the pole.
-    const Vec ab = b - a, ac = c - a;
-    const Vec ac_dir = unit_or(ac, unit_or(ab, -Vec::UnitY()));
-    const Vec at_dir = unit_or(t - a, ac_dir);
+    // Holden's "Simple Two Joint IK", bent in the pole's plane. u unbends the
+    // knee about its own hinge, turning the shin onto the thigh's line; h0 and
+    // k0 bend that straight leg towards the pole until the hip-ankle distance
+    // is right (the ankle stays on the thigh's old line); r2 swings the leg
+    // onto the target, and r3 twists it about the hip-target line so the knee
+    // points at the pole. Where the pole lies on the bent side of the leg's
+    // own plane this is the answer of bending in that plane: the knee's
+    // rotation changes about its hinge only. Where it does not, as on a
+    // generated leg a degree from straight whose knee flickers backward for a
+    // frame, the knee still bends towards the pole, and the thigh is not
+    // turned half a turn about its own axis to bring a backward bend round
+    // (measured, that flip was the foot lock's largest acceleration spike on
+    // standing clips).
+    const Vec ab = b - a;
+    const Vec line = ab / l1;
+    const Vec at_dir = unit_or(t - a, unit_or(c - a, line));
     const double d = std::clamp((t - a).norm(), std::abs(l1 - l2), l1 + l2);
+    const double hip_angle = safe_acos((l1 * l1 + d * d - l2 * l2) / (2 * l1 * std::max(d, eps)));
+    const double knee_angle = safe_acos((l1 * l1 + l2 * l2 - d * d) / (2 * l1 * l2));
 
-    const double ac_ab_0 = safe_acos(ac_dir.dot(ab) / l1);
-    const double ba_bc_0 = safe_acos((a - b).dot(c - b) / (l1 * l2));
-    const double ac_ab_1 = safe_acos((l1 * l1 + d * d - l2 * l2) / (2 * l1 * std::max(d, eps)));
-    const double ba_bc_1 = safe_acos((l1 * l1 + l2 * l2 - d * d) / (2 * l1 * l2));
+    // The side the knee goes to, across the thigh's line: the pole's; for a
+    // pole along the line, the side the knee bends to now, else any.
+    Vec side = p - p.dot(line) * line;
+    if (side.norm() <= 1e-9 * std::max(1.0, p.norm())) side = -((c - a) - (c - a).dot(line) * line);
+    const Vec axis = unit_or(line.cross(side), any_perpendicular(line));
 
-    // The plane normal; for a straight leg, the plane the pole makes with it.
-    Vec axis = ac_dir.cross(ab);
-    if (axis.norm() < 1e-9 * l1) axis = ac_dir.cross(p);
-    axis = unit_or(axis, any_perpendicular(ac_dir));
-
-    const Quat r0(Eigen::AngleAxisd(ac_ab_1 - ac_ab_0, axis));
-    const Quat r1(Eigen::AngleAxisd(ba_bc_1 - ba_bc_0, axis));
-    const Quat r2 = from_to(ac_dir, at_dir);
-    // The bend direction after r2 * r0, and the pole's, both across the hip-target line.
-    const Vec bent = r2 * (r0 * ab);
+    const Quat u = from_to(c - b, ab);
+    const Quat h0(Eigen::AngleAxisd(hip_angle, axis));
+    const Quat k0 = Quat(Eigen::AngleAxisd(hip_angle + knee_angle - EIGEN_PI, axis)) * u;
+    const Quat r2 = from_to(line, at_dir);
+    // The bend direction after r2 * h0, and the pole's, both across the hip-target line.
+    const Vec bent = r2 * (h0 * ab);
     const Vec cur = bent - bent.dot(at_dir) * at_dir;
     const Vec want = p - p.dot(at_dir) * at_dir;
     Quat r3 = Quat::Identity();
@@ -91,8 +98,8 @@ TwoBoneIk two_bone_ik(const Eigen::Vector3f& hip, const Eigen::Vector3f& knee,
       const double angle = std::atan2(at_dir.dot(cur.cross(want)), cur.dot(want));
       r3 = Quat(Eigen::AngleAxisd(angle, at_dir));
     }
-    h = (r3 * r2 * r0).normalized();
-    k = (r3 * r2 * r1 * r0).normalized();
+    h = (r3 * r2 * h0).normalized();
+    k = (r3 * r2 * k0).normalized();
   }
 
   TwoBoneIk out;
@@ -130,39 +137,56 @@ Eigen::Vector3f hermite(double t, const Ends& a, const Ends& b) {
       .cast<float>();
 }
 
-// The knee's bend direction on each frame: the knee's offset across the
-// hip-ankle line. Where the leg is straight there is none, so the nearest
-// earlier frame's is used (the first valid one before it), and on a leg
-// straight throughout, the direction the toes point, as knees bend forward.
+// The knee's bend direction on each frame. A generated knee a few degrees
+// from straight says little about where it points: its offset across the
+// hip-ankle line is short, wanders, and flips behind the leg for a frame as
+// the knee passes straight (bent towards such a pole, a held foot's knee
+// popped backward). So the pole is that offset as a length, not a
+// direction, low-passed over `smooth_seconds`, which lets the frames where
+// the knee is clearly bent outweigh those where it is not, plus a lean of
+// kToeLean thigh lengths the way the toes point, as knees bend over the
+// feet, which decides a leg held straight.
+constexpr float kToeLean = 0.05f;  // about three degrees of bend
 std::vector<Eigen::Vector3f> poles(const Leg& leg, int frames, int joints,
-                                   const std::vector<Eigen::Vector3f>& p) {
-  std::vector<Eigen::Vector3f> out(frames);
-  std::vector<bool> valid(frames, false);
-  int first_valid = -1;
+                                   const std::vector<Eigen::Vector3f>& p, float fps,
+                                   float smooth_seconds) {
+  std::vector<Eigen::Vector3f> across(frames, Eigen::Vector3f::Zero());
   for (int f = 0; f < frames; ++f) {
     const auto at = [&](int j) { return p[size_t(f) * joints + j]; };
     const Eigen::Vector3f ab = at(leg.knee) - at(leg.hip), ac = at(leg.ankle) - at(leg.hip);
     const float ac2 = ac.squaredNorm();
-    const Eigen::Vector3f across = ac2 > 0 ? Eigen::Vector3f(ab - ab.dot(ac) / ac2 * ac) : ab;
-    if (across.norm() > 1e-3f * ab.norm()) {
-      out[f] = across.normalized();
-      valid[f] = true;
-      if (first_valid < 0) first_valid = f;
+    if (ac2 > 0) across[f] = ab - ab.dot(ac) / ac2 * ac;
+  }
+  // A Gaussian cut at three deviations and renormalised at the clip's ends,
+  // rather than smooth_track's point reflection there: a reflected flicker
+  // backward at the first frames would come out three times as large.
+  const double sigma = smooth_seconds * fps;  // frames
+  if (sigma > 1.0 / 3) {
+    const int half = static_cast<int>(std::ceil(3 * sigma));
+    std::vector<Eigen::Vector3f> low(frames);
+    for (int f = 0; f < frames; ++f) {
+      Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+      double weight = 0;
+      for (int g = std::max(0, f - half); g <= std::min(frames - 1, f + half); ++g) {
+        const double w = std::exp(-0.5 * (g - f) * (g - f) / (sigma * sigma));
+        sum += w * across[g].cast<double>();
+        weight += w;
+      }
+      low[f] = (sum / weight).cast<float>();
     }
+    across = std::move(low);
   }
-  Eigen::Vector3f fallback = Eigen::Vector3f::UnitZ();
-  if (first_valid >= 0) {
-    fallback = out[first_valid];
-  } else if (frames > 0) {
-    Eigen::Vector3f toe = p[leg.toe] - p[leg.ankle];
-    toe.y() = 0;
-    if (toe.norm() > 0) fallback = toe.normalized();
-  }
+  std::vector<Eigen::Vector3f> out(frames);
   for (int f = 0; f < frames; ++f) {
-    if (valid[f])
-      fallback = out[f];
-    else
-      out[f] = fallback;
+    const auto at = [&](int j) { return p[size_t(f) * joints + j]; };
+    Eigen::Vector3f toe = at(leg.toe) - at(leg.ankle);
+    toe.y() = 0;
+    const float thigh = (at(leg.knee) - at(leg.hip)).norm();
+    const Eigen::Vector3f lean = toe.norm() > 0
+                                     ? Eigen::Vector3f(toe.normalized() * (kToeLean * thigh))
+                                     : Eigen::Vector3f::Zero();
+    const Eigen::Vector3f pole = across[f] + lean;
+    out[f] = pole.norm() > 0 ? Eigen::Vector3f(pole.normalized()) : Eigen::Vector3f::UnitZ();
   }
   return out;
 }
@@ -481,7 +505,7 @@ Motion foot_lock(const Motion& source, const FootLockOptions& options, FootLockS
       }
     }
 
-    const std::vector<Eigen::Vector3f> pole = poles(leg, F, J, P);
+    const std::vector<Eigen::Vector3f> pole = poles(leg, F, J, P, fps, options.pole_smooth_seconds);
     const int pelvis = in.skeleton.joints[leg.hip].parent;
     // The leg solved for the correction `cc`: its local rotations written to
     // `out`, and the world positions of its knee, ankle and toe on each

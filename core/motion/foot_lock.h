@@ -38,9 +38,13 @@ struct TwoBoneIk {
 // Turns the hip and the knee (world positions hip, knee, ankle) so that the
 // ankle reaches `target`, the bone lengths are kept, and the knee bends
 // towards `pole` in the plane of the hip, the target and the pole (pass the
-// current bend direction to keep the knee where it was). A target out of
-// reach gives a straight leg pointing at it; one too close (nearer the hip
-// than the two bones' length difference) the most folded leg. A pole along
+// current bend direction to keep the knee where it was). The knee is
+// unbent about its own hinge and bent again in the pole's plane, so a knee
+// bent the other way (a leg past straight) comes round by a swing of the
+// thigh, not a half turn of the leg about its axis; where the pole lies on
+// the knee's own side of its plane, the knee turns about its hinge only. A
+// target out of reach gives a straight leg pointing at it; one too close
+// (nearer the hip than the two bones' length difference) the most folded leg. A pole along
 // the hip-target line, zero-length bones or a target on the hip give a
 // valid, if arbitrary, answer: never NaN.
 TwoBoneIk two_bone_ik(const Eigen::Vector3f& hip, const Eigen::Vector3f& knee,
@@ -71,6 +75,13 @@ struct FootLockOptions {
   // swings down past the floor meets it without a kink in its speed.
   // 0: the bend is left as it comes, and the lift is frame by frame.
   float bend_smooth_seconds = 0.05f;
+  // The standard deviation, in seconds, of the Gaussian that low-passes the
+  // direction each knee bends towards, its offset across the hip-ankle line.
+  // A generated knee near straight points anywhere, and flips behind the leg
+  // as it passes straight; where the lock bends such a leg, the pole decides
+  // which way the knee goes. 0: each frame's own offset (and where the leg
+  // is straight, the way the toes point).
+  float pole_smooth_seconds = 0.1f;
   // How many times the jerk guard may low-pass a leg's correction further
   // (half a frame of sigma more each time) to keep the leg's jerk no higher
   // than the raw leg's; 0: no guard.
@@ -134,10 +145,10 @@ struct FootLockStats {
 // next, a longer one fades it out over one blend after a contact and in over
 // one before the next; the correction down onto the ground fades within a
 // blend (or half the swing), so the swing keeps its clearance. The hip and
-// knee are solved with two_bone_ik keeping the knee's bend direction, and
-// the ankle's local rotation is set so that the foot's world rotation is the
-// raw one; the leg's bend is low-passed first (bend_smooth_seconds), so the
-// knee does not take up the jitter the ankle no longer has. Past the
+// knee are solved with two_bone_ik towards the knee's low-passed bend
+// direction (pole_smooth_seconds), and the ankle's local rotation is set so
+// that the foot's world rotation is the raw one; the leg's bend is low-passed first
+// (bend_smooth_seconds), so the knee does not take up the jitter the ankle no longer has. Past the
 // settling's move of the body, only the local rotations of
 // hips, knees and ankles change: the skeleton, translations, root, upper
 // body and toes' local rotations are kept. Every frame's ankle and toe are

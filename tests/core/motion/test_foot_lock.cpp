@@ -213,6 +213,29 @@ TEST_CASE("two-bone IK gives no NaN on degenerate legs", "[foot_lock]") {
   CHECK(finite(two_bone_ik(hip, knee, hip, {0, 30, 0}, {0, 0, 1})));
 }
 
+TEST_CASE("two-bone IK bends a knee that is bent backward towards the pole", "[foot_lock]") {
+  // A leg a degree past straight, its knee bent backward as a generated
+  // knee flickers, and a target 10 cm nearer the hip than the leg is long
+  // (75): the knee must bend about 60 degrees, and it goes the pole's way (forward) by swinging the
+  // thigh, not by bending backward and turning the leg half a turn about its
+  // own axis to face the pole.
+  std::vector<Eigen::Vector3f> p;
+  const Motion m = bent_leg(0.01f, -0.02f, p);
+  REQUIRE(bend(p).z() < -0.9f);  // the knee points backward
+  const Eigen::Vector3f target = p[1] + (p[3] - p[1]).normalized() * 65.0f;
+  const TwoBoneIk ik = two_bone_ik(p[1], p[2], p[3], target, Eigen::Vector3f::UnitZ());
+  REQUIRE(ik.reached);
+  Motion out = m;
+  apply(out, ik);
+  std::vector<Eigen::Vector3f> q;
+  forward_kinematics(out, 0, q);
+  CHECK((q[3] - target).norm() < 1e-4f * 75);
+  CHECK(bend(q).z() > 0.99f);
+  // The thigh turns by its swing alone, about 30 degrees.
+  const float hip_turn = 2 * std::acos(std::min(1.0f, std::abs(ik.hip.w())));
+  CHECK(hip_turn < 0.7f);
+}
+
 TEST_CASE("legs are found from the feet up, with or without toes", "[foot_lock]") {
   const Skeleton k = biped();
   const std::vector<Leg> legs = find_legs(k);
@@ -794,6 +817,50 @@ TEST_CASE("foot lock steps after a body that glides instead of pulling the legs 
   CHECK(stats.steps >= 4);
   CHECK(worst_lag(out) < 1.2f * options.hold_reach * leg);
   CHECK(plausibility(out).foot_skating < 0.5 * plausibility(in).foot_skating);
+}
+
+TEST_CASE("foot lock bends flickering straight knees forward, without turning the thighs",
+          "[foot_lock]") {
+  // A stand on straight legs whose knees flicker a degree either side of
+  // straight, backward and forward three frames at a time, as a generated
+  // stand's do, and whose hips dip 4 cm for a second under a ground held at
+  // the toes' rest height: to keep the feet on the ground the lock bends the
+  // knees (by up to 35 degrees). The knees must bend forward, where the toes
+  // point, on every frame, and the thighs turn smoothly: bent towards each
+  // frame's own flicker, knees popped backward, and brought round to a
+  // steadier pole by twisting, the thigh turned half a turn in a frame.
+  Motion in = standing(3.0f, 0, [](float t) {
+    return -4 * (smoothstep(0.8f, 1.2f, t) - smoothstep(1.8f, 2.2f, t));
+  });
+  const std::vector<Leg> legs = find_legs(in.skeleton);
+  for (int f = 0; f < in.frames; ++f)
+    for (const Leg& leg : legs) in.rotation(f, leg.knee) = rot_x((f / 3) % 2 ? 0.15f : -0.15f);
+  FootLockOptions options;
+  options.contacts.ground = -7.0f;  // the toes' rest height on `biped`
+  const Motion out = foot_lock(in, options);
+  const std::vector<Eigen::Vector3f> p = world_positions(out);
+  std::vector<Eigen::Vector3f> pos;
+  std::vector<Eigen::Quaternionf> rot, prev;
+  float worst_turn = 0, least_forward = 1, most_bend = 0;
+  for (int f = 0; f < out.frames; ++f) {
+    forward_kinematics(out, f, pos, &rot);
+    for (const Leg& leg : legs) {
+      const auto at = [&](int j) { return p[size_t(f) * out.joint_count() + j]; };
+      const Eigen::Vector3f ab = at(leg.knee) - at(leg.hip),
+                            ac = (at(leg.ankle) - at(leg.hip)).normalized();
+      const Eigen::Vector3f across = ab - ab.dot(ac) * ac;
+      most_bend = std::max(most_bend, across.norm() / ab.norm());
+      if (across.norm() > 0.1f * ab.norm())
+        least_forward = std::min(least_forward, across.normalized().z());
+      if (f > 0) worst_turn = std::max(worst_turn, rot[leg.hip].angularDistance(prev[leg.hip]));
+    }
+    prev = rot;
+  }
+  INFO("most bend (sine) " << most_bend << ", least forward " << least_forward
+                           << ", worst thigh turn in a frame " << worst_turn << " rad");
+  CHECK(most_bend > 0.25f);  // the lock did bend the knees
+  CHECK(least_forward > 0.9f);
+  CHECK(worst_turn < 0.1f);
 }
 
 TEST_CASE("foot lock's bend low-pass keeps a jittering knee from swinging the thigh", "[foot_lock]") {
