@@ -173,6 +173,7 @@ void App::frame(double dt) {
   ui::studio_frame(view, ui, pending);
   ImGui::Render();
   for (const ui::Command& c : pending) apply(c);
+  if (sized_for != std::pair(ui.train.window, ui.train.seed)) size_training_to_data();
   // A drag's undo step closes once nothing is held.
   if (!ImGui::IsAnyItemActive()) undo_gesture = false;
   if (regenerate) decode_current();

@@ -14,10 +14,12 @@
 #pragma once
 
 #include <chrono>
+#include <cstdint>
 #include <future>
 #include <memory>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "app/studio/studio_model.h"
@@ -146,6 +148,9 @@ struct App {
   float clip_seconds = 10;            // length of the generated clip that plays and exports (0: one window)
   double map_age = 1e9;               // seconds since the map was computed
   ModelBundle train_template;         // normalisation and labels of the running training
+  // The Training panel's window length and seed its default sizes were last
+  // worked out for (size_training_to_data): when either changes, again.
+  std::pair<int, std::uint64_t> sized_for{-1, 0};
   std::unique_ptr<Trainer> trainer;
   std::shared_ptr<const TrainerSnapshot> seen;  // the snapshot last copied into the view
   // The UI's tick: twice a second the studio takes in the trainer's
@@ -242,6 +247,7 @@ struct App {
   void open_dataset_async(const std::string& path);
   void poll_dataset();
   void install_dataset(std::unique_ptr<Dataset> d, const std::string& path);
+  void size_training_to_data();
   void start_training(const ui::TrainSettings& settings);
   // Starts the trainer once its windows are cut (training_prep is ready).
   void poll_training_prep();

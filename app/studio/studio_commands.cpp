@@ -141,11 +141,18 @@ void App::install_dataset(std::unique_ptr<Dataset> d, const std::string& path) {
   map = {};
   map_age = 1e9;
   refresh_map();
-  // While the Training panel's width and step budget are a default of
-  // saae train's (default_run: a small corpus trains a narrower network for
-  // more steps), they follow the dataset that is open; values of the user's
-  // own stay.
+  size_training_to_data();
+}
+
+// While the Training panel's width and step budget are a default of saae
+// train's (default_run: a small corpus trains a narrower network for more
+// steps), they follow the training windows of the dataset that is open, at
+// the panel's window length and seed (which draws the split); values of
+// the user's own stay.
+void App::size_training_to_data() {
   ui::TrainSettings& t = ui.train;
+  sized_for = {t.window, t.seed};
+  if (!dataset || t.window < 1) return;
   const int preset_H = model_preset("default", ModelKind::csaae, 1, 1, 1).H;
   const auto is_default = [&](const DefaultRun& r) {
     return t.hidden == r.hidden && t.min_steps == r.min_steps;

@@ -233,6 +233,18 @@ TEST_CASE(
   REQUIRE(small_corpus(demo_windows));
   CHECK(app.ui.train.hidden == kTrainingDefaults.small_corpus_hidden);
   CHECK(app.ui.train.min_steps == kTrainingDefaults.small_corpus_min_steps);
+  // Windows of 16 frames cut the same clips into more windows than a small
+  // corpus has: the sizes follow the window length as it is typed, and come
+  // back with it.
+  REQUIRE_FALSE(small_corpus(training_window_count(*app.dataset, 16, 4, app.ui.train.seed)));
+  app.ui.train.window = 16;
+  frames(app, 1);
+  CHECK(app.ui.train.hidden == preset.H);
+  CHECK(app.ui.train.min_steps == kTrainingDefaults.min_steps);
+  app.ui.train.window = 64;
+  frames(app, 1);
+  CHECK(app.ui.train.hidden == kTrainingDefaults.small_corpus_hidden);
+  CHECK(app.ui.train.min_steps == kTrainingDefaults.small_corpus_min_steps);
   // Five takes of every pair are no small corpus: the preset's width and
   // step budget come back.
   DemoCorpusOptions takes;
