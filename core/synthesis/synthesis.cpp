@@ -73,7 +73,10 @@ int find_label(const std::vector<std::string>& names, const std::string& value,
     if (lower(names[i]) == lower(value)) return static_cast<int>(i);
   std::string known;
   for (const auto& n : names) known += (known.empty() ? "" : ", ") + n;
-  throw Error("unknown " + kind + " '" + value + "'; known " + kind + "s: " +
+  // "activity" -> "activities", "emotion" -> "emotions".
+  const std::string kinds =
+      !kind.empty() && kind.back() == 'y' ? kind.substr(0, kind.size() - 1) + "ies" : kind + "s";
+  throw Error("unknown " + kind + " '" + value + "'; known " + kinds + ": " +
               (known.empty() ? "(none)" : known));
 }
 

@@ -102,6 +102,8 @@ TEST_CASE("labels are found case-insensitively and unknown ones list the known",
   CHECK(find_label(names, "SAD", "emotion") == 2);
   CHECK_THROWS_WITH(find_label(names, "glum", "emotion"),
                     "unknown emotion 'glum'; known emotions: neutral, Happy, sad");
+  CHECK_THROWS_WITH(find_label({"walk", "run"}, "swim", "activity"),
+                    "unknown activity 'swim'; known activities: walk, run");
 }
 
 TEST_CASE("the latent path samples the model's own distribution", "[synthesis]") {
