@@ -137,6 +137,26 @@ Eigen::Vector3f hermite(double t, const Ends& a, const Ends& b) {
       .cast<float>();
 }
 
+// `values` (one per frame) low-passed by a Gaussian of `sigma` frames cut at
+// `half` frames either side and normalised over the frames inside the clip:
+// nothing is reflected or extended past its ends.
+template <class V>
+std::vector<V> gaussian_inside(const std::vector<V>& values, int half, double sigma) {
+  const int F = static_cast<int>(values.size());
+  std::vector<V> out(values.size());
+  for (int f = 0; f < F; ++f) {
+    V sum = values[f] * 0.0;
+    double weight = 0;
+    for (int k = -half; k <= half; ++k) {
+      if (f + k < 0 || f + k >= F) continue;
+      const double w = std::exp(-0.5 * k * k / (sigma * sigma));
+      sum += w * values[f + k], weight += w;
+    }
+    out[f] = sum / weight;
+  }
+  return out;
+}
+
 // The knee's bend direction on each frame. A generated knee a few degrees
 // from straight says little about where it points: its offset across the
 // hip-ankle line is short, wanders, and flips behind the leg for a frame as
@@ -157,24 +177,16 @@ std::vector<Eigen::Vector3f> poles(const Leg& leg, int frames, int joints,
     const float ac2 = ac.squaredNorm();
     if (ac2 > 0) across[f] = ab - ab.dot(ac) / ac2 * ac;
   }
-  // A Gaussian cut at three deviations and renormalised at the clip's ends,
-  // rather than smooth_track's point reflection there: a reflected flicker
-  // backward at the first frames would come out three times as large.
+  // A Gaussian cut at three deviations and renormalised at the clip's ends
+  // (gaussian_inside), rather than smooth_track's point reflection there: a
+  // reflected flicker backward at the first frames would come out three
+  // times as large.
   const double sigma = smooth_seconds * fps;  // frames
   if (sigma > 1.0 / 3) {
-    const int half = static_cast<int>(std::ceil(3 * sigma));
-    std::vector<Eigen::Vector3f> low(frames);
-    for (int f = 0; f < frames; ++f) {
-      Eigen::Vector3d sum = Eigen::Vector3d::Zero();
-      double weight = 0;
-      for (int g = std::max(0, f - half); g <= std::min(frames - 1, f + half); ++g) {
-        const double w = std::exp(-0.5 * (g - f) * (g - f) / (sigma * sigma));
-        sum += w * across[g].cast<double>();
-        weight += w;
-      }
-      low[f] = (sum / weight).cast<float>();
-    }
-    across = std::move(low);
+    std::vector<Eigen::Vector3d> wide(across.size());
+    for (size_t f = 0; f < across.size(); ++f) wide[f] = across[f].cast<double>();
+    wide = gaussian_inside(wide, static_cast<int>(std::ceil(3 * sigma)), sigma);
+    for (size_t f = 0; f < across.size(); ++f) across[f] = wide[f].cast<float>();
   }
   std::vector<Eigen::Vector3f> out(frames);
   for (int f = 0; f < frames; ++f) {
@@ -273,19 +285,8 @@ int body_joint(const Motion& m, const Leg& leg) {
 // window that holds the frame itself. Negated in and out, it smooths from
 // above and is never under them.
 std::vector<double> smooth_under(const std::vector<float>& values, int half, double sigma) {
-  const int F = static_cast<int>(values.size());
   const std::vector<float> least = lowest_within(values, half);
-  std::vector<double> out(values.size());
-  for (int f = 0; f < F; ++f) {
-    double sum = 0, weight = 0;
-    for (int k = -half; k <= half; ++k) {
-      if (f + k < 0 || f + k >= F) continue;
-      const double w = std::exp(-0.5 * k * k / (sigma * sigma));
-      sum += w * least[f + k], weight += w;
-    }
-    out[f] = sum / weight;
-  }
-  return out;
+  return gaussian_inside(std::vector<double>(least.begin(), least.end()), half, sigma);
 }
 
 // The body lowered where it floats. Per frame, h is the lowest toe's height
