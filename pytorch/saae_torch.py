@@ -15,7 +15,8 @@ Everything here follows the Eigen code it must agree with step for step
     throughout with no warm-up).
 With disc_labels (csaae only) the discriminator sees [z ; c]: z_real is
 paired with the batch's own c, and so is Enc(x, c). With reverse_encoder the
-encoder reads each window last frame first; with decoder_clock = n the
+encoder reads each window last frame first; with bidirectional_encoder it
+reads it both ways, z = W_z [h_T ; h_T^reverse] + b_z; with decoder_clock = n the
 decoder's input at step t is [k_t ; z ; c], k_t the sin and cos of
 2 pi t / p for p = 4, 8, ..., 4 * 2^(n-1) frames (saae_model.h).
 """
@@ -64,8 +65,11 @@ class Saae(nn.Module):
         super().__init__()
         D, H, Z, C, W = cfg["D"], cfg["H"], cfg["Z"], condition_width(cfg), cfg["disc_width"]
         self.cfg = dict(cfg)
-        self.enc = nn.GRU(D + C, H)  # time-major; rows of weight_* are the gates r, u, n
-        self.enc_z = nn.Linear(H, Z)
+        bi = bool(cfg.get("bidirectional_encoder"))
+        # Time-major; rows of weight_* are the gates r, u, n; bidirectional, the
+        # *_reverse weights read the window last frame first.
+        self.enc = nn.GRU(D + C, H, bidirectional=bi)
+        self.enc_z = nn.Linear(2 * H if bi else H, Z)
         self.dec_h0 = nn.Linear(Z + C, H)
         self.dec = nn.GRU(clock_inputs(cfg) + Z + C, H)  # input [clock ; z ; c] at every step, no output feedback
         self.dec_y = nn.Linear(H, D)
@@ -78,7 +82,7 @@ class Saae(nn.Module):
             x = x.flip(1)
         inp = torch.cat([x, c.unsqueeze(1).expand(-1, x.shape[1], -1)], 2) if c.shape[1] else x
         _, h = self.enc(inp.transpose(0, 1))
-        return self.enc_z(h[0])
+        return self.enc_z(torch.cat([h[0], h[1]], 1) if self.cfg.get("bidirectional_encoder") else h[0])
 
     def decode(self, z, c, T):
         """z (B,Z), c (B,C) -> y (B,T,D)."""

@@ -92,12 +92,14 @@ class Windows:
 
 def config_json(cfg):
     """The config metadata as the Eigen side writes it (keys sorted, disc_labels always,
-    reverse_encoder and decoder_clock only when set)."""
+    reverse_encoder, bidirectional_encoder and decoder_clock only when set)."""
     keys = ["kind", "B", "T", "D", "H", "Z", "A", "E", "disc_width", "prior"]
     out = {k: cfg[k] for k in keys}
     out["disc_labels"] = bool(cfg.get("disc_labels")) and cfg["kind"] == "csaae"
     if cfg.get("reverse_encoder"):
         out["reverse_encoder"] = True
+    if cfg.get("bidirectional_encoder"):
+        out["bidirectional_encoder"] = True
     if int(cfg.get("decoder_clock", 0)) > 0:
         out["decoder_clock"] = int(cfg["decoder_clock"])
     return json.dumps(out, sort_keys=True, separators=(",", ":"))
@@ -110,6 +112,7 @@ def read_model(path):
     cfg = json.loads(meta["config"])
     cfg["disc_labels"] = bool(cfg.get("disc_labels", False))
     cfg["reverse_encoder"] = bool(cfg.get("reverse_encoder", False))
+    cfg["bidirectional_encoder"] = bool(cfg.get("bidirectional_encoder", False))
     cfg["decoder_clock"] = int(cfg.get("decoder_clock", 0))
     return meta, arrays, cfg
 
@@ -325,6 +328,7 @@ def make_config(args, win, init_cfg):
         # What the trained networks are built of cannot change.
         for key, given, net in (("disc_labels", args.disc_labels, "discriminator"),
                                 ("reverse_encoder", args.reverse_encoder, "encoder"),
+                                ("bidirectional_encoder", args.bidirectional_encoder, "encoder"),
                                 ("decoder_clock", args.decoder_clock, "decoder")):
             if given is not None and (given == "on" if isinstance(given, str) else given) != cfg[key]:
                 have = str(cfg[key]).lower() if isinstance(cfg[key], bool) else cfg[key]
@@ -343,10 +347,13 @@ def make_config(args, win, init_cfg):
            # saae train's choice (saae_model.h's model_preset): with the
            # default and small networks, not with tiny (the peer's math), a
            # csaae's discriminator sees the labels, its encoder reads the
-           # windows last frame first and its decoder reads a clock.
+           # windows both ways and its decoder reads a clock.
            "disc_labels": kind == "csaae" and (args.disc_labels == "on" if args.disc_labels is not None
                                                else extended),
-           "reverse_encoder": args.reverse_encoder == "on" if args.reverse_encoder is not None else extended,
+           # One encoder replaces the other, as in saae train.
+           "reverse_encoder": (args.reverse_encoder == "on" if args.reverse_encoder is not None else False),
+           "bidirectional_encoder": (args.bidirectional_encoder == "on" if args.bidirectional_encoder is not None
+                                     else extended and args.reverse_encoder != "on"),
            "decoder_clock": (args.decoder_clock if args.decoder_clock is not None
                              else st_model.DEFAULT_DECODER_CLOCK if extended else 0)}
     if args.disc_labels == "on" and kind != "csaae":
@@ -543,8 +550,11 @@ def main(argv=None):
                    help="csaae: the discriminator sees [z ; c] (the model file's config disc_labels; "
                         "default on, off with --config tiny, as saae train)")
     p.add_argument("--reverse-encoder", choices=["on", "off"],
-                   help="the encoder reads each window last frame first (config reverse_encoder; default on for a "
-                        "csaae, off with --config tiny, as saae train)")
+                   help="the encoder reads each window last frame first (config reverse_encoder; default off; "
+                        "on, it replaces the default's --bidirectional-encoder, as in saae train)")
+    p.add_argument("--bidirectional-encoder", choices=["on", "off"],
+                   help="the encoder reads each window both ways (config bidirectional_encoder; default on "
+                        "for a csaae, off with --config tiny, --reverse-encoder on or another model, as saae train)")
     p.add_argument("--decoder-clock", type=int, choices=range(0, 17), metavar="N",
                    help="octaves of the decoder's clock, periods 4, 8, ... frames (config decoder_clock; default 5 "
                         "for a csaae, 0 with --config tiny or another model, as saae train)")

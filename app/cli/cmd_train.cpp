@@ -181,10 +181,11 @@ int cmd_train(int argc, char** argv) {
       ->check(CLI::IsMember({"on", "off"}));
   std::string reverse_encoder;
   int decoder_clock = -1;
-  cli.add_option("--reverse-encoder", reverse_encoder,
-                 "The encoder reads each window last frame first, so that z holds best the frames "
-                 "the decoder starts from (on by default for a csaae with --config default or "
-                 "small; off is the reference model)")
+  cli.add_option(
+         "--reverse-encoder", reverse_encoder,
+         "The encoder reads each window last frame first, so that z holds best the frames "
+         "the decoder starts from (replaces the default's --bidirectional-encoder; off is the "
+         "reference model)")
       ->check(CLI::IsMember({"on", "off"}));
   cli.add_option("--decoder-clock", decoder_clock,
                  "Octaves of the clock the decoder reads beside [z ; c] at every step, sines of "
@@ -192,6 +193,13 @@ int cmd_train(int argc, char** argv) {
                      std::to_string(default_decoder_clock) +
                      " for a csaae with --config default or small; 0 is the reference decoder)")
       ->check(CLI::Range(0, max_decoder_clock));
+  std::string bidirectional_encoder;
+  cli.add_option(
+         "--bidirectional-encoder", bidirectional_encoder,
+         "The encoder reads each window both ways, two GRUs whose last states z is made of, so "
+         "that z holds the frames the decoder starts from and those it ends on (on by default for "
+         "a csaae with --config default or small; off is the reference model)")
+      ->check(CLI::IsMember({"on", "off"}));
   if (const int rc = parse_or_exit(cli, argc, argv); rc >= 0) return rc;
 
   try {
@@ -211,7 +219,17 @@ int cmd_train(int argc, char** argv) {
       if (kind != ModelKind::csaae) throw Error("--disc-labels needs a conditional model (--model csaae)");
       cfg.disc_labels = disc_labels == "on";
     }
-    if (!reverse_encoder.empty()) cfg.reverse_encoder = reverse_encoder == "on";
+    // One encoder replaces the other: --reverse-encoder on alone turns the
+    // default's bidirectional encoder off, and --bidirectional-encoder on
+    // alone a reversed one.
+    if (!reverse_encoder.empty()) {
+      cfg.reverse_encoder = reverse_encoder == "on";
+      if (cfg.reverse_encoder && bidirectional_encoder.empty()) cfg.bidirectional_encoder = false;
+    }
+    if (!bidirectional_encoder.empty()) {
+      cfg.bidirectional_encoder = bidirectional_encoder == "on";
+      if (cfg.bidirectional_encoder && reverse_encoder.empty()) cfg.reverse_encoder = false;
+    }
     if (decoder_clock >= 0) cfg.decoder_clock = decoder_clock;
     cfg.prior = prior == "mixture" ? PriorKind::mixture : PriorKind::gaussian;
     if (kind == ModelKind::seq2seq && cfg.prior == PriorKind::mixture)

@@ -187,7 +187,7 @@ void App::start_training(const ui::TrainSettings& s) {
     TrainingPrep p;
     // `saae train`'s default network, the panel's sizes on top: what the
     // preset adds to the reference model (a csaae's discriminator that sees
-    // the labels, its reversed encoder and its decoder's clock) comes with
+    // the labels, its encoder that reads both ways and its decoder's clock) comes with
     // it, as it does on the command line.
     const int A = static_cast<int>(d->activities.size()), E = static_cast<int>(d->emotions.size());
     ModelConfig& cfg = p.config;

@@ -48,6 +48,7 @@ json config_to_json(const ModelConfig& c) {
   // Written only when set, so that a model of the reference definition has
   // the config it always had (and older readers can still open it).
   if (c.reverse_encoder) j["reverse_encoder"] = true;
+  if (c.bidirectional_encoder) j["bidirectional_encoder"] = true;
   if (c.decoder_clock > 0) j["decoder_clock"] = c.decoder_clock;
   return j;
 }
@@ -91,6 +92,16 @@ ModelConfig config_from_json(const json& j, const std::string& name) {
     if (!j["reverse_encoder"].is_boolean())
       throw Error(name + ": not a usable SAAE model: config reverse_encoder is not true or false");
     c.reverse_encoder = j["reverse_encoder"].get<bool>();
+  }
+  if (j.contains("bidirectional_encoder")) {
+    if (!j["bidirectional_encoder"].is_boolean())
+      throw Error(name +
+                  ": not a usable SAAE model: config bidirectional_encoder is not true or false");
+    c.bidirectional_encoder = j["bidirectional_encoder"].get<bool>();
+    if (c.bidirectional_encoder && c.reverse_encoder)
+      throw Error(
+          name +
+          ": not a usable SAAE model: config sets both reverse_encoder and bidirectional_encoder");
   }
   if (j.contains("decoder_clock")) {
     c.decoder_clock = get_int("decoder_clock");

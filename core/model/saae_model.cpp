@@ -28,7 +28,7 @@ ModelConfig model_preset(std::string_view name, ModelKind kind, int D, int A, in
     // A csaae's additions to the reference model (saae_model.h, ModelConfig).
     const bool conditional = kind == ModelKind::csaae;
     c.disc_labels = conditional;
-    c.reverse_encoder = conditional;
+    c.bidirectional_encoder = conditional;
     c.decoder_clock = conditional ? default_decoder_clock : 0;
   } else if (name == "tiny") {
     c.B = 8, c.T = 16, c.H = 32, c.Z = 8;
@@ -70,6 +70,10 @@ void check_config(const ModelConfig& c) {
                 " D=" + std::to_string(c.D) + " H=" + std::to_string(c.H) + " Z=" + std::to_string(c.Z) +
                 " A=" + std::to_string(c.A) + " E=" + std::to_string(c.E) +
                 " disc_width=" + std::to_string(c.disc_width) + " (sizes must be positive)");
+  if (c.reverse_encoder && c.bidirectional_encoder)
+    throw Error(
+        "invalid model configuration: reverse_encoder and bidirectional_encoder are both set (the "
+        "bidirectional encoder reads the frames both ways; choose one)");
 }
 
 // Uniform in [0,1) from the top 24 bits: the same numbers on every platform,
@@ -96,11 +100,11 @@ std::vector<std::pair<int, TensorSpec>> tensor_specs(const ModelConfig& c) {
             P = c.clock_inputs();
   const float gb = 1.0f / std::sqrt(static_cast<float>(H));
   auto lb = [](int fan_in) { return 1.0f / std::sqrt(static_cast<float>(fan_in)); };
+  const int He = c.bidirectional_encoder ? 2 * H : H;
   // clang-format off
-  return {
+  std::vector<std::pair<int, TensorSpec>> specs = {
       {0, {"enc.weight_ih_l0", {G, c.D + C}, gb}}, {0, {"enc.weight_hh_l0", {G, H}, gb}},
       {0, {"enc.bias_ih_l0", {G}, gb}},            {0, {"enc.bias_hh_l0", {G}, gb}},
-      {0, {"enc_z.weight", {c.Z, H}, lb(H)}},      {0, {"enc_z.bias", {c.Z}, lb(H)}},
       {1, {"dec_h0.weight", {H, K}, lb(K)}},       {1, {"dec_h0.bias", {H}, lb(K)}},
       {1, {"dec.weight_ih_l0", {G, P + K}, gb}},   {1, {"dec.weight_hh_l0", {G, H}, gb}},
       {1, {"dec.bias_ih_l0", {G}, gb}},            {1, {"dec.bias_hh_l0", {G}, gb}},
@@ -109,7 +113,17 @@ std::vector<std::pair<int, TensorSpec>> tensor_specs(const ModelConfig& c) {
       {2, {"disc.2.weight", {W, W}, lb(W)}},       {2, {"disc.2.bias", {W}, lb(W)}},
       {2, {"disc.4.weight", {1, W}, lb(W)}},       {2, {"disc.4.bias", {1}, lb(W)}},
   };
+  std::vector<std::pair<int, TensorSpec>> enc_z = {
+      {0, {"enc_z.weight", {c.Z, He}, lb(He)}},    {0, {"enc_z.bias", {c.Z}, lb(He)}},
+  };
+  std::vector<std::pair<int, TensorSpec>> enc_reverse = {
+      {0, {"enc.weight_ih_l0_reverse", {G, c.D + C}, gb}}, {0, {"enc.weight_hh_l0_reverse", {G, H}, gb}},
+      {0, {"enc.bias_ih_l0_reverse", {G}, gb}},            {0, {"enc.bias_hh_l0_reverse", {G}, gb}},
+  };
   // clang-format on
+  if (c.bidirectional_encoder) enc_z.insert(enc_z.begin(), enc_reverse.begin(), enc_reverse.end());
+  specs.insert(specs.begin() + 4, enc_z.begin(), enc_z.end());
+  return specs;
 }
 
 std::size_t shape_size(const std::vector<int>& s) {
@@ -398,7 +412,8 @@ int get_threads() { return omp_get_max_threads(); }
 double flops_per_step(const ModelConfig& c) {
   const double B = c.B, T = c.T, D = c.D, H = c.H, Z = c.Z, C = c.A + c.E, W = c.disc_width;
   auto gru = [&](double I) { return T * 2 * B * 3 * H * (I + H); };
-  const double enc = gru(D + C) + 2 * B * H * Z;
+  const double enc = (c.bidirectional_encoder ? 2 : 1) * gru(D + C) +
+                     2 * B * (c.bidirectional_encoder ? 2 : 1) * H * Z;
   const double dec = 2 * B * (Z + C) * H + gru(Z + C + c.clock_inputs()) + T * 2 * B * H * D;
   const double disc = 2 * B * (c.disc_input() * W + W * W + W);
   return 3 * (enc + dec + enc + 3 * disc);

@@ -51,8 +51,15 @@ struct ModelConfig {
   // Sutskever et al. (2014) reversed the source sentence: the state z is
   // made of then holds the first frames best, which are the frames the
   // decoder has to start from (and the phase of a quick cycle, a wave's,
-  // that a decoder running on from h_0 must continue).
+  // that a decoder running on from h_0 must continue), and the last frames
+  // worst. The default csaae of an earlier version.
   bool reverse_encoder = false;
+  // The encoder reads the window both ways (Schuster & Paliwal 1997; the
+  // encoder of Sketch-RNN, Ha & Eck 2018): a second GRU reads it last frame
+  // first and z is made of both last states, so that it holds the first
+  // frames, which the decoder starts from, as well as the last ones, which a
+  // reversed encoder alone holds worst. It replaces reverse_encoder.
+  bool bidirectional_encoder = false;
   // Octaves of a clock fed to the decoder beside [z ; c] at every step:
   // sin and cos of 2 pi t / p for periods p = 4, 8, ..., 4 * 2^(n-1) frames
   // (decoder_clock_period). With [z ; c] alone, constant over the window, a
@@ -81,9 +88,9 @@ inline constexpr int default_decoder_clock = 5;
 // The configurations of saae-model.md: "default" (B=64,T=64,H=256,Z=32),
 // "small" (H=128), "tiny" (B=8,T=16,H=32,Z=8) and "bench" (default sizes
 // with D=136, A=17, E=15 whatever D, A, E are passed). "default" and "small"
-// csaae models have a discriminator that sees the labels (disc_labels), a
-// reversed encoder and a decoder clock of 5 octaves (reverse_encoder,
-// decoder_clock); "tiny" and "bench", and the other kinds, keep the
+// csaae models have a discriminator that sees the labels (disc_labels), an
+// encoder that reads both ways and a decoder clock of 5 octaves
+// (bidirectional_encoder, decoder_clock); "tiny" and "bench", and the other kinds, keep the
 // reference math. Throws saae::Error on an
 // unknown name.
 ModelConfig model_preset(std::string_view name, ModelKind kind, int D, int A, int E);

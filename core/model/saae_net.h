@@ -26,6 +26,11 @@ struct NetDims {
   bool disc_c = false;
   // The encoder reads the frames last to first (ModelConfig::reverse_encoder).
   bool enc_reverse = false;
+  // The encoder reads the frames both ways, two GRUs whose last states z is
+  // made of (ModelConfig::bidirectional_encoder).
+  bool enc_bi = false;
+  // Width of the state z is made of: H, or 2H for the bidirectional encoder.
+  int He() const { return enc_bi ? 2 * H : H; }
   // The decoder's per-step clock inputs (ModelConfig::clock_inputs): 2 per octave.
   int P = 0;
   // Width of the discriminator's input: Z, or Z + C when it sees the labels.
@@ -34,26 +39,33 @@ struct NetDims {
 
 // ---- parameter layouts ------------------------------------------------------
 
-// Encoder: GRU over [x_t ; c] then z = W_z h_T + b_z.
+// Encoder: GRU over [x_t ; c] then z = W_z h_T + b_z. Bidirectional: a
+// second GRU (the *_r weights, PyTorch's "_reverse") reads the frames last to
+// first, and z = W_z [h_T ; h_T^r] + b_z.
 template <class P>
 struct EncoderLayout {
-  P W_ih, W_hh, b_ih, b_hh, W_z, b_z;
+  P W_ih, W_hh, b_ih, b_hh, W_ih_r, W_hh_r, b_ih_r, b_hh_r, W_z, b_z;
 };
 template <class P>
 EncoderLayout<P> encoder_layout(P base, const NetDims& d) {
-  const long G = 3L * d.H;
+  const long G = 3L * d.H, gru = G * (d.D + d.C) + G * d.H + 2 * G;
   EncoderLayout<P> l;
   l.W_ih = base;
   l.W_hh = l.W_ih + G * (d.D + d.C);
   l.b_ih = l.W_hh + G * d.H;
   l.b_hh = l.b_ih + G;
-  l.W_z = l.b_hh + G;
-  l.b_z = l.W_z + static_cast<long>(d.Z) * d.H;
+  l.W_ih_r = l.W_ih + (d.enc_bi ? gru : 0);
+  l.W_hh_r = l.W_ih_r + G * (d.D + d.C);
+  l.b_ih_r = l.W_hh_r + G * d.H;
+  l.b_hh_r = l.b_ih_r + G;
+  l.W_z = l.W_ih + (d.enc_bi ? 2 : 1) * gru;
+  l.b_z = l.W_z + static_cast<long>(d.Z) * d.He();
   return l;
 }
 inline long encoder_param_count(const NetDims& d) {
   const long G = 3L * d.H;
-  return G * (d.D + d.C) + G * d.H + 2 * G + static_cast<long>(d.Z) * d.H + d.Z;
+  return (d.enc_bi ? 2 : 1) * (G * (d.D + d.C) + G * d.H + 2 * G) +
+         static_cast<long>(d.Z) * d.He() + d.Z;
 }
 
 // Decoder: h_0 = tanh(W_0 [z ; c] + b_0), GRU with input [k_t ; z ; c], y_t = W_y h_t + b_y,
@@ -120,12 +132,12 @@ void encoder_forward(const S* enc, const NetDims& d, const S* x, const S* c, int
       std::copy_n(x + (static_cast<long>(b) * T + t) * d.D, d.D,
                   ws.x_tm.data() + (static_cast<long>(t) * B + b) * d.D);
   const S* x_enc = ws.x_tm.data();
-  if (d.enc_reverse) {
+  if (d.enc_reverse || d.enc_bi) {
     const long slab = static_cast<long>(B) * d.D;
     for (int t = 0; t < T; ++t)
       std::copy_n(ws.x_tm.data() + static_cast<long>(T - 1 - t) * slab, slab,
                   ws.x_rev.data() + t * slab);
-    x_enc = ws.x_rev.data();
+    if (d.enc_reverse) x_enc = ws.x_rev.data();
   }
   // The condition is copied too, so that every buffer the products read is
   // aligned alike (core/base/aligned.h) and the step is reproducible.
@@ -133,7 +145,21 @@ void encoder_forward(const S* enc, const NetDims& d, const S* x, const S* c, int
   std::fill_n(ws.enc.h.data(), static_cast<long>(B) * d.H, S(0));  // h_0 = 0
   gru_forward<S>(ws.enc, x_enc, ws.c_in.data(), {L.W_ih, L.W_hh, L.b_ih, L.b_hh, d.D, d.C, d.H}, B,
                  T);
-  linear_forward<S>(ws.z.data(), ws.enc.h.data() + static_cast<long>(T) * B * d.H, {L.W_z, L.b_z, d.H, d.Z}, B);
+  const S* h_last = ws.enc.h.data() + static_cast<long>(T) * B * d.H;  // (B,H)
+  if (d.enc_bi) {
+    std::fill_n(ws.enc_r.h.data(), static_cast<long>(B) * d.H, S(0));
+    gru_forward<S>(ws.enc_r, ws.x_rev.data(), ws.c_in.data(),
+                   {L.W_ih_r, L.W_hh_r, L.b_ih_r, L.b_hh_r, d.D, d.C, d.H}, B, T);
+    // [h_T ; h_T^r] (B,2H), row by row.
+    const S* h_last_r = ws.enc_r.h.data() + static_cast<long>(T) * B * d.H;
+    for (int b = 0; b < B; ++b) {
+      std::copy_n(h_last + static_cast<long>(b) * d.H, d.H, ws.enc_last.data() + 2L * b * d.H);
+      std::copy_n(h_last_r + static_cast<long>(b) * d.H, d.H,
+                  ws.enc_last.data() + (2L * b + 1) * d.H);
+    }
+    h_last = ws.enc_last.data();
+  }
+  linear_forward<S>(ws.z.data(), h_last, {L.W_z, L.b_z, d.He(), d.Z}, B);
 }
 
 // dz (B,Z) -> adds dL/d(encoder parameters) into genc. Uses the caches of
@@ -143,13 +169,32 @@ void encoder_backward(S* genc, const S* dz, const S* enc, const NetDims& d, int 
                       WorkspaceT<S>& ws) {
   auto L = encoder_layout(enc, d);
   auto gL = encoder_layout(genc, d);
+  const long BH = static_cast<long>(B) * d.H;
   S* dhT = ws.dH.data();  // (B,H): dL/dh_T, the only state the encoder emits
-  std::fill_n(dhT, static_cast<long>(B) * d.H, S(0));
-  linear_backward<S>(dhT, {gL.W_z, gL.b_z}, dz, ws.enc.h.data() + static_cast<long>(T) * B * d.H,
-                     {L.W_z, L.b_z, d.H, d.Z}, B);
+  if (!d.enc_bi) {
+    std::fill_n(dhT, BH, S(0));
+    linear_backward<S>(dhT, {gL.W_z, gL.b_z}, dz, ws.enc.h.data() + static_cast<long>(T) * B * d.H,
+                       {L.W_z, L.b_z, d.H, d.Z}, B);
+    gru_backward<S>({gL.W_ih, gL.W_hh, gL.b_ih, gL.b_hh}, nullptr, nullptr, nullptr, nullptr, dhT,
+                    ws.enc, d.enc_reverse ? ws.x_rev.data() : ws.x_tm.data(), ws.c_in.data(),
+                    {L.W_ih, L.W_hh, L.b_ih, L.b_hh, d.D, d.C, d.H}, B, T, ws);
+    return;
+  }
+  // dL/d[h_T ; h_T^r] (B,2H), then split into the two GRUs' dL/dh_T.
+  std::fill_n(ws.d_enc_last.data(), 2 * BH, S(0));
+  linear_backward<S>(ws.d_enc_last.data(), {gL.W_z, gL.b_z}, dz, ws.enc_last.data(),
+                     {L.W_z, L.b_z, d.He(), d.Z}, B);
+  S* dhT_r = ws.dhT_r.data();
+  for (int b = 0; b < B; ++b) {
+    std::copy_n(ws.d_enc_last.data() + 2L * b * d.H, d.H, dhT + static_cast<long>(b) * d.H);
+    std::copy_n(ws.d_enc_last.data() + (2L * b + 1) * d.H, d.H, dhT_r + static_cast<long>(b) * d.H);
+  }
   gru_backward<S>({gL.W_ih, gL.W_hh, gL.b_ih, gL.b_hh}, nullptr, nullptr, nullptr, nullptr, dhT,
-                  ws.enc, d.enc_reverse ? ws.x_rev.data() : ws.x_tm.data(), ws.c_in.data(),
+                  ws.enc, ws.x_tm.data(), ws.c_in.data(),
                   {L.W_ih, L.W_hh, L.b_ih, L.b_hh, d.D, d.C, d.H}, B, T, ws);
+  gru_backward<S>({gL.W_ih_r, gL.W_hh_r, gL.b_ih_r, gL.b_hh_r}, nullptr, nullptr, nullptr, nullptr,
+                  dhT_r, ws.enc_r, ws.x_rev.data(), ws.c_in.data(),
+                  {L.W_ih_r, L.W_hh_r, L.b_ih_r, L.b_hh_r, d.D, d.C, d.H}, B, T, ws);
 }
 
 // ---- decoder ------------------------------------------------------------------
@@ -368,6 +413,7 @@ inline NetDims net_dims(const ModelConfig& c) {
   NetDims d{c.D, c.H, c.Z, c.C(), c.disc_width};
   d.disc_c = c.disc_labels && c.C() > 0;
   d.enc_reverse = c.reverse_encoder;
+  d.enc_bi = c.bidirectional_encoder;
   d.P = c.clock_inputs();
   return d;
 }
@@ -376,7 +422,8 @@ template <class S>
 void WorkspaceT<S>::reserve(const ModelConfig& config, int B, int T) {
   const NetDims d = net_dims(config);
   // Every field that sizes a buffer: a reversed encoder needs x_rev, a clock dec.gi and clock.
-  const std::array<int, 8> dims{d.D, d.H, d.Z, d.C, d.W, d.Zd(), d.P, d.enc_reverse ? 1 : 0};
+  const std::array<int, 8> dims{d.D, d.H,    d.Z, d.C,
+                                d.W, d.Zd(), d.P, (d.enc_reverse ? 1 : 0) + (d.enc_bi ? 2 : 0)};
   if (dims != this->dims) {  // another model: start from scratch
     *this = WorkspaceT<S>{};
     this->dims = dims;
@@ -397,7 +444,18 @@ void WorkspaceT<S>::reserve(const ModelConfig& config, int B, int T) {
   }
   grow(enc.gi, tb * G);
   grow(x_tm, tb * d.D);
-  if (d.enc_reverse) grow(x_rev, tb * d.D);
+  if (d.enc_reverse || d.enc_bi) grow(x_rev, tb * d.D);
+  if (d.enc_bi) {
+    grow(enc_r.h, tb * d.H + b * d.H);
+    grow(enc_r.gates, tb * G);
+    grow(enc_r.ghn, tb * d.H);
+    grow(enc_r.gc, b * G);
+    grow(enc_r.gh, b * G);
+    grow(enc_r.gi, tb * G);
+    grow(enc_last, 2 * b * d.H);
+    grow(d_enc_last, 2 * b * d.H);
+    grow(dhT_r, b * d.H);
+  }
   if (d.P > 0) {
     grow(dec.gi, tb * G);
     grow(clock, tb * d.P);

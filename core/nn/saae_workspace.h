@@ -33,12 +33,15 @@ struct GruBuffers {
 template <class S>
 struct WorkspaceT {
   int cap_B = 0, cap_T = 0;       // sizes the buffers were reserved for
-  std::array<int, 8> dims{};  // D, H, Z, C, W, Zd, P, reversed of the model they were reserved for
+  std::array<int, 8> dims{};  // D, H, Z, C, W, Zd, P, encoder (1 reversed, 2 bidirectional) of the
+                              // model they were reserved for
   // Encoder.
   AlignedVector<S> x_tm;  // (T, B, D) the input windows, time-major
   AlignedVector<S> x_rev;  // (T, B, D) the same, last frame first (a reversed encoder's input)
   AlignedVector<S> c_in;  // (B, C) the condition
   GruBuffers<S> enc;
+  GruBuffers<S> enc_r;        // the bidirectional encoder's second GRU (last frame first)
+  AlignedVector<S> enc_last;  // (B, 2H) its [h_T ; h_T^r]
   AlignedVector<S> z;     // (B, Z) encoder output
   // Decoder.
   AlignedVector<S> zc;    // (B, Z+C) [z ; c]
@@ -54,6 +57,8 @@ struct WorkspaceT {
   AlignedVector<S> dy;    // (T, B, D) dL/dy
   AlignedVector<S> dzc;   // (B, Z+C)
   AlignedVector<S> dz;    // (B, Z)
+  AlignedVector<S> d_enc_last;  // (B, 2H) dL/d[h_T ; h_T^r]
+  AlignedVector<S> dhT_r;       // (B, H) its second half, dL/dh_T^r
   // Discriminator over up to 2B codes (phase 2 stacks real over fake).
   AlignedVector<S> dz_in;   // (2B, Zd) its input: z, or [z ; c] when it sees the labels
   AlignedVector<S> d_h1;    // (2B, W) after the first LeakyReLU

@@ -81,12 +81,18 @@ def test_parity(a):
         run([a.replay_writer, "--windows", w, "--model", kind, "--steps", "10", "--out", r])
         out = train_py(["--replay", r, "--tol", "1e-4"])
         check(f"10 steps of {kind}" in out and "within" in out, f"{kind}: torch and Eigen losses within 1e-4")
-    # The default csaae's encoder (last frame first) and decoder (a clock).
+    # The earlier default csaae's encoder (last frame first) and decoder (a clock).
     r = os.path.join(a.work, "replay-csaae-clocked.safetensors")
     run([a.replay_writer, "--windows", w, "--model", "csaae", "--steps", "10", "--out", r, "--clocked", "1"])
     out = train_py(["--replay", r, "--tol", "1e-4"])
     check("10 steps of csaae" in out and "within" in out,
           "csaae, reversed encoder and decoder clock: torch and Eigen losses within 1e-4")
+    # The default csaae's encoder (both ways) and decoder (a clock).
+    r = os.path.join(a.work, "replay-csaae-bidirectional.safetensors")
+    run([a.replay_writer, "--windows", w, "--model", "csaae", "--steps", "10", "--out", r, "--clocked", "2"])
+    out = train_py(["--replay", r, "--tol", "1e-4"])
+    check("10 steps of csaae" in out and "within" in out,
+          "csaae, bidirectional encoder and decoder clock: torch and Eigen losses within 1e-4")
 
 
 def test_init(a):

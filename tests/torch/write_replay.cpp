@@ -3,11 +3,12 @@
 // can run the very same steps and compare (tests/torch/test_torch_trainer.py).
 //
 //   saae_torch_replay --windows W.safetensors --model csaae --steps 10 --out REPLAY.safetensors
-//                     [--clocked 1]
+//                     [--clocked 1|2]
 //
-// --clocked 1 gives the model the default's encoder and decoder (reversed
-// reading, a clock of 3 octaves: periods 4, 8 and 16 frames) in the tiny
-// sizes, so that those are held to the same steps as the reference.
+// --clocked 2 gives the model the default's encoder and decoder (reading
+// both ways, a clock of 3 octaves: periods 4, 8 and 16 frames) in the tiny
+// sizes, so that those are held to the same steps as the reference;
+// --clocked 1 the earlier default's, whose encoder reads last frame first.
 //
 // The file holds the initial weights under the model file's tensor names,
 // every step's batch (x (K,B,T,D), c (K,B,C), z_real (K,B,Z)), its learning
@@ -32,7 +33,7 @@ struct Args {
   std::string windows, kind = "csaae", out;
   long steps = 10;
   std::uint64_t seed = 1;
-  bool clocked = false;
+  int clocked = 0;  // 1: reversed encoder and clock; 2: bidirectional encoder and clock
 };
 
 Args parse(int argc, char** argv) {
@@ -49,15 +50,17 @@ Args parse(int argc, char** argv) {
       a.steps = std::stol(v);
     else if (k == "--seed")
       a.seed = std::stoull(v);
-    else if (k == "--clocked")
-      a.clocked = v == "1";
-    else
+    else if (k == "--clocked") {
+      if (v != "0" && v != "1" && v != "2")
+        throw saae::Error("--clocked takes 0, 1 or 2, not " + v);
+      a.clocked = std::stoi(v);
+    } else
       throw saae::Error("unknown option " + k);
   }
   if (a.windows.empty() || a.out.empty() || a.steps < 1)
     throw saae::Error(
         "usage: saae_torch_replay --windows W --model KIND --steps K --out REPLAY [--seed N] "
-        "[--clocked 1]");
+        "[--clocked 1|2]");
   return a;
 }
 
@@ -82,7 +85,8 @@ int main(int argc, char** argv) {
     ModelConfig cfg = model_preset("tiny", parse_model_kind(a.kind), train.D, names("activities"),
                                    names("emotions"));
     if (a.clocked) {
-      cfg.reverse_encoder = true;
+      cfg.reverse_encoder = a.clocked == 1;
+      cfg.bidirectional_encoder = a.clocked == 2;
       cfg.decoder_clock = 3;
     }
     if (cfg.T != train.T)
@@ -151,10 +155,9 @@ int main(int argc, char** argv) {
                                            {"E", cfg.E},
                                            {"disc_width", cfg.disc_width},
                                            {"prior", "gaussian"}};
-    if (a.clocked) {
-      config["reverse_encoder"] = true;
-      config["decoder_clock"] = cfg.decoder_clock;
-    }
+    if (cfg.reverse_encoder) config["reverse_encoder"] = true;
+    if (cfg.bidirectional_encoder) config["bidirectional_encoder"] = true;
+    if (a.clocked) config["decoder_clock"] = cfg.decoder_clock;
     st.metadata["config"] = config.dump();
     st.metadata["schedule"] = nlohmann::json{
         {"name", lr_schedule_name(def.schedule)},

@@ -184,8 +184,9 @@ TEST_CASE("Start then Stop leaves a consistent trainer and a usable model", "[ui
     if (t.name == "disc.0.weight") first_layer = t.shape;
   REQUIRE(first_layer.size() == 2);
   CHECK(first_layer[1] == 4 + labels);
-  // and its encoder reads the frames last to first, its decoder a clock.
-  CHECK(app.bundle->model.config.reverse_encoder);
+  // and its encoder reads the frames both ways, its decoder a clock.
+  CHECK(app.bundle->model.config.bidirectional_encoder);
+  CHECK_FALSE(app.bundle->model.config.reverse_encoder);
   CHECK(app.bundle->model.config.decoder_clock == 5);
   REQUIRE_FALSE(app.view.training.train_curves.empty());
   const ui::LossSeries& rec = app.view.training.train_curves[0];

@@ -14,13 +14,14 @@ using saae::test::random_vec;
 namespace {
 // The reference networks, or the default's: an encoder that reads the frames
 // last to first and a decoder with a clock (ModelConfig::reverse_encoder,
-// decoder_clock).
-enum class Arch { reference, reversed_clocked };
+// decoder_clock), or one that reads them both ways (bidirectional_encoder).
+enum class Arch { reference, reversed_clocked, bidirectional_clocked };
 ModelConfig config_with(bool disc_labels, Arch arch = Arch::reference) {
   ModelConfig cfg = saae::test::check_config();
   cfg.disc_labels = disc_labels;
   cfg.reverse_encoder = arch == Arch::reversed_clocked;
-  cfg.decoder_clock = arch == Arch::reversed_clocked ? 3 : 0;
+  cfg.bidirectional_encoder = arch == Arch::bidirectional_clocked;
+  cfg.decoder_clock = arch == Arch::reference ? 0 : 3;
   return cfg;
 }
 struct Setup {
@@ -48,7 +49,7 @@ double dot(const double* a, const std::vector<double>& b) {
 }  // namespace
 
 TEST_CASE("gradcheck encoder", "[gradcheck]") {
-  const Arch arch = GENERATE(Arch::reference, Arch::reversed_clocked);
+  const Arch arch = GENERATE(Arch::reference, Arch::reversed_clocked, Arch::bidirectional_clocked);
   CAPTURE(static_cast<int>(arch));
   Setup s(false, arch);
   const int B = s.cfg.B, T = s.cfg.T;
@@ -64,7 +65,7 @@ TEST_CASE("gradcheck encoder", "[gradcheck]") {
 }
 
 TEST_CASE("gradcheck decoder", "[gradcheck]") {
-  const Arch arch = GENERATE(Arch::reference, Arch::reversed_clocked);
+  const Arch arch = GENERATE(Arch::reference, Arch::reversed_clocked, Arch::bidirectional_clocked);
   CAPTURE(static_cast<int>(arch));
   Setup s(false, arch);
   const int B = s.cfg.B, T = s.cfg.T;
@@ -83,7 +84,7 @@ TEST_CASE("gradcheck decoder", "[gradcheck]") {
 }
 
 TEST_CASE("gradcheck L_rec wrt encoder and decoder", "[gradcheck]") {
-  const Arch arch = GENERATE(Arch::reference, Arch::reversed_clocked);
+  const Arch arch = GENERATE(Arch::reference, Arch::reversed_clocked, Arch::bidirectional_clocked);
   CAPTURE(static_cast<int>(arch));
   Setup s(false, arch);
   const int B = s.cfg.B, T = s.cfg.T;
@@ -161,6 +162,37 @@ TEST_CASE("a reversed encoder reads the frames last to first", "[model]") {
     moved = std::max(moved, std::abs(rev.ws.z[i] - fwd.ws.z[i]));
   CHECK(worst < 1e-12);
   CHECK(moved > 1e-3);  // and reading it the other way is not the same code
+}
+
+TEST_CASE("a bidirectional encoder is a forward and a reversed encoder side by side", "[model]") {
+  Setup fwd(false, Arch::reference), rev(false, Arch::reversed_clocked),
+      bi(false, Arch::bidirectional_clocked);
+  const int B = bi.cfg.B, T = bi.cfg.T, H = bi.cfg.H, Z = bi.d.Z;
+  const long G = 3L * H, gru = G * (bi.cfg.D + bi.d.C) + G * H + 2 * G;
+  REQUIRE(encoder_param_count(bi.d) == 2 * gru + static_cast<long>(Z) * 2 * H + Z);
+  // The forward half: the first GRU, the left half of W_z and b_z; the
+  // reversed half: the second GRU, the right half of W_z and no bias.
+  auto L = encoder_layout(bi.enc.data(), bi.d);
+  std::vector<double> f(fwd.enc.size()), r(rev.enc.size());
+  std::copy_n(L.W_ih, gru, f.data());
+  std::copy_n(L.W_ih_r, gru, r.data());
+  for (int i = 0; i < Z; ++i) {
+    std::copy_n(L.W_z + static_cast<long>(i) * 2 * H, H, f.data() + gru + static_cast<long>(i) * H);
+    std::copy_n(L.W_z + static_cast<long>(i) * 2 * H + H, H,
+                r.data() + gru + static_cast<long>(i) * H);
+    f[gru + static_cast<long>(Z) * H + i] = L.b_z[i];
+    r[gru + static_cast<long>(Z) * H + i] = 0;
+  }
+  encoder_forward(bi.enc.data(), bi.d, bi.x.data(), bi.c.data(), B, T, bi.ws);
+  encoder_forward(f.data(), fwd.d, bi.x.data(), bi.c.data(), B, T, fwd.ws);
+  encoder_forward(r.data(), rev.d, bi.x.data(), bi.c.data(), B, T, rev.ws);
+  double worst = 0, rev_part = 0;
+  for (int i = 0; i < B * Z; ++i) {
+    worst = std::max(worst, std::abs(bi.ws.z[i] - fwd.ws.z[i] - rev.ws.z[i]));
+    rev_part = std::max(rev_part, std::abs(rev.ws.z[i]));
+  }
+  CHECK(worst < 1e-12);
+  CHECK(rev_part > 1e-3);  // both halves count
 }
 
 TEST_CASE("the decoder's clock: sines of periods 4, 8, 16 frames beside [z ; c]", "[model]") {

@@ -145,6 +145,40 @@ TEST_CASE("model file keeps a discriminator that sees the labels", "[model_file]
         discriminator_size(plain.model.config) + static_cast<std::size_t>(cfg.disc_width) * (cfg.A + cfg.E));
 }
 
+TEST_CASE("model file keeps a bidirectional encoder under PyTorch's names", "[model_file]") {
+  ModelBundle b = tiny_bundle(ModelKind::csaae);
+  ModelConfig cfg = b.model.config;
+  cfg.bidirectional_encoder = true;
+  b.model = make_model(cfg, 5);
+  const std::string bytes = model_file_bytes(b);
+  const SafetensorsData st = parse_safetensors(bytes, "m", true);
+  // nn.GRU(bidirectional=True)'s second direction, and z made of both last states.
+  CHECK(st.tensors.at("enc.weight_ih_l0_reverse").shape ==
+        std::vector<std::int64_t>{3 * cfg.H, cfg.D + cfg.C()});
+  CHECK(st.tensors.at("enc.bias_hh_l0_reverse").shape == std::vector<std::int64_t>{3 * cfg.H});
+  CHECK(st.tensors.at("enc_z.weight").shape == std::vector<std::int64_t>{cfg.Z, 2 * cfg.H});
+  const ModelBundle r = parse_model_file(bytes, "m.safetensors");
+  CHECK(r.model.config.bidirectional_encoder);
+  CHECK_FALSE(r.model.config.reverse_encoder);
+  std::vector<float> x(static_cast<std::size_t>(cfg.T) * cfg.D), c(cfg.C(), 0.0f), z1(cfg.Z),
+      z2(cfg.Z);
+  for (std::size_t i = 0; i < x.size(); ++i) x[i] = std::sin(0.1f * static_cast<float>(i));
+  c[0] = c[cfg.A] = 1;
+  Workspace ws;
+  encode(b.model, x.data(), c.data(), 1, cfg.T, z1.data(), ws);
+  encode(r.model, x.data(), c.data(), 1, cfg.T, z2.data(), ws);
+  CHECK(z1 == z2);
+  // Both ways and last frame first at once is a damaged file.
+  SafetensorsData bad = st;
+  std::string config = bad.metadata["config"];
+  config.replace(config.find("\"bidirectional_encoder\":true"), 28,
+                 "\"bidirectional_encoder\":true,\"reverse_encoder\":true");
+  bad.metadata["config"] = config;
+  CHECK_THROWS_WITH(parse_model_file(safetensors_to_bytes(bad), "bad.safetensors"),
+                    Catch::Contains("bad.safetensors") &&
+                        Catch::Contains("both reverse_encoder and bidirectional_encoder"));
+}
+
 TEST_CASE("model file keeps a reversed encoder and the decoder's clock", "[model_file]") {
   ModelBundle b = tiny_bundle(ModelKind::csaae);
   ModelConfig cfg = b.model.config;
