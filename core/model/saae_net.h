@@ -120,8 +120,9 @@ inline constexpr double leaky_slope = 0.2;
 
 // x (B,T,D) batch-major as the caller holds it, c (B,C) -> ws.z (B,Z).
 // Keeps ws.x_tm (the frames in order, the reconstruction's target), ws.x_rev
-// (last frame first, what the GRU read when d.enc_reverse) and ws.enc for
-// encoder_backward.
+// (last frame first, what the GRU read when d.enc_reverse, and the second
+// GRU when d.enc_bi) and ws.enc (with d.enc_bi also ws.enc_r and
+// ws.enc_last) for encoder_backward.
 template <class S>
 void encoder_forward(const S* enc, const NetDims& d, const S* x, const S* c, int B, int T,
                      WorkspaceT<S>& ws) {
