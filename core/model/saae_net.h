@@ -171,31 +171,29 @@ void encoder_backward(S* genc, const S* dz, const S* enc, const NetDims& d, int 
   auto L = encoder_layout(enc, d);
   auto gL = encoder_layout(genc, d);
   const long BH = static_cast<long>(B) * d.H;
-  S* dhT = ws.dH.data();  // (B,H): dL/dh_T, the only state the encoder emits
+  S* dhT = ws.dH.data();  // (B,H): dL/dh_T, the only state the (first) GRU emits
   if (!d.enc_bi) {
     std::fill_n(dhT, BH, S(0));
     linear_backward<S>(dhT, {gL.W_z, gL.b_z}, dz, ws.enc.h.data() + static_cast<long>(T) * B * d.H,
                        {L.W_z, L.b_z, d.H, d.Z}, B);
-    gru_backward<S>({gL.W_ih, gL.W_hh, gL.b_ih, gL.b_hh}, nullptr, nullptr, nullptr, nullptr, dhT,
-                    ws.enc, d.enc_reverse ? ws.x_rev.data() : ws.x_tm.data(), ws.c_in.data(),
-                    {L.W_ih, L.W_hh, L.b_ih, L.b_hh, d.D, d.C, d.H}, B, T, ws);
-    return;
-  }
-  // dL/d[h_T ; h_T^r] (B,2H), then split into the two GRUs' dL/dh_T.
-  std::fill_n(ws.d_enc_last.data(), 2 * BH, S(0));
-  linear_backward<S>(ws.d_enc_last.data(), {gL.W_z, gL.b_z}, dz, ws.enc_last.data(),
-                     {L.W_z, L.b_z, d.He(), d.Z}, B);
-  S* dhT_r = ws.dhT_r.data();
-  for (int b = 0; b < B; ++b) {
-    std::copy_n(ws.d_enc_last.data() + 2L * b * d.H, d.H, dhT + static_cast<long>(b) * d.H);
-    std::copy_n(ws.d_enc_last.data() + (2L * b + 1) * d.H, d.H, dhT_r + static_cast<long>(b) * d.H);
+  } else {
+    // dL/d[h_T ; h_T^r] (B,2H), then split into the two GRUs' dL/dh_T.
+    std::fill_n(ws.d_enc_last.data(), 2 * BH, S(0));
+    linear_backward<S>(ws.d_enc_last.data(), {gL.W_z, gL.b_z}, dz, ws.enc_last.data(),
+                       {L.W_z, L.b_z, d.He(), d.Z}, B);
+    for (int b = 0; b < B; ++b) {
+      std::copy_n(ws.d_enc_last.data() + 2L * b * d.H, d.H, dhT + static_cast<long>(b) * d.H);
+      std::copy_n(ws.d_enc_last.data() + (2L * b + 1) * d.H, d.H,
+                  ws.dhT_r.data() + static_cast<long>(b) * d.H);
+    }
   }
   gru_backward<S>({gL.W_ih, gL.W_hh, gL.b_ih, gL.b_hh}, nullptr, nullptr, nullptr, nullptr, dhT,
-                  ws.enc, ws.x_tm.data(), ws.c_in.data(),
+                  ws.enc, d.enc_reverse ? ws.x_rev.data() : ws.x_tm.data(), ws.c_in.data(),
                   {L.W_ih, L.W_hh, L.b_ih, L.b_hh, d.D, d.C, d.H}, B, T, ws);
-  gru_backward<S>({gL.W_ih_r, gL.W_hh_r, gL.b_ih_r, gL.b_hh_r}, nullptr, nullptr, nullptr, nullptr,
-                  dhT_r, ws.enc_r, ws.x_rev.data(), ws.c_in.data(),
-                  {L.W_ih_r, L.W_hh_r, L.b_ih_r, L.b_hh_r, d.D, d.C, d.H}, B, T, ws);
+  if (d.enc_bi)
+    gru_backward<S>({gL.W_ih_r, gL.W_hh_r, gL.b_ih_r, gL.b_hh_r}, nullptr, nullptr, nullptr,
+                    nullptr, ws.dhT_r.data(), ws.enc_r, ws.x_rev.data(), ws.c_in.data(),
+                    {L.W_ih_r, L.W_hh_r, L.b_ih_r, L.b_hh_r, d.D, d.C, d.H}, B, T, ws);
 }
 
 // ---- decoder ------------------------------------------------------------------
@@ -436,7 +434,9 @@ void WorkspaceT<S>::reserve(const ModelConfig& config, int B, int T) {
   auto grow = [](AlignedVector<S>& v, long n) {
     if (v.size() < static_cast<std::size_t>(n)) v.resize(static_cast<std::size_t>(n));
   };
-  for (GruBuffers<S>* g : {&enc, &dec}) {
+  // The bidirectional encoder's second GRU has buffers of its own.
+  for (GruBuffers<S>* g : {&enc, &dec, d.enc_bi ? &enc_r : nullptr}) {
+    if (!g) continue;
     grow(g->h, tb * d.H + b * d.H);
     grow(g->gates, tb * G);
     grow(g->ghn, tb * d.H);
@@ -447,11 +447,6 @@ void WorkspaceT<S>::reserve(const ModelConfig& config, int B, int T) {
   grow(x_tm, tb * d.D);
   if (d.enc_reverse || d.enc_bi) grow(x_rev, tb * d.D);
   if (d.enc_bi) {
-    grow(enc_r.h, tb * d.H + b * d.H);
-    grow(enc_r.gates, tb * G);
-    grow(enc_r.ghn, tb * d.H);
-    grow(enc_r.gc, b * G);
-    grow(enc_r.gh, b * G);
     grow(enc_r.gi, tb * G);
     grow(enc_last, 2 * b * d.H);
     grow(d_enc_last, 2 * b * d.H);
