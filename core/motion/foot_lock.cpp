@@ -176,6 +176,20 @@ std::vector<Eigen::Vector3f> poles(const Leg& leg, int frames, int joints,
     const Eigen::Vector3f ab = at(leg.knee) - at(leg.hip), ac = at(leg.ankle) - at(leg.hip);
     const float ac2 = ac.squaredNorm();
     if (ac2 > 0) across[f] = ab - ab.dot(ac) / ac2 * ac;
+    // A knee bent backward, as a generated stand's often is by a few
+    // degrees for seconds at a time, counts as bent as far forward: knees
+    // bend the way the toes point. Taken as it is, such a stretch turned the
+    // pole behind the leg, and where the knee came forward again the held
+    // leg's bend flipped from one side to the other in a frame (measured on
+    // a generated bow: the knee from -7 to +11 degrees, the thigh twisting
+    // 20 degrees).
+    Eigen::Vector3f forward = at(leg.toe) - at(leg.ankle);
+    forward.y() = 0;
+    if (forward.norm() > 0) {
+      forward.normalize();
+      const float behind = across[f].dot(forward);
+      if (behind < 0) across[f] -= 2 * behind * forward;
+    }
   }
   // A Gaussian cut at three deviations and renormalised at the clip's ends
   // (gaussian_inside), rather than smooth_track's point reflection there: a

@@ -863,6 +863,57 @@ TEST_CASE("foot lock bends flickering straight knees forward, without turning th
   CHECK(worst_turn < 0.1f);
 }
 
+TEST_CASE("foot lock bends knees held bent backward forward, without a flip where they come forward",
+          "[foot_lock]") {
+  // A stand whose knees are bent 7 degrees backward for its first two
+  // seconds and come forward to 7 degrees over the next half second, as a
+  // generated stand's hyperextended knees do, while the hips dip 4 cm from
+  // 1 s to 3.5 s, so that the lock has to bend the knees to keep the feet
+  // on the ground. A knee bends the way the toes point on every frame it is
+  // clearly bent, and the thighs turn smoothly: taken at its word, the
+  // backward stretch bent the held knees backward and, where they came
+  // forward, flipped them from one side to the other in a frame.
+  Motion in = standing(4.5f, 0, [](float t) {
+    return -4 * (smoothstep(0.8f, 1.2f, t) - smoothstep(3.3f, 3.7f, t));
+  });
+  const std::vector<Leg> legs = find_legs(in.skeleton);
+  const auto knee_bend = [](float t) { return 0.12f * (2 * smoothstep(2.0f, 2.5f, t) - 1); };
+  for (int f = 0; f < in.frames; ++f)
+    for (const Leg& leg : legs) in.rotation(f, leg.knee) = rot_x(knee_bend(f / 30.0f));
+  // The knee's offset across the hip-ankle line on frame f, of positions p.
+  const auto bends = [&](const std::vector<Eigen::Vector3f>& p, int f, const Leg& leg) {
+    const auto at = [&](int j) { return p[size_t(f) * in.joint_count() + j]; };
+    const Eigen::Vector3f ab = at(leg.knee) - at(leg.hip), ac = (at(leg.ankle) - at(leg.hip)).normalized();
+    return Eigen::Vector3f(ab - ab.dot(ac) * ac);
+  };
+  const std::vector<Eigen::Vector3f> raw = world_positions(in);
+  REQUIRE(bends(raw, 0, legs[0]).z() < 0);              // backward at the start
+  REQUIRE(bends(raw, in.frames - 1, legs[0]).z() > 0);  // forward at the end
+  FootLockOptions options;
+  options.contacts.ground = -7.0f;  // the toes' rest height on `biped`
+  const Motion out = foot_lock(in, options);
+  const std::vector<Eigen::Vector3f> locked = world_positions(out);
+  std::vector<Eigen::Vector3f> pos;
+  std::vector<Eigen::Quaternionf> rot, prev;
+  float worst_turn = 0, least_forward = 1, most_bend = 0;
+  for (int f = 0; f < out.frames; ++f) {
+    forward_kinematics(out, f, pos, &rot);
+    for (const Leg& leg : legs) {
+      const Eigen::Vector3f across = bends(locked, f, leg);
+      const float thigh = (pos[leg.knee] - pos[leg.hip]).norm();
+      most_bend = std::max(most_bend, across.norm() / thigh);
+      if (across.norm() > 0.05f * thigh) least_forward = std::min(least_forward, across.normalized().z());
+      if (f > 0) worst_turn = std::max(worst_turn, rot[leg.hip].angularDistance(prev[leg.hip]));
+    }
+    prev = rot;
+  }
+  INFO("most bend (sine) " << most_bend << ", least forward " << least_forward
+                           << ", worst thigh turn in a frame " << worst_turn << " rad");
+  CHECK(most_bend > 0.2f);  // the lock did bend the knees
+  CHECK(least_forward > 0.9f);
+  CHECK(worst_turn < 0.05f);
+}
+
 TEST_CASE("foot lock's bend low-pass keeps a jittering knee from swinging the thigh", "[foot_lock]") {
   // A walk whose knees flicker as a generated clip's do: each knee's bend
   // turned by up to 0.05 radians, a fixed pseudo-random sequence per frame.
