@@ -200,6 +200,13 @@ int cmd_train(int argc, char** argv) {
          "that z holds the frames the decoder starts from and those it ends on (on by default for "
          "a csaae with --config default or small; off is the reference model)")
       ->check(CLI::IsMember({"on", "off"}));
+  float velocity_loss = -1;
+  cli.add_option("--velocity-loss", velocity_loss,
+                 "Weight of a velocity term in the reconstruction loss, the squared error of the "
+                 "frame-to-frame steps: quick cycles such as a wave's forearm move instead of "
+                 "standing at their mean, at some cost in reconstruction and recognition (README; "
+                 "10 on the demo; default 0, the reference loss)")
+      ->check(CLI::Range(0.0, static_cast<double>(max_velocity_loss)));
   if (const int rc = parse_or_exit(cli, argc, argv); rc >= 0) return rc;
 
   try {
@@ -231,6 +238,7 @@ int cmd_train(int argc, char** argv) {
       if (cfg.bidirectional_encoder && reverse_encoder.empty()) cfg.reverse_encoder = false;
     }
     if (decoder_clock >= 0) cfg.decoder_clock = decoder_clock;
+    if (velocity_loss >= 0) cfg.velocity_loss = velocity_loss;
     cfg.prior = prior == "mixture" ? PriorKind::mixture : PriorKind::gaussian;
     if (kind == ModelKind::seq2seq && cfg.prior == PriorKind::mixture)
       throw Error("--prior mixture needs an adversarial model (saae or csaae)");

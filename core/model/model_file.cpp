@@ -50,6 +50,7 @@ json config_to_json(const ModelConfig& c) {
   if (c.reverse_encoder) j["reverse_encoder"] = true;
   if (c.bidirectional_encoder) j["bidirectional_encoder"] = true;
   if (c.decoder_clock > 0) j["decoder_clock"] = c.decoder_clock;
+  if (c.velocity_loss > 0) j["velocity_loss"] = c.velocity_loss;
   return j;
 }
 
@@ -109,6 +110,16 @@ ModelConfig config_from_json(const json& j, const std::string& name) {
       throw Error(name + ": not a usable SAAE model: config decoder_clock = " +
                   std::to_string(c.decoder_clock) + " is more than " +
                   std::to_string(max_decoder_clock) + " octaves");
+  }
+  // How the model was trained, kept so that training it on keeps the loss.
+  if (j.contains("velocity_loss")) {
+    const json& v = j["velocity_loss"];
+    if (!v.is_number() || !std::isfinite(v.get<double>()) || v.get<double>() < 0 ||
+        v.get<double>() > max_velocity_loss)
+      throw Error(name +
+                  ": not a usable SAAE model: config velocity_loss is not a weight from 0 to " +
+                  std::to_string(static_cast<int>(max_velocity_loss)));
+    c.velocity_loss = v.get<float>();
   }
   const std::string prior = j.value("prior", "gaussian");
   if (prior == "mixture") c.prior = PriorKind::mixture;

@@ -74,6 +74,10 @@ void check_config(const ModelConfig& c) {
     throw Error(
         "invalid model configuration: reverse_encoder and bidirectional_encoder are both set (the "
         "bidirectional encoder reads the frames both ways; choose one)");
+  if (!(c.velocity_loss >= 0 && c.velocity_loss <= max_velocity_loss))
+    throw Error("invalid model configuration: velocity_loss = " + std::to_string(c.velocity_loss) +
+                " (a weight from 0 to " + std::to_string(static_cast<int>(max_velocity_loss)) +
+                ")");
 }
 
 // Uniform in [0,1) from the top 24 bits: the same numbers on every platform,

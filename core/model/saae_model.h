@@ -68,6 +68,14 @@ struct ModelConfig {
   // as the mean, never waving); the clock gives the decoder a time base
   // whose sines z can phase. 0: the reference decoder.
   int decoder_clock = 0;
+  // Weight of a velocity term in the reconstruction loss: the mean squared
+  // error of the frame-to-frame steps, (y_t - y_t-1) - (x_t - x_t-1). Under
+  // the squared error alone a quick cycle whose phase the code does not pin
+  // down (a wave's forearm) is reconstructed as its mean, which stands
+  // still; the term makes standing still cost what the cycle's steps are
+  // worth, and the decoder waves, at some cost in the squared error itself
+  // (README). Training only; 0, the default: the reference loss.
+  float velocity_loss = 0;
   // Width of the condition vector fed to encoder and decoder: A+E for csaae, else 0.
   int C() const { return kind == ModelKind::csaae ? A + E : 0; }
   // Width of the discriminator's input: Z, or Z + C when it sees the labels.
@@ -82,6 +90,8 @@ inline float decoder_clock_period(int k) {
 }
 // The most octaves a model may have (a period of 4 * 2^15 frames is far past any window).
 inline constexpr int max_decoder_clock = 16;
+// The largest weight of the velocity term (ModelConfig::velocity_loss).
+inline constexpr float max_velocity_loss = 100.0f;
 // The octaves of the default and small csaae's clock: periods 4 to 64 frames.
 inline constexpr int default_decoder_clock = 5;
 

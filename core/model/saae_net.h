@@ -33,6 +33,8 @@ struct NetDims {
   int He() const { return enc_bi ? 2 * H : H; }
   // The decoder's per-step clock inputs (ModelConfig::clock_inputs): 2 per octave.
   int P = 0;
+  // Weight of the reconstruction loss's velocity term (ModelConfig::velocity_loss).
+  float vel_w = 0;
   // Width of the discriminator's input: Z, or Z + C when it sees the labels.
   int Zd() const { return Z + (disc_c ? C : 0); }
 };
@@ -309,10 +311,15 @@ S sigmoid(S x) {
   return x >= 0 ? S(1) / (S(1) + std::exp(-x)) : std::exp(x) / (S(1) + std::exp(x));
 }
 
-// L_rec = mean over B,T,D of (y - x)^2 with y = Dec(Enc(x)). Writes dL/dy
-// into ws.dy (T,B,D) when want_grad. Needs ws.x_tm and ws.y_tm.
+// L_rec = mean over B,T,D of (y - x)^2 with y = Dec(Enc(x)), returned.
+// With a velocity weight w (d.vel_w > 0) the loss trained is L_rec plus
+// w times the mean over B, the T-1 steps and D of ((y_t - y_t-1) -
+// (x_t - x_t-1))^2, written into *velocity_term when not null. Writes the
+// gradient of that sum w.r.t. y into ws.dy (T,B,D) when want_grad. Needs
+// ws.x_tm and ws.y_tm.
 template <class S>
-S rec_loss(const NetDims& d, int B, int T, bool want_grad, WorkspaceT<S>& ws) {
+S rec_loss(const NetDims& d, int B, int T, bool want_grad, WorkspaceT<S>& ws,
+           S* velocity_term = nullptr) {
   const long n = static_cast<long>(T) * B * d.D;
   double sum = 0;
   const S scale = S(2) / static_cast<S>(n);
@@ -321,6 +328,22 @@ S rec_loss(const NetDims& d, int B, int T, bool want_grad, WorkspaceT<S>& ws) {
     sum += static_cast<double>(e) * e;
     if (want_grad) ws.dy[i] = scale * e;
   }
+  double vsum = 0;
+  if (d.vel_w > 0 && T > 1) {
+    // Time-major: step t's row of B*D values follows step t-1's.
+    const long row = static_cast<long>(B) * d.D, nv = n - row;
+    const S vscale = S(2) * static_cast<S>(d.vel_w) / static_cast<S>(nv);
+    for (long i = row; i < n; ++i) {
+      const S v = (ws.y_tm[i] - ws.x_tm[i]) - (ws.y_tm[i - row] - ws.x_tm[i - row]);
+      vsum += static_cast<double>(v) * v;
+      if (want_grad) {
+        ws.dy[i] += vscale * v;
+        ws.dy[i - row] -= vscale * v;
+      }
+    }
+    vsum *= static_cast<double>(d.vel_w) / static_cast<double>(nv);
+  }
+  if (velocity_term) *velocity_term = static_cast<S>(vsum);
   return static_cast<S>(sum / static_cast<double>(n));
 }
 
@@ -414,6 +437,7 @@ inline NetDims net_dims(const ModelConfig& c) {
   d.enc_reverse = c.reverse_encoder;
   d.enc_bi = c.bidirectional_encoder;
   d.P = c.clock_inputs();
+  d.vel_w = c.velocity_loss;
   return d;
 }
 

@@ -109,11 +109,15 @@ TEST_CASE("saae train sizes the default network to a small corpus, and --hidden 
     return saae::load_model_file(model).model.config;
   };
   // The demo corpus's 338 training windows make a small corpus.
-  CHECK(train("auto", {}).H == saae::kTrainingDefaults.small_corpus_hidden);
+  const saae::ModelConfig defaults = train("auto", {});
+  CHECK(defaults.H == saae::kTrainingDefaults.small_corpus_hidden);
   CHECK(train("wide", {"--hidden", "256"}).H == 256);
   // Another configuration keeps its own width.
   CHECK(train("tiny", {"--config", "tiny"}).H ==
         saae::model_preset("tiny", saae::ModelKind::csaae, 1, 1, 1).H);
+  // The velocity term is off unless asked for, and the file says what it was.
+  CHECK(defaults.velocity_loss == 0.0f);
+  CHECK(train("velocity", {"--velocity-loss", "10"}).velocity_loss == 10.0f);
 }
 
 TEST_CASE("saae generate with an unknown label exits 1 and lists the known ones", "[cli][generate]") {

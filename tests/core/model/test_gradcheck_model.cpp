@@ -101,6 +101,41 @@ TEST_CASE("gradcheck L_rec wrt encoder and decoder", "[gradcheck]") {
   CHECK(gradcheck(s.dec, gdec, loss) < 1e-6);
 }
 
+TEST_CASE("gradcheck L_rec with a velocity term wrt encoder and decoder", "[gradcheck]") {
+  Setup s(false, Arch::bidirectional_clocked);
+  s.cfg.velocity_loss = 2.5f;
+  s.d = net_dims(s.cfg);
+  REQUIRE(s.d.vel_w == 2.5f);
+  const int B = s.cfg.B, T = s.cfg.T;
+  std::vector<double> genc(s.enc.size()), gdec(s.dec.size());
+  // The objective trained: the mean squared error plus the velocity term.
+  double mse = 0, velocity = 0;
+  auto loss = [&] {
+    encoder_forward(s.enc.data(), s.d, s.x.data(), s.c.data(), B, T, s.ws);
+    decoder_forward(s.dec.data(), s.d, s.ws.z.data(), s.c.data(), B, T, s.ws);
+    mse = rec_loss(s.d, B, T, false, s.ws, &velocity);
+    return mse + velocity;
+  };
+  const double L = ae_loss_grad(genc.data(), gdec.data(), s.enc.data(), s.dec.data(), s.d,
+                                s.x.data(), s.c.data(), B, T, s.ws);
+  loss();
+  // ae_loss_grad reports the plain error, which the velocity term leaves as it is.
+  CHECK(L == Approx(mse).epsilon(1e-14));
+  // The term by hand: w times the mean over (T-1, B, D) of the squared
+  // difference of frame-to-frame steps.
+  double by_hand = 0;
+  const long row = static_cast<long>(B) * s.d.D;
+  for (long i = row; i < static_cast<long>(T) * row; ++i) {
+    const double v = (s.ws.y_tm[i] - s.ws.y_tm[i - row]) - (s.ws.x_tm[i] - s.ws.x_tm[i - row]);
+    by_hand += v * v;
+  }
+  by_hand *= 2.5 / static_cast<double>((T - 1) * row);
+  CHECK(velocity == Approx(by_hand).epsilon(1e-12));
+  CHECK(velocity > 1e-3 * mse);
+  CHECK(gradcheck(s.enc, genc, loss) < 1e-6);
+  CHECK(gradcheck(s.dec, gdec, loss) < 1e-6);
+}
+
 TEST_CASE("gradcheck L_D wrt discriminator", "[gradcheck]") {
   const bool disc_labels = GENERATE(false, true);
   CAPTURE(disc_labels);

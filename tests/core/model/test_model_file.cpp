@@ -179,6 +179,30 @@ TEST_CASE("model file keeps a bidirectional encoder under PyTorch's names", "[mo
                         Catch::Contains("both reverse_encoder and bidirectional_encoder"));
 }
 
+TEST_CASE("model file keeps the weight of the velocity loss it was trained with", "[model_file]") {
+  ModelBundle b = tiny_bundle(ModelKind::csaae);
+  b.model.config.velocity_loss = 10;
+  const SafetensorsData st = parse_safetensors(model_file_bytes(b), "m", true);
+  CHECK(parse_model_file(model_file_bytes(b), "m.safetensors").model.config.velocity_loss == 10.0f);
+  // A file trained without it has no key, as before it existed.
+  const ModelBundle plain = tiny_bundle(ModelKind::csaae);
+  CHECK(model_file_bytes(plain).find("velocity_loss") == std::string::npos);
+  CHECK(parse_model_file(model_file_bytes(plain), "p.safetensors").model.config.velocity_loss ==
+        0.0f);
+  for (const char* value : {"-1", "1e9", "\"ten\""}) {
+    SafetensorsData bad = st;
+    std::string config = bad.metadata["config"];
+    const std::size_t at = config.find("\"velocity_loss\":");
+    REQUIRE(at != std::string::npos);
+    const std::size_t end = config.find_first_of(",}", at);
+    config.replace(at, end - at, std::string("\"velocity_loss\":") + value);
+    bad.metadata["config"] = config;
+    CAPTURE(value);
+    CHECK_THROWS_WITH(parse_model_file(safetensors_to_bytes(bad), "bad.safetensors"),
+                      Catch::Contains("bad.safetensors") && Catch::Contains("velocity_loss"));
+  }
+}
+
 TEST_CASE("model file keeps a reversed encoder and the decoder's clock", "[model_file]") {
   ModelBundle b = tiny_bundle(ModelKind::csaae);
   ModelConfig cfg = b.model.config;
