@@ -157,6 +157,33 @@ std::vector<V> gaussian_inside(const std::vector<V>& values, int half, double si
   return out;
 }
 
+// Which way the body faces on each frame, horizontal and of unit length:
+// square to the line between the first two legs' hips, on the side the
+// toes point to over the whole clip (on any one frame a toe may point
+// anywhere, over a clip they point ahead). Empty for fewer than two legs or
+// hips that stand one above the other.
+std::vector<Eigen::Vector3f> body_facing(const std::vector<Leg>& legs, int frames, int joints,
+                                         const std::vector<Eigen::Vector3f>& p) {
+  if (legs.size() < 2) return {};
+  std::vector<Eigen::Vector3f> out(frames);
+  double ahead = 0;
+  for (int f = 0; f < frames; ++f) {
+    const auto at = [&](int j) { return p[size_t(f) * joints + j]; };
+    Eigen::Vector3f across = at(legs[0].hip) - at(legs[1].hip);
+    across.y() = 0;
+    if (across.norm() <= 1e-6f * std::max(1.0f, at(legs[0].hip).norm())) return {};
+    out[f] = Eigen::Vector3f::UnitY().cross(across).normalized();
+    for (const Leg& leg : legs) {
+      Eigen::Vector3f toe = at(leg.toe) - at(leg.ankle);
+      toe.y() = 0;
+      ahead += toe.dot(out[f]);
+    }
+  }
+  if (ahead < 0)
+    for (Eigen::Vector3f& v : out) v = -v;
+  return out;
+}
+
 // The knee's bend direction on each frame. A generated knee a few degrees
 // from straight says little about where it points: its offset across the
 // hip-ankle line is short, wanders, and flips behind the leg for a frame as
@@ -165,31 +192,20 @@ std::vector<V> gaussian_inside(const std::vector<V>& values, int half, double si
 // direction, low-passed over `smooth_seconds`, which lets the frames where
 // the knee is clearly bent outweigh those where it is not, plus a lean of
 // kToeLean thigh lengths the way the toes point, as knees bend over the
-// feet, which decides a leg held straight.
+// feet, which decides a leg held straight. A low-passed bend behind the
+// leg, which way the body faces (`facing`, one horizontal unit vector a
+// frame, or empty), counts as bent as far in front.
 constexpr float kToeLean = 0.05f;  // about three degrees of bend
 std::vector<Eigen::Vector3f> poles(const Leg& leg, int frames, int joints,
                                    const std::vector<Eigen::Vector3f>& p, float fps,
-                                   float smooth_seconds) {
+                                   float smooth_seconds,
+                                   const std::vector<Eigen::Vector3f>& facing) {
   std::vector<Eigen::Vector3f> across(frames, Eigen::Vector3f::Zero());
   for (int f = 0; f < frames; ++f) {
     const auto at = [&](int j) { return p[size_t(f) * joints + j]; };
     const Eigen::Vector3f ab = at(leg.knee) - at(leg.hip), ac = at(leg.ankle) - at(leg.hip);
     const float ac2 = ac.squaredNorm();
     if (ac2 > 0) across[f] = ab - ab.dot(ac) / ac2 * ac;
-    // A knee bent backward, as a generated stand's often is by a few
-    // degrees for seconds at a time, counts as bent as far forward: knees
-    // bend the way the toes point. Taken as it is, such a stretch turned the
-    // pole behind the leg, and where the knee came forward again the held
-    // leg's bend flipped from one side to the other in a frame (measured on
-    // a generated bow: the knee from -7 to +11 degrees, the thigh twisting
-    // 20 degrees).
-    Eigen::Vector3f forward = at(leg.toe) - at(leg.ankle);
-    forward.y() = 0;
-    if (forward.norm() > 0) {
-      forward.normalize();
-      const float behind = across[f].dot(forward);
-      if (behind < 0) across[f] -= 2 * behind * forward;
-    }
   }
   // A Gaussian cut at three deviations and renormalised at the clip's ends
   // (gaussian_inside), rather than smooth_track's point reflection there: a
@@ -211,6 +227,21 @@ std::vector<Eigen::Vector3f> poles(const Leg& leg, int frames, int joints,
     const Eigen::Vector3f lean = toe.norm() > 0
                                      ? Eigen::Vector3f(toe.normalized() * (kToeLean * thigh))
                                      : Eigen::Vector3f::Zero();
+    // A knee bent backward, as a generated stand's often is by a few
+    // degrees for seconds at a time, counts as bent as far forward. Taken as
+    // it is, such a stretch turned the pole behind the leg, and where the
+    // knee came forward again the held leg's bend flipped from one side to
+    // the other in a frame (measured on a generated bow: the knee from -7 to
+    // +11 degrees, the thigh twisting 20 degrees). The low-passed bend is
+    // turned, not each frame's, so a knee's flicker about straight still
+    // averages out; and forward is where the hips face, not where the toes
+    // point: a Bandai foot's toe joint lies nearly under its ankle, and the
+    // real knees of its walks were "behind" their toes on a fifth of the
+    // frames, never behind the hips' facing.
+    if (!facing.empty()) {
+      const float behind = across[f].dot(facing[f]);
+      if (behind < 0) across[f] -= 2 * behind * facing[f];
+    }
     const Eigen::Vector3f pole = across[f] + lean;
     out[f] = pole.norm() > 0 ? Eigen::Vector3f(pole.normalized()) : Eigen::Vector3f::UnitZ();
   }
@@ -406,6 +437,7 @@ Motion foot_lock(const Motion& source, const FootLockOptions& options, FootLockS
   const int shortest = std::max(1, static_cast<int>(std::lround(options.contacts.min_seconds * fps)));
   const int longest = static_cast<int>(std::lround(options.glide_seconds * fps));
   const float enter_speed = contact_thresholds(options.contacts, in.skeleton).speed;
+  const std::vector<Eigen::Vector3f> facing = body_facing(legs, F, J, P);
   for (size_t l = 0; l < legs.size(); ++l) {
     const Leg& leg = legs[l];
     const std::vector<Eigen::Vector3f>& smooth = contacts.smooth[l];
@@ -520,7 +552,8 @@ Motion foot_lock(const Motion& source, const FootLockOptions& options, FootLockS
       }
     }
 
-    const std::vector<Eigen::Vector3f> pole = poles(leg, F, J, P, fps, options.pole_smooth_seconds);
+    const std::vector<Eigen::Vector3f> pole =
+        poles(leg, F, J, P, fps, options.pole_smooth_seconds, facing);
     const int pelvis = in.skeleton.joints[leg.hip].parent;
     // The leg solved for the correction `cc`: its local rotations written to
     // `out`, and the world positions of its knee, ankle and toe on each
