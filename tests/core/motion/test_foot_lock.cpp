@@ -914,6 +914,46 @@ TEST_CASE("foot lock bends knees held bent backward forward, without a flip wher
   CHECK(worst_turn < 0.05f);
 }
 
+TEST_CASE("foot lock takes forward from the hips, not from a toe under the ankle", "[foot_lock]") {
+  // A stand on knees bent 7 degrees forward whose hips dip 4 cm from 1 s to
+  // 2.5 s, and whose right foot points down, its toe under the ankle and a
+  // little behind it, as a Bandai foot's toe joint lies. Forward, where a
+  // knee bent backward is turned to, is where the hips face: taken from
+  // that toe, the right knee would count as bent backward and be turned
+  // behind the leg.
+  Motion in = standing(3.5f, 0, [](float t) {
+    return -4 * (smoothstep(0.8f, 1.2f, t) - smoothstep(2.3f, 2.7f, t));
+  });
+  const std::vector<Leg> legs = find_legs(in.skeleton);
+  REQUIRE(legs.size() == 2);
+  const int right = in.skeleton.joints[legs[0].hip].name == "UpperLeg_R" ? 0 : 1;
+  for (int f = 0; f < in.frames; ++f) {
+    for (const Leg& leg : legs) in.rotation(f, leg.knee) = rot_x(0.12f);
+    in.rotation(f, legs[right].ankle) =
+        rot_x(-0.12f + 1.4f);  // the toe 12.7 under the ankle, 2.8 behind
+  }
+  // The ground at the pointed toe's rest height, so that the dip pushes it
+  // under and the lock bends the right knee.
+  FootLockOptions options;
+  options.contacts.ground = world_positions(in)[legs[right].toe].y();
+  const Motion out = foot_lock(in, options);
+  const std::vector<Eigen::Vector3f> p = world_positions(out);
+  float least_forward = 1, most_bend = 0;
+  for (int f = 0; f < out.frames; ++f)
+    for (const Leg& leg : legs) {
+      const auto at = [&](int j) { return p[size_t(f) * out.joint_count() + j]; };
+      const Eigen::Vector3f ab = at(leg.knee) - at(leg.hip),
+                            ac = (at(leg.ankle) - at(leg.hip)).normalized();
+      const Eigen::Vector3f across = ab - ab.dot(ac) * ac;
+      most_bend = std::max(most_bend, across.norm() / ab.norm());
+      if (across.norm() > 0.05f * ab.norm())
+        least_forward = std::min(least_forward, across.normalized().z());
+    }
+  INFO("most bend (sine) " << most_bend << ", least forward " << least_forward);
+  CHECK(most_bend > 0.2f);
+  CHECK(least_forward > 0.9f);
+}
+
 TEST_CASE("foot lock's bend low-pass keeps a jittering knee from swinging the thigh", "[foot_lock]") {
   // A walk whose knees flicker as a generated clip's do: each knee's bend
   // turned by up to 0.05 radians, a fixed pseudo-random sequence per frame.
