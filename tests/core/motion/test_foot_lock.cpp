@@ -708,6 +708,36 @@ float smoothstep(float a, float b, float t) {
   return u * u * (3 - 2 * u);
 }
 
+// How a locked stand's knees bend, over its frames and legs: the most bend
+// (the knee's offset across the hip-ankle line over the thigh, a sine), the
+// least forward component of that offset's direction where it is over
+// `clear` (a knee clearly bent), and the most a thigh turns in a frame.
+struct KneeReading {
+  float most_bend = 0, least_forward = 1, worst_turn = 0;
+};
+KneeReading read_knees(const Motion& m, float clear) {
+  const std::vector<Leg> legs = find_legs(m.skeleton);
+  const std::vector<Eigen::Vector3f> p = world_positions(m);
+  std::vector<Eigen::Vector3f> pos;
+  std::vector<Eigen::Quaternionf> rot, prev;
+  KneeReading r;
+  for (int f = 0; f < m.frames; ++f) {
+    forward_kinematics(m, f, pos, &rot);
+    for (const Leg& leg : legs) {
+      const auto at = [&](int j) { return p[size_t(f) * m.joint_count() + j]; };
+      const Eigen::Vector3f ab = at(leg.knee) - at(leg.hip),
+                            ac = (at(leg.ankle) - at(leg.hip)).normalized();
+      const Eigen::Vector3f across = ab - ab.dot(ac) * ac;
+      r.most_bend = std::max(r.most_bend, across.norm() / ab.norm());
+      if (across.norm() > clear * ab.norm())
+        r.least_forward = std::min(r.least_forward, across.normalized().z());
+      if (f > 0) r.worst_turn = std::max(r.worst_turn, rot[leg.hip].angularDistance(prev[leg.hip]));
+    }
+    prev = rot;
+  }
+  return r;
+}
+
 }  // namespace
 
 TEST_CASE("foot lock brings a floating body down onto the ground and keeps a jump", "[foot_lock]") {
@@ -837,30 +867,12 @@ TEST_CASE("foot lock bends flickering straight knees forward, without turning th
     for (const Leg& leg : legs) in.rotation(f, leg.knee) = rot_x((f / 3) % 2 ? 0.15f : -0.15f);
   FootLockOptions options;
   options.contacts.ground = -7.0f;  // the toes' rest height on `biped`
-  const Motion out = foot_lock(in, options);
-  const std::vector<Eigen::Vector3f> p = world_positions(out);
-  std::vector<Eigen::Vector3f> pos;
-  std::vector<Eigen::Quaternionf> rot, prev;
-  float worst_turn = 0, least_forward = 1, most_bend = 0;
-  for (int f = 0; f < out.frames; ++f) {
-    forward_kinematics(out, f, pos, &rot);
-    for (const Leg& leg : legs) {
-      const auto at = [&](int j) { return p[size_t(f) * out.joint_count() + j]; };
-      const Eigen::Vector3f ab = at(leg.knee) - at(leg.hip),
-                            ac = (at(leg.ankle) - at(leg.hip)).normalized();
-      const Eigen::Vector3f across = ab - ab.dot(ac) * ac;
-      most_bend = std::max(most_bend, across.norm() / ab.norm());
-      if (across.norm() > 0.1f * ab.norm())
-        least_forward = std::min(least_forward, across.normalized().z());
-      if (f > 0) worst_turn = std::max(worst_turn, rot[leg.hip].angularDistance(prev[leg.hip]));
-    }
-    prev = rot;
-  }
-  INFO("most bend (sine) " << most_bend << ", least forward " << least_forward
-                           << ", worst thigh turn in a frame " << worst_turn << " rad");
-  CHECK(most_bend > 0.25f);  // the lock did bend the knees
-  CHECK(least_forward > 0.9f);
-  CHECK(worst_turn < 0.1f);
+  const KneeReading r = read_knees(foot_lock(in, options), 0.1f);
+  INFO("most bend (sine) " << r.most_bend << ", least forward " << r.least_forward
+                           << ", worst thigh turn in a frame " << r.worst_turn << " rad");
+  CHECK(r.most_bend > 0.25f);  // the lock did bend the knees
+  CHECK(r.least_forward > 0.9f);
+  CHECK(r.worst_turn < 0.1f);
 }
 
 TEST_CASE("foot lock bends knees held bent backward forward, without a flip where they come forward",
@@ -880,38 +892,15 @@ TEST_CASE("foot lock bends knees held bent backward forward, without a flip wher
   const auto knee_bend = [](float t) { return 0.12f * (2 * smoothstep(2.0f, 2.5f, t) - 1); };
   for (int f = 0; f < in.frames; ++f)
     for (const Leg& leg : legs) in.rotation(f, leg.knee) = rot_x(knee_bend(f / 30.0f));
-  // The knee's offset across the hip-ankle line on frame f, of positions p.
-  const auto bends = [&](const std::vector<Eigen::Vector3f>& p, int f, const Leg& leg) {
-    const auto at = [&](int j) { return p[size_t(f) * in.joint_count() + j]; };
-    const Eigen::Vector3f ab = at(leg.knee) - at(leg.hip), ac = (at(leg.ankle) - at(leg.hip)).normalized();
-    return Eigen::Vector3f(ab - ab.dot(ac) * ac);
-  };
-  const std::vector<Eigen::Vector3f> raw = world_positions(in);
-  REQUIRE(bends(raw, 0, legs[0]).z() < 0);              // backward at the start
-  REQUIRE(bends(raw, in.frames - 1, legs[0]).z() > 0);  // forward at the end
+  CHECK(read_knees(in, 0.05f).least_forward < -0.9f);  // bent backward at the start
   FootLockOptions options;
   options.contacts.ground = -7.0f;  // the toes' rest height on `biped`
-  const Motion out = foot_lock(in, options);
-  const std::vector<Eigen::Vector3f> locked = world_positions(out);
-  std::vector<Eigen::Vector3f> pos;
-  std::vector<Eigen::Quaternionf> rot, prev;
-  float worst_turn = 0, least_forward = 1, most_bend = 0;
-  for (int f = 0; f < out.frames; ++f) {
-    forward_kinematics(out, f, pos, &rot);
-    for (const Leg& leg : legs) {
-      const Eigen::Vector3f across = bends(locked, f, leg);
-      const float thigh = (pos[leg.knee] - pos[leg.hip]).norm();
-      most_bend = std::max(most_bend, across.norm() / thigh);
-      if (across.norm() > 0.05f * thigh) least_forward = std::min(least_forward, across.normalized().z());
-      if (f > 0) worst_turn = std::max(worst_turn, rot[leg.hip].angularDistance(prev[leg.hip]));
-    }
-    prev = rot;
-  }
-  INFO("most bend (sine) " << most_bend << ", least forward " << least_forward
-                           << ", worst thigh turn in a frame " << worst_turn << " rad");
-  CHECK(most_bend > 0.2f);  // the lock did bend the knees
-  CHECK(least_forward > 0.9f);
-  CHECK(worst_turn < 0.05f);
+  const KneeReading r = read_knees(foot_lock(in, options), 0.05f);
+  INFO("most bend (sine) " << r.most_bend << ", least forward " << r.least_forward
+                           << ", worst thigh turn in a frame " << r.worst_turn << " rad");
+  CHECK(r.most_bend > 0.2f);  // the lock did bend the knees
+  CHECK(r.least_forward > 0.9f);
+  CHECK(r.worst_turn < 0.05f);
 }
 
 TEST_CASE("foot lock takes forward from the hips, not from a toe under the ankle", "[foot_lock]") {
@@ -936,22 +925,10 @@ TEST_CASE("foot lock takes forward from the hips, not from a toe under the ankle
   // under and the lock bends the right knee.
   FootLockOptions options;
   options.contacts.ground = world_positions(in)[legs[right].toe].y();
-  const Motion out = foot_lock(in, options);
-  const std::vector<Eigen::Vector3f> p = world_positions(out);
-  float least_forward = 1, most_bend = 0;
-  for (int f = 0; f < out.frames; ++f)
-    for (const Leg& leg : legs) {
-      const auto at = [&](int j) { return p[size_t(f) * out.joint_count() + j]; };
-      const Eigen::Vector3f ab = at(leg.knee) - at(leg.hip),
-                            ac = (at(leg.ankle) - at(leg.hip)).normalized();
-      const Eigen::Vector3f across = ab - ab.dot(ac) * ac;
-      most_bend = std::max(most_bend, across.norm() / ab.norm());
-      if (across.norm() > 0.05f * ab.norm())
-        least_forward = std::min(least_forward, across.normalized().z());
-    }
-  INFO("most bend (sine) " << most_bend << ", least forward " << least_forward);
-  CHECK(most_bend > 0.2f);
-  CHECK(least_forward > 0.9f);
+  const KneeReading r = read_knees(foot_lock(in, options), 0.05f);
+  INFO("most bend (sine) " << r.most_bend << ", least forward " << r.least_forward);
+  CHECK(r.most_bend > 0.2f);
+  CHECK(r.least_forward > 0.9f);
 }
 
 TEST_CASE("foot lock's bend low-pass keeps a jittering knee from swinging the thigh", "[foot_lock]") {
