@@ -100,10 +100,16 @@ class Saae(nn.Module):
 
     def forward(self, phase, x, c, z_real=None):
         """One phase's loss, so that DistributedDataParallel sees a forward
-        before each backward: 'ae' L_rec; 'd' (L_D, accuracy), the encoder
-        run without gradient; 'g' L_G."""
+        before each backward: 'ae' (L_rec, the loss trained: L_rec plus the
+        config's velocity_loss times the squared error of the frame-to-frame
+        steps); 'd' (L_D, accuracy), the encoder run without gradient; 'g' L_G."""
         if phase == "ae":
-            return F.mse_loss(self.decode(self.encode(x, c), c, x.shape[1]), x)
+            y = self.decode(self.encode(x, c), c, x.shape[1])
+            L_rec = F.mse_loss(y, x)
+            w = float(self.cfg.get("velocity_loss", 0.0))
+            if w > 0 and x.shape[1] > 1:
+                return L_rec, L_rec + w * F.mse_loss(y[:, 1:] - y[:, :-1], x[:, 1:] - x[:, :-1])
+            return L_rec, L_rec
         if phase == "d":
             with torch.no_grad():
                 z_fake = self.encode(x, c)
@@ -171,8 +177,8 @@ def train_step(net, model, opts, x, c, z_real):
     ae, d, g = groups(model)
     opt_ae, opt_d, opt_g = opts
     model.zero_grad(set_to_none=True)
-    L_rec = net("ae", x, c)
-    L_rec.backward()
+    L_rec, objective = net("ae", x, c)
+    objective.backward()
     n_ae = nn.utils.clip_grad_norm_(ae, CLIP)
     opt_ae.step()
     out = {"L_rec": L_rec.detach(), "L_D": torch.zeros(()), "L_G": torch.zeros(()), "acc": torch.zeros(()),

@@ -92,7 +92,7 @@ class Windows:
 
 def config_json(cfg):
     """The config metadata as the Eigen side writes it (keys sorted, disc_labels always,
-    reverse_encoder, bidirectional_encoder and decoder_clock only when set)."""
+    reverse_encoder, bidirectional_encoder, decoder_clock and velocity_loss only when set)."""
     keys = ["kind", "B", "T", "D", "H", "Z", "A", "E", "disc_width", "prior"]
     out = {k: cfg[k] for k in keys}
     out["disc_labels"] = bool(cfg.get("disc_labels")) and cfg["kind"] == "csaae"
@@ -102,6 +102,8 @@ def config_json(cfg):
         out["bidirectional_encoder"] = True
     if int(cfg.get("decoder_clock", 0)) > 0:
         out["decoder_clock"] = int(cfg["decoder_clock"])
+    if float(cfg.get("velocity_loss", 0.0)) > 0:
+        out["velocity_loss"] = float(cfg["velocity_loss"])
     return json.dumps(out, sort_keys=True, separators=(",", ":"))
 
 
@@ -114,6 +116,7 @@ def read_model(path):
     cfg["reverse_encoder"] = bool(cfg.get("reverse_encoder", False))
     cfg["bidirectional_encoder"] = bool(cfg.get("bidirectional_encoder", False))
     cfg["decoder_clock"] = int(cfg.get("decoder_clock", 0))
+    cfg["velocity_loss"] = float(cfg.get("velocity_loss", 0.0))
     return meta, arrays, cfg
 
 
@@ -336,6 +339,11 @@ def make_config(args, win, init_cfg):
                                  f"--{key.replace('_', '-')} {given} cannot change a trained {net}")
         if args.batch:
             cfg["B"] = args.batch
+        # A loss, not a network: it may change as training goes on.
+        if args.velocity_loss is not None:
+            if not 0.0 <= args.velocity_loss <= 100.0:
+                raise ValueError(f"--velocity-loss {args.velocity_loss} is not a weight from 0 to 100")
+            cfg["velocity_loss"] = args.velocity_loss
         return cfg
     kind = args.model or "saae"
     B, T, H, Z = st_model.PRESETS[args.config]
@@ -355,7 +363,10 @@ def make_config(args, win, init_cfg):
            "bidirectional_encoder": (args.bidirectional_encoder == "on" if args.bidirectional_encoder is not None
                                      else extended and args.reverse_encoder != "on"),
            "decoder_clock": (args.decoder_clock if args.decoder_clock is not None
-                             else st_model.DEFAULT_DECODER_CLOCK if extended else 0)}
+                             else st_model.DEFAULT_DECODER_CLOCK if extended else 0),
+           "velocity_loss": args.velocity_loss or 0.0}
+    if not 0.0 <= cfg["velocity_loss"] <= 100.0:
+        raise ValueError(f"--velocity-loss {args.velocity_loss} is not a weight from 0 to 100")
     if args.disc_labels == "on" and kind != "csaae":
         raise ValueError("--disc-labels on needs a csaae (the discriminator sees the labels)")
     return cfg
@@ -558,6 +569,10 @@ def main(argv=None):
     p.add_argument("--decoder-clock", type=int, choices=range(0, 17), metavar="N",
                    help="octaves of the decoder's clock, periods 4, 8, ... frames (config decoder_clock; default 5 "
                         "for a csaae, 0 with --config tiny or another model, as saae train)")
+    p.add_argument("--velocity-loss", type=float, default=None, metavar="W",
+                   help="weight of a velocity term in the reconstruction loss, the squared error of the "
+                        "frame-to-frame steps, 0 to 100 as in saae train (config velocity_loss; default 0, or the --init "
+                        "file's)")
     p.add_argument("--adversarial-lr-ratio", type=float, default=0.5,
                    help="the discriminator's and regulariser's lr over the autoencoder's, reached after "
                         "--adversarial-ramp steps from 0.1 (saae train's defaults)")
