@@ -90,6 +90,14 @@ class Windows:
 
 # ---- model files ------------------------------------------------------------------
 
+def velocity_weight(text):
+    """--velocity-loss: a weight from 0 to 100, as saae train takes it."""
+    w = float(text)
+    if not 0.0 <= w <= 100.0:
+        raise argparse.ArgumentTypeError(f"{text} is not a weight from 0 to 100")
+    return w
+
+
 def config_json(cfg):
     """The config metadata as the Eigen side writes it (keys sorted, disc_labels always,
     reverse_encoder, bidirectional_encoder, decoder_clock and velocity_loss only when set)."""
@@ -341,8 +349,6 @@ def make_config(args, win, init_cfg):
             cfg["B"] = args.batch
         # A loss, not a network: it may change as training goes on.
         if args.velocity_loss is not None:
-            if not 0.0 <= args.velocity_loss <= 100.0:
-                raise ValueError(f"--velocity-loss {args.velocity_loss} is not a weight from 0 to 100")
             cfg["velocity_loss"] = args.velocity_loss
         return cfg
     kind = args.model or "saae"
@@ -365,8 +371,6 @@ def make_config(args, win, init_cfg):
            "decoder_clock": (args.decoder_clock if args.decoder_clock is not None
                              else st_model.DEFAULT_DECODER_CLOCK if extended else 0),
            "velocity_loss": args.velocity_loss or 0.0}
-    if not 0.0 <= cfg["velocity_loss"] <= 100.0:
-        raise ValueError(f"--velocity-loss {args.velocity_loss} is not a weight from 0 to 100")
     if args.disc_labels == "on" and kind != "csaae":
         raise ValueError("--disc-labels on needs a csaae (the discriminator sees the labels)")
     return cfg
@@ -569,7 +573,7 @@ def main(argv=None):
     p.add_argument("--decoder-clock", type=int, choices=range(0, 17), metavar="N",
                    help="octaves of the decoder's clock, periods 4, 8, ... frames (config decoder_clock; default 5 "
                         "for a csaae, 0 with --config tiny or another model, as saae train)")
-    p.add_argument("--velocity-loss", type=float, default=None, metavar="W",
+    p.add_argument("--velocity-loss", type=velocity_weight, default=None, metavar="W",
                    help="weight of a velocity term in the reconstruction loss, the squared error of the "
                         "frame-to-frame steps, 0 to 100 as in saae train (config velocity_loss; default 0, or the --init "
                         "file's)")
