@@ -45,6 +45,72 @@ double whole_number(const std::string& text) {
 // The loop's cross-fade length for a clip of n frames and windows of T.
 int loop_blend(int n, int T) { return std::clamp(T / 4, 4, std::max(1, n / 2)); }
 
+// Frames [first, first + count) of m.
+Motion frames_of(const Motion& m, int first, int count) {
+  Motion out;
+  out.skeleton = m.skeleton;
+  out.frame_time = m.frame_time;
+  out.frames = count;
+  const std::size_t J = static_cast<std::size_t>(m.joint_count()), a = first * J,
+                    b = (first + count) * J;
+  out.rotations.assign(m.rotations.begin() + a, m.rotations.begin() + b);
+  out.translations.assign(m.translations.begin() + a, m.translations.begin() + b);
+  return out;
+}
+
+// A loop's feet locked as the loop plays. Locked on its own, the clip's
+// first and last frames would be judged apart (a contact held at the end,
+// another at the start, a body settled differently), and the loop's seam,
+// which the cross-fade made one of its own steps, would open again. So the
+// lock runs over three laps of the loop, its trajectory integrated on
+// through them as a game repeating the clip with root motion would, and the
+// middle lap is kept: the lock sees the loop's end before its start and its
+// start after its end. The laps are converted from the start that puts the
+// middle lap where the clip starts unlocked (at the origin, facing as the
+// model's clip does).
+Motion locked_loop(const ModelBundle& bundle, const FeatureRig& rig, const FeatureMatrix& x) {
+  const int F = static_cast<int>(x.rows());
+  FeatureMatrix laps(3 * F, x.cols());
+  laps << x, x, x;
+  // Where the second lap starts when the first starts at the origin: a move
+  // to (mid.x, mid.z) and a turn by the lap's change of heading (a heading
+  // read off a pose also holds the decoder's own turn of the trajectory
+  // joint, so the first frame's is taken off). Starting from the inverse
+  // brings the second lap to the origin.
+  const int tj = rig.layout.trajectory_joint;
+  const Motion probe = features_to_clip(bundle, laps.topRows(F + 1), rig);
+  const TrajectoryStart first = trajectory_start(probe, tj);
+  const TrajectoryStart mid = trajectory_start(frames_of(probe, F, 1), tj);
+  TrajectoryStart start;
+  start.heading = first.heading - mid.heading;
+  const Eigen::Vector3d back = Eigen::AngleAxisd(start.heading, Eigen::Vector3d::UnitY()) *
+                               Eigen::Vector3d(mid.x, 0.0, mid.z);
+  start.x = static_cast<float>(-back.x());
+  start.z = static_cast<float>(-back.z());
+  const Motion raw = features_to_clip(bundle, laps, rig, start);
+  const Motion locked = foot_lock(raw);
+  Motion out = frames_of(locked, F, F);
+  // The laps are locked alike but for where the lock's choices fall (a
+  // long stand cut into steps at other frames, say), so the middle lap's
+  // last frames are blended into the first lap's, which flow into the
+  // middle lap's first frame: over the blend, each joint's locked rotation
+  // goes to the first lap's and the lock's move of each translation (the
+  // body settled onto the ground) to the first lap's move.
+  const int K = loop_blend(F, bundle.model.config.T);
+  for (int i = 0; i < K; ++i) {
+    const int f = F - K + i;
+    const float w = smoothstep(static_cast<float>(i + 1) / static_cast<float>(K));
+    for (int j = 0; j < out.joint_count(); ++j) {
+      if (j != tj)
+        out.rotation(f, j) = locked.rotation(F + f, j).slerp(w, locked.rotation(f, j)).normalized();
+      const Eigen::Vector3f moved_mid = locked.translation(F + f, j) - raw.translation(F + f, j);
+      const Eigen::Vector3f moved_first = locked.translation(f, j) - raw.translation(f, j);
+      out.translation(f, j) += w * (moved_first - moved_mid);
+    }
+  }
+  return out;
+}
+
 }  // namespace
 
 double model_fps(const ModelBundle& bundle) {
@@ -180,6 +246,7 @@ FeatureMatrix plan_features(const ModelBundle& bundle, const ClipPlan& plan) {
 
 Motion make_clip(const ModelBundle& bundle, const FeatureRig& rig, const ClipPlan& plan) {
   const FeatureMatrix x = plan_features(bundle, plan);
+  if (plan.foot_lock && plan.loop && plan.segments.empty()) return locked_loop(bundle, rig, x);
   Motion m = features_to_clip(bundle, x, rig);
   if (plan.foot_lock) m = foot_lock(m);
   return m;

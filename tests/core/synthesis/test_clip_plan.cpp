@@ -2,13 +2,13 @@
 // sequences from a model, on a tiny csaae of the demo corpus with random
 // weights (the properties here hold for any weights).
 #include <catch2/catch.hpp>
-
 #include <cmath>
 
 #include "core/base/error.h"
 #include "core/data/demo_corpus.h"
 #include "core/eval/metrics.h"
 #include "core/model/training_data.h"
+#include "core/motion/foot_lock.h"
 #include "core/synthesis/clip_plan.h"
 #include "core/synthesis/synthesis.h"
 
@@ -306,4 +306,32 @@ TEST_CASE("motion stats see a statue, a seam and a loop", "[clip_plan][metrics]"
   p.foot_lock = false;
   p.loop = true;
   CHECK(motion_stats(make_clip(m.bundle, m.rig, p)).loop_gap_over_step < 1.5);
+}
+
+TEST_CASE("a looped clip's feet are locked across its seam", "[clip_plan][foot_lock]") {
+  // Locked after the loop is closed, the clip's first and last frames are
+  // judged apart (a foot held at the end, another spot at the start) and the
+  // seam opens: on these clips 7 to 14 typical steps. Locked over laps of the
+  // loop, the seam stays a step, the feet are still held, and the clip
+  // starts where the unlocked one does.
+  const TinyDemoModel& m = tiny_demo_model();
+  const int tj = m.rig.layout.trajectory_joint;
+  for (std::uint64_t seed : {1, 2, 3, 4, 5, 6}) {
+    CAPTURE(seed);
+    ClipPlan p;
+    p.frames = 120;
+    p.loop = true;
+    p.seed = seed;
+    p.foot_lock = false;
+    const Motion raw = make_clip(m.bundle, m.rig, p);
+    p.foot_lock = true;
+    const Motion locked = make_clip(m.bundle, m.rig, p);
+    REQUIRE(locked.frames == 120);
+    CHECK(motion_stats(foot_lock(raw)).loop_gap_over_step > 5);
+    CHECK(motion_stats(locked).loop_gap_over_step < 2);
+    CHECK(plausibility(locked).foot_skating < 0.5 * plausibility(raw).foot_skating);
+    const TrajectoryStart a = trajectory_start(raw, tj), b = trajectory_start(locked, tj);
+    CHECK(std::hypot(a.x - b.x, a.z - b.z) < 1e-3);
+    CHECK(std::abs(a.heading - b.heading) < 1e-3);
+  }
 }
