@@ -158,13 +158,16 @@ FeatureMatrix aligned_stitch(const std::function<const float*(int)>& window, int
     for (int t = first; t < T; ++t) {
       const int f = at + (t - first);
       if (f >= frames) break;
-      // Complementary linear ramps, as in stitch_windows. (A smoothstep,
-      // whose slope starts and ends at zero, took the 30 s clips' peaks of
-      // angular acceleration lower still, but its steeper middle made the
-      // joins' steps larger, and a loop's gap with them: README.)
+      // Complementary smoothstep ramps: the weights still add up to one
+      // (smoothstep(1 - w) = 1 - smoothstep(w)), and their slope starts and
+      // ends at zero, so a join turns the clip's velocity gently instead of
+      // at once on its first and last frames. With linear ramps those two
+      // frames were the 30 s clips' acceleration peaks on slow motion (a
+      // tired bow's arms) and failed the check (README).
       float w = 1.0f;
       if (t - first < in) w = std::min(w, static_cast<float>(t - first + 1) / static_cast<float>(in + 1));
       if (T - t <= out_ramp) w = std::min(w, static_cast<float>(T - t) / static_cast<float>(out_ramp + 1));
+      w = w * w * (3.0f - 2.0f * w);
       out.row(f) += w * frame(k, t);
       weight(f) += w;
     }

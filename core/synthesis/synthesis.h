@@ -2,7 +2,7 @@
 // encode a clip to latent codes, restyle a clip to other labels.
 //
 // The decoder produces windows of T frames. A longer clip is several
-// windows that overlap by a quarter of T and are cross-faded linearly in
+// windows that overlap by a quarter of T and are cross-faded in
 // normalised feature space before the inverse feature transform, so the
 // seams carry no jump (rotations are 6-D vectors that features_to_motion
 // re-orthonormalises; the trajectory block is velocities, which blend well).
@@ -51,7 +51,9 @@ int stitch_reach(int T);
 // start at a phase of their own: two strides cross-faded out of step blend
 // into a lurch at the join, where strides that meet in step blend into
 // one; a skip of up to T/2 finds the step of any cycle up to T/2 long. The
-// cross-fades are linear, as stitch_windows's. Throws saae::Error when the
+// cross-fades are smoothstep ramps, whose slope is zero where they begin
+// and end (stitch_windows's, whose windows stay where a restyle's source
+// frames put them, are linear). Throws saae::Error when the
 // n windows cannot cover the frames (aligned_window_count(frames, T) of
 // them always can).
 FeatureMatrix aligned_stitch(const float* y, int n, int T, int D, int frames);

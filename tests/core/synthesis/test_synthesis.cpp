@@ -79,6 +79,37 @@ TEST_CASE("aligned stitching slides each window to meet the one before in step",
   CHECK(one(5, 0) == y[5]);
 }
 
+TEST_CASE("aligned stitching turns the velocity gently where a join begins and ends",
+          "[synthesis]") {
+  // Two still windows, all zeros then all ones: every skip costs the same,
+  // so the second starts at its first frame and the join is the ramp alone.
+  // A linear ramp over the overlap's O frames changes the velocity by
+  // 1 / (O + 1) in one frame where it begins and again where it ends (a
+  // spike of acceleration); a smoothstep's slope starts and ends at zero,
+  // and its largest change of velocity is about 6 / (O + 1)^2.
+  const int T = 32, D = 1;
+  const int O = stitch_overlap(T);
+  std::vector<float> y(2 * T * D, 0.0f);
+  for (int t = 0; t < T; ++t) y[T + t] = 1.0f;
+  const int frames = 2 * T - O;
+  const FeatureMatrix out = aligned_stitch(y.data(), 2, T, D, frames);
+  REQUIRE(out.rows() == frames);
+  CHECK(out(T - O - 1, 0) == 0.0f);  // the first window's own frames
+  CHECK(out(T, 0) == 1.0f);          // the second's
+  float most_turn = 0;
+  for (int f = 1; f < frames; ++f) {
+    CHECK(out(f, 0) >= out(f - 1, 0));  // the weights add up to one: no overshoot
+    if (f + 1 < frames)
+      most_turn = std::max(most_turn, std::abs(out(f + 1, 0) - 2 * out(f, 0) + out(f - 1, 0)));
+  }
+  for (int i = 0; i < O; ++i) {
+    const float w = static_cast<float>(i + 1) / static_cast<float>(O + 1);
+    CHECK(out(T - O + i, 0) == Approx(w * w * (3 - 2 * w)));
+  }
+  CHECK(most_turn < 0.7f / static_cast<float>(O + 1));
+  CHECK(most_turn > 0.0f);
+}
+
 TEST_CASE("aligned_window_count windows cover any length whatever the joins choose", "[synthesis]") {
   // Random windows make the joins slide every which way.
   const int T = 16, D = 3;
