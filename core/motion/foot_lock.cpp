@@ -271,10 +271,17 @@ double track_jerk(const std::vector<Eigen::Vector3f>& p, int frames, int tracks)
 // the next begins `gap` frames later: the foot steps after the body, as a
 // person's does. A piece left shorter than `shortest` frames at a contact's
 // end is dropped, the step running on to the next contact. `steps` gets the
-// index, in the result, of each contact that such a cut began.
+// index, in the result, of each contact that such a cut began. `airborne`
+// marks the frames on which another foot is in the air of such a step: a
+// cut whose step would overlap them waits until that foot is down, so the
+// feet step one after the other, as a person shifting their stance does,
+// rather than hopping together (two legs swinging at once doubled the
+// clip's acceleration peaks on gliding stands).
 std::vector<ContactRun> split_glides(const std::vector<ContactRun>& runs,
-                                     const std::vector<Eigen::Vector3f>& smooth, float reach, int longest,
-                                     int gap, int shortest, std::vector<size_t>& steps) {
+                                     const std::vector<Eigen::Vector3f>& smooth, float reach,
+                                     int longest, int gap, int shortest,
+                                     const std::vector<bool>& airborne,
+                                     std::vector<size_t>& steps) {
   std::vector<ContactRun> out;
   const auto flat = [](const Eigen::Vector3f& v) { return std::hypot(v.x(), v.z()); };
   for (const ContactRun& run : runs) {
@@ -294,6 +301,14 @@ std::vector<ContactRun> split_glides(const std::vector<ContactRun>& runs,
         const Eigen::Vector3f next_lo = lo.cwiseMin(smooth[b + 1]), next_hi = hi.cwiseMax(smooth[b + 1]);
         if (flat(next_hi - next_lo) > reach) break;
         lo = next_lo, hi = next_hi, ++b;
+      }
+      // Wait for another foot's step to land: while this step would
+      // overlap that one, the piece runs on to the last airborne frame the
+      // step would cover.
+      for (bool waited = true; waited && b < run.last;) {
+        waited = false;
+        for (int f = std::min(b + gap, run.last); f > b && !waited; --f)
+          if (airborne[f]) b = f, waited = true;
       }
       if (cut && b - a + 1 < shortest) break;
       if (cut) steps.push_back(out.size());
@@ -438,6 +453,8 @@ Motion foot_lock(const Motion& source, const FootLockOptions& options, FootLockS
   const int longest = static_cast<int>(std::lround(options.glide_seconds * fps));
   const float enter_speed = contact_thresholds(options.contacts, in.skeleton).speed;
   const std::vector<Eigen::Vector3f> facing = body_facing(legs, F, J, P);
+  std::vector<bool> airborne(
+      F, false);  // frames on which a foot is in the air of a step cut out of a glide
   for (size_t l = 0; l < legs.size(); ++l) {
     const Leg& leg = legs[l];
     const std::vector<Eigen::Vector3f>& smooth = contacts.smooth[l];
@@ -449,9 +466,11 @@ Motion foot_lock(const Motion& source, const FootLockOptions& options, FootLockS
     };
     std::vector<size_t> steps;  // the contacts that begin after a step cut out of a glide
     const std::vector<ContactRun> runs =
-        split_glides(contacts.runs[l], smooth, options.hold_reach * leg_len, longest, step_gap, shortest,
-                     steps);
+        split_glides(contacts.runs[l], smooth, options.hold_reach * leg_len, longest, step_gap,
+                     shortest, airborne, steps);
     st.steps += static_cast<int>(steps.size());
+    for (size_t r : steps)
+      std::fill(airborne.begin() + runs[r - 1].last + 1, airborne.begin() + runs[r].first, true);
     // Where the toe goes: its low-passed track moved by the correction c.
     // The low-pass is gentle (a Gaussian of 0.05 s by default) and takes out
     // the frame-to-frame jitter of generated feet, in the swing as in a

@@ -849,6 +849,34 @@ TEST_CASE("foot lock steps after a body that glides instead of pulling the legs 
   CHECK(plausibility(out).foot_skating < 0.5 * plausibility(in).foot_skating);
 }
 
+TEST_CASE("foot lock's steps after a gliding body take one foot at a time", "[foot_lock]") {
+  // Both feet glide alike, so both drift out of reach on the same frame;
+  // stepping together, they would hop. The second waits for the first to
+  // land: where both toes move at once (one landing as the other lifts), the
+  // slower goes under 40% of a step's top speed, where stepping on their own
+  // the two feet swing together, as fast as each other.
+  const Motion in = standing(4.0f, 40, [](float) { return 0.0f; });
+  FootLockStats stats;
+  const Motion out = foot_lock(in, {}, &stats);
+  const std::vector<Leg> legs = find_legs(in.skeleton);
+  REQUIRE(legs.size() == 2);
+  const std::vector<Eigen::Vector3f> q = world_positions(out);
+  const auto toe_speed = [&](int f, const Leg& leg) {
+    const Eigen::Vector3f d =
+        q[size_t(f) * out.joint_count() + leg.toe] - q[size_t(f - 1) * out.joint_count() + leg.toe];
+    return std::hypot(d.x(), d.z());
+  };
+  float top = 0, both = 0;  // the fastest toe, and the fastest the slower of the two goes
+  for (int f = 1; f < out.frames; ++f) {
+    const float l = toe_speed(f, legs[0]), r = toe_speed(f, legs[1]);
+    top = std::max({top, l, r});
+    both = std::max(both, std::min(l, r));
+  }
+  INFO("steps " << stats.steps << ", top speed " << top << ", both at once " << both);
+  CHECK(stats.steps >= 6);
+  CHECK(both < 0.4f * top);
+}
+
 TEST_CASE("foot lock bends flickering straight knees forward, without turning the thighs",
           "[foot_lock]") {
   // A stand on straight legs whose knees flicker a degree either side of
