@@ -134,7 +134,8 @@ struct FootLockStats {
 // (find_legs) the toe follows its low-passed track (find_contacts' `smooth`,
 // a gentle Gaussian that takes out generated feet's frame-to-frame jitter)
 // plus a correction. A contact longer than glide_seconds whose foot drifts
-// is cut into several, a step apart (hold_reach). In each contact the toe
+// is cut into several, a step apart (hold_reach), and a foot due to step
+// waits while another is in the air of its own step. In each contact the toe
 // holds one spot on the ground: where its smooth track is slowest, at the
 // ground's height (a generated foot often hovers over the floor as it
 // stands). The foot keeps its own turn, so it still rolls from heel to toe
