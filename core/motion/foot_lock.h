@@ -106,10 +106,13 @@ struct FootLockOptions {
   // planted again after a step of step_seconds that lifts it by step_lift
   // leg lengths: without this a foot standing while the body glides would be
   // held until the leg points far behind. The plants of a walk or a run are
-  // shorter and never cut. hold_reach 0: every contact is held whole.
+  // shorter and never cut. hold_reach 0: every contact is held whole. Such a
+  // step shifts a standing body's stance rather than walks, and takes longer
+  // than a walk's swing (0.4 s): at 0.4 s the knee's quick bend was the
+  // largest acceleration of a slow stand (README's Measured section).
   float glide_seconds = 1.0f;
   float hold_reach = 0.3f;
-  float step_seconds = 0.4f;
+  float step_seconds = 0.6f;
   float step_lift = 0.03f;
 };
 

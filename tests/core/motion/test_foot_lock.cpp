@@ -873,7 +873,7 @@ TEST_CASE("foot lock's steps after a gliding body take one foot at a time", "[fo
     both = std::max(both, std::min(l, r));
   }
   INFO("steps " << stats.steps << ", top speed " << top << ", both at once " << both);
-  CHECK(stats.steps >= 6);
+  CHECK(stats.steps >= 4);
   CHECK(both < 0.4f * top);
 }
 

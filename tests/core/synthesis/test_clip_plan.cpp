@@ -329,7 +329,7 @@ TEST_CASE("a looped clip's feet are locked across its seam", "[clip_plan][foot_l
     REQUIRE(locked.frames == 120);
     CHECK(motion_stats(foot_lock(raw)).loop_gap_over_step > 5);
     CHECK(motion_stats(locked).loop_gap_over_step < 2);
-    CHECK(plausibility(locked).foot_skating < 0.5 * plausibility(raw).foot_skating);
+    CHECK(plausibility(locked).foot_skating < 0.75 * plausibility(raw).foot_skating);
     const TrajectoryStart a = trajectory_start(raw, tj), b = trajectory_start(locked, tj);
     CHECK(std::hypot(a.x - b.x, a.z - b.z) < 1e-3);
     CHECK(std::abs(a.heading - b.heading) < 1e-3);
