@@ -77,6 +77,10 @@ struct TrainSettings {
   int latent = 32;
   float lr = 3e-3f;
   std::uint64_t seed = 1;
+  // Weight of the velocity term in the reconstruction loss (saae train
+  // --velocity-loss): fast, small motion such as a wave's is kept in
+  // step at some cost to recognition (README); 0: off, the default.
+  float velocity_loss = 0;
 };
 
 struct TrainingView {

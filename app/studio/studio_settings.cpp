@@ -130,6 +130,9 @@ StudioSettings load_settings(const std::string& dir, std::string& warning) {
       read(*t, "latent", u.train.latent);
       read(*t, "lr", u.train.lr);
       read(*t, "seed", u.train.seed);
+      read(*t, "velocity_loss", u.train.velocity_loss);
+      if (!(u.train.velocity_loss >= 0 && u.train.velocity_loss <= max_velocity_loss))
+        u.train.velocity_loss = 0;
     }
     if (auto c = j.find("camera"); c != j.end() && c->is_object()) {
       read(*c, "yaw_deg", u.camera.yaw_deg);
@@ -198,9 +201,13 @@ void save_settings(const std::string& dir, const StudioSettings& s) {
               {"hidden", u.train.hidden},
               {"latent", u.train.latent},
               {"lr", u.train.lr},
-              {"seed", u.train.seed}}},
+              {"seed", u.train.seed},
+              {"velocity_loss", u.train.velocity_loss}}},
             {"camera",
-             {{"yaw_deg", u.camera.yaw_deg}, {"pitch_deg", u.camera.pitch_deg}, {"zoom", u.camera.zoom}, {"follow", u.camera.follow}}}};
+             {{"yaw_deg", u.camera.yaw_deg},
+              {"pitch_deg", u.camera.pitch_deg},
+              {"zoom", u.camera.zoom},
+              {"follow", u.camera.follow}}}};
   std::error_code ec;
   fs::create_directories(dir, ec);
   if (ec) throw Error(dir + ": cannot create the settings folder: " + ec.message());

@@ -8,8 +8,9 @@
 #include <cmath>
 #include <cstdio>
 
-#include "ui/panels/loss_plot.h"
+#include "core/model/saae_model.h"
 #include "ui/panels.h"
+#include "ui/panels/loss_plot.h"
 
 namespace saae::ui {
 
@@ -61,6 +62,16 @@ void settings_editor(UiState& ui, bool editable) {
     ImGui::SetTooltip("Warm up, then decay the learning rate from lr along a cosine (off: constant lr).");
   ImGui::SetNextItemWidth(w);
   ImGui::InputScalar("seed", ImGuiDataType_U64, &t.seed);
+  ImGui::SameLine();
+  ImGui::SetNextItemWidth(w);
+  ImGui::InputFloat("velocity", &t.velocity_loss, 0, 0, "%.1f");
+  if (ImGui::IsItemHovered())
+    ImGui::SetTooltip(
+        "Weight of the frame-to-frame steps' error in the reconstruction loss (saae train "
+        "--velocity-loss).\n"
+        "10 makes fast, small motion such as a wave move, at some cost to how well the labels are "
+        "recognised;\n"
+        "0: off (the default).");
   ImGui::EndDisabled();
   // Keep the values in the ranges the trainer accepts, so Start never fails on them.
   t.epochs = std::clamp(t.epochs, 1, 100000);
@@ -70,6 +81,8 @@ void settings_editor(UiState& ui, bool editable) {
   t.hidden = std::clamp(t.hidden, 2, 2048);
   t.latent = std::clamp(t.latent, 2, 512);
   if (!(t.lr > 0 && t.lr < 1)) t.lr = 1e-3f;
+  t.velocity_loss =
+      std::isfinite(t.velocity_loss) ? std::clamp(t.velocity_loss, 0.0f, max_velocity_loss) : 0.0f;
 }
 
 }  // namespace
