@@ -62,25 +62,29 @@ Motion frames_of(const Motion& m, int first, int count) {
 // first and last frames would be judged apart (a contact held at the end,
 // another at the start, a body settled differently), and the loop's seam,
 // which the cross-fade made one of its own steps, would open again. So the
-// lock runs over three laps of the loop, its trajectory integrated on
-// through them as a game repeating the clip with root motion would, and the
-// middle lap is kept: the lock sees the loop's end before its start and its
-// start after its end. The laps are converted from the start that puts the
-// middle lap where the clip starts unlocked (at the origin, facing as the
-// model's clip does).
+// lock runs over the loop with its own end before it and its own start
+// after it (a whole lap each, up to 10 s of it), its trajectory integrated
+// on through them as a game repeating the clip with root motion would, and
+// the middle lap is kept: the lock sees the loop's end before its start and
+// its start after its end. The laps are converted from the start that puts
+// the middle lap where the clip starts unlocked (at the origin, facing as
+// the model's clip does).
 Motion locked_loop(const ModelBundle& bundle, const FeatureRig& rig, const FeatureMatrix& x) {
   const int F = static_cast<int>(x.rows());
-  FeatureMatrix laps(3 * F, x.cols());
-  laps << x, x, x;
-  // Where the second lap starts when the first starts at the origin: a move
-  // to (mid.x, mid.z) and a turn by the lap's change of heading (a heading
-  // read off a pose also holds the decoder's own turn of the trajectory
-  // joint, so the first frame's is taken off). Starting from the inverse
-  // brings the second lap to the origin.
+  const int K = loop_blend(F, bundle.model.config.T);
+  const double fps = bundle.frame_time > 0 ? 1.0 / static_cast<double>(bundle.frame_time) : 30.0;
+  const int pad = std::min(F, std::max(K, static_cast<int>(std::lround(10 * fps))));
+  FeatureMatrix laps(F + 2 * pad, x.cols());
+  laps << x.bottomRows(pad), x, x.topRows(pad);
+  // Where the middle lap starts when the laps start at the origin: a move
+  // to (mid.x, mid.z) and a turn by what the lap before it turned (a
+  // heading read off a pose also holds the decoder's own turn of the
+  // trajectory joint, so the clip's first frame's is taken off). Starting
+  // from the inverse brings the middle lap to the origin.
   const int tj = rig.layout.trajectory_joint;
-  const Motion probe = features_to_clip(bundle, laps.topRows(F + 1), rig);
-  const TrajectoryStart first = trajectory_start(probe, tj);
-  const TrajectoryStart mid = trajectory_start(frames_of(probe, F, 1), tj);
+  const TrajectoryStart first = trajectory_start(features_to_clip(bundle, x.topRows(1), rig), tj);
+  const TrajectoryStart mid =
+      trajectory_start(frames_of(features_to_clip(bundle, laps.topRows(pad + 1), rig), pad, 1), tj);
   TrajectoryStart start;
   start.heading = first.heading - mid.heading;
   const Eigen::Vector3d back = Eigen::AngleAxisd(start.heading, Eigen::Vector3d::UnitY()) *
@@ -89,23 +93,24 @@ Motion locked_loop(const ModelBundle& bundle, const FeatureRig& rig, const Featu
   start.z = static_cast<float>(-back.z());
   const Motion raw = features_to_clip(bundle, laps, rig, start);
   const Motion locked = foot_lock(raw);
-  Motion out = frames_of(locked, F, F);
+  Motion out = frames_of(locked, pad, F);
   // The laps are locked alike but for where the lock's choices fall (a
   // long stand cut into steps at other frames, say), so the middle lap's
-  // last frames are blended into the first lap's, which flow into the
+  // last frames are blended into the lap before's, which flow into the
   // middle lap's first frame: over the blend, each joint's locked rotation
-  // goes to the first lap's and the lock's move of each translation (the
-  // body settled onto the ground) to the first lap's move.
-  const int K = loop_blend(F, bundle.model.config.T);
+  // goes to the lap before's and the lock's move of each translation (the
+  // body settled onto the ground) to that lap's move.
   for (int i = 0; i < K; ++i) {
-    const int f = F - K + i;
+    const int f = F - K + i, here = pad + f, before = pad - F + f;
     const float w = smoothstep(static_cast<float>(i + 1) / static_cast<float>(K));
     for (int j = 0; j < out.joint_count(); ++j) {
       if (j != tj)
-        out.rotation(f, j) = locked.rotation(F + f, j).slerp(w, locked.rotation(f, j)).normalized();
-      const Eigen::Vector3f moved_mid = locked.translation(F + f, j) - raw.translation(F + f, j);
-      const Eigen::Vector3f moved_first = locked.translation(f, j) - raw.translation(f, j);
-      out.translation(f, j) += w * (moved_first - moved_mid);
+        out.rotation(f, j) =
+            locked.rotation(here, j).slerp(w, locked.rotation(before, j)).normalized();
+      const Eigen::Vector3f moved_here = locked.translation(here, j) - raw.translation(here, j);
+      const Eigen::Vector3f moved_before =
+          locked.translation(before, j) - raw.translation(before, j);
+      out.translation(f, j) += w * (moved_before - moved_here);
     }
   }
   return out;

@@ -316,17 +316,19 @@ TEST_CASE("a looped clip's feet are locked across its seam", "[clip_plan][foot_l
   // starts where the unlocked one does.
   const TinyDemoModel& m = tiny_demo_model();
   const int tj = m.rig.layout.trajectory_joint;
-  for (std::uint64_t seed : {1, 2, 3, 4, 5, 6}) {
-    CAPTURE(seed);
+  // (400 frames: longer than the 10 s of the loop the lock sees on each side.)
+  for (const auto& [frames, seed] : std::vector<std::pair<int, std::uint64_t>>{
+           {120, 1}, {120, 2}, {120, 3}, {120, 4}, {120, 5}, {120, 6}, {400, 7}}) {
+    CAPTURE(frames, seed);
     ClipPlan p;
-    p.frames = 120;
+    p.frames = frames;
     p.loop = true;
     p.seed = seed;
     p.foot_lock = false;
     const Motion raw = make_clip(m.bundle, m.rig, p);
     p.foot_lock = true;
     const Motion locked = make_clip(m.bundle, m.rig, p);
-    REQUIRE(locked.frames == 120);
+    REQUIRE(locked.frames == frames);
     CHECK(motion_stats(foot_lock(raw)).loop_gap_over_step > 5);
     CHECK(motion_stats(locked).loop_gap_over_step < 2);
     CHECK(plausibility(locked).foot_skating < 0.75 * plausibility(raw).foot_skating);
