@@ -453,8 +453,8 @@ Motion foot_lock(const Motion& source, const FootLockOptions& options, FootLockS
   const int longest = static_cast<int>(std::lround(options.glide_seconds * fps));
   const float enter_speed = contact_thresholds(options.contacts, in.skeleton).speed;
   const std::vector<Eigen::Vector3f> facing = body_facing(legs, F, J, P);
-  std::vector<bool> airborne(
-      F, false);  // frames on which a foot is in the air of a step cut out of a glide
+  // The frames on which a foot is in the air of a step cut out of a glide.
+  std::vector<bool> airborne(F, false);
   for (size_t l = 0; l < legs.size(); ++l) {
     const Leg& leg = legs[l];
     const std::vector<Eigen::Vector3f>& smooth = contacts.smooth[l];

@@ -13,8 +13,9 @@
 //   cross-faded into its first K (in normalised feature space, before the
 //   inverse feature transform), so the last frame flows into the first; K
 //   is a quarter of the window, at least 4 frames, at most half the clip.
-//   Its feet are locked over three laps of the loop, of which the middle
-//   one is kept, so that the lock keeps the seam closed.
+//   Its feet are locked with the loop's end (up to 10 s of it) before it
+//   and its start after it, as the loop plays on, so that the lock keeps
+//   the seam closed.
 // - Sequence: each segment is decoded on its own latent path for its labels,
 //   `transition` frames longer, and each segment's extra frames are
 //   cross-faded (smoothstep) into the next segment's first frames. The
