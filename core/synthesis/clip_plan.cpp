@@ -69,7 +69,8 @@ Motion frames_of(const Motion& m, int first, int count) {
 // its start after its end. The laps are converted from the start that puts
 // the middle lap where the clip starts unlocked (at the origin, facing as
 // the model's clip does).
-Motion locked_loop(const ModelBundle& bundle, const FeatureRig& rig, const FeatureMatrix& x) {
+Motion locked_loop(const ModelBundle& bundle, const FeatureRig& rig, const FeatureMatrix& x,
+                   bool closing_frame) {
   const int F = static_cast<int>(x.rows());
   const int K = loop_blend(F, bundle.model.config.T);
   const double fps = bundle.frame_time > 0 ? 1.0 / static_cast<double>(bundle.frame_time) : 30.0;
@@ -113,7 +114,18 @@ Motion locked_loop(const ModelBundle& bundle, const FeatureRig& rig, const Featu
       out.translation(f, j) += w * (moved_before - moved_here);
     }
   }
-  return out;
+  if (!closing_frame) return out;
+  // The first frame again, one lap on: its own pose (as locked), where the
+  // trajectory has carried it, so the seam interpolates into frame 0.
+  Motion closed = frames_of(locked, pad, F + 1);
+  std::copy(out.rotations.begin(), out.rotations.end(), closed.rotations.begin());
+  std::copy(out.translations.begin(), out.translations.end(), closed.translations.begin());
+  for (int j = 0; j < closed.joint_count(); ++j) {
+    if (j != tj) closed.rotation(F, j) = out.rotation(0, j);
+    closed.translation(F, j) =
+        raw.translation(pad + F, j) + (out.translation(0, j) - raw.translation(pad, j));
+  }
+  return closed;
 }
 
 }  // namespace
@@ -251,7 +263,13 @@ FeatureMatrix plan_features(const ModelBundle& bundle, const ClipPlan& plan) {
 
 Motion make_clip(const ModelBundle& bundle, const FeatureRig& rig, const ClipPlan& plan) {
   const FeatureMatrix x = plan_features(bundle, plan);
-  if (plan.foot_lock && plan.loop && plan.segments.empty()) return locked_loop(bundle, rig, x);
+  const bool loop = plan.loop && plan.segments.empty();
+  if (plan.foot_lock && loop) return locked_loop(bundle, rig, x, plan.loop_closing_frame);
+  if (loop && plan.loop_closing_frame) {
+    FeatureMatrix closed(x.rows() + 1, x.cols());
+    closed << x, x.topRows(1);
+    return features_to_clip(bundle, closed, rig);
+  }
   Motion m = features_to_clip(bundle, x, rig);
   if (plan.foot_lock) m = foot_lock(m);
   return m;

@@ -61,6 +61,10 @@ struct ClipPlan {
   std::uint64_t seed = 1;             // of the latent path(s)
   std::vector<float> code;            // a fixed code (Z values) for every window, instead of a path
   bool loop = false;
+  // A loop one frame longer: its first frame as it comes round again (where
+  // root motion has carried it), so that a resampler can interpolate across
+  // the seam. Ignored without `loop`.
+  bool loop_closing_frame = false;
   double transition_s = 0.5;  // sequences: cross-fade between segments, seconds
   bool foot_lock = true;
 };
@@ -94,7 +98,8 @@ std::vector<ClipSegment> parse_sequence(const ModelBundle& bundle, const std::st
 FeatureMatrix plan_features(const ModelBundle& bundle, const ClipPlan& plan);
 
 // The planned clip as a motion with `rig` (model_rig of the bundle), feet
-// locked unless plan.foot_lock is off. Throws saae::Error on labels outside
+// locked unless plan.foot_lock is off (plan.frames frames, or one more with
+// loop_closing_frame). Throws saae::Error on labels outside
 // the model's classes, a bad length or a code of the wrong size.
 Motion make_clip(const ModelBundle& bundle, const FeatureRig& rig, const ClipPlan& plan);
 

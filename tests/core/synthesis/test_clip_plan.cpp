@@ -1,6 +1,7 @@
 // Tests of the clip plan (core/synthesis/clip_plan.h): any length, loops and
 // sequences from a model, on a tiny csaae of the demo corpus with random
 // weights (the properties here hold for any weights).
+#include <algorithm>
 #include <catch2/catch.hpp>
 #include <cmath>
 
@@ -41,6 +42,16 @@ const TinyDemoModel& tiny_demo_model() {
 
 // Mean absolute difference of two feature rows.
 double row_step(const FeatureMatrix& x, int a, int b) { return (x.row(a) - x.row(b)).cwiseAbs().mean(); }
+
+// Frame f of m, as a clip of one frame.
+Motion frames_of_clip(const Motion& m, int f) {
+  Motion one = m;
+  const std::size_t J = static_cast<std::size_t>(m.joint_count());
+  one.rotations.assign(m.rotations.begin() + f * J, m.rotations.begin() + (f + 1) * J);
+  one.translations.assign(m.translations.begin() + f * J, m.translations.begin() + (f + 1) * J);
+  one.frames = 1;
+  return one;
+}
 
 double median_step(const FeatureMatrix& x) {
   std::vector<double> s;
@@ -335,5 +346,44 @@ TEST_CASE("a looped clip's feet are locked across its seam", "[clip_plan][foot_l
     const TrajectoryStart a = trajectory_start(raw, tj), b = trajectory_start(locked, tj);
     CHECK(std::hypot(a.x - b.x, a.z - b.z) < 1e-3);
     CHECK(std::abs(a.heading - b.heading) < 1e-3);
+  }
+}
+
+TEST_CASE("a loop's closing frame is its first frame come round again", "[clip_plan]") {
+  // For a resampler: one frame more, with frame 0's pose where the loop has
+  // carried it, so that interpolating past the last frame runs into the
+  // first instead of holding the last.
+  const TinyDemoModel& m = tiny_demo_model();
+  const int tj = m.rig.layout.trajectory_joint;
+  for (bool lock : {false, true}) {
+    CAPTURE(lock);
+    ClipPlan p;
+    p.frames = 120;
+    p.loop = true;
+    p.foot_lock = lock;
+    const Motion loop = make_clip(m.bundle, m.rig, p);
+    p.loop_closing_frame = true;
+    const Motion closed = make_clip(m.bundle, m.rig, p);
+    REQUIRE(closed.frames == 121);
+    // The loop itself is unchanged, and the closing frame holds frame 0's pose.
+    CHECK(std::equal(loop.rotations.begin(), loop.rotations.end(), closed.rotations.begin()));
+    CHECK(std::equal(loop.translations.begin(), loop.translations.end(),
+                     closed.translations.begin()));
+    for (int j = 0; j < closed.joint_count(); ++j)
+      if (j != tj) CHECK(closed.rotation(120, j).angularDistance(closed.rotation(0, j)) < 1e-5f);
+    // Its root is one step on from the last frame's, not back at the start.
+    const auto root_step = [&](int a, int b) {
+      const TrajectoryStart x = trajectory_start(frames_of_clip(closed, a), tj);
+      const TrajectoryStart y = trajectory_start(frames_of_clip(closed, b), tj);
+      return std::hypot(x.x - y.x, x.z - y.z);
+    };
+    std::vector<float> steps;
+    for (int f = 1; f < 120; ++f) steps.push_back(root_step(f - 1, f));
+    std::sort(steps.begin(), steps.end());
+    const float typical = steps[steps.size() / 2], largest = steps.back();
+    INFO("root steps: median " << typical << ", largest " << largest << ", closing "
+                               << root_step(119, 120) << ", back to the start "
+                               << root_step(119, 0));
+    CHECK(root_step(119, 120) <= 1.01f * largest);
   }
 }
