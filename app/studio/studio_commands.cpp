@@ -725,10 +725,29 @@ void App::export_motion(const std::string& path, int frames, float fps, bool glt
       ClipPlan plan = view_plan();
       const double model_rate = model_fps(*bundle);
       const bool same_rate = std::abs(model_rate - fps) < 1e-3 * model_rate;
-      if (plan.segments.empty() && frames > 0)
-        plan.frames = same_rate ? frames : static_cast<int>(std::ceil(frames * model_rate / fps)) + 1;
-      m = make_clip(*bundle, rig_of(*bundle), plan);
-      if (!same_rate) m = resample(m, fps);
+      if (plan.loop && !same_rate) {
+        // A loop at another rate: decoded as long as asked at the model's
+        // rate, in whole frames, with its first frame again at the end; the
+        // frame time is stretched (by under a frame over the loop) so that
+        // it lasts exactly `frames` frames at `fps`, and the resampled seam
+        // runs into the first frame instead of holding the last.
+        const int playing = plan.frames > 0 ? plan.frames : bundle->model.config.T;
+        const int wanted =
+            frames > 0 ? frames
+                       : std::max(1, static_cast<int>(std::lround(playing / model_rate * fps)));
+        plan.frames = std::max(8, static_cast<int>(std::lround(wanted * model_rate / fps)));
+        plan.loop_closing_frame = true;
+        m = make_clip(*bundle, rig_of(*bundle), plan);
+        m.frame_time = static_cast<float>(wanted / (static_cast<double>(fps) * plan.frames));
+        m = resample(m, fps);
+        frames = wanted;
+      } else {
+        if (plan.segments.empty() && frames > 0)
+          plan.frames =
+              same_rate ? frames : static_cast<int>(std::ceil(frames * model_rate / fps)) + 1;
+        m = make_clip(*bundle, rig_of(*bundle), plan);
+        if (!same_rate) m = resample(m, fps);
+      }
       if (plan.segments.empty() && frames > 0 && m.frames > frames) {
         const std::size_t n = static_cast<std::size_t>(frames) * m.joint_count();
         m.rotations.resize(n);
@@ -912,7 +931,8 @@ void App::apply(const ui::Command& command) {
               save_model_file(c.path, *bundle);
               bundle_file = c.path;
               model_source = "model " + std::filesystem::path(c.path).filename().string();
-              if (view.gen.origin.rfind("clip ", 0) != 0) regenerate = true;  // the caption names the file now
+              if (view.gen.origin.rfind("clip ", 0) != 0)
+                regenerate = true;  // the caption names the file now
               t.error.clear();
               t.status = "saved " + c.path;
               t.model_path = c.path;
@@ -996,7 +1016,8 @@ void App::apply(const ui::Command& command) {
           [&](const ui::cmd::Restyle& c) {
             if (!need_model() || !dataset) return;
             try {
-              if (bundle->model.config.C() == 0) throw Error("Restyling needs a conditional SAAE (it is fed the emotion).");
+              if (bundle->model.config.C() == 0)
+                throw Error("Restyling needs a conditional SAAE (it is fed the emotion).");
               EncodedClip e = encode_clip(*bundle, *dataset, c.clip, ws);
               record_edit("restyle", false, false);
               view.sequence.playing = false;  // the Generate panel's clip shows its change
@@ -1021,11 +1042,14 @@ void App::apply(const ui::Command& command) {
             g.stored[c.slot] = g.z;
           },
           [&](const ui::cmd::Interpolate& c) {
-            if (!need_model() || g.stored[0].size() != g.z.size() || g.stored[1].size() != g.z.size()) return;
+            if (!need_model() || g.stored[0].size() != g.z.size() ||
+                g.stored[1].size() != g.z.size())
+              return;
             record_edit("interpolation", c.merge, true);
             view.sequence.playing = false;  // the Generate panel's clip shows its change
             const float s = std::clamp(c.t, 0.0f, 1.0f);
-            for (std::size_t i = 0; i < g.z.size(); ++i) g.z[i] = (1 - s) * g.stored[0][i] + s * g.stored[1][i];
+            for (std::size_t i = 0; i < g.z.size(); ++i)
+              g.z[i] = (1 - s) * g.stored[0][i] + s * g.stored[1][i];
             char buf[48];
             std::snprintf(buf, sizeof buf, "interpolation A-B at %.2f", s);
             g.origin = buf;
@@ -1051,6 +1075,11 @@ void App::apply(const ui::Command& command) {
             ui.foot_lock = c.on;
             // Only a generated clip is locked; a dataset clip in view stays as it is.
             if (plays_generated()) regenerate = true;
+          },
+          [&](const ui::cmd::SetLoopClip& c) {
+            ui.loop_clip = c.on;
+            // A sequence and a dataset clip are not loops.
+            if (plays_generated() && !plays_sequence()) regenerate = true;
           },
           [&](const ui::cmd::ExportBvh& c) { export_motion(c.path, c.frames, c.fps, false); },
           [&](const ui::cmd::ExportGltf& c) { export_motion(c.path, c.frames, c.fps, true); },

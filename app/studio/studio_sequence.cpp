@@ -79,6 +79,8 @@ ClipPlan App::view_plan() const {
   plan.mix = labels.mix;
   plan.code = g.z;  // the Generate panel's code, for every window
   plan.frames = clip_seconds > 0 ? segment_frames(*bundle, clip_seconds) : 0;
+  // A loop needs 8 frames (make_clip refuses fewer): a shorter clip plays open.
+  plan.loop = ui.loop_clip && (plan.frames > 0 ? plan.frames : cfg.T) >= 8;
   return plan;
 }
 

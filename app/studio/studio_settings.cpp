@@ -96,6 +96,7 @@ StudioSettings load_settings(const std::string& dir, std::string& warning) {
     read(j, "show_validation", u.show_validation);
     read(j, "side_by_side", u.side_by_side);
     read(j, "foot_lock", u.foot_lock);
+    read(j, "loop_clip", u.loop_clip);
     if (auto c = j.find("compare"); c != j.end() && c->is_object()) {
       ui::CompareSettings& cs = u.compare;
       read(*c, "on", cs.on);
@@ -177,6 +178,7 @@ void save_settings(const std::string& dir, const StudioSettings& s) {
             {"show_validation", u.show_validation},
             {"side_by_side", u.side_by_side},
             {"foot_lock", u.foot_lock},
+            {"loop_clip", u.loop_clip},
             {"compare",
              {{"on", u.compare.on},
               {"real", u.compare.show[0]},

@@ -11,6 +11,7 @@
 #include "app/studio/studio_app.h"
 #include "core/base/atomic_file.h"
 #include "core/data/demo_corpus.h"
+#include "core/eval/metrics.h"
 #include "core/formats/bvh.h"
 #include "core/formats/gltf.h"
 #include "core/model/training_data.h"
@@ -315,6 +316,21 @@ TEST_CASE("export writes the generated motion as BVH with the frames and rate as
   CHECK(r.motion.frames == 45);
   CHECK(r.motion.frame_time == Approx(1.0 / 24).epsilon(1e-4));
   CHECK(r.motion.joint_count() == app.dataset->joints());
+  // A loop clip exports as a loop at the model's rate and at any other:
+  // resampled, its seam runs into the first frame instead of holding the last.
+  app.apply(ui::cmd::SetLoopClip{true});
+  frames(app, 1);
+  for (float fps : {30.0f, 24.0f}) {
+    CAPTURE(fps);
+    app.apply(ui::cmd::ExportBvh{path, 45, fps});
+    CHECK(app.view.exporting.error.empty());
+    const Motion loop = load_bvh(path).motion;
+    CHECK(loop.frames == 45);
+    CHECK(motion_stats(loop).loop_gap_over_step < 2);
+  }
+  CHECK(motion_stats(r.motion).loop_gap_over_step > 2);  // the open clip's seam
+  app.apply(ui::cmd::SetLoopClip{false});
+  frames(app, 1);
   // glTF beside it, under the same name with its own extension.
   app.apply(ui::cmd::ExportGltf{path, 45, 24});
   CHECK(app.view.exporting.error.empty());

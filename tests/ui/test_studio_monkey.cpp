@@ -323,8 +323,13 @@ TEST_CASE("a monkey's random commands leave the studio consistent", "[ui][monkey
           break;
         }
         case 9:
-          what << "SetFootLock";
-          app.apply(ui::cmd::SetFootLock{pick(2) == 0});
+          if (pick(2)) {
+            what << "SetFootLock";
+            app.apply(ui::cmd::SetFootLock{pick(2) == 0});
+          } else {
+            what << "SetLoopClip";
+            app.apply(ui::cmd::SetLoopClip{pick(2) == 0});
+          }
           break;
         case 10: {
           const int k = pick(4);

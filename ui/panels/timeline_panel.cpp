@@ -92,6 +92,13 @@ void export_panel(const StudioView& view, UiState& ui, std::vector<Command>& out
     if (!(ui.export_seconds >= 0 && ui.export_seconds <= 36000)) ui.export_seconds = 10;
     // The clip that plays is decoded again once the length is typed, not on every key.
     if (ImGui::IsItemDeactivatedAfterEdit()) out.push_back(cmd::SetClipSeconds{ui.export_seconds});
+    ImGui::SameLine();
+    bool loop = ui.loop_clip;
+    if (ImGui::Checkbox("loop clip", &loop)) out.push_back(cmd::SetLoopClip{loop});
+    if (ImGui::IsItemHovered())
+      ImGui::SetTooltip(
+          "A generated clip whose last frame flows into its first, for game loops (saae generate "
+          "--loop).");
   }
   ImGui::SameLine();
   ImGui::SetNextItemWidth(60);
