@@ -296,9 +296,10 @@ struct Seek { int frame = 0; };
 struct SetSpeed { float speed = 1; };
 struct SetLoop { bool loop = true; };
 struct SetFootLock { bool on = true; };  // planted feet on generated clips (decodes again)
+// A generated clip as a seamless loop (decodes again).
 struct SetLoopClip {
   bool on = false;
-};  // a generated clip as a seamless loop (decodes again)
+};
 struct ExportBvh { std::string path; int frames = 0; float fps = 30; };
 struct ExportGltf { std::string path; int frames = 0; float fps = 30; };
 // A preview video (.mp4 or .gif) of what plays, captioned with its labels;

@@ -748,22 +748,11 @@ void App::export_motion(const std::string& path, int frames, float fps, bool glt
         m = make_clip(*bundle, rig_of(*bundle), plan);
         if (!same_rate) m = resample(m, fps);
       }
-      if (plan.segments.empty() && frames > 0 && m.frames > frames) {
-        const std::size_t n = static_cast<std::size_t>(frames) * m.joint_count();
-        m.rotations.resize(n);
-        m.translations.resize(n);
-        m.frames = frames;
-      }
+      if (plan.segments.empty() && frames > 0 && m.frames > frames) m = motion_frames(m, 0, frames);
       m.frame_time = 1.0f / fps;
     } else {
       // A dataset clip: its frames, the first `frames` of them if asked.
-      m = generated;
-      if (frames > 0 && frames < m.frames) {
-        const std::size_t n = static_cast<std::size_t>(frames) * m.joint_count();
-        m.rotations.resize(n);
-        m.translations.resize(n);
-        m.frames = frames;
-      }
+      m = frames > 0 && frames < generated.frames ? motion_frames(generated, 0, frames) : generated;
       m.frame_time = 1.0f / fps;
     }
     std::vector<std::string> warnings;
@@ -801,14 +790,13 @@ void App::start_video(const ui::cmd::ExportVideo& c) {
       if (plan.segments.empty()) plan.frames = segment_frames(*bundle, c.seconds);
       job.motion = make_clip(*bundle, rig_of(*bundle), plan);
     } else {
-      job.motion = generated;
-      if (c.seconds > 0) {
-        const int frames = std::clamp(static_cast<int>(std::lround(c.seconds / generated.frame_time)), 1, generated.frames);
-        const std::size_t n = static_cast<std::size_t>(frames) * job.motion.joint_count();
-        job.motion.rotations.resize(n);
-        job.motion.translations.resize(n);
-        job.motion.frames = frames;
-      }
+      // What plays: all of it, or its first `seconds`.
+      const int frames =
+          c.seconds > 0
+              ? std::clamp(static_cast<int>(std::lround(c.seconds / generated.frame_time)), 1,
+                           generated.frames)
+              : generated.frames;
+      job.motion = motion_frames(generated, 0, frames);
     }
     const bool compare = ui.compare.on && !compare_cast.empty();
     const bool pair = !compare && reference && ui.side_by_side && reference->frames > 0;

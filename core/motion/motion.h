@@ -45,4 +45,8 @@ struct Motion {
 // translations).
 Motion make_rest_motion(const Skeleton& skeleton, int frames, float frame_time);
 
+// Frames [first, first + count) of `motion`, same skeleton and rate. The
+// range must lie inside the motion.
+Motion motion_frames(const Motion& motion, int first, int count);
+
 }  // namespace saae

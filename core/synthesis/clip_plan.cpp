@@ -45,19 +45,6 @@ double whole_number(const std::string& text) {
 // The loop's cross-fade length for a clip of n frames and windows of T.
 int loop_blend(int n, int T) { return std::clamp(T / 4, 4, std::max(1, n / 2)); }
 
-// Frames [first, first + count) of m.
-Motion frames_of(const Motion& m, int first, int count) {
-  Motion out;
-  out.skeleton = m.skeleton;
-  out.frame_time = m.frame_time;
-  out.frames = count;
-  const std::size_t J = static_cast<std::size_t>(m.joint_count()), a = first * J,
-                    b = (first + count) * J;
-  out.rotations.assign(m.rotations.begin() + a, m.rotations.begin() + b);
-  out.translations.assign(m.translations.begin() + a, m.translations.begin() + b);
-  return out;
-}
-
 // A loop's feet locked as the loop plays. Locked on its own, the clip's
 // first and last frames would be judged apart (a contact held at the end,
 // another at the start, a body settled differently), and the loop's seam,
@@ -84,8 +71,8 @@ Motion locked_loop(const ModelBundle& bundle, const FeatureRig& rig, const Featu
   // from the inverse brings the middle lap to the origin.
   const int tj = rig.layout.trajectory_joint;
   const TrajectoryStart first = trajectory_start(features_to_clip(bundle, x.topRows(1), rig), tj);
-  const TrajectoryStart mid =
-      trajectory_start(frames_of(features_to_clip(bundle, laps.topRows(pad + 1), rig), pad, 1), tj);
+  const TrajectoryStart mid = trajectory_start(
+      motion_frames(features_to_clip(bundle, laps.topRows(pad + 1), rig), pad, 1), tj);
   TrajectoryStart start;
   start.heading = first.heading - mid.heading;
   const Eigen::Vector3d back = Eigen::AngleAxisd(start.heading, Eigen::Vector3d::UnitY()) *
@@ -94,7 +81,7 @@ Motion locked_loop(const ModelBundle& bundle, const FeatureRig& rig, const Featu
   start.z = static_cast<float>(-back.z());
   const Motion raw = features_to_clip(bundle, laps, rig, start);
   const Motion locked = foot_lock(raw);
-  Motion out = frames_of(locked, pad, F);
+  Motion out = motion_frames(locked, pad, closing_frame ? F + 1 : F);
   // The laps are locked alike but for where the lock's choices fall (a
   // long stand cut into steps at other frames, say), so the middle lap's
   // last frames are blended into the lap before's, which flow into the
@@ -114,18 +101,16 @@ Motion locked_loop(const ModelBundle& bundle, const FeatureRig& rig, const Featu
       out.translation(f, j) += w * (moved_before - moved_here);
     }
   }
-  if (!closing_frame) return out;
-  // The first frame again, one lap on: its own pose (as locked), where the
-  // trajectory has carried it, so the seam interpolates into frame 0.
-  Motion closed = frames_of(locked, pad, F + 1);
-  std::copy(out.rotations.begin(), out.rotations.end(), closed.rotations.begin());
-  std::copy(out.translations.begin(), out.translations.end(), closed.translations.begin());
-  for (int j = 0; j < closed.joint_count(); ++j) {
-    if (j != tj) closed.rotation(F, j) = out.rotation(0, j);
-    closed.translation(F, j) =
-        raw.translation(pad + F, j) + (out.translation(0, j) - raw.translation(pad, j));
+  if (closing_frame) {
+    // The first frame again, one lap on: its own pose (as locked), where
+    // the trajectory has carried it, so the seam interpolates into frame 0.
+    for (int j = 0; j < out.joint_count(); ++j) {
+      if (j != tj) out.rotation(F, j) = out.rotation(0, j);
+      out.translation(F, j) =
+          raw.translation(pad + F, j) + (out.translation(0, j) - raw.translation(pad, j));
+    }
   }
-  return closed;
+  return out;
 }
 
 }  // namespace

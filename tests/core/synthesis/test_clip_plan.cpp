@@ -43,16 +43,6 @@ const TinyDemoModel& tiny_demo_model() {
 // Mean absolute difference of two feature rows.
 double row_step(const FeatureMatrix& x, int a, int b) { return (x.row(a) - x.row(b)).cwiseAbs().mean(); }
 
-// Frame f of m, as a clip of one frame.
-Motion frames_of_clip(const Motion& m, int f) {
-  Motion one = m;
-  const std::size_t J = static_cast<std::size_t>(m.joint_count());
-  one.rotations.assign(m.rotations.begin() + f * J, m.rotations.begin() + (f + 1) * J);
-  one.translations.assign(m.translations.begin() + f * J, m.translations.begin() + (f + 1) * J);
-  one.frames = 1;
-  return one;
-}
-
 double median_step(const FeatureMatrix& x) {
   std::vector<double> s;
   for (int f = 1; f < x.rows(); ++f) s.push_back(row_step(x, f - 1, f));
@@ -373,8 +363,8 @@ TEST_CASE("a loop's closing frame is its first frame come round again", "[clip_p
       if (j != tj) CHECK(closed.rotation(120, j).angularDistance(closed.rotation(0, j)) < 1e-5f);
     // Its root is one step on from the last frame's, not back at the start.
     const auto root_step = [&](int a, int b) {
-      const TrajectoryStart x = trajectory_start(frames_of_clip(closed, a), tj);
-      const TrajectoryStart y = trajectory_start(frames_of_clip(closed, b), tj);
+      const TrajectoryStart x = trajectory_start(motion_frames(closed, a, 1), tj);
+      const TrajectoryStart y = trajectory_start(motion_frames(closed, b, 1), tj);
       return std::hypot(x.x - y.x, x.z - y.z);
     };
     std::vector<float> steps;
