@@ -1,6 +1,7 @@
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <cstdint>
+#include <ostream>
 
 #include "core/eval/metrics.h"
 #include "core/motion/foot_contacts.h"
@@ -738,6 +739,18 @@ KneeReading read_knees(const Motion& m, float clear) {
   return r;
 }
 
+std::ostream& operator<<(std::ostream& os, const KneeReading& r) {
+  return os << "most bend (sine) " << r.most_bend << ", least forward " << r.least_forward
+            << ", worst thigh turn in a frame " << r.worst_turn << " rad";
+}
+
+// How the knees of `in` bend once locked onto the ground at `ground`.
+KneeReading locked_knees(const Motion& in, float ground, float clear) {
+  FootLockOptions options;
+  options.contacts.ground = ground;
+  return read_knees(foot_lock(in, options), clear);
+}
+
 }  // namespace
 
 TEST_CASE("foot lock brings a floating body down onto the ground and keeps a jump", "[foot_lock]") {
@@ -893,11 +906,8 @@ TEST_CASE("foot lock bends flickering straight knees forward, without turning th
   const std::vector<Leg> legs = find_legs(in.skeleton);
   for (int f = 0; f < in.frames; ++f)
     for (const Leg& leg : legs) in.rotation(f, leg.knee) = rot_x((f / 3) % 2 ? 0.15f : -0.15f);
-  FootLockOptions options;
-  options.contacts.ground = -7.0f;  // the toes' rest height on `biped`
-  const KneeReading r = read_knees(foot_lock(in, options), 0.1f);
-  INFO("most bend (sine) " << r.most_bend << ", least forward " << r.least_forward
-                           << ", worst thigh turn in a frame " << r.worst_turn << " rad");
+  const KneeReading r = locked_knees(in, -7.0f, 0.1f);  // the toes' rest height on `biped`
+  INFO(r);
   CHECK(r.most_bend > 0.25f);  // the lock did bend the knees
   CHECK(r.least_forward > 0.9f);
   CHECK(r.worst_turn < 0.1f);
@@ -921,11 +931,8 @@ TEST_CASE("foot lock bends knees held bent backward forward, without a flip wher
   for (int f = 0; f < in.frames; ++f)
     for (const Leg& leg : legs) in.rotation(f, leg.knee) = rot_x(knee_bend(f / 30.0f));
   CHECK(read_knees(in, 0.05f).least_forward < -0.9f);  // bent backward at the start
-  FootLockOptions options;
-  options.contacts.ground = -7.0f;  // the toes' rest height on `biped`
-  const KneeReading r = read_knees(foot_lock(in, options), 0.05f);
-  INFO("most bend (sine) " << r.most_bend << ", least forward " << r.least_forward
-                           << ", worst thigh turn in a frame " << r.worst_turn << " rad");
+  const KneeReading r = locked_knees(in, -7.0f, 0.05f);  // the toes' rest height on `biped`
+  INFO(r);
   CHECK(r.most_bend > 0.2f);  // the lock did bend the knees
   CHECK(r.least_forward > 0.9f);
   CHECK(r.worst_turn < 0.05f);
@@ -951,10 +958,8 @@ TEST_CASE("foot lock takes forward from the hips, not from a toe under the ankle
   }
   // The ground at the pointed toe's rest height, so that the dip pushes it
   // under and the lock bends the right knee.
-  FootLockOptions options;
-  options.contacts.ground = world_positions(in)[legs[right].toe].y();
-  const KneeReading r = read_knees(foot_lock(in, options), 0.05f);
-  INFO("most bend (sine) " << r.most_bend << ", least forward " << r.least_forward);
+  const KneeReading r = locked_knees(in, world_positions(in)[legs[right].toe].y(), 0.05f);
+  INFO(r);
   CHECK(r.most_bend > 0.2f);
   CHECK(r.least_forward > 0.9f);
 }
