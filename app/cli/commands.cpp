@@ -36,6 +36,8 @@ std::span<const Command> commands() {
       {"label-latents", "Fit a csaae's label latents to its training windows and save them in the model",
        cmd_label_latents},
       {"eval", "Evaluate models: Parzen log-likelihood, accuracy, FID, diversity, restyle, skating", cmd_eval},
+      {"eval-clips", "The long-clip check: each label pair's 30 s clip and loop against the real clips",
+       cmd_eval_clips},
       {"experiment", "Reproduce the SAAE paper's comparison (experiment paper --data DIR --out DIR)", cmd_experiment},
       {"bench", "Benchmarks (saae bench --help lists them)", cmd_bench},
   };

@@ -47,6 +47,7 @@ int cmd_bench_clip(int argc, char** argv);    // app/cli/bench/cmd_bench_clip.cp
 int cmd_render(int argc, char** argv);
 int cmd_bench_render(int argc, char** argv);
 int cmd_eval(int argc, char** argv);
+int cmd_eval_clips(int argc, char** argv);
 int cmd_experiment(int argc, char** argv);
 int cmd_bench_parzen(int argc, char** argv);
 

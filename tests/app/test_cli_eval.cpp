@@ -106,3 +106,49 @@ TEST_CASE("saae eval: usage errors and files that are not models", "[cli][eval]"
   CHECK(r.err.find("junk.safetensors") != std::string::npos);
   CHECK(run(saae::app::cmd_eval, {"eval", "--help"}, dir).code == 0);
 }
+
+TEST_CASE("saae eval-clips checks every asked pair's long clip and loop against the real clips",
+          "[cli][eval]") {
+  const auto dir = saae::test::scratch_dir("cli_eval_clips");
+  const std::string cs = train_tiny(dir, "csaae");
+  const std::vector<std::string> args{
+      "eval-clips",   cs,         "--data",     "demo",  "--seconds", "3", "--loop-frames", "40",
+      "--activities", "walk,bow", "--emotions", "happy", "--json"};
+  const Run r = run(saae::app::cmd_eval_clips, args, dir);
+  INFO(r.err);
+  REQUIRE(r.code == 0);
+  const auto j = nlohmann::json::parse(r.out);
+  REQUIRE(j.at("models").size() == 1);
+  const auto& m = j["models"][0];
+  CHECK(m.at("model") == cs);
+  CHECK(m.at("seconds") == 3.0);
+  REQUIRE(m.at("pairs").size() == 2);
+  CHECK(m["pairs"][1].at("activity") == "bow");
+  CHECK(m["pairs"][1].at("real_clips") == 3);  // the demo's three takes of the pair
+  for (const auto& p : m["pairs"]) {
+    CHECK(p.at("median_angular_speed").get<double>() > 0);
+    CHECK(p.at("motion_ratio").get<double>() ==
+          Approx(p["median_angular_speed"].get<double>() /
+                 p["real_median_angular_speed"].get<double>()));
+    CHECK(p.contains("loop_gap_over_step"));
+  }
+  CHECK(r.err.find("eval-clips: walk/happy: motion") != std::string::npos);
+  // The markdown report names the counts; bad input is an error that says what.
+  const Run md =
+      run(saae::app::cmd_eval_clips,
+          {"eval-clips", cs, "--data", "demo", "--seconds", "2", "--loop-frames", "0",
+           "--activities", "walk", "--emotions", "sad", "--out", (dir / "clips.md").string()},
+          dir);
+  REQUIRE(md.code == 0);
+  CHECK(md.out.find("both: **") != std::string::npos);
+  CHECK(md.out.find("loops closing") == std::string::npos);
+  CHECK(saae::read_file((dir / "clips.md").string()) == md.out);
+  const Run bad = run(saae::app::cmd_eval_clips,
+                      {"eval-clips", cs, "--data", "demo", "--emotions", "glum"}, dir);
+  CHECK(bad.code == 1);
+  CHECK(bad.err.find("unknown emotion 'glum'") != std::string::npos);
+  const Run s2s = run(saae::app::cmd_eval_clips,
+                      {"eval-clips", train_tiny(dir, "seq2seq"), "--data", "demo"}, dir);
+  CHECK(s2s.code == 1);
+  CHECK(s2s.err.find("needs a csaae") != std::string::npos);
+}
