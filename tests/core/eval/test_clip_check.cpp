@@ -8,8 +8,8 @@
 #include "core/base/error.h"
 #include "core/data/demo_corpus.h"
 #include "core/eval/clip_check.h"
-#include "core/model/training_data.h"
 #include "core/synthesis/clip_plan.h"
+#include "tests/core/tiny_model_fixtures.h"
 
 using namespace saae;
 
@@ -29,13 +29,9 @@ const Fixture& fixture() {
     keep.keep_motions = true;
     Fixture out;
     out.real = make_demo_corpus(o, keep);
-    const TrainingData td = make_training_data(out.real, 16, 4, 1);
-    out.bundle = model_file_template(out.real, td.stats);
-    out.bundle.model = make_model(model_preset("tiny", ModelKind::csaae, out.real.dim(),
-                                               static_cast<int>(out.real.activities.size()),
-                                               static_cast<int>(out.real.emotions.size())),
-                                  3);
-    out.rig = model_rig(out.bundle, "tiny");
+    test::TinyModel m = test::tiny_csaae(out.real);
+    out.bundle = std::move(m.bundle);
+    out.rig = std::move(m.rig);
     return out;
   }();
   return f;

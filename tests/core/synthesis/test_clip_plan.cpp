@@ -8,34 +8,22 @@
 #include "core/base/error.h"
 #include "core/data/demo_corpus.h"
 #include "core/eval/metrics.h"
-#include "core/model/training_data.h"
 #include "core/motion/foot_lock.h"
 #include "core/synthesis/clip_plan.h"
 #include "core/synthesis/synthesis.h"
+#include "tests/core/tiny_model_fixtures.h"
 
 using namespace saae;
 
 namespace {
 
-struct TinyDemoModel {
-  ModelBundle bundle;
-  FeatureRig rig;
-};
+using TinyDemoModel = test::TinyModel;
 
 const TinyDemoModel& tiny_demo_model() {
   static const TinyDemoModel m = [] {
     DemoCorpusOptions o;
     o.takes = 1;
-    const Dataset d = make_demo_corpus(o);
-    const TrainingData td = make_training_data(d, 16, 4, 1);
-    TinyDemoModel out;
-    out.bundle = model_file_template(d, td.stats);
-    out.bundle.model = make_model(model_preset("tiny", ModelKind::csaae, d.dim(),
-                                               static_cast<int>(d.activities.size()),
-                                               static_cast<int>(d.emotions.size())),
-                                  3);
-    out.rig = model_rig(out.bundle, "tiny");
-    return out;
+    return test::tiny_csaae(make_demo_corpus(o));
   }();
   return m;
 }
