@@ -102,14 +102,25 @@ class Saae(nn.Module):
         """One phase's loss, so that DistributedDataParallel sees a forward
         before each backward: 'ae' (L_rec, the loss trained: L_rec plus the
         config's velocity_loss times the squared error of the frame-to-frame
-        steps); 'd' (L_D, accuracy), the encoder run without gradient; 'g' L_G."""
+        steps, plus its amplitude_loss times the squared differences of each
+        feature's spread and speed over the window, as core/model/saae_net.h's
+        rec_loss); 'd' (L_D, accuracy), the encoder run without gradient; 'g' L_G."""
         if phase == "ae":
             y = self.decode(self.encode(x, c), c, x.shape[1])
             L_rec = F.mse_loss(y, x)
+            trained = L_rec
             w = float(self.cfg.get("velocity_loss", 0.0))
             if w > 0 and x.shape[1] > 1:
-                return L_rec, L_rec + w * F.mse_loss(y[:, 1:] - y[:, :-1], x[:, 1:] - x[:, :-1])
-            return L_rec, L_rec
+                trained = trained + w * F.mse_loss(y[:, 1:] - y[:, :-1], x[:, 1:] - x[:, :-1])
+            a = float(self.cfg.get("amplitude_loss", 0.0))
+            if a > 0 and x.shape[1] > 1:
+                def spread(v):
+                    return torch.sqrt(v.var(1, unbiased=False) + 1e-4)
+
+                def speed(v):
+                    return torch.sqrt(((v[:, 1:] - v[:, :-1]) ** 2).mean(1) + 1e-4)
+                trained = trained + a * ((spread(y) - spread(x)) ** 2 + (speed(y) - speed(x)) ** 2).mean()
+            return L_rec, trained
         if phase == "d":
             with torch.no_grad():
                 z_fake = self.encode(x, c)

@@ -91,7 +91,7 @@ class Windows:
 # ---- model files ------------------------------------------------------------------
 
 def velocity_weight(text):
-    """--velocity-loss: a weight from 0 to 100, as saae train takes it."""
+    """--velocity-loss, --amplitude-loss: a weight from 0 to 100, as saae train takes it."""
     w = float(text)
     if not 0.0 <= w <= 100.0:
         raise argparse.ArgumentTypeError(f"{text} is not a weight from 0 to 100")
@@ -100,7 +100,7 @@ def velocity_weight(text):
 
 def config_json(cfg):
     """The config metadata as the Eigen side writes it (keys sorted, disc_labels always,
-    reverse_encoder, bidirectional_encoder, decoder_clock and velocity_loss only when set)."""
+    reverse_encoder, bidirectional_encoder, decoder_clock, velocity_loss and amplitude_loss only when set)."""
     keys = ["kind", "B", "T", "D", "H", "Z", "A", "E", "disc_width", "prior"]
     out = {k: cfg[k] for k in keys}
     out["disc_labels"] = bool(cfg.get("disc_labels")) and cfg["kind"] == "csaae"
@@ -112,6 +112,8 @@ def config_json(cfg):
         out["decoder_clock"] = int(cfg["decoder_clock"])
     if float(cfg.get("velocity_loss", 0.0)) > 0:
         out["velocity_loss"] = float(cfg["velocity_loss"])
+    if float(cfg.get("amplitude_loss", 0.0)) > 0:
+        out["amplitude_loss"] = float(cfg["amplitude_loss"])
     return json.dumps(out, sort_keys=True, separators=(",", ":"))
 
 
@@ -125,6 +127,7 @@ def read_model(path):
     cfg["bidirectional_encoder"] = bool(cfg.get("bidirectional_encoder", False))
     cfg["decoder_clock"] = int(cfg.get("decoder_clock", 0))
     cfg["velocity_loss"] = float(cfg.get("velocity_loss", 0.0))
+    cfg["amplitude_loss"] = float(cfg.get("amplitude_loss", 0.0))
     return meta, arrays, cfg
 
 
@@ -350,6 +353,8 @@ def make_config(args, win, init_cfg):
         # A loss, not a network: it may change as training goes on.
         if args.velocity_loss is not None:
             cfg["velocity_loss"] = args.velocity_loss
+        if args.amplitude_loss is not None:
+            cfg["amplitude_loss"] = args.amplitude_loss
         return cfg
     kind = args.model or "saae"
     B, T, H, Z = st_model.PRESETS[args.config]
@@ -370,7 +375,8 @@ def make_config(args, win, init_cfg):
                                      else extended and args.reverse_encoder != "on"),
            "decoder_clock": (args.decoder_clock if args.decoder_clock is not None
                              else st_model.DEFAULT_DECODER_CLOCK if extended else 0),
-           "velocity_loss": args.velocity_loss or 0.0}
+           "velocity_loss": args.velocity_loss or 0.0,
+           "amplitude_loss": args.amplitude_loss or 0.0}
     if args.disc_labels == "on" and kind != "csaae":
         raise ValueError("--disc-labels on needs a csaae (the discriminator sees the labels)")
     return cfg
@@ -577,6 +583,10 @@ def main(argv=None):
                    help="weight of a velocity term in the reconstruction loss, the squared error of the "
                         "frame-to-frame steps, 0 to 100 as in saae train (config velocity_loss; default 0, or the --init "
                         "file's)")
+    p.add_argument("--amplitude-loss", type=velocity_weight, default=None, metavar="W",
+                   help="weight of an amplitude term in the reconstruction loss, each feature's spread and speed "
+                        "over the window against the real window's, 0 to 100 as in saae train (config "
+                        "amplitude_loss; default 0, or the --init file's)")
     p.add_argument("--adversarial-lr-ratio", type=float, default=0.5,
                    help="the discriminator's and regulariser's lr over the autoencoder's, reached after "
                         "--adversarial-ramp steps from 0.1 (saae train's defaults)")

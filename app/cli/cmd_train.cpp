@@ -207,6 +207,14 @@ int cmd_train(int argc, char** argv) {
                  "standing at their mean, at some cost in reconstruction and recognition (README; "
                  "10 on the demo; default 0, the reference loss)")
       ->check(CLI::Range(0.0, static_cast<double>(max_velocity_loss)));
+  float amplitude_loss = -1;
+  cli.add_option(
+         "--amplitude-loss", amplitude_loss,
+         "Weight of an amplitude term in the reconstruction loss: each feature's spread and "
+         "speed over the window against the real window's, blind to phase, so that a wave or "
+         "a tremor keeps its size instead of averaging out (README; default 0, the reference "
+         "loss)")
+      ->check(CLI::Range(0.0, static_cast<double>(max_amplitude_loss)));
   if (const int rc = parse_or_exit(cli, argc, argv); rc >= 0) return rc;
 
   try {
@@ -239,6 +247,7 @@ int cmd_train(int argc, char** argv) {
     }
     if (decoder_clock >= 0) cfg.decoder_clock = decoder_clock;
     if (velocity_loss >= 0) cfg.velocity_loss = velocity_loss;
+    if (amplitude_loss >= 0) cfg.amplitude_loss = amplitude_loss;
     cfg.prior = prior == "mixture" ? PriorKind::mixture : PriorKind::gaussian;
     if (kind == ModelKind::seq2seq && cfg.prior == PriorKind::mixture)
       throw Error("--prior mixture needs an adversarial model (saae or csaae)");

@@ -51,6 +51,7 @@ json config_to_json(const ModelConfig& c) {
   if (c.bidirectional_encoder) j["bidirectional_encoder"] = true;
   if (c.decoder_clock > 0) j["decoder_clock"] = c.decoder_clock;
   if (c.velocity_loss > 0) j["velocity_loss"] = c.velocity_loss;
+  if (c.amplitude_loss > 0) j["amplitude_loss"] = c.amplitude_loss;
   return j;
 }
 
@@ -112,15 +113,17 @@ ModelConfig config_from_json(const json& j, const std::string& name) {
                   std::to_string(max_decoder_clock) + " octaves");
   }
   // How the model was trained, kept so that training it on keeps the loss.
-  if (j.contains("velocity_loss")) {
-    const json& v = j["velocity_loss"];
+  auto read_weight = [&](const char* key, float max, float& out) {
+    if (!j.contains(key)) return;
+    const json& v = j[key];
     if (!v.is_number() || !std::isfinite(v.get<double>()) || v.get<double>() < 0 ||
-        v.get<double>() > max_velocity_loss)
-      throw Error(name +
-                  ": not a usable SAAE model: config velocity_loss is not a weight from 0 to " +
-                  std::to_string(static_cast<int>(max_velocity_loss)));
-    c.velocity_loss = v.get<float>();
-  }
+        v.get<double>() > max)
+      throw Error(name + ": not a usable SAAE model: config " + key +
+                  " is not a weight from 0 to " + std::to_string(static_cast<int>(max)));
+    out = v.get<float>();
+  };
+  read_weight("velocity_loss", max_velocity_loss, c.velocity_loss);
+  read_weight("amplitude_loss", max_amplitude_loss, c.amplitude_loss);
   const std::string prior = j.value("prior", "gaussian");
   if (prior == "mixture") c.prior = PriorKind::mixture;
   else if (prior == "gaussian") c.prior = PriorKind::gaussian;

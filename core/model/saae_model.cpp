@@ -78,6 +78,10 @@ void check_config(const ModelConfig& c) {
     throw Error("invalid model configuration: velocity_loss = " + std::to_string(c.velocity_loss) +
                 " (a weight from 0 to " + std::to_string(static_cast<int>(max_velocity_loss)) +
                 ")");
+  if (!(c.amplitude_loss >= 0 && c.amplitude_loss <= max_amplitude_loss))
+    throw Error(
+        "invalid model configuration: amplitude_loss = " + std::to_string(c.amplitude_loss) +
+        " (a weight from 0 to " + std::to_string(static_cast<int>(max_amplitude_loss)) + ")");
 }
 
 // Uniform in [0,1) from the top 24 bits: the same numbers on every platform,

@@ -76,6 +76,13 @@ struct ModelConfig {
   // worth, and the decoder waves, at some cost in the squared error itself
   // (README). Training only; 0, the default: the reference loss.
   float velocity_loss = 0;
+  // Weight of an amplitude term in the reconstruction loss: each feature's
+  // spread (standard deviation) and speed (root mean square step) over the
+  // window against the real window's. The term is blind to phase, so the
+  // decoder no longer gains by averaging a cycle whose phase it cannot tell
+  // (a wave, a tremor) into a still mean (README). Training only; 0: the
+  // reference loss.
+  float amplitude_loss = 0;
   // Width of the condition vector fed to encoder and decoder: A+E for csaae, else 0.
   int C() const { return kind == ModelKind::csaae ? A + E : 0; }
   // Width of the discriminator's input: Z, or Z + C when it sees the labels.
@@ -92,6 +99,8 @@ inline float decoder_clock_period(int k) {
 inline constexpr int max_decoder_clock = 16;
 // The largest weight of the velocity term (ModelConfig::velocity_loss).
 inline constexpr float max_velocity_loss = 100.0f;
+// The largest weight of the amplitude term (ModelConfig::amplitude_loss).
+inline constexpr float max_amplitude_loss = 100.0f;
 // The octaves of the default and small csaae's clock: periods 4 to 64 frames.
 inline constexpr int default_decoder_clock = 5;
 

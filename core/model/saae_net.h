@@ -35,6 +35,8 @@ struct NetDims {
   int P = 0;
   // Weight of the reconstruction loss's velocity term (ModelConfig::velocity_loss).
   float vel_w = 0;
+  // Weight of its amplitude term (ModelConfig::amplitude_loss).
+  float amp_w = 0;
   // Width of the discriminator's input: Z, or Z + C when it sees the labels.
   int Zd() const { return Z + (disc_c ? C : 0); }
 };
@@ -314,12 +316,18 @@ S sigmoid(S x) {
 // L_rec = mean over B,T,D of (y - x)^2 with y = Dec(Enc(x)), returned.
 // With a velocity weight w (d.vel_w > 0) the loss trained is L_rec plus
 // w times the mean over B, the T-1 steps and D of ((y_t - y_t-1) -
-// (x_t - x_t-1))^2, written into *velocity_term when not null. Writes the
+// (x_t - x_t-1))^2, written into *velocity_term when not null. With an
+// amplitude weight a (d.amp_w > 0) it adds a times the mean over B and D of
+// (s_y - s_x)^2 + (r_y - r_x)^2, s the feature's standard deviation over the
+// window's T frames and r the root mean square of its T-1 frame-to-frame
+// steps (each sqrt(. + 1e-4)), written into *amplitude_term: a term blind to
+// phase, so that a motion whose phase the decoder cannot tell (a wave's, a
+// tremor's) keeps its size instead of averaging out to the still mean. Writes the
 // gradient of that sum w.r.t. y into ws.dy (T,B,D) when want_grad. Needs
 // ws.x_tm and ws.y_tm.
 template <class S>
 S rec_loss(const NetDims& d, int B, int T, bool want_grad, WorkspaceT<S>& ws,
-           S* velocity_term = nullptr) {
+           S* velocity_term = nullptr, S* amplitude_term = nullptr) {
   const long n = static_cast<long>(T) * B * d.D;
   double sum = 0;
   const S scale = S(2) / static_cast<S>(n);
@@ -343,6 +351,50 @@ S rec_loss(const NetDims& d, int B, int T, bool want_grad, WorkspaceT<S>& ws,
     }
     vsum *= static_cast<double>(d.vel_w) / static_cast<double>(nv);
   }
+  double asum = 0;
+  if (d.amp_w > 0 && T > 1) {
+    // Per window and feature (column j of a time-major row of B*D values):
+    // its spread and its speed over the T frames, generated against real.
+    const long row = static_cast<long>(B) * d.D;
+    const double eps = 1e-4, w = static_cast<double>(d.amp_w) / static_cast<double>(row);
+    auto at = [&](const auto& v, int t, long j) { return static_cast<double>(v[t * row + j]); };
+    for (long j = 0; j < row; ++j) {
+      double my = 0, mx = 0;
+      for (int t = 0; t < T; ++t) {
+        my += at(ws.y_tm, t, j);
+        mx += at(ws.x_tm, t, j);
+      }
+      my /= T;
+      mx /= T;
+      double vy = 0, vx = 0, ey = 0, ex = 0;
+      for (int t = 0; t < T; ++t) {
+        vy += (at(ws.y_tm, t, j) - my) * (at(ws.y_tm, t, j) - my);
+        vx += (at(ws.x_tm, t, j) - mx) * (at(ws.x_tm, t, j) - mx);
+        if (t == 0) continue;
+        const double sy = at(ws.y_tm, t, j) - at(ws.y_tm, t - 1, j),
+                     sx = at(ws.x_tm, t, j) - at(ws.x_tm, t - 1, j);
+        ey += sy * sy;
+        ex += sx * sx;
+      }
+      const double spread_y = std::sqrt(vy / T + eps), spread_x = std::sqrt(vx / T + eps);
+      const double speed_y = std::sqrt(ey / (T - 1) + eps), speed_x = std::sqrt(ex / (T - 1) + eps);
+      asum += w * ((spread_y - spread_x) * (spread_y - spread_x) +
+                   (speed_y - speed_x) * (speed_y - speed_x));
+      if (!want_grad) continue;
+      // d/dy_t of the spread is (y_t - mean) / (T spread), of the speed the
+      // steps either side of t over ((T - 1) speed).
+      const double g_spread = 2 * w * (spread_y - spread_x) / (T * spread_y);
+      const double g_speed = 2 * w * (speed_y - speed_x) / ((T - 1) * speed_y);
+      for (int t = 0; t < T; ++t) {
+        ws.dy[t * row + j] += static_cast<S>(g_spread * (at(ws.y_tm, t, j) - my));
+        if (t == 0) continue;
+        const double step = at(ws.y_tm, t, j) - at(ws.y_tm, t - 1, j);
+        ws.dy[t * row + j] += static_cast<S>(g_speed * step);
+        ws.dy[(t - 1) * row + j] -= static_cast<S>(g_speed * step);
+      }
+    }
+  }
+  if (amplitude_term) *amplitude_term = static_cast<S>(asum);
   if (velocity_term) *velocity_term = static_cast<S>(vsum);
   return static_cast<S>(sum / static_cast<double>(n));
 }
@@ -438,6 +490,7 @@ inline NetDims net_dims(const ModelConfig& c) {
   d.enc_bi = c.bidirectional_encoder;
   d.P = c.clock_inputs();
   d.vel_w = c.velocity_loss;
+  d.amp_w = c.amplitude_loss;
   return d;
 }
 

@@ -118,6 +118,8 @@ TEST_CASE("saae train sizes the default network to a small corpus, and --hidden 
   // The velocity term is off unless asked for, and the file says what it was.
   CHECK(defaults.velocity_loss == 0.0f);
   CHECK(train("velocity", {"--velocity-loss", "10"}).velocity_loss == 10.0f);
+  CHECK(defaults.amplitude_loss == 0.0f);
+  CHECK(train("amplitude", {"--amplitude-loss", "1"}).amplitude_loss == 1.0f);
 }
 
 TEST_CASE("saae generate with an unknown label exits 1 and lists the known ones", "[cli][generate]") {

@@ -3,13 +3,14 @@
 // can run the very same steps and compare (tests/torch/test_torch_trainer.py).
 //
 //   saae_torch_replay --windows W.safetensors --model csaae --steps 10 --out REPLAY.safetensors
-//                     [--clocked 1|2] [--velocity-loss W]
+//                     [--clocked 1|2] [--velocity-loss W] [--amplitude-loss W]
 //
 // --clocked 2 gives the model the default's encoder and decoder (reading
 // both ways, a clock of 3 octaves: periods 4, 8 and 16 frames) in the tiny
 // sizes, so that those are held to the same steps as the reference;
 // --clocked 1 the earlier default's, whose encoder reads last frame first.
-// --velocity-loss W adds the velocity term to the reconstruction loss.
+// --velocity-loss W adds the velocity term to the reconstruction loss,
+// --amplitude-loss W the amplitude term.
 //
 // The file holds the initial weights under the model file's tensor names,
 // every step's batch (x (K,B,T,D), c (K,B,C), z_real (K,B,Z)), its learning
@@ -36,6 +37,7 @@ struct Args {
   std::uint64_t seed = 1;
   int clocked = 0;  // 1: reversed encoder and clock; 2: bidirectional encoder and clock
   float velocity_loss = 0;  // ModelConfig::velocity_loss
+  float amplitude_loss = 0;  // ModelConfig::amplitude_loss
 };
 
 Args parse(int argc, char** argv) {
@@ -58,13 +60,15 @@ Args parse(int argc, char** argv) {
       a.clocked = std::stoi(v);
     } else if (k == "--velocity-loss")
       a.velocity_loss = std::stof(v);
+    else if (k == "--amplitude-loss")
+      a.amplitude_loss = std::stof(v);
     else
       throw saae::Error("unknown option " + k);
   }
   if (a.windows.empty() || a.out.empty() || a.steps < 1)
     throw saae::Error(
         "usage: saae_torch_replay --windows W --model KIND --steps K --out REPLAY [--seed N] "
-        "[--clocked 1|2] [--velocity-loss W]");
+        "[--clocked 1|2] [--velocity-loss W] [--amplitude-loss W]");
   return a;
 }
 
@@ -94,6 +98,7 @@ int main(int argc, char** argv) {
       cfg.decoder_clock = 3;
     }
     cfg.velocity_loss = a.velocity_loss;
+    cfg.amplitude_loss = a.amplitude_loss;
     if (cfg.T != train.T)
       throw Error(a.windows + ": windows of " + std::to_string(train.T) + " frames, tiny wants 16");
     set_threads(1);
@@ -164,6 +169,7 @@ int main(int argc, char** argv) {
     if (cfg.bidirectional_encoder) config["bidirectional_encoder"] = true;
     if (a.clocked) config["decoder_clock"] = cfg.decoder_clock;
     if (cfg.velocity_loss > 0) config["velocity_loss"] = cfg.velocity_loss;
+    if (cfg.amplitude_loss > 0) config["amplitude_loss"] = cfg.amplitude_loss;
     st.metadata["config"] = config.dump();
     st.metadata["schedule"] = nlohmann::json{
         {"name", lr_schedule_name(def.schedule)},

@@ -3,6 +3,7 @@
 // encoder), in double by central differences, through the same templated
 // code that train_step runs in float.
 #include <catch2/catch.hpp>
+#include <cmath>
 
 #include "core/model/saae_net.h"
 #include "tests/core/gradcheck_util.h"
@@ -132,6 +133,56 @@ TEST_CASE("gradcheck L_rec with a velocity term wrt encoder and decoder", "[grad
   by_hand *= 2.5 / static_cast<double>((T - 1) * row);
   CHECK(velocity == Approx(by_hand).epsilon(1e-12));
   CHECK(velocity > 1e-3 * mse);
+  CHECK(gradcheck(s.enc, genc, loss) < 1e-6);
+  CHECK(gradcheck(s.dec, gdec, loss) < 1e-6);
+}
+
+TEST_CASE("gradcheck L_rec with an amplitude term wrt encoder and decoder", "[gradcheck]") {
+  Setup s(false, Arch::bidirectional_clocked);
+  s.cfg.amplitude_loss = 3.0f;
+  s.d = net_dims(s.cfg);
+  REQUIRE(s.d.amp_w == 3.0f);
+  const int B = s.cfg.B, T = s.cfg.T;
+  std::vector<double> genc(s.enc.size()), gdec(s.dec.size());
+  double mse = 0, velocity = -1, amplitude = 0;
+  auto loss = [&] {
+    encoder_forward(s.enc.data(), s.d, s.x.data(), s.c.data(), B, T, s.ws);
+    decoder_forward(s.dec.data(), s.d, s.ws.z.data(), s.c.data(), B, T, s.ws);
+    mse = rec_loss(s.d, B, T, false, s.ws, &velocity, &amplitude);
+    return mse + amplitude;
+  };
+  const double L = ae_loss_grad(genc.data(), gdec.data(), s.enc.data(), s.dec.data(), s.d,
+                                s.x.data(), s.c.data(), B, T, s.ws);
+  loss();
+  CHECK(L == Approx(mse).epsilon(1e-14));
+  CHECK(velocity == 0.0);  // no velocity weight
+  // The term by hand, per window and feature: spread and speed over the
+  // window's frames, generated (k = 0) against real (k = 1).
+  double by_hand = 0;
+  const long row = static_cast<long>(B) * s.d.D;
+  for (long j = 0; j < row; ++j) {
+    double sum[2] = {0, 0}, sq[2] = {0, 0}, steps[2] = {0, 0};
+    for (int k = 0; k < 2; ++k) {
+      const auto& v = k ? s.ws.x_tm : s.ws.y_tm;
+      for (int t = 0; t < T; ++t) {
+        sum[k] += v[t * row + j];
+        sq[k] += v[t * row + j] * v[t * row + j];
+        if (t > 0)
+          steps[k] +=
+              (v[t * row + j] - v[(t - 1) * row + j]) * (v[t * row + j] - v[(t - 1) * row + j]);
+      }
+    }
+    double spread[2], speed[2];
+    for (int k = 0; k < 2; ++k) {
+      spread[k] = std::sqrt(sq[k] / T - (sum[k] / T) * (sum[k] / T) + 1e-4);
+      speed[k] = std::sqrt(steps[k] / (T - 1) + 1e-4);
+    }
+    by_hand += (spread[0] - spread[1]) * (spread[0] - spread[1]) +
+               (speed[0] - speed[1]) * (speed[0] - speed[1]);
+  }
+  by_hand *= 3.0 / static_cast<double>(row);
+  CHECK(amplitude == Approx(by_hand).epsilon(1e-10));
+  CHECK(amplitude > 1e-3 * mse);
   CHECK(gradcheck(s.enc, genc, loss) < 1e-6);
   CHECK(gradcheck(s.dec, gdec, loss) < 1e-6);
 }

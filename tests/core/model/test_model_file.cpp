@@ -179,28 +179,36 @@ TEST_CASE("model file keeps a bidirectional encoder under PyTorch's names", "[mo
                         Catch::Contains("both reverse_encoder and bidirectional_encoder"));
 }
 
-TEST_CASE("model file keeps the weight of the velocity loss it was trained with", "[model_file]") {
+TEST_CASE("model file keeps the weights of the velocity and amplitude losses it was trained with",
+          "[model_file]") {
   ModelBundle b = tiny_bundle(ModelKind::csaae);
   b.model.config.velocity_loss = 10;
+  b.model.config.amplitude_loss = 2.5f;
   const SafetensorsData st = parse_safetensors(model_file_bytes(b), "m", true);
-  CHECK(parse_model_file(model_file_bytes(b), "m.safetensors").model.config.velocity_loss == 10.0f);
-  // A file trained without it has no key, as before it existed.
+  const ModelConfig back = parse_model_file(model_file_bytes(b), "m.safetensors").model.config;
+  CHECK(back.velocity_loss == 10.0f);
+  CHECK(back.amplitude_loss == 2.5f);
+  // A file trained without them has no keys, as before they existed.
   const ModelBundle plain = tiny_bundle(ModelKind::csaae);
   CHECK(model_file_bytes(plain).find("velocity_loss") == std::string::npos);
-  CHECK(parse_model_file(model_file_bytes(plain), "p.safetensors").model.config.velocity_loss ==
-        0.0f);
-  for (const char* value : {"-1", "1e9", "\"ten\""}) {
-    SafetensorsData bad = st;
-    std::string config = bad.metadata["config"];
-    const std::size_t at = config.find("\"velocity_loss\":");
-    REQUIRE(at != std::string::npos);
-    const std::size_t end = config.find_first_of(",}", at);
-    config.replace(at, end - at, std::string("\"velocity_loss\":") + value);
-    bad.metadata["config"] = config;
-    CAPTURE(value);
-    CHECK_THROWS_WITH(parse_model_file(safetensors_to_bytes(bad), "bad.safetensors"),
-                      Catch::Contains("bad.safetensors") && Catch::Contains("velocity_loss"));
-  }
+  CHECK(model_file_bytes(plain).find("amplitude_loss") == std::string::npos);
+  const ModelConfig plain_back =
+      parse_model_file(model_file_bytes(plain), "p.safetensors").model.config;
+  CHECK(plain_back.velocity_loss == 0.0f);
+  CHECK(plain_back.amplitude_loss == 0.0f);
+  for (const std::string key : {"velocity_loss", "amplitude_loss"})
+    for (const char* value : {"-1", "1e9", "\"ten\""}) {
+      SafetensorsData bad = st;
+      std::string config = bad.metadata["config"];
+      const std::size_t at = config.find("\"" + key + "\":");
+      REQUIRE(at != std::string::npos);
+      const std::size_t end = config.find_first_of(",}", at);
+      config.replace(at, end - at, "\"" + key + "\":" + value);
+      bad.metadata["config"] = config;
+      CAPTURE(key, value);
+      CHECK_THROWS_WITH(parse_model_file(safetensors_to_bytes(bad), "bad.safetensors"),
+                        Catch::Contains("bad.safetensors") && Catch::Contains(key));
+    }
 }
 
 TEST_CASE("model file keeps a reversed encoder and the decoder's clock", "[model_file]") {
