@@ -77,7 +77,7 @@ int cmd_eval_clips(int argc, char** argv) {
     o.activities = activities;
     o.emotions = emotions;
     o.progress = [](const std::string& s) {
-      std::fprintf(stderr, "%s\n", s.c_str());
+      std::fprintf(stderr, "eval-clips: %s\n", s.c_str());
       std::fflush(stderr);
     };
     std::vector<ModelBundle> bundles;

@@ -49,9 +49,8 @@ ClipCheckReport check_clips(const ModelBundle& bundle, const FeatureRig& rig, co
   if (cfg.kind != ModelKind::csaae &&
       !(cfg.kind == ModelKind::saae && cfg.prior == PriorKind::mixture))
     throw Error(
-        "the clip check makes a clip of every label pair: it needs a csaae model or one trained "
-        "with "
-        "--prior mixture");
+        "the clip check makes a clip of every label pair: it needs a csaae model or an saae "
+        "trained with --prior mixture");
   if (!(o.seconds > 0)) throw Error("the long clip needs a positive length in seconds");
   const std::vector<int> acts = chosen(bundle.activities, o.activities, "activity");
   const std::vector<int> emos = chosen(bundle.emotions, o.emotions, "emotion");
@@ -98,10 +97,9 @@ ClipCheckReport check_clips(const ModelBundle& bundle, const FeatureRig& rig, co
       rep.loops += p.loop_gap && *p.loop_gap <= o.max_loop_gap;
       if (o.progress) {
         char line[256];
-        int used =
-            std::snprintf(line, sizeof line, "eval-clips: %s/%s: motion %.2fx, acceleration %.2fx",
-                          bundle.activities[a].c_str(), bundle.emotions[e].c_str(),
-                          p.motion_ratio(), p.accel_ratio());
+        int used = std::snprintf(line, sizeof line, "%s/%s: motion %.2fx, acceleration %.2fx",
+                                 bundle.activities[a].c_str(), bundle.emotions[e].c_str(),
+                                 p.motion_ratio(), p.accel_ratio());
         if (p.loop_gap && used > 0 && used < static_cast<int>(sizeof line))
           std::snprintf(line + used, sizeof line - static_cast<std::size_t>(used),
                         ", loop gap %.2f", *p.loop_gap);

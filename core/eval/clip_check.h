@@ -37,7 +37,7 @@ struct ClipCheckOptions {
   double max_loop_gap = 1.5;
   // Only these labels (names, as the model has them); empty: all.
   std::vector<std::string> activities, emotions;
-  std::function<void(const std::string&)> progress;  // one line per pair
+  std::function<void(const std::string&)> progress;  // one line per pair ("walk/sad: motion ...")
 };
 
 struct PairClipCheck {
