@@ -93,20 +93,14 @@ def test_parity(a):
     out = train_py(["--replay", r, "--tol", "1e-4"])
     check("10 steps of csaae" in out and "within" in out,
           "csaae, bidirectional encoder and decoder clock: torch and Eigen losses within 1e-4")
-    # The same with the velocity term in the reconstruction loss.
-    r = os.path.join(a.work, "replay-csaae-velocity.safetensors")
-    run([a.replay_writer, "--windows", w, "--model", "csaae", "--steps", "10", "--out", r, "--clocked", "2",
-         "--velocity-loss", "10"])
-    out = train_py(["--replay", r, "--tol", "1e-4"])
-    check("10 steps of csaae" in out and "within" in out,
-          "csaae with --velocity-loss 10: torch and Eigen losses within 1e-4")
-    # The same with the amplitude term.
-    r = os.path.join(a.work, "replay-csaae-amplitude.safetensors")
-    run([a.replay_writer, "--windows", w, "--model", "csaae", "--steps", "10", "--out", r, "--clocked", "2",
-         "--amplitude-loss", "4"])
-    out = train_py(["--replay", r, "--tol", "1e-4"])
-    check("10 steps of csaae" in out and "within" in out,
-          "csaae with --amplitude-loss 4: torch and Eigen losses within 1e-4")
+    # The same with the velocity term, then the amplitude term, in the reconstruction loss.
+    for term, weight in (("velocity", "10"), ("amplitude", "4")):
+        r = os.path.join(a.work, f"replay-csaae-{term}.safetensors")
+        run([a.replay_writer, "--windows", w, "--model", "csaae", "--steps", "10", "--out", r, "--clocked", "2",
+             f"--{term}-loss", weight])
+        out = train_py(["--replay", r, "--tol", "1e-4"])
+        check("10 steps of csaae" in out and "within" in out,
+              f"csaae with --{term}-loss {weight}: torch and Eigen losses within 1e-4")
 
 
 def test_init(a):

@@ -102,21 +102,38 @@ TEST_CASE("gradcheck L_rec wrt encoder and decoder", "[gradcheck]") {
   CHECK(gradcheck(s.dec, gdec, loss) < 1e-6);
 }
 
-TEST_CASE("gradcheck L_rec with a velocity term wrt encoder and decoder", "[gradcheck]") {
+namespace {
+
+// The default's architecture with the reconstruction loss's term weights set.
+Setup with_terms(float velocity_loss, float amplitude_loss) {
   Setup s(false, Arch::bidirectional_clocked);
-  s.cfg.velocity_loss = 2.5f;
+  s.cfg.velocity_loss = velocity_loss;
+  s.cfg.amplitude_loss = amplitude_loss;
   s.d = net_dims(s.cfg);
+  return s;
+}
+
+// The objective trained, L_rec plus the velocity and amplitude terms of the
+// setup's weights, from a fresh forward pass; the three parts in mse,
+// velocity and amplitude.
+double trained_loss(Setup& s, double& mse, double& velocity, double& amplitude) {
+  const int B = s.cfg.B, T = s.cfg.T;
+  encoder_forward(s.enc.data(), s.d, s.x.data(), s.c.data(), B, T, s.ws);
+  decoder_forward(s.dec.data(), s.d, s.ws.z.data(), s.c.data(), B, T, s.ws);
+  mse = rec_loss(s.d, B, T, false, s.ws, &velocity, &amplitude);
+  return mse + velocity + amplitude;
+}
+
+}  // namespace
+
+TEST_CASE("gradcheck L_rec with a velocity term wrt encoder and decoder", "[gradcheck]") {
+  Setup s = with_terms(2.5f, 0.0f);
   REQUIRE(s.d.vel_w == 2.5f);
   const int B = s.cfg.B, T = s.cfg.T;
   std::vector<double> genc(s.enc.size()), gdec(s.dec.size());
   // The objective trained: the mean squared error plus the velocity term.
-  double mse = 0, velocity = 0;
-  auto loss = [&] {
-    encoder_forward(s.enc.data(), s.d, s.x.data(), s.c.data(), B, T, s.ws);
-    decoder_forward(s.dec.data(), s.d, s.ws.z.data(), s.c.data(), B, T, s.ws);
-    mse = rec_loss(s.d, B, T, false, s.ws, &velocity);
-    return mse + velocity;
-  };
+  double mse = 0, velocity = 0, amplitude = -1;
+  auto loss = [&] { return trained_loss(s, mse, velocity, amplitude); };
   const double L = ae_loss_grad(genc.data(), gdec.data(), s.enc.data(), s.dec.data(), s.d,
                                 s.x.data(), s.c.data(), B, T, s.ws);
   loss();
@@ -138,19 +155,12 @@ TEST_CASE("gradcheck L_rec with a velocity term wrt encoder and decoder", "[grad
 }
 
 TEST_CASE("gradcheck L_rec with an amplitude term wrt encoder and decoder", "[gradcheck]") {
-  Setup s(false, Arch::bidirectional_clocked);
-  s.cfg.amplitude_loss = 3.0f;
-  s.d = net_dims(s.cfg);
+  Setup s = with_terms(0.0f, 3.0f);
   REQUIRE(s.d.amp_w == 3.0f);
   const int B = s.cfg.B, T = s.cfg.T;
   std::vector<double> genc(s.enc.size()), gdec(s.dec.size());
   double mse = 0, velocity = -1, amplitude = 0;
-  auto loss = [&] {
-    encoder_forward(s.enc.data(), s.d, s.x.data(), s.c.data(), B, T, s.ws);
-    decoder_forward(s.dec.data(), s.d, s.ws.z.data(), s.c.data(), B, T, s.ws);
-    mse = rec_loss(s.d, B, T, false, s.ws, &velocity, &amplitude);
-    return mse + amplitude;
-  };
+  auto loss = [&] { return trained_loss(s, mse, velocity, amplitude); };
   const double L = ae_loss_grad(genc.data(), gdec.data(), s.enc.data(), s.dec.data(), s.d,
                                 s.x.data(), s.c.data(), B, T, s.ws);
   loss();
