@@ -22,13 +22,11 @@ namespace saae::app {
 int cmd_eval_clips(int argc, char** argv) {
   CLI::App cli{
       "The long-clip check: for every label pair of a dataset, a long clip and a loop as saae "
-      "generate "
-      "makes them, against the dataset's real clips of the same labels. A pair passes when its "
-      "clip "
-      "keeps moving (median angular speed at least --min-motion of the real clips') with joins no "
-      "sharper than the real motion (acceleration p99/median at most --max-accel of theirs), and "
-      "its "
-      "loop closes (last frame to first at most --max-loop-gap typical frame-to-frame steps)."};
+      "generate makes them, against the dataset's real clips of the same labels. A pair passes "
+      "when its clip keeps moving (median angular speed at least --min-motion of the real "
+      "clips') with joins no sharper than the real motion (acceleration p99/median at most "
+      "--max-accel of theirs), and its loop closes (last frame to first at most --max-loop-gap "
+      "typical frame-to-frame steps)."};
   cli.name("saae eval-clips");
   std::vector<std::string> paths, activities, emotions;
   std::string data_dir, out, latent = "label";
@@ -92,7 +90,8 @@ int cmd_eval_clips(int argc, char** argv) {
     dopt.fps = static_cast<float>(model_fps(bundles.front()));
     std::fprintf(stderr, "eval-clips: loading %s\n", data_dir.c_str());
     const Dataset ds = load_dataset_or_demo(data_dir, dopt);
-    std::string md = "# saae eval-clips on " + data_dir + "\n", js = "{\"models\": [";
+    std::string md = "# saae eval-clips on " + data_dir + "\n";
+    nlohmann::json js = {{"models", nlohmann::json::array()}};
     for (std::size_t i = 0; i < bundles.size(); ++i) {
       std::fprintf(stderr, "eval-clips: %s\n", paths[i].c_str());
       if (std::abs(model_fps(bundles[i]) - dopt.fps) > 1e-3 * dopt.fps)
@@ -106,13 +105,12 @@ int cmd_eval_clips(int argc, char** argv) {
         throw Error(paths[i] + ": " + e.what());
       }
       md += "\n## " + paths[i] + "\n\n" + clip_check_markdown(bundles[i], r);
-      std::string one = clip_check_json(bundles[i], r);
-      one.insert(1, "\"model\": " + nlohmann::json(paths[i]).dump() + ", ");
-      js += (i ? ", " : "") + one;
+      nlohmann::json one = clip_check_json(bundles[i], r);
+      one["model"] = paths[i];
+      js["models"].push_back(std::move(one));
     }
-    js += "]}\n";
     if (!out.empty()) write_file_atomic(out, md);
-    std::printf("%s", json ? js.c_str() : md.c_str());
+    std::printf("%s", json ? (js.dump(2) + "\n").c_str() : md.c_str());
     return 0;
   } catch (const Error& e) {
     std::fprintf(stderr, "saae eval-clips: error: %s\n", e.what());

@@ -148,7 +148,7 @@ std::string clip_check_markdown(const ModelBundle& bundle, const ClipCheckReport
   return s;
 }
 
-std::string clip_check_json(const ModelBundle& bundle, const ClipCheckReport& r) {
+nlohmann::json clip_check_json(const ModelBundle& bundle, const ClipCheckReport& r) {
   nlohmann::json j;
   j["seconds"] = r.options.seconds;
   j["loop_frames"] = r.options.loop_frames;
@@ -173,7 +173,7 @@ std::string clip_check_json(const ModelBundle& bundle, const ClipCheckReport& r)
     if (p.loop_gap) q["loop_gap_over_step"] = *p.loop_gap;
     j["pairs"].push_back(q);
   }
-  return j.dump(2) + "\n";
+  return j;
 }
 
 }  // namespace saae

@@ -12,6 +12,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <nlohmann/json_fwd.hpp>
 #include <optional>
 #include <string>
 #include <vector>
@@ -68,6 +69,8 @@ ClipCheckReport check_clips(const ModelBundle& bundle, const FeatureRig& rig, co
                             const ClipCheckOptions& options);
 
 std::string clip_check_markdown(const ModelBundle& bundle, const ClipCheckReport& report);
-std::string clip_check_json(const ModelBundle& bundle, const ClipCheckReport& report);
+// The report as a JSON object (counts, options and a "pairs" list), one entry
+// of `saae eval-clips --json`'s "models".
+nlohmann::json clip_check_json(const ModelBundle& bundle, const ClipCheckReport& report);
 
 }  // namespace saae

@@ -12,10 +12,11 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <vector>
 
+#include "core/model/saae_model.h"
 #include "core/nn/gru.h"
 #include "core/nn/linear.h"
-#include "core/model/saae_model.h"
 #include "core/nn/saae_workspace.h"
 
 namespace saae {
@@ -355,44 +356,55 @@ S rec_loss(const NetDims& d, int B, int T, bool want_grad, WorkspaceT<S>& ws,
   if (d.amp_w > 0 && T > 1) {
     // Per window and feature (column j of a time-major row of B*D values):
     // its spread and its speed over the T frames, generated against real.
+    // Each pass walks the rows in memory order; every column still sums
+    // its frames first to last.
     const long row = static_cast<long>(B) * d.D;
     const double eps = 1e-4, w = static_cast<double>(d.amp_w) / static_cast<double>(row);
-    auto at = [&](const auto& v, int t, long j) { return static_cast<double>(v[t * row + j]); };
+    std::vector<double> my(row, 0.0), mx(row, 0.0), vy(row, 0.0), vx(row, 0.0), ey(row, 0.0),
+        ex(row, 0.0);
+    for (int t = 0; t < T; ++t)
+      for (long j = 0; j < row; ++j) {
+        my[j] += ws.y_tm[t * row + j];
+        mx[j] += ws.x_tm[t * row + j];
+      }
     for (long j = 0; j < row; ++j) {
-      double my = 0, mx = 0;
-      for (int t = 0; t < T; ++t) {
-        my += at(ws.y_tm, t, j);
-        mx += at(ws.x_tm, t, j);
-      }
-      my /= T;
-      mx /= T;
-      double vy = 0, vx = 0, ey = 0, ex = 0;
-      for (int t = 0; t < T; ++t) {
-        vy += (at(ws.y_tm, t, j) - my) * (at(ws.y_tm, t, j) - my);
-        vx += (at(ws.x_tm, t, j) - mx) * (at(ws.x_tm, t, j) - mx);
+      my[j] /= T;
+      mx[j] /= T;
+    }
+    for (int t = 0; t < T; ++t)
+      for (long j = 0; j < row; ++j) {
+        const long i = t * row + j;
+        const double cy = ws.y_tm[i] - my[j], cx = ws.x_tm[i] - mx[j];
+        vy[j] += cy * cy;
+        vx[j] += cx * cx;
         if (t == 0) continue;
-        const double sy = at(ws.y_tm, t, j) - at(ws.y_tm, t - 1, j),
-                     sx = at(ws.x_tm, t, j) - at(ws.x_tm, t - 1, j);
-        ey += sy * sy;
-        ex += sx * sx;
+        const double sy = double(ws.y_tm[i]) - ws.y_tm[i - row],
+                     sx = double(ws.x_tm[i]) - ws.x_tm[i - row];
+        ey[j] += sy * sy;
+        ex[j] += sx * sx;
       }
-      const double spread_y = std::sqrt(vy / T + eps), spread_x = std::sqrt(vx / T + eps);
-      const double speed_y = std::sqrt(ey / (T - 1) + eps), speed_x = std::sqrt(ex / (T - 1) + eps);
+    // vy, ey become the gradient's factors: d/dy_t of the spread is
+    // (y_t - mean) / (T spread), of the speed the steps either side of t
+    // over ((T - 1) speed).
+    for (long j = 0; j < row; ++j) {
+      const double spread_y = std::sqrt(vy[j] / T + eps), spread_x = std::sqrt(vx[j] / T + eps);
+      const double speed_y = std::sqrt(ey[j] / (T - 1) + eps),
+                   speed_x = std::sqrt(ex[j] / (T - 1) + eps);
       asum += w * ((spread_y - spread_x) * (spread_y - spread_x) +
                    (speed_y - speed_x) * (speed_y - speed_x));
-      if (!want_grad) continue;
-      // d/dy_t of the spread is (y_t - mean) / (T spread), of the speed the
-      // steps either side of t over ((T - 1) speed).
-      const double g_spread = 2 * w * (spread_y - spread_x) / (T * spread_y);
-      const double g_speed = 2 * w * (speed_y - speed_x) / ((T - 1) * speed_y);
-      for (int t = 0; t < T; ++t) {
-        ws.dy[t * row + j] += static_cast<S>(g_spread * (at(ws.y_tm, t, j) - my));
-        if (t == 0) continue;
-        const double step = at(ws.y_tm, t, j) - at(ws.y_tm, t - 1, j);
-        ws.dy[t * row + j] += static_cast<S>(g_speed * step);
-        ws.dy[(t - 1) * row + j] -= static_cast<S>(g_speed * step);
-      }
+      vy[j] = 2 * w * (spread_y - spread_x) / (T * spread_y);
+      ey[j] = 2 * w * (speed_y - speed_x) / ((T - 1) * speed_y);
     }
+    if (want_grad)
+      for (int t = 0; t < T; ++t)
+        for (long j = 0; j < row; ++j) {
+          const long i = t * row + j;
+          ws.dy[i] += static_cast<S>(vy[j] * (ws.y_tm[i] - my[j]));
+          if (t == 0) continue;
+          const double step = double(ws.y_tm[i]) - ws.y_tm[i - row];
+          ws.dy[i] += static_cast<S>(ey[j] * step);
+          ws.dy[i - row] -= static_cast<S>(ey[j] * step);
+        }
   }
   if (amplitude_term) *amplitude_term = static_cast<S>(asum);
   if (velocity_term) *velocity_term = static_cast<S>(vsum);

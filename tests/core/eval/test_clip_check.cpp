@@ -108,7 +108,7 @@ TEST_CASE("the clip check measures generate's clips against the real clips of th
   CHECK(check_clips(f.bundle, f.rig, f.real, raw).pairs[0].clip.median_angular_speed !=
         Approx(r.pairs[0].clip.median_angular_speed));
   // The JSON holds the same figures.
-  const nlohmann::json j = nlohmann::json::parse(clip_check_json(f.bundle, r));
+  const nlohmann::json j = clip_check_json(f.bundle, r);
   CHECK(j.at("pairs_total") == 2);
   CHECK(j.at("both") == r.both);
   CHECK(j.at("pairs")[1].at("activity") == f.bundle.activities[r.pairs[1].activity]);
