@@ -81,6 +81,10 @@ struct TrainSettings {
   // --velocity-loss): fast, small motion such as a wave's is kept in
   // step at some cost to recognition (README); 0: off, the default.
   float velocity_loss = 0;
+  // Weight of the amplitude term (saae train --amplitude-loss): each
+  // feature's spread and speed over a window matched to the real window's,
+  // so that a wave keeps its size; 0: off, the default.
+  float amplitude_loss = 0;
 };
 
 struct TrainingView {

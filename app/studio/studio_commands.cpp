@@ -197,6 +197,7 @@ void App::start_training(const ui::TrainSettings& s) {
     cfg.H = s.hidden;
     cfg.Z = s.latent;
     cfg.velocity_loss = s.velocity_loss;
+    cfg.amplitude_loss = s.amplitude_loss;
     // The windows `saae train` cuts: the same split, statistics and stride,
     // and the same fallback for a dataset too small to split.
     TrainingData td = make_training_data(*d, cfg.T, std::max(1, cfg.T / 4), s.seed);

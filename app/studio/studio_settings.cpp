@@ -134,6 +134,9 @@ StudioSettings load_settings(const std::string& dir, std::string& warning) {
       read(*t, "velocity_loss", u.train.velocity_loss);
       if (!(u.train.velocity_loss >= 0 && u.train.velocity_loss <= max_velocity_loss))
         u.train.velocity_loss = 0;
+      read(*t, "amplitude_loss", u.train.amplitude_loss);
+      if (!(u.train.amplitude_loss >= 0 && u.train.amplitude_loss <= max_amplitude_loss))
+        u.train.amplitude_loss = 0;
     }
     if (auto c = j.find("camera"); c != j.end() && c->is_object()) {
       read(*c, "yaw_deg", u.camera.yaw_deg);
@@ -204,7 +207,8 @@ void save_settings(const std::string& dir, const StudioSettings& s) {
               {"latent", u.train.latent},
               {"lr", u.train.lr},
               {"seed", u.train.seed},
-              {"velocity_loss", u.train.velocity_loss}}},
+              {"velocity_loss", u.train.velocity_loss},
+              {"amplitude_loss", u.train.amplitude_loss}}},
             {"camera",
              {{"yaw_deg", u.camera.yaw_deg},
               {"pitch_deg", u.camera.pitch_deg},

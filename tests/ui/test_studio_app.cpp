@@ -145,6 +145,7 @@ TEST_CASE("Start then Stop leaves a consistent trainer and a usable model", "[ui
   s.hidden = 16;
   s.latent = 4;
   s.velocity_loss = 10;
+  s.amplitude_loss = 0.5f;
   app.apply(ui::cmd::StartTraining{s});
   // The windows are cut on a thread of their own; the trainer starts on a
   // later frame.
@@ -204,9 +205,12 @@ TEST_CASE("Start then Stop leaves a consistent trainer and a usable model", "[ui
   CHECK(load_model_file(path).model.config.Z == 4);
   CHECK(load_model_file(path).model.config.disc_labels);
   CHECK(load_model_file(path).model.config.decoder_clock == 5);
-  // The panel's velocity weight is the model's, as --velocity-loss is.
+  // The panel's velocity and amplitude weights are the model's, as
+  // --velocity-loss and --amplitude-loss are.
   CHECK(app.bundle->model.config.velocity_loss == 10);
   CHECK(load_model_file(path).model.config.velocity_loss == 10);
+  CHECK(app.bundle->model.config.amplitude_loss == 0.5f);
+  CHECK(load_model_file(path).model.config.amplitude_loss == 0.5f);
   s.epochs = 1;
   app.apply(ui::cmd::StartTraining{s});
   app.wait_for_training_start();

@@ -50,6 +50,7 @@ TEST_CASE("studio settings survive a round trip and a damaged file gives the def
   s.ui.train.kind = ui::ModelKind::Seq2Seq;
   s.ui.train.epochs = 7;
   s.ui.train.velocity_loss = 10;
+  s.ui.train.amplitude_loss = 0.5f;
   s.ui.log_scale = false;
   s.ui.camera.zoom = 2.5f;
   app::save_settings(dir, s);
@@ -62,6 +63,7 @@ TEST_CASE("studio settings survive a round trip and a damaged file gives the def
   CHECK(back.ui.train.kind == ui::ModelKind::Seq2Seq);
   CHECK(back.ui.train.epochs == 7);
   CHECK(back.ui.train.velocity_loss == 10);
+  CHECK(back.ui.train.amplitude_loss == 0.5f);
   CHECK_FALSE(back.ui.log_scale);
   CHECK(back.ui.camera.zoom == Approx(2.5f));
 

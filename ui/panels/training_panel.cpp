@@ -72,6 +72,16 @@ void settings_editor(UiState& ui, bool editable) {
         "10 makes fast, small motion such as a wave move, at some cost to how well the labels are "
         "recognised;\n"
         "0: off (the default).");
+  ImGui::SameLine();
+  ImGui::SetNextItemWidth(w);
+  ImGui::InputFloat("amplitude", &t.amplitude_loss, 0, 0, "%.1f");
+  if (ImGui::IsItemHovered())
+    ImGui::SetTooltip(
+        "Weight of the amplitude term in the reconstruction loss (saae train --amplitude-loss):\n"
+        "each feature's spread and speed over a window held to the real window's, whatever the "
+        "phase.\n"
+        "1 keeps waves and bows their full size, at some cost to smoothness and recognition;\n"
+        "0: off (the default).");
   ImGui::EndDisabled();
   // Keep the values in the ranges the trainer accepts, so Start never fails on them.
   t.epochs = std::clamp(t.epochs, 1, 100000);
@@ -83,6 +93,9 @@ void settings_editor(UiState& ui, bool editable) {
   if (!(t.lr > 0 && t.lr < 1)) t.lr = 1e-3f;
   t.velocity_loss =
       std::isfinite(t.velocity_loss) ? std::clamp(t.velocity_loss, 0.0f, max_velocity_loss) : 0.0f;
+  t.amplitude_loss = std::isfinite(t.amplitude_loss)
+                         ? std::clamp(t.amplitude_loss, 0.0f, max_amplitude_loss)
+                         : 0.0f;
 }
 
 }  // namespace
