@@ -72,7 +72,6 @@ void settings_editor(UiState& ui, bool editable) {
         "10 makes fast, small motion such as a wave move, at some cost to how well the labels are "
         "recognised;\n"
         "0: off (the default).");
-  ImGui::SameLine();
   ImGui::SetNextItemWidth(w);
   ImGui::InputFloat("amplitude", &t.amplitude_loss, 0, 0, "%.1f");
   if (ImGui::IsItemHovered())
