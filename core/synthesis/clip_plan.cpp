@@ -45,6 +45,35 @@ double whole_number(const std::string& text) {
 // The loop's cross-fade length for a clip of n frames and windows of T.
 int loop_blend(int n, int T) { return std::clamp(T / 4, 4, std::max(1, n / 2)); }
 
+// A closed loop (its rows a cycle) turned to start where its pose changes
+// least from the frame before, which becomes its seam. The cross-fade made
+// the seam one of the loop's own steps, but a step as it falls: on a jump's
+// take-off or a walk's swing it is twice a typical step, and a loop that
+// starts there starts in mid-flight. The pose's change is the rot6d blocks'
+// in the data's own units (the normalised features' differences times the
+// features' standard deviations), summed over the joints' norms as
+// motion_stats measures a step; the first of equal frames wins.
+FeatureMatrix start_where_stillest(const ModelBundle& bundle, const FeatureMatrix& loop) {
+  const int n = static_cast<int>(loop.rows()), J = static_cast<int>((loop.cols() - 4) / 6);
+  if (n < 2 || static_cast<long>(bundle.norm_std.size()) != loop.cols()) return loop;
+  const Eigen::Map<const Eigen::RowVectorXf> sd(bundle.norm_std.data(), loop.cols());
+  int start = 0;
+  double stillest = 0;
+  for (int f = 0; f < n; ++f) {
+    const Eigen::RowVectorXf d = (loop.row(f) - loop.row((f + n - 1) % n)).cwiseProduct(sd);
+    double step = 0;
+    for (int j = 0; j < J; ++j) step += d.segment(6 * j, 6).norm();
+    if (f == 0 || step < stillest) {
+      stillest = step;
+      start = f;
+    }
+  }
+  if (start == 0) return loop;
+  FeatureMatrix out(n, loop.cols());
+  out << loop.bottomRows(n - start), loop.topRows(start);
+  return out;
+}
+
 // A loop's feet locked as the loop plays. Locked on its own, the clip's
 // first and last frames would be judged apart (a contact held at the end,
 // another at the start, a body settled differently), and the loop's seam,
@@ -210,8 +239,10 @@ FeatureMatrix plan_features(const ModelBundle& bundle, const ClipPlan& plan) {
       return piece_features(bundle, plan, plan.activity, plan.emotion, plan.emotion_b, plan.mix, frames, plan.seed);
     if (frames < 8) throw Error("a loop needs at least 8 frames");
     const int k = loop_blend(frames, cfg.T);
-    return close_loop(
-        piece_features(bundle, plan, plan.activity, plan.emotion, plan.emotion_b, plan.mix, frames + k, plan.seed), k);
+    return start_where_stillest(
+        bundle, close_loop(piece_features(bundle, plan, plan.activity, plan.emotion, plan.emotion_b,
+                                          plan.mix, frames + k, plan.seed),
+                           k));
   }
   std::vector<int> lengths;
   long total = 0;

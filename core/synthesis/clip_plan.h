@@ -13,6 +13,9 @@
 //   cross-faded into its first K (in normalised feature space, before the
 //   inverse feature transform), so the last frame flows into the first; K
 //   is a quarter of the window, at least 4 frames, at most half the clip.
+//   The closed loop then starts at its stillest frame (the least change of
+//   pose from the frame before), so that its seam, one of its own steps,
+//   is one of its smallest and not a take-off.
 //   Its feet are locked with the loop's end (up to 10 s of it) before it
 //   and its start after it, as the loop plays on, so that the lock keeps
 //   the seam closed.

@@ -68,13 +68,39 @@ TEST_CASE("a looped clip's last frame flows into its first", "[clip_plan]") {
   // The wrap-around step is a step like the others.
   CHECK(row_step(loop, 89, 0) < 1.5 * typical);
   // The loop is the open clip of 90 + K frames (K = 4 for windows of 16)
-  // with its last K frames blended into its first K.
+  // with its last K frames blended into its first K, turned to start at
+  // some frame r of that cycle.
   ClipPlan open = p;
   open.loop = false;
   open.frames = 94;
-  const FeatureMatrix longer = plan_features(m.bundle, open);
-  CHECK((loop.bottomRows(86) - longer.middleRows(4, 86)).cwiseAbs().maxCoeff() == 0);
-  CHECK((loop.topRows(4) - longer.topRows(4)).cwiseAbs().maxCoeff() > 0);
+  const FeatureMatrix cycle = close_loop(plan_features(m.bundle, open), 4);
+  REQUIRE(cycle.rows() == 90);
+  int r = -1;
+  for (int s = 0; s < 90 && r < 0; ++s) {
+    FeatureMatrix turned(90, cycle.cols());
+    turned << cycle.bottomRows(90 - s), cycle.topRows(s);
+    if (turned == loop) r = s;
+  }
+  REQUIRE(r >= 0);
+  // r is where the pose changes least from the frame before: the step of
+  // the joints' rot6d blocks, in the data's units, summed over the joints.
+  const int J = static_cast<int>((cycle.cols() - 4) / 6);
+  auto pose_step = [&](int f) {
+    double step = 0;
+    for (int j = 0; j < J; ++j) {
+      double sq = 0;
+      for (int c = 6 * j; c < 6 * j + 6; ++c) {
+        const double d = (cycle(f, c) - cycle((f + 89) % 90, c)) * m.bundle.norm_std[c];
+        sq += d * d;
+      }
+      step += std::sqrt(sq);
+    }
+    return step;
+  };
+  for (int f = 0; f < 90; ++f) CHECK(pose_step(r) <= pose_step(f) * (1 + 1e-5));
+  // The plain closed cycle does not already start there (else nothing
+  // here would tell a turned loop from an unturned one).
+  CHECK(r > 0);
 }
 
 TEST_CASE("close_loop cross-fades the tail into the head", "[clip_plan]") {
