@@ -205,15 +205,15 @@ int cmd_train(int argc, char** argv) {
                  "Weight of a velocity term in the reconstruction loss, the squared error of the "
                  "frame-to-frame steps: quick cycles such as a wave's forearm move instead of "
                  "standing at their mean, at some cost in reconstruction and recognition (README; "
-                 "10 on the demo; default 0, the reference loss)")
+                 "1 with --amplitude-loss 1; default 0, the reference loss)")
       ->check(CLI::Range(0.0, static_cast<double>(max_velocity_loss)));
   float amplitude_loss = -1;
   cli.add_option(
          "--amplitude-loss", amplitude_loss,
          "Weight of an amplitude term in the reconstruction loss: each feature's spread and "
          "speed over the window against the real window's, blind to phase, so that a wave or "
-         "a tremor keeps its size instead of averaging out (README; default 0, the reference "
-         "loss)")
+         "a tremor keeps its size instead of averaging out; with --velocity-loss 1 as smooth as "
+         "the real clips (README; default 0, the reference loss)")
       ->check(CLI::Range(0.0, static_cast<double>(max_amplitude_loss)));
   if (const int rc = parse_or_exit(cli, argc, argv); rc >= 0) return rc;
 

@@ -69,8 +69,7 @@ void settings_editor(UiState& ui, bool editable) {
     ImGui::SetTooltip(
         "Weight of the frame-to-frame steps' error in the reconstruction loss (saae train "
         "--velocity-loss).\n"
-        "10 makes fast, small motion such as a wave move, at some cost to how well the labels are "
-        "recognised;\n"
+        "1 with amplitude 1 keeps the motion as smooth as the real clips' while the waves move;\n"
         "0: off (the default).");
   ImGui::SetNextItemWidth(w);
   ImGui::InputFloat("amplitude", &t.amplitude_loss, 0, 0, "%.1f");
@@ -79,8 +78,8 @@ void settings_editor(UiState& ui, bool editable) {
         "Weight of the amplitude term in the reconstruction loss (saae train --amplitude-loss):\n"
         "each feature's spread and speed over a window held to the real window's, whatever the "
         "phase.\n"
-        "1 keeps waves and bows their full size, at some cost to smoothness and recognition;\n"
-        "0: off (the default).");
+        "1 keeps waves and bows their full size; with velocity 1 as smooth as the real clips,\n"
+        "at some cost to reconstruction and recognition (README); 0: off (the default).");
   ImGui::EndDisabled();
   // Keep the values in the ranges the trainer accepts, so Start never fails on them.
   t.epochs = std::clamp(t.epochs, 1, 100000);
