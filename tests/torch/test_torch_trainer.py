@@ -93,14 +93,16 @@ def test_parity(a):
     out = train_py(["--replay", r, "--tol", "1e-4"])
     check("10 steps of csaae" in out and "within" in out,
           "csaae, bidirectional encoder and decoder clock: torch and Eigen losses within 1e-4")
-    # The same with the velocity term, then the amplitude term, in the reconstruction loss.
-    for term, weight in (("velocity", "10"), ("amplitude", "4")):
-        r = os.path.join(a.work, f"replay-csaae-{term}.safetensors")
-        run([a.replay_writer, "--windows", w, "--model", "csaae", "--steps", "10", "--out", r, "--clocked", "2",
-             f"--{term}-loss", weight])
+    # The same with the velocity term, then the amplitude term, in the
+    # reconstruction loss, then both at once (as the README pairs them).
+    for name, terms in (("velocity", ["--velocity-loss", "10"]), ("amplitude", ["--amplitude-loss", "4"]),
+                        ("both", ["--velocity-loss", "1", "--amplitude-loss", "1"])):
+        r = os.path.join(a.work, f"replay-csaae-{name}.safetensors")
+        run([a.replay_writer, "--windows", w, "--model", "csaae", "--steps", "10", "--out", r, "--clocked", "2"]
+            + terms)
         out = train_py(["--replay", r, "--tol", "1e-4"])
         check("10 steps of csaae" in out and "within" in out,
-              f"csaae with --{term}-loss {weight}: torch and Eigen losses within 1e-4")
+              f"csaae with {' '.join(terms)}: torch and Eigen losses within 1e-4")
 
 
 def test_init(a):
