@@ -16,6 +16,13 @@ namespace saae::ui {
 
 namespace {
 
+// A loss term's weight, w wide, with what it does on hover.
+void loss_weight_field(const char* label, float& weight, float w, const char* tooltip) {
+  ImGui::SetNextItemWidth(w);
+  ImGui::InputFloat(label, &weight, 0, 0, "%.1f");
+  if (ImGui::IsItemHovered()) ImGui::SetTooltip("%s", tooltip);
+}
+
 void format_duration(double seconds, char* buf, std::size_t n) {
   if (!std::isfinite(seconds) || seconds < 0) {
     std::snprintf(buf, n, "--");
@@ -63,23 +70,19 @@ void settings_editor(UiState& ui, bool editable) {
   ImGui::SetNextItemWidth(w);
   ImGui::InputScalar("seed", ImGuiDataType_U64, &t.seed);
   ImGui::SameLine();
-  ImGui::SetNextItemWidth(w);
-  ImGui::InputFloat("velocity", &t.velocity_loss, 0, 0, "%.1f");
-  if (ImGui::IsItemHovered())
-    ImGui::SetTooltip(
-        "Weight of the frame-to-frame steps' error in the reconstruction loss (saae train "
-        "--velocity-loss).\n"
-        "1 with amplitude 1 keeps the motion as smooth as the real clips' while the waves move;\n"
-        "0: off (the default).");
-  ImGui::SetNextItemWidth(w);
-  ImGui::InputFloat("amplitude", &t.amplitude_loss, 0, 0, "%.1f");
-  if (ImGui::IsItemHovered())
-    ImGui::SetTooltip(
-        "Weight of the amplitude term in the reconstruction loss (saae train --amplitude-loss):\n"
-        "each feature's spread and speed over a window held to the real window's, whatever the "
-        "phase.\n"
-        "1 keeps waves and bows their full size; with velocity 1 as smooth as the real clips,\n"
-        "at some cost to reconstruction and recognition (README); 0: off (the default).");
+  loss_weight_field(
+      "velocity", t.velocity_loss, w,
+      "Weight of the frame-to-frame steps' error in the reconstruction loss (saae train "
+      "--velocity-loss).\n"
+      "1 with amplitude 1 keeps the motion as smooth as the real clips' while the waves move;\n"
+      "0: off (the default).");
+  loss_weight_field(
+      "amplitude", t.amplitude_loss, w,
+      "Weight of the amplitude term in the reconstruction loss (saae train --amplitude-loss):\n"
+      "each feature's spread and speed over a window held to the real window's, whatever the "
+      "phase.\n"
+      "1 keeps waves and bows their full size; with velocity 1 as smooth as the real clips,\n"
+      "at some cost to reconstruction and recognition (README); 0: off (the default).");
   ImGui::EndDisabled();
   // Keep the values in the ranges the trainer accepts, so Start never fails on them.
   t.epochs = std::clamp(t.epochs, 1, 100000);
