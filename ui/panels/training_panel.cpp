@@ -74,14 +74,14 @@ void settings_editor(UiState& ui, bool editable) {
       "velocity", t.velocity_loss, w,
       "Weight of the frame-to-frame steps' error in the reconstruction loss (saae train "
       "--velocity-loss).\n"
-      "1 with amplitude 1 keeps the motion as smooth as the real clips' while the waves move;\n"
+      "1 beside amplitude 1 takes away the jitter the amplitude term alone adds;\n"
       "0: off (the default).");
   loss_weight_field(
       "amplitude", t.amplitude_loss, w,
       "Weight of the amplitude term in the reconstruction loss (saae train --amplitude-loss):\n"
       "each feature's spread and speed over a window held to the real window's, whatever the "
       "phase.\n"
-      "1 keeps waves and bows their full size; with velocity 1 as smooth as the real clips,\n"
+      "1 keeps waves and bows their full size; with velocity 1 about as smooth as without either,\n"
       "at some cost to reconstruction and recognition (README); 0: off (the default).");
   ImGui::EndDisabled();
   // Keep the values in the ranges the trainer accepts, so Start never fails on them.
