@@ -48,7 +48,7 @@ int loop_blend(int n, int T) { return std::clamp(T / 4, 4, std::max(1, n / 2)); 
 // A closed loop (its rows a cycle) turned to start where its pose changes
 // least from the frame before, which becomes its seam. The cross-fade made
 // the seam one of the loop's own steps, but a step as it falls: on a jump's
-// take-off or a walk's swing it is twice a typical step, and a loop that
+// take-off or a walk's swing it is 1.5 to 2.7 typical steps, and a loop that
 // starts there starts in mid-flight. The pose's change is the rot6d blocks'
 // in the data's own units (the normalised features' differences times the
 // features' standard deviations), summed over the joints' norms as
