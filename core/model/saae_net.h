@@ -360,8 +360,9 @@ S rec_loss(const NetDims& d, int B, int T, bool want_grad, WorkspaceT<S>& ws,
     // its frames first to last.
     const long row = static_cast<long>(B) * d.D;
     const double eps = 1e-4, w = static_cast<double>(d.amp_w) / static_cast<double>(row);
-    std::vector<double> my(row, 0.0), mx(row, 0.0), vy(row, 0.0), vx(row, 0.0), ey(row, 0.0),
-        ex(row, 0.0);
+    ws.amp_sums.assign(static_cast<std::size_t>(6 * row), 0.0);
+    double *my = ws.amp_sums.data(), *mx = my + row, *vy = mx + row, *vx = vy + row, *ey = vx + row,
+           *ex = ey + row;
     for (int t = 0; t < T; ++t)
       for (long j = 0; j < row; ++j) {
         my[j] += ws.y_tm[t * row + j];

@@ -70,6 +70,9 @@ struct WorkspaceT {
   AlignedVector<S> d_dz;    // (2B, Zd) dL/d(input) through D
   // Gradients of the three flat parameter buffers.
   AlignedVector<S> g_enc, g_dec, g_disc;
+  // (6, B, D) the amplitude term's per-window, per-feature sums, in double
+  // (rec_loss sizes it on its first call and reuses it on every step after).
+  std::vector<double> amp_sums;
 
   void reserve(const ModelConfig& config, int B, int T);
 };
