@@ -90,7 +90,7 @@ class Windows:
 
 # ---- model files ------------------------------------------------------------------
 
-def velocity_weight(text):
+def loss_weight(text):
     """--velocity-loss, --amplitude-loss: a weight from 0 to 100, as saae train takes it."""
     w = float(text)
     if not 0.0 <= w <= 100.0:
@@ -579,11 +579,11 @@ def main(argv=None):
     p.add_argument("--decoder-clock", type=int, choices=range(0, 17), metavar="N",
                    help="octaves of the decoder's clock, periods 4, 8, ... frames (config decoder_clock; default 5 "
                         "for a csaae, 0 with --config tiny or another model, as saae train)")
-    p.add_argument("--velocity-loss", type=velocity_weight, default=None, metavar="W",
+    p.add_argument("--velocity-loss", type=loss_weight, default=None, metavar="W",
                    help="weight of a velocity term in the reconstruction loss, the squared error of the "
                         "frame-to-frame steps, 0 to 100 as in saae train (config velocity_loss; default 0, or the --init "
                         "file's)")
-    p.add_argument("--amplitude-loss", type=velocity_weight, default=None, metavar="W",
+    p.add_argument("--amplitude-loss", type=loss_weight, default=None, metavar="W",
                    help="weight of an amplitude term in the reconstruction loss, each feature's spread and speed "
                         "over the window against the real window's, 0 to 100 as in saae train (config "
                         "amplitude_loss; default 0, or the --init file's)")

@@ -213,8 +213,7 @@ int cmd_train(int argc, char** argv) {
          "Weight of an amplitude term in the reconstruction loss: each feature's spread and "
          "speed over the window against the real window's, blind to phase, so that a wave or "
          "a tremor keeps its size instead of averaging out; with --velocity-loss 1 about as smooth "
-         "as "
-         "without either term (README; default 0, the reference loss)")
+         "as without either term (README; default 0, the reference loss)")
       ->check(CLI::Range(0.0, static_cast<double>(max_amplitude_loss)));
   if (const int rc = parse_or_exit(cli, argc, argv); rc >= 0) return rc;
 

@@ -55,7 +55,6 @@ int loop_blend(int n, int T) { return std::clamp(T / 4, 4, std::max(1, n / 2)); 
 // motion_stats measures a step; the first of equal frames wins.
 FeatureMatrix start_where_stillest(const ModelBundle& bundle, const FeatureMatrix& loop) {
   const int n = static_cast<int>(loop.rows()), J = static_cast<int>((loop.cols() - 4) / 6);
-  if (n < 2 || static_cast<long>(bundle.norm_std.size()) != loop.cols()) return loop;
   const Eigen::Map<const Eigen::RowVectorXf> sd(bundle.norm_std.data(), loop.cols());
   int start = 0;
   double stillest = 0;
