@@ -317,14 +317,16 @@ def val_loss(model, win, cfg, rank, world, device, batch):
 def small_corpus(windows):
     """saae train's small_corpus (core/model/trainer.h): the default 50 epochs
     of batches of 32 come to fewer than the default 640 steps. The default
-    network is then 128 wide and trains at least 1920 steps."""
+    network is then 128 wide, trains at least 1920 steps and has the velocity
+    and amplitude terms in its loss, each at 1."""
     return -(-windows // 32) * 50 < 640
 
 
 def size_to_data(args, windows):
-    """saae train's default_run: --hidden, --min-steps and --lr-full-steps not
-    given take the sized defaults (128 and 1920 on a small corpus with
-    --config default; the preset's width and 640 otherwise)."""
+    """saae train's default_run: --hidden, --min-steps, --lr-full-steps,
+    --velocity-loss and --amplitude-loss not given take the sized defaults
+    (128, 1920, 1920, 1 and 1 on a small corpus with --config default; the
+    preset's width, 640, 640 and the reference loss otherwise)."""
     small = args.config == "default" and args.init is None and small_corpus(windows)
     if small and not args.hidden:
         args.hidden = 128
@@ -332,6 +334,10 @@ def size_to_data(args, windows):
         args.min_steps = 1920 if small else 640
     if args.lr_full_steps is None:
         args.lr_full_steps = 1920 if small else 640
+    if small and args.velocity_loss is None:
+        args.velocity_loss = 1.0
+    if small and args.amplitude_loss is None:
+        args.amplitude_loss = 1.0
 
 
 def make_config(args, win, init_cfg):
@@ -581,12 +587,13 @@ def main(argv=None):
                         "for a csaae, 0 with --config tiny or another model, as saae train)")
     p.add_argument("--velocity-loss", type=loss_weight, default=None, metavar="W",
                    help="weight of a velocity term in the reconstruction loss, the squared error of the "
-                        "frame-to-frame steps, 0 to 100 as in saae train (config velocity_loss; default 0, or the --init "
-                        "file's)")
+                        "frame-to-frame steps, 0 to 100 as in saae train (config velocity_loss; default 0, 1 "
+                        "with --config default on a small corpus, or the --init file's)")
     p.add_argument("--amplitude-loss", type=loss_weight, default=None, metavar="W",
                    help="weight of an amplitude term in the reconstruction loss, each feature's spread and speed "
                         "over the window against the real window's, 0 to 100 as in saae train (config "
-                        "amplitude_loss; default 0, or the --init file's)")
+                        "amplitude_loss; default 0, 1 with --config default on a small corpus, or the --init "
+                        "file's)")
     p.add_argument("--adversarial-lr-ratio", type=float, default=0.5,
                    help="the discriminator's and regulariser's lr over the autoencoder's, reached after "
                         "--adversarial-ramp steps from 0.1 (saae train's defaults)")

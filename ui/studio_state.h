@@ -79,11 +79,12 @@ struct TrainSettings {
   std::uint64_t seed = 1;
   // Weight of the velocity term in the reconstruction loss (saae train
   // --velocity-loss): fast, small motion such as a wave's is kept in
-  // step at some cost to recognition (README); 0: off, the default.
+  // step at some cost to recognition (README); 0: off. The App sets it to
+  // the open dataset's default (default_run: 1 on a small corpus).
   float velocity_loss = 0;
   // Weight of the amplitude term (saae train --amplitude-loss): each
   // feature's spread and speed over a window matched to the real window's,
-  // so that a wave keeps its size; 0: off, the default.
+  // so that a wave keeps its size; 0: off. Set as velocity_loss is.
   float amplitude_loss = 0;
 };
 

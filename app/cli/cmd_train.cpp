@@ -205,7 +205,8 @@ int cmd_train(int argc, char** argv) {
                  "Weight of a velocity term in the reconstruction loss, the squared error of the "
                  "frame-to-frame steps: quick cycles such as a wave's forearm move instead of "
                  "standing at their mean, at some cost in reconstruction and recognition (README; "
-                 "1 with --amplitude-loss 1; default 0, the reference loss)")
+                 "default: 1 with --config default on a small corpus (see --hidden), beside "
+                 "--amplitude-loss 1; else 0, the reference loss)")
       ->check(CLI::Range(0.0, static_cast<double>(max_velocity_loss)));
   float amplitude_loss = -1;
   cli.add_option(
@@ -213,7 +214,8 @@ int cmd_train(int argc, char** argv) {
          "Weight of an amplitude term in the reconstruction loss: each feature's spread and "
          "speed over the window against the real window's, blind to phase, so that a wave or "
          "a tremor keeps its size instead of averaging out; with --velocity-loss 1 about as smooth "
-         "as without either term (README; default 0, the reference loss)")
+         "as without either term (README; default: 1 with --config default on a small corpus "
+         "(see --hidden); else 0, the reference loss)")
       ->check(CLI::Range(0.0, static_cast<double>(max_amplitude_loss)));
   if (const int rc = parse_or_exit(cli, argc, argv); rc >= 0) return rc;
 
@@ -260,14 +262,18 @@ int cmd_train(int argc, char** argv) {
       if (hidden <= 0) cfg.H = run.hidden;
       if (min_steps_opt->count() == 0) min_steps = run.min_steps;
       if (lr_full_opt->count() == 0) lr_full_steps = run.lr_full_steps;
+      if (velocity_loss < 0) cfg.velocity_loss = run.velocity_loss;
+      if (amplitude_loss < 0) cfg.amplitude_loss = run.amplitude_loss;
     }
     std::fprintf(
         stderr,
         "saae train: %s: %zu clips (%zu train, %zu val), %d training windows of %d frames, "
-        "D = %d, %zu activities, %zu emotions; model %s (%s, H %d)\n",
+        "D = %d, %zu activities, %zu emotions; model %s (%s, H %d, velocity term %g, amplitude "
+        "term %g)\n",
         dataset.source.c_str(), dataset.clips.size(), td.split.train.size(), td.split.val.size(),
         td.train.count(), cfg.T, cfg.D, dataset.activities.size(), dataset.emotions.size(),
-        kind_name.c_str(), config.c_str(), cfg.H);
+        kind_name.c_str(), config.c_str(), cfg.H, static_cast<double>(cfg.velocity_loss),
+        static_cast<double>(cfg.amplitude_loss));
 
     TrainerOptions opt;
     opt.epochs = epochs;

@@ -144,25 +144,37 @@ void App::install_dataset(std::unique_ptr<Dataset> d, const std::string& path) {
   size_training_to_data();
 }
 
-// While the Training panel's width and step budget are a default of saae
-// train's (default_run: a small corpus trains a narrower network for more
-// steps), they follow the training windows of the dataset that is open, at
-// the panel's window length and seed (which draws the split); values of
-// the user's own stay.
+// While the Training panel's width and step budget, and apart from them
+// its velocity and amplitude weights, are a default of saae train's
+// (default_run: a small corpus trains a narrower network for more steps,
+// with both terms in its loss), they follow the training windows of the
+// dataset that is open, at the panel's window length and seed (which draws
+// the split); values of the user's own stay.
 void App::size_training_to_data() {
   ui::TrainSettings& t = ui.train;
   sized_for = {t.window, t.seed};
   if (!dataset || t.window < 1) return;
   const int preset_H = model_preset("default", ModelKind::csaae, 1, 1, 1).H;
-  const auto is_default = [&](const DefaultRun& r) {
+  const DefaultRun small = default_run(0, preset_H),
+                   large = default_run(small_corpus_max_windows() + 1, preset_H);
+  const auto sized = [&](const DefaultRun& r) {
     return t.hidden == r.hidden && t.min_steps == r.min_steps;
   };
-  if (is_default(default_run(0, preset_H)) ||
-      is_default(default_run(small_corpus_max_windows() + 1, preset_H))) {
-    const DefaultRun run = default_run(
-        training_window_count(*dataset, t.window, std::max(1, t.window / 4), t.seed), preset_H);
+  const auto weighted = [&](const DefaultRun& r) {
+    return t.velocity_loss == r.velocity_loss && t.amplitude_loss == r.amplitude_loss;
+  };
+  const bool size_follows = sized(small) || sized(large);
+  const bool loss_follows = weighted(small) || weighted(large);
+  if (!size_follows && !loss_follows) return;
+  const DefaultRun run = default_run(
+      training_window_count(*dataset, t.window, std::max(1, t.window / 4), t.seed), preset_H);
+  if (size_follows) {
     t.hidden = run.hidden;
     t.min_steps = static_cast<int>(run.min_steps);
+  }
+  if (loss_follows) {
+    t.velocity_loss = run.velocity_loss;
+    t.amplitude_loss = run.amplitude_loss;
   }
 }
 

@@ -145,6 +145,22 @@ struct TrainingDefaults {
   // that length.
   int small_corpus_hidden = 128;
   long small_corpus_min_steps = 1920;
+  // And with the amplitude and velocity terms in its reconstruction loss
+  // (ModelConfig::amplitude_loss, velocity_loss). A few takes of each label
+  // pair leave the squared error free to average a pair's quick cycles
+  // away: the demo's waves stood at a third of the real motion, and 30 s
+  // clips of 3 to 4 of its 36 pairs failed the README's check of motion and
+  // acceleration. The amplitude term holds each feature's spread and speed
+  // to the real window's, and the velocity term takes away the jitter the
+  // amplitude term alone buys that speed with (at a period of 4 frames, the
+  // decoder clock's fastest octave). On the demo, three training seeds: 30 s
+  // pairs passing 33, 32, 33 -> 34, 33, 34 of 36, jerk 28,770 -> 29,924 (the
+  // real clips' 31,231), recognition, reconstruction and Parzen within the
+  // seeds' spread but emotion 0.734 -> 0.711. A large corpus keeps the
+  // reference loss: on Bandai dataset-2 the pair cost reconstruction (0.131
+  // -> 0.154) and recognised activity (0.920 -> 0.888) for its motion.
+  float small_corpus_velocity_loss = 1;
+  float small_corpus_amplitude_loss = 1;
 };
 inline constexpr TrainingDefaults kTrainingDefaults{};
 
@@ -168,19 +184,23 @@ inline long small_corpus_max_windows() {
   return ((d.min_steps + d.epochs - 1) / d.epochs - 1) * d.batch;
 }
 
-// The default network width and step budget for `windows` training windows:
-// small_corpus's, or `default_hidden` (the configuration's) with
-// kTrainingDefaults' min_steps and lr_full_steps.
+// The default network width, step budget and reconstruction loss for
+// `windows` training windows: small_corpus's, or `default_hidden` (the
+// configuration's) with kTrainingDefaults' min_steps and lr_full_steps and
+// the reference loss (no velocity or amplitude term).
 struct DefaultRun {
   int hidden;
   long min_steps;
   long lr_full_steps;
+  float velocity_loss;
+  float amplitude_loss;
 };
 inline DefaultRun default_run(long windows, int default_hidden) {
   const TrainingDefaults& d = kTrainingDefaults;
   if (small_corpus(windows))
-    return {d.small_corpus_hidden, d.small_corpus_min_steps, d.small_corpus_min_steps};
-  return {default_hidden, d.min_steps, d.lr_full_steps};
+    return {d.small_corpus_hidden, d.small_corpus_min_steps, d.small_corpus_min_steps,
+            d.small_corpus_velocity_loss, d.small_corpus_amplitude_loss};
+  return {default_hidden, d.min_steps, d.lr_full_steps, 0.0f, 0.0f};
 }
 
 struct TrainerOptions {

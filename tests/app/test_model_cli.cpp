@@ -115,11 +115,23 @@ TEST_CASE("saae train sizes the default network to a small corpus, and --hidden 
   // Another configuration keeps its own width.
   CHECK(train("tiny", {"--config", "tiny"}).H ==
         saae::model_preset("tiny", saae::ModelKind::csaae, 1, 1, 1).H);
-  // The velocity term is off unless asked for, and the file says what it was.
-  CHECK(defaults.velocity_loss == 0.0f);
-  CHECK(train("velocity", {"--velocity-loss", "10"}).velocity_loss == 10.0f);
-  CHECK(defaults.amplitude_loss == 0.0f);
-  CHECK(train("amplitude", {"--amplitude-loss", "1"}).amplitude_loss == 1.0f);
+  // A small corpus trains with the velocity and amplitude terms, each
+  // weight given on its own still rules, and the file says what they were.
+  CHECK(defaults.velocity_loss == saae::kTrainingDefaults.small_corpus_velocity_loss);
+  CHECK(defaults.amplitude_loss == saae::kTrainingDefaults.small_corpus_amplitude_loss);
+  REQUIRE(defaults.velocity_loss > 0.0f);
+  REQUIRE(defaults.amplitude_loss > 0.0f);
+  const saae::ModelConfig velocity = train("velocity", {"--velocity-loss", "10"});
+  CHECK(velocity.velocity_loss == 10.0f);
+  CHECK(velocity.amplitude_loss == defaults.amplitude_loss);
+  const saae::ModelConfig reference =
+      train("reference", {"--velocity-loss", "0", "--amplitude-loss", "0"});
+  CHECK(reference.velocity_loss == 0.0f);
+  CHECK(reference.amplitude_loss == 0.0f);
+  // Another configuration keeps the reference loss.
+  const saae::ModelConfig small = train("small", {"--config", "small"});
+  CHECK(small.velocity_loss == 0.0f);
+  CHECK(small.amplitude_loss == 0.0f);
 }
 
 TEST_CASE("saae generate with an unknown label exits 1 and lists the known ones", "[cli][generate]") {

@@ -231,7 +231,8 @@ TEST_CASE("Start then Stop leaves a consistent trainer and a usable model", "[ui
 }
 
 TEST_CASE(
-    "the Training panel's width and step budget follow the open dataset while they are a default",
+    "the Training panel's width, step budget and loss weights follow the open dataset while they "
+    "are a default",
     "[ui][app]") {
   auto o = headless("app-sizing");
   app::App app(o);
@@ -241,22 +242,49 @@ TEST_CASE(
   const long demo_windows = training_window_count(*app.dataset, 64, 16, app.ui.train.seed);
   CHECK(demo_windows == make_training_data(*app.dataset, 64, 16, app.ui.train.seed).train.count());
   REQUIRE(small_corpus(demo_windows));
-  CHECK(app.ui.train.hidden == kTrainingDefaults.small_corpus_hidden);
-  CHECK(app.ui.train.min_steps == kTrainingDefaults.small_corpus_min_steps);
+  const auto small_defaults = [&] {
+    CHECK(app.ui.train.hidden == kTrainingDefaults.small_corpus_hidden);
+    CHECK(app.ui.train.min_steps == kTrainingDefaults.small_corpus_min_steps);
+    CHECK(app.ui.train.velocity_loss == kTrainingDefaults.small_corpus_velocity_loss);
+    CHECK(app.ui.train.amplitude_loss == kTrainingDefaults.small_corpus_amplitude_loss);
+  };
+  const auto large_defaults = [&] {
+    CHECK(app.ui.train.hidden == preset.H);
+    CHECK(app.ui.train.min_steps == kTrainingDefaults.min_steps);
+    CHECK(app.ui.train.velocity_loss == 0.0f);
+    CHECK(app.ui.train.amplitude_loss == 0.0f);
+  };
+  REQUIRE(kTrainingDefaults.small_corpus_velocity_loss > 0.0f);
+  small_defaults();
   // Windows of 16 frames cut the same clips into more windows than a small
-  // corpus has: the sizes follow the window length as it is typed, and come
-  // back with it.
+  // corpus has: the sizes and the loss follow the window length as it is
+  // typed, and come back with it.
   REQUIRE_FALSE(small_corpus(training_window_count(*app.dataset, 16, 4, app.ui.train.seed)));
   app.ui.train.window = 16;
   frames(app, 1);
-  CHECK(app.ui.train.hidden == preset.H);
-  CHECK(app.ui.train.min_steps == kTrainingDefaults.min_steps);
+  large_defaults();
   app.ui.train.window = 64;
   frames(app, 1);
-  CHECK(app.ui.train.hidden == kTrainingDefaults.small_corpus_hidden);
-  CHECK(app.ui.train.min_steps == kTrainingDefaults.small_corpus_min_steps);
-  // Five takes of every pair are no small corpus: the preset's width and
-  // step budget come back.
+  small_defaults();
+  // A loss weight of the user's own stays while the width follows; so does
+  // a width of the user's own while the weights follow.
+  app.ui.train.velocity_loss = 3;
+  app.ui.train.window = 16;
+  frames(app, 1);
+  CHECK(app.ui.train.hidden == preset.H);
+  CHECK(app.ui.train.velocity_loss == 3.0f);
+  app.ui.train.velocity_loss = 0;
+  app.ui.train.amplitude_loss = 0;  // the reference loss: a default again
+  app.ui.train.hidden = 96;
+  app.ui.train.window = 64;
+  frames(app, 1);
+  CHECK(app.ui.train.hidden == 96);
+  CHECK(app.ui.train.velocity_loss == kTrainingDefaults.small_corpus_velocity_loss);
+  CHECK(app.ui.train.amplitude_loss == kTrainingDefaults.small_corpus_amplitude_loss);
+  app.ui.train.hidden = kTrainingDefaults.small_corpus_hidden;
+  app.ui.train.min_steps = static_cast<int>(kTrainingDefaults.small_corpus_min_steps);
+  // Five takes of every pair are no small corpus: the preset's width, step
+  // budget and the reference loss come back.
   DemoCorpusOptions takes;
   takes.takes = 5;
   const std::filesystem::path folder = std::filesystem::path(o.config_dir) / "five-takes";
@@ -270,8 +298,7 @@ TEST_CASE(
   app.wait_for_dataset();
   REQUIRE(app.dataset->clips.size() == 180);
   CHECK_FALSE(small_corpus(training_window_count(*app.dataset, 64, 16, app.ui.train.seed)));
-  CHECK(app.ui.train.hidden == preset.H);
-  CHECK(app.ui.train.min_steps == kTrainingDefaults.min_steps);
+  large_defaults();
   // A width of the user's own stays, whatever opens.
   app.ui.train.hidden = 96;
   app.apply(ui::cmd::OpenDataset{"demo"});

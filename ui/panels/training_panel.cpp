@@ -75,14 +75,15 @@ void settings_editor(UiState& ui, bool editable) {
       "Weight of the frame-to-frame steps' error in the reconstruction loss (saae train "
       "--velocity-loss).\n"
       "1 beside amplitude 1 takes away the jitter the amplitude term alone adds;\n"
-      "0: off (the default).");
+      "the default: 1 on a small corpus (as the demo), else 0 (off).");
   loss_weight_field(
       "amplitude", t.amplitude_loss, w,
       "Weight of the amplitude term in the reconstruction loss (saae train --amplitude-loss):\n"
       "each feature's spread and speed over a window held to the real window's, whatever the "
       "phase.\n"
       "1 keeps waves and bows their full size; with velocity 1 about as smooth as without either,\n"
-      "at some cost to reconstruction and recognition (README); 0: off (the default).");
+      "at some cost to reconstruction and recognition (README);\n"
+      "the default: 1 on a small corpus (as the demo), else 0 (off).");
   ImGui::EndDisabled();
   // Keep the values in the ranges the trainer accepts, so Start never fails on them.
   t.epochs = std::clamp(t.epochs, 1, 100000);

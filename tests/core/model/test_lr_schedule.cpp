@@ -115,7 +115,8 @@ TEST_CASE("a run that its epochs set ends the adversarial ramp by ramp_epochs, a
 }
 
 TEST_CASE(
-    "a corpus too small for the default epochs' steps trains a narrower network for more steps",
+    "a corpus too small for the default epochs' steps trains a narrower network for more steps, "
+    "with the velocity and amplitude terms",
     "[trainer]") {
   // 50 epochs of 12 batches of 32 are 600 steps, under the 640 of the
   // budget; 13 batches are 650.
@@ -126,7 +127,11 @@ TEST_CASE(
   CHECK(small.hidden == 128);
   CHECK(small.min_steps == 1920);
   CHECK(small.lr_full_steps == 1920);
+  CHECK(small.velocity_loss == 1.0f);
+  CHECK(small.amplitude_loss == 1.0f);
   CHECK(large.hidden == 256);
+  CHECK(large.velocity_loss == 0.0f);
+  CHECK(large.amplitude_loss == 0.0f);
   CHECK(large.min_steps == saae::kTrainingDefaults.min_steps);
   CHECK(large.lr_full_steps == saae::kTrainingDefaults.lr_full_steps);
 }
