@@ -117,26 +117,33 @@ FeatureMatrix stitch_windows(const float* y, const std::vector<int>& starts, int
 
 int stitch_reach(int T) { return std::min(T / 2, T - 2 * stitch_overlap(T)); }
 
+int stitch_lead(int T) {
+  return std::min(T / 16, stitch_reach(T));
+}
+
 int aligned_window_count(int frames, int T) {
-  if (frames <= T) return 1;
-  // Each window after the first adds at least T - overlap - reach frames:
-  // it may skip `reach` of its first frames.
+  // The first window gives T - lead frames; each after it at least
+  // T - overlap - reach: it may skip `reach` of its first frames.
+  const int first = T - stitch_lead(T);
+  if (frames <= first) return 1;
   const int least = std::max(1, T - stitch_overlap(T) - stitch_reach(T));
-  return 1 + (frames - T + least - 1) / least;
+  return 1 + (frames - first + least - 1) / least;
 }
 
 FeatureMatrix aligned_stitch(const std::function<const float*(int)>& window, int n, int T, int D, int frames) {
   const int overlap = stitch_overlap(T);
   const int reach = stitch_reach(T);
+  const int lead = stitch_lead(T);
   const auto frame = [&](int k, int t) {
     return Eigen::Map<const Eigen::RowVectorXf>(window(k) + static_cast<std::size_t>(t) * D, D);
   };
   FeatureMatrix out = FeatureMatrix::Zero(frames, D);
   Eigen::VectorXf weight = Eigen::VectorXf::Zero(frames);
-  // Window k's frames first..T-1 land at out frames from `at` on.
-  int first = 0, at = 0;
+  // Window k's frames first..T-1 land at out frames from `at` on. No
+  // window's first `lead` frames are used (stitch_lead).
+  int first = lead, at = 0;
   for (int k = 0; k < n; ++k) {
-    int next_first = 0;
+    int next_first = lead;
     const bool last = k + 1 == n || at + (T - first) >= frames;
     if (!last) {
       // Skip the next window's first frames, so that the frames it cross-
@@ -144,11 +151,11 @@ FeatureMatrix aligned_stitch(const std::function<const float*(int)>& window, int
       // (Cutting this window's end instead would give the same shifts and
       // waste the same frames.) Ties go to the smaller skip.
       double best = 0;
-      for (int skip = 0; skip <= reach; ++skip) {
+      for (int skip = lead; skip <= reach; ++skip) {
         double cost = 0;
         for (int i = 0; i < overlap; ++i)
           cost += (frame(k, T - overlap + i) - frame(k + 1, skip + i)).cast<double>().squaredNorm();
-        if (skip == 0 || cost < best) {
+        if (skip == lead || cost < best) {
           best = cost;
           next_first = skip;
         }

@@ -42,9 +42,17 @@ FeatureMatrix stitch_windows(const float* y, const std::vector<int>& starts, int
 // How many of its first frames aligned_stitch may skip of a window: T/2
 // (less where T/2 would leave no frames of its own between the overlaps).
 int stitch_reach(int T);
+// How many of its first frames aligned_stitch skips of every window, the
+// clip's first included: T/16 (4 of 64). The decoder's state starts at zero
+// and takes a few frames to settle, so a window's first frames jolt: on the
+// demo's and Bandai dataset-2's default models the angular acceleration of
+// a clip's third frame was 4.6x and 7.8x the clip's median, its fourth 2.0x
+// and 2.9x, the sixth on about 1.2x like the rest (README, Measured).
+int stitch_lead(int T);
 // Places n generated windows y (n, T, D) one after the other into
-// (frames, D), each overlapping the last by stitch_overlap(T) frames, and at
-// each join skips up to stitch_reach(T) of the next window's first frames,
+// (frames, D), from the first window's frame stitch_lead(T) on, each
+// overlapping the last by stitch_overlap(T) frames, and at each join skips
+// stitch_lead(T) to stitch_reach(T) of the next window's first frames,
 // so that the frames it cross-fades in over are the ones that best continue
 // the window before (least squared difference). A window then adds
 // T - overlap - reach frames at worst. Windows decoded on their own each

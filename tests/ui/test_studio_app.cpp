@@ -351,6 +351,7 @@ TEST_CASE("export writes the generated motion as BVH with the frames and rate as
   // resampled, its seam runs into the first frame instead of holding the last.
   app.apply(ui::cmd::SetLoopClip{true});
   frames(app, 1);
+  double model_rate_gap = 0;
   for (float fps : {30.0f, 24.0f}) {
     CAPTURE(fps);
     app.apply(ui::cmd::ExportBvh{path, 45, fps});
@@ -358,8 +359,11 @@ TEST_CASE("export writes the generated motion as BVH with the frames and rate as
     const Motion loop = load_bvh(path).motion;
     CHECK(loop.frames == 45);
     CHECK(motion_stats(loop).loop_gap_over_step < 2);
+    if (fps == 30.0f) model_rate_gap = motion_stats(loop).loop_gap_over_step;
   }
-  CHECK(motion_stats(r.motion).loop_gap_over_step > 2);  // the open clip's seam
+  // The open clip's last frame does not flow into its first: its seam is
+  // more than twice the loop's.
+  CHECK(motion_stats(r.motion).loop_gap_over_step > 2 * model_rate_gap);
   app.apply(ui::cmd::SetLoopClip{false});
   frames(app, 1);
   // glTF beside it, under the same name with its own extension.

@@ -73,10 +73,37 @@ TEST_CASE("aligned stitching slides each window to meet the one before in step",
   CHECK(least_swing(stitch_windows(y.data(), starts, T, D, frames)) < 0.6f);
   // Too few windows for the frames is an error, not a short clip.
   CHECK_THROWS_AS(aligned_stitch(y.data(), 2, T, D, frames), Error);
-  // One window is passed through, cut to the frames asked for.
+  // One window is passed through from its frame stitch_lead(T) on, cut to
+  // the frames asked for.
+  const int lead = stitch_lead(T);
+  REQUIRE(lead == 2);
   const FeatureMatrix one = aligned_stitch(y.data(), 1, T, D, 20);
   CHECK(one.rows() == 20);
-  CHECK(one(5, 0) == y[5]);
+  CHECK(one(0, 0) == y[lead]);
+  CHECK(one(5, 0) == y[5 + lead]);
+  CHECK_THROWS_AS(aligned_stitch(y.data(), 1, T, D, T - lead + 1), Error);
+}
+
+TEST_CASE("no window's first frames, where the decoder's state settles, reach the clip",
+          "[synthesis]") {
+  // Windows whose first frames hold a marker, and are otherwise still:
+  // every skip costs the same, so a join free to start the next window at
+  // its first frame would (ties go to the smaller skip) and fade the marker
+  // in, and the clip would begin on it.
+  const int T = 64, D = 1, lead = stitch_lead(T);
+  REQUIRE(lead == 4);
+  CHECK(stitch_lead(16) == 1);
+  CHECK(stitch_lead(8) == 0);
+  const int frames = 300, n = aligned_window_count(frames, T);
+  std::vector<float> y(static_cast<std::size_t>(n) * T * D, 0.0f);
+  for (int k = 0; k < n; ++k)
+    for (int t = 0; t < lead; ++t) y[k * T + t] = 10.0f;
+  const FeatureMatrix out = aligned_stitch(y.data(), n, T, D, frames);
+  REQUIRE(out.rows() == frames);
+  for (int f = 0; f < frames; ++f) CHECK(out(f, 0) == 0.0f);
+  // A clip of T - lead frames is one window, one frame more needs two.
+  CHECK(aligned_window_count(T - lead, T) == 1);
+  CHECK(aligned_window_count(T - lead + 1, T) == 2);
 }
 
 TEST_CASE("aligned stitching turns the velocity gently where a join begins and ends",
@@ -87,15 +114,17 @@ TEST_CASE("aligned stitching turns the velocity gently where a join begins and e
   // 1 / (O + 1) in one frame where it begins and again where it ends (a
   // spike of acceleration); a smoothstep's slope starts and ends at zero,
   // and its largest change of velocity is about 6 / (O + 1)^2.
+  // Each window is used from its frame L = stitch_lead(T) on, so the join
+  // begins at the clip's frame T - L - O.
   const int T = 32, D = 1;
-  const int O = stitch_overlap(T);
+  const int O = stitch_overlap(T), L = stitch_lead(T);
   std::vector<float> y(2 * T * D, 0.0f);
   for (int t = 0; t < T; ++t) y[T + t] = 1.0f;
-  const int frames = 2 * T - O;
+  const int frames = 2 * T - O - 2 * L;
   const FeatureMatrix out = aligned_stitch(y.data(), 2, T, D, frames);
   REQUIRE(out.rows() == frames);
-  CHECK(out(T - O - 1, 0) == 0.0f);  // the first window's own frames
-  CHECK(out(T, 0) == 1.0f);          // the second's
+  CHECK(out(T - L - O - 1, 0) == 0.0f);  // the first window's own frames
+  CHECK(out(T - L, 0) == 1.0f);          // the second's
   float most_turn = 0;
   for (int f = 1; f < frames; ++f) {
     CHECK(out(f, 0) >= out(f - 1, 0));  // the weights add up to one: no overshoot
@@ -104,7 +133,7 @@ TEST_CASE("aligned stitching turns the velocity gently where a join begins and e
   }
   for (int i = 0; i < O; ++i) {
     const float w = static_cast<float>(i + 1) / static_cast<float>(O + 1);
-    CHECK(out(T - O + i, 0) == Approx(w * w * (3 - 2 * w)));
+    CHECK(out(T - L - O + i, 0) == Approx(w * w * (3 - 2 * w)));
   }
   CHECK(most_turn < 0.7f / static_cast<float>(O + 1));
   CHECK(most_turn > 0.0f);
@@ -123,8 +152,8 @@ TEST_CASE("aligned_window_count windows cover any length whatever the joins choo
     CHECK(out.rows() == frames);
     CHECK(out.allFinite());
   }
-  CHECK(aligned_window_count(16, 16) == 1);
-  CHECK(aligned_window_count(17, 16) == 2);
+  CHECK(aligned_window_count(15, 16) == 1);
+  CHECK(aligned_window_count(16, 16) == 2);
 }
 
 TEST_CASE("labels are found case-insensitively and unknown ones list the known", "[synthesis]") {
