@@ -43,8 +43,9 @@ FeatureMatrix stitch_windows(const float* y, const std::vector<int>& starts, int
 // (less where T/2 would leave no frames of its own between the overlaps).
 int stitch_reach(int T);
 // How many of its first frames aligned_stitch skips of every window, the
-// clip's first included: T/16 (4 of 64). The decoder's state starts at zero
-// and takes a few frames to settle, so a window's first frames jolt: on the
+// clip's first included: T/16 (4 of 64). The decoder's state starts from
+// the code (h_0 = tanh(W_0 [z ; c] + b_0)) and takes a few frames to settle
+// into the motion, so a window's first frames jolt: on the
 // demo's and Bandai dataset-2's default models the angular acceleration of
 // a clip's third frame was 4.6x and 7.8x the clip's median, its fourth 2.0x
 // and 2.9x, the sixth on about 1.2x like the rest (README, Measured).
