@@ -80,27 +80,37 @@ FeatureMatrix start_where_stillest(const ModelBundle& bundle, const FeatureMatri
 // lock runs over the loop with its own end before it and its own start
 // after it (a whole lap each, up to 10 s of it), its trajectory integrated
 // on through them as a game repeating the clip with root motion would, and
-// the middle lap is kept: the lock sees the loop's end before its start and
-// its start after its end. The laps are converted from the start that puts
-// the middle lap where the clip starts unlocked (at the origin, facing as
-// the model's clip does).
+// one lap of the middle is kept, from the loop's frame `offset` on (below
+// the pad): the lock sees the loop's end before its start and its start
+// after its end. The laps are converted from the start that puts that frame
+// where the clip starts unlocked (at the origin, facing as the model's clip
+// does).
+//
+// `stillest`, when given, receives the frame of the loop (below the pad)
+// into which the locked laps step least: the rotations' change summed over
+// the joints but the trajectory joint (whose turn a seam holds, and the
+// loop gap leaves out), the step from the lap before into the loop's frame
+// 0 included. See make_clip.
 Motion locked_loop(const ModelBundle& bundle, const FeatureRig& rig, const FeatureMatrix& x,
-                   bool closing_frame) {
+                   bool closing_frame, int offset = 0, int* stillest = nullptr) {
   const int F = static_cast<int>(x.rows());
   const int K = loop_blend(F, bundle.model.config.T);
   const double fps = bundle.frame_time > 0 ? 1.0 / static_cast<double>(bundle.frame_time) : 30.0;
   const int pad = std::min(F, std::max(K, static_cast<int>(std::lround(10 * fps))));
+  offset = std::clamp(offset, 0, pad - 1);
   FeatureMatrix laps(F + 2 * pad, x.cols());
   laps << x.bottomRows(pad), x, x.topRows(pad);
-  // Where the middle lap starts when the laps start at the origin: a move
-  // to (mid.x, mid.z) and a turn by what the lap before it turned (a
-  // heading read off a pose also holds the decoder's own turn of the
-  // trajectory joint, so the clip's first frame's is taken off). Starting
-  // from the inverse brings the middle lap to the origin.
+  // The kept lap's first frame in the laps.
+  const int at = pad + offset;
+  // Where that frame is when the laps start at the origin: a move to
+  // (mid.x, mid.z) and a turn by what the laps before it turned (a heading
+  // read off a pose also holds the decoder's own turn of the trajectory
+  // joint, so the frame's own is taken off). Starting from the inverse
+  // brings it to the origin.
   const int tj = rig.layout.trajectory_joint;
   const TrajectoryStart first = trajectory_start(features_to_clip(bundle, x.topRows(1), rig), tj);
   const TrajectoryStart mid = trajectory_start(
-      motion_frames(features_to_clip(bundle, laps.topRows(pad + 1), rig), pad, 1), tj);
+      motion_frames(features_to_clip(bundle, laps.topRows(at + 1), rig), at, 1), tj);
   TrajectoryStart start;
   start.heading = first.heading - mid.heading;
   const Eigen::Vector3d back = Eigen::AngleAxisd(start.heading, Eigen::Vector3d::UnitY()) *
@@ -109,15 +119,32 @@ Motion locked_loop(const ModelBundle& bundle, const FeatureRig& rig, const Featu
   start.z = static_cast<float>(-back.z());
   const Motion raw = features_to_clip(bundle, laps, rig, start);
   const Motion locked = foot_lock(raw);
-  Motion out = motion_frames(locked, pad, closing_frame ? F + 1 : F);
+  if (stillest) {
+    double least = 0;
+    *stillest = 0;
+    for (int f = 0; f < pad; ++f) {
+      double step = 0;
+      for (int j = 0; j < locked.joint_count(); ++j)
+        if (j != tj)
+          step +=
+              static_cast<double>(locked.rotation(pad + f - 1, j)
+                                      .normalized()
+                                      .angularDistance(locked.rotation(pad + f, j).normalized()));
+      if (f == 0 || step < least) {
+        least = step;
+        *stillest = f;
+      }
+    }
+  }
+  Motion out = motion_frames(locked, at, closing_frame ? F + 1 : F);
   // The laps are locked alike but for where the lock's choices fall (a
-  // long stand cut into steps at other frames, say), so the middle lap's
+  // long stand cut into steps at other frames, say), so the kept lap's
   // last frames are blended into the lap before's, which flow into the
-  // middle lap's first frame: over the blend, each joint's locked rotation
+  // kept lap's first frame: over the blend, each joint's locked rotation
   // goes to the lap before's and the lock's move of each translation (the
   // body settled onto the ground) to that lap's move.
   for (int i = 0; i < K; ++i) {
-    const int f = F - K + i, here = pad + f, before = pad - F + f;
+    const int f = F - K + i, here = at + f, before = here - F;
     const float w = smoothstep(static_cast<float>(i + 1) / static_cast<float>(K));
     for (int j = 0; j < out.joint_count(); ++j) {
       if (j != tj)
@@ -135,7 +162,7 @@ Motion locked_loop(const ModelBundle& bundle, const FeatureRig& rig, const Featu
     for (int j = 0; j < out.joint_count(); ++j) {
       if (j != tj) out.rotation(F, j) = out.rotation(0, j);
       out.translation(F, j) =
-          raw.translation(pad + F, j) + (out.translation(0, j) - raw.translation(pad, j));
+          raw.translation(at + F, j) + (out.translation(0, j) - raw.translation(at, j));
     }
   }
   return out;
@@ -279,7 +306,19 @@ FeatureMatrix plan_features(const ModelBundle& bundle, const ClipPlan& plan) {
 Motion make_clip(const ModelBundle& bundle, const FeatureRig& rig, const ClipPlan& plan) {
   const FeatureMatrix x = plan_features(bundle, plan);
   const bool loop = plan.loop && plan.segments.empty();
-  if (plan.foot_lock && loop) return locked_loop(bundle, rig, x, plan.loop_closing_frame);
+  if (plan.foot_lock && loop) {
+    // The lock moves the legs (a contact held, a knee solved), so the
+    // locked laps' stillest frame need not be the unlocked loop's, where
+    // plan_features put the seam: on the demo's default models a few
+    // locked loops met their seam while a leg was being brought to its
+    // contact, at 1.5 to 1.9 typical steps. So the loop is kept from the
+    // frame the locked laps step into least. The laps are converted again
+    // to start it at the origin; the lock, which reads the feet's heights
+    // and speeds, makes the same choices on the moved laps.
+    int stillest = 0;
+    Motion m = locked_loop(bundle, rig, x, plan.loop_closing_frame, 0, &stillest);
+    return stillest == 0 ? m : locked_loop(bundle, rig, x, plan.loop_closing_frame, stillest);
+  }
   if (loop && plan.loop_closing_frame) {
     FeatureMatrix closed(x.rows() + 1, x.cols());
     closed << x, x.topRows(1);

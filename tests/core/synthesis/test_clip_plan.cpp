@@ -353,6 +353,42 @@ TEST_CASE("a looped clip's feet are locked across its seam", "[clip_plan][foot_l
   }
 }
 
+TEST_CASE("a locked loop's seam is among its smallest steps", "[clip_plan][foot_lock]") {
+  // The lock moves the legs, so the loop is kept from the frame its locked
+  // laps step into least, and its seam, last frame to first, is one of its
+  // smallest steps. Kept from the unlocked loop's stillest frame instead,
+  // on these seeds the seam ranked 16th, 103rd, 1st, 72nd, 92nd and 74th of
+  // the 119 steps (up to 1.49 times the median). The joint that carries
+  // the trajectory is left out: over a lap it turns as the loop does, and
+  // the seam holds that turn.
+  const TinyDemoModel& m = tiny_demo_model();
+  const int tj = m.rig.layout.trajectory_joint;
+  const auto step = [&](const Motion& x, int a, int b) {
+    double s = 0;
+    for (int j = 0; j < x.joint_count(); ++j)
+      if (j != tj)
+        s += static_cast<double>(
+            x.rotation(a, j).normalized().angularDistance(x.rotation(b, j).normalized()));
+    return s;
+  };
+  for (std::uint64_t seed = 1; seed <= 6; ++seed) {
+    CAPTURE(seed);
+    ClipPlan p;
+    p.frames = 120;
+    p.loop = true;
+    p.seed = seed;
+    const Motion locked = make_clip(m.bundle, m.rig, p);
+    const int F = locked.frames;
+    const double seam = step(locked, F - 1, 0);
+    std::vector<double> steps;
+    for (int f = 0; f + 1 < F; ++f) steps.push_back(step(locked, f, f + 1));
+    std::sort(steps.begin(), steps.end());
+    const auto rank = std::lower_bound(steps.begin(), steps.end(), seam) - steps.begin();
+    CHECK(rank <= F / 20);
+    CHECK(seam < 0.6 * steps[steps.size() / 2]);
+  }
+}
+
 TEST_CASE("a loop's closing frame is its first frame come round again", "[clip_plan]") {
   // For a resampler: one frame more, with frame 0's pose where the loop has
   // carried it, so that interpolating past the last frame runs into the
