@@ -95,16 +95,24 @@ FeatureMatrix stitch_windows(const float* y, const std::vector<int>& starts, int
   FeatureMatrix out = FeatureMatrix::Zero(frames, D);
   Eigen::VectorXf weight = Eigen::VectorXf::Zero(frames);
   const int n = static_cast<int>(starts.size());
+  // A window that overlaps the one before by more than stitch_lead(T)
+  // frames comes in after its first `lead` frames, where the decoder has
+  // not yet settled (the one before holds them alone).
+  const int lead = stitch_lead(T);
+  const auto skipped = [&](int overlap) { return overlap > lead ? lead : 0; };
   for (int k = 0; k < n; ++k) {
     const int ovl_prev = k > 0 ? std::max(0, starts[k - 1] + T - starts[k]) : 0;
     const int ovl_next = k + 1 < n ? std::max(0, starts[k] + T - starts[k + 1]) : 0;
-    for (int t = 0; t < T; ++t) {
+    const int in = skipped(ovl_prev), out_skip = skipped(ovl_next);
+    for (int t = in; t < T; ++t) {
       const int f = starts[k] + t;
       if (f >= frames) break;
-      // Complementary linear ramps: in an overlap of O frames the weights of
-      // the two windows add up to one.
-      const float w = std::min({1.0f, static_cast<float>(t + 1) / static_cast<float>(ovl_prev + 1),
-                                static_cast<float>(T - t) / static_cast<float>(ovl_next + 1)});
+      // Complementary linear ramps: in an overlap of O frames, of which the
+      // incoming window skips L, the weights of the two windows add up to
+      // one over the last O - L.
+      const float w =
+          std::min({1.0f, static_cast<float>(t - in + 1) / static_cast<float>(ovl_prev - in + 1),
+                    static_cast<float>(T - t) / static_cast<float>(ovl_next - out_skip + 1)});
       out.row(f) += w * Eigen::Map<const Eigen::RowVectorXf>(
                             y + (static_cast<std::size_t>(k) * T + t) * D, D);
       weight(f) += w;
@@ -334,7 +342,16 @@ FeatureMatrix restyle_frames(const ModelBundle& bundle, const FeatureMatrix& x, 
     throw Error(std::string("a ") + std::string(model_kind_name(cfg.kind)) +
                 " model with a Gaussian prior has no notion of labels to restyle with; train a "
                 "csaae model or use --prior mixture");
-  ClipCodes codes = encode_frames(bundle, x, from_activity, from_emotion);
+  // The clip is read with its first frame held for stitch_lead(T) frames
+  // before it, which are dropped again: the first window's decoder settles
+  // over them instead of over the clip's first frames.
+  const int lead = stitch_lead(cfg.T);
+  FeatureMatrix held = x;
+  if (lead > 0) {
+    held.resize(x.rows() + lead, x.cols());
+    held << x.topRows(1).replicate(lead, 1), x;
+  }
+  ClipCodes codes = encode_frames(bundle, held, from_activity, from_emotion);
   // The codes of a label pair sit around its centre (its mode, or for a
   // csaae with label latents the mean of its training codes): move them by
   // the difference of the two centres.
@@ -352,7 +369,8 @@ FeatureMatrix restyle_frames(const ModelBundle& bundle, const FeatureMatrix& x, 
   std::vector<float> y(static_cast<std::size_t>(n) * cfg.T * cfg.D);
   Workspace ws;
   decode(bundle.model, codes.z.data(), or_null(c), n, cfg.T, y.data(), ws);
-  return stitch_windows(y.data(), codes.starts, cfg.T, cfg.D, static_cast<int>(x.rows()));
+  return stitch_windows(y.data(), codes.starts, cfg.T, cfg.D, static_cast<int>(held.rows()))
+      .bottomRows(x.rows());
 }
 
 Motion features_to_clip(const ModelBundle& bundle, const FeatureMatrix& normalised,

@@ -37,6 +37,35 @@ TEST_CASE("stitched windows cross-fade linearly in their overlap", "[synthesis]"
   CHECK(one(4, 1) == 1.0f);
 }
 
+TEST_CASE("a window placed where it falls comes in after its first frames", "[synthesis]") {
+  // A restyle's windows stay where the source's frames put them
+  // (stitch_windows); each after the first is faded in from its frame
+  // stitch_lead(T) on, where the decoder has settled, and the window before
+  // holds the frames it skips. Windows whose first frames hold a marker:
+  // none of it reaches the clip past the first window's (which a restyle
+  // reads with its first frame held before it, and drops).
+  const int T = 64, D = 1, L = stitch_lead(T), O = stitch_overlap(T);
+  REQUIRE(L == 4);
+  const std::vector<int> starts{0, T - O, 2 * (T - O)};
+  const int frames = starts.back() + T;
+  std::vector<float> y(starts.size() * T * D, 0.0f);
+  for (std::size_t k = 0; k < starts.size(); ++k)
+    for (int t = 0; t < L; ++t) y[k * T + t] = 10.0f;
+  const FeatureMatrix out = stitch_windows(y.data(), starts, T, D, frames);
+  for (int f = L; f < frames; ++f) CHECK(out(f, 0) == 0.0f);
+  // Two still windows, 1 then 3: the second's first L frames of the overlap
+  // are the first window's alone, the rest a linear cross-fade whose
+  // weights add up to one.
+  std::vector<float> z(2 * T * D, 1.0f);
+  for (int t = 0; t < T; ++t) z[T + t] = 3.0f;
+  const FeatureMatrix two = stitch_windows(z.data(), {0, T - O}, T, D, 2 * T - O);
+  for (int i = 0; i < L; ++i) CHECK(two(T - O + i, 0) == Approx(1.0f));
+  for (int i = L; i < O; ++i)
+    CHECK(two(T - O + i, 0) ==
+          Approx(1.0f + 2.0f * static_cast<float>(i - L + 1) / static_cast<float>(O - L + 1)));
+  CHECK(two(T, 0) == Approx(3.0f));
+}
+
 TEST_CASE("aligned stitching slides each window to meet the one before in step", "[synthesis]") {
   // Windows of a sine of period 16, each starting at a phase of its own, as
   // windows decoded on their own do. Cross-faded where they fall, two sines
