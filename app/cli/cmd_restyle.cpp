@@ -73,7 +73,12 @@ int cmd_restyle(int argc, char** argv) {
     Motion m = features_to_clip(*bundle, y, rig,
                                 trajectory_start(clip.motion, base.layout.trajectory_joint));
     m.frame_time = clip.motion.frame_time;
-    if (!no_foot_lock) m = foot_lock(m);
+    if (!no_foot_lock) {
+      // On the floor the source stands on.
+      FootLockOptions o;
+      o.floor = standing_height(clip.motion);
+      m = foot_lock(m, o);
+    }
     for (const auto& w : save_bvh(out, m))
       std::fprintf(stderr, "saae restyle: warning: %s\n", w.c_str());
     std::fprintf(stderr, "saae restyle: wrote %s (%d frames, %s/%s -> %s/%s)\n", out.c_str(),

@@ -640,7 +640,10 @@ void App::update_compare() {
     auto decoded = [&](const std::vector<float>& z, int a, int ea, int eb, float mix, int frames) {
       const ModelConfig& cfg = bundle->model.config;
       Motion m = decode_motion(*bundle, z, condition(cfg, a, ea, eb, mix), frames, bundle->frame_time, ws);
-      return ui.foot_lock ? foot_lock(m) : m;  // as the Generate panel's clip is shown
+      // As the Generate panel's clip is shown: on the model's floor.
+      FootLockOptions o;
+      o.floor = rig_of(*bundle).floor;
+      return ui.foot_lock ? foot_lock(m, o) : m;
     };
     if (shown(ui::CompareRole::Real)) {
       if (!c) notes.push_back("select a clip in the Data panel for the real one");

@@ -30,6 +30,7 @@ FeatureRig rig_of(const ModelBundle& bundle) {
         const auto& v = j.at("translations").at(k);
         rig.translations[k] = Eigen::Vector3f(v.at(0).get<float>(), v.at(1).get<float>(), v.at(2).get<float>());
       }
+    if (j.contains("floor") && j.at("floor").is_number()) rig.floor = j.at("floor").get<float>();
   } catch (const std::exception&) {
     // Another tool's layout description: keep the skeleton's offsets.
   }

@@ -10,10 +10,12 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <limits>
 #include <random>
 
 #include "core/base/error.h"
 #include "core/base/parallel_for.h"
+#include "core/motion/foot_contacts.h"
 #include "core/motion/resample.h"
 
 namespace saae {
@@ -110,6 +112,18 @@ Clip clip_from_motion(LabelledMotion& m, int trajectory, int activity, int emoti
   return c;
 }
 
+float clip_standing_height(const Motion& motion) {
+  return standing_height(motion).value_or(std::numeric_limits<float>::quiet_NaN());
+}
+
+std::optional<float> dataset_floor(std::vector<float> standing) {
+  std::erase_if(standing, [](float g) { return !std::isfinite(g); });
+  if (standing.empty()) return std::nullopt;
+  const auto mid = standing.begin() + static_cast<std::ptrdiff_t>(standing.size() / 2);
+  std::nth_element(standing.begin(), mid, standing.end());
+  return *mid;
+}
+
 Dataset make_dataset(std::vector<LabelledMotion> motions, std::vector<std::string> activities,
                      std::vector<std::string> emotions, const DatasetOptions& options) {
   if (motions.empty()) throw Error("a dataset needs at least one clip");
@@ -142,6 +156,13 @@ Dataset make_dataset(std::vector<LabelledMotion> motions, std::vector<std::strin
   const std::vector<int> emo_map = labels_in_use(emotions, emo_used, d.emotions);
 
   d.rig = make_feature_rig(motions[0].motion, trajectory);
+  // The floor: the height each clip stands at (standing_height), the
+  // median over the clips, so that a few takes recorded off the floor do
+  // not move it.
+  std::vector<float> standing(n);
+  parallel_for(n, options.threads,
+               [&](int i) { standing[i] = clip_standing_height(motions[i].motion); });
+  d.rig.floor = dataset_floor(std::move(standing));
   d.clips.resize(n);
   parallel_for(n, options.threads, [&](int i) {
     LabelledMotion& m = motions[i];

@@ -110,6 +110,12 @@ Dataset load_dataset_or_demo(const std::string& path_or_demo, const DatasetOptio
 // well still place it correctly, but come back at their first frame's place
 // from features_to_motion) and computes features. Motions are consumed. Label indices must be
 // valid for the given lists; unused labels are dropped and indices remapped.
+// The height a clip stands at (standing_height, core/motion/foot_contacts.h),
+// NaN for a skeleton without legs; and a dataset's floor from its clips'
+// (FeatureRig::floor): the median of the finite ones, unset without any.
+float clip_standing_height(const Motion& motion);
+std::optional<float> dataset_floor(std::vector<float> standing);
+
 Dataset make_dataset(std::vector<LabelledMotion> motions, std::vector<std::string> activities,
                      std::vector<std::string> emotions, const DatasetOptions& options = {});
 

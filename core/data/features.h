@@ -43,6 +43,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <array>
+#include <optional>
 #include <vector>
 
 #include "core/motion/motion.h"
@@ -75,6 +76,11 @@ struct FeatureRig {
   FeatureLayout layout;
   std::vector<Eigen::Vector3f> translations;  // (J) local translations
   float frame_time = 1.0f / 30.0f;
+  // The height of the floor the clips stand on: the median over a
+  // dataset's clips of the height each stands at (standing_height in
+  // core/motion/foot_contacts.h). Unset for a skeleton without legs, and in
+  // model files older than it.
+  std::optional<float> floor;
 };
 
 // Where the trajectory starts on the ground: world x, z of the trajectory

@@ -136,11 +136,14 @@ Plausibility mean_plausibility(const Dataset& dataset, const NormStats& stats, c
   const int D = dataset.dim(), T = rows.rows() ? static_cast<int>(rows.cols() / D) : 0;
   const int N = static_cast<int>(rows.rows());
   std::vector<Plausibility> each(N), each_locked(locked ? N : 0);
+  // Locked as generate locks them: on the data's floor.
+  FootLockOptions lock;
+  lock.floor = dataset.rig.floor;
 #pragma omp parallel for schedule(dynamic, 8)
   for (int n = 0; n < N; ++n) {
     const Motion m = row_motion(dataset, stats, rows.row(n).data(), T);
     each[n] = plausibility(m);
-    if (locked) each_locked[n] = plausibility(foot_lock(m));
+    if (locked) each_locked[n] = plausibility(foot_lock(m, lock));
   }
   auto mean_of = [N](const std::vector<Plausibility>& all) {
     Plausibility mean;

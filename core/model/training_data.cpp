@@ -1,5 +1,6 @@
 #include "core/model/training_data.h"
 
+#include <cmath>
 #include <nlohmann/json.hpp>
 
 #include "core/base/error.h"
@@ -82,16 +83,19 @@ ModelBundle model_file_template(const Dataset& dataset, const NormStats& stats) 
   const FeatureLayout& L = dataset.rig.layout;
   nlohmann::json translations = nlohmann::json::array();
   for (const auto& t : dataset.rig.translations) translations.push_back({t.x(), t.y(), t.z()});
-  b.feature_layout = nlohmann::json{{"features", "rot6d+trajectory"},
-                                    {"joints", L.joints},
-                                    {"dim", L.dim},
-                                    {"trajectory_joint", L.trajectory_joint},
-                                    {"rotation_offset", L.rotation_offset},
-                                    {"velocity_offset", L.velocity_offset},
-                                    {"height_offset", L.height_offset},
-                                    {"yaw_velocity_offset", L.yaw_velocity_offset},
-                                    {"translations", translations}}
-                         .dump();
+  nlohmann::json layout{{"features", "rot6d+trajectory"},
+                        {"joints", L.joints},
+                        {"dim", L.dim},
+                        {"trajectory_joint", L.trajectory_joint},
+                        {"rotation_offset", L.rotation_offset},
+                        {"velocity_offset", L.velocity_offset},
+                        {"height_offset", L.height_offset},
+                        {"yaw_velocity_offset", L.yaw_velocity_offset},
+                        {"translations", translations}};
+  // Written only when known, so that a file of a legless skeleton keeps the
+  // layout it always had.
+  if (dataset.rig.floor) layout["floor"] = *dataset.rig.floor;
+  b.feature_layout = layout.dump();
   return b;
 }
 
@@ -122,6 +126,11 @@ FeatureRig model_rig(const ModelBundle& b, const std::string& name) {
     if (static_cast<int>(rig.translations.size()) != joints)
       throw Error(name + ": the model's rig has " + std::to_string(rig.translations.size()) +
                   " translations for " + std::to_string(joints) + " joints");
+    if (const auto f = j.find("floor"); f != j.end()) {
+      const float floor = f->get<float>();
+      if (!std::isfinite(floor)) throw Error(name + ": the model's floor height is not a number");
+      rig.floor = floor;
+    }
   } catch (const nlohmann::json::exception& e) {
     throw Error(name + ": the model has no usable feature layout (" + e.what() + ")");
   }

@@ -108,6 +108,7 @@ FolderPlan plan_folder(const std::string& dir, const WindowExportOptions& o) {
   LabelledMotion first = labelled(0, read_clip_motion(p.listing.entries[0], o.fps));
   const int J = first.motion.joint_count();
   std::vector<std::vector<bool>> varies(n);
+  std::vector<float> standing(n);
   p.dataset.clips.resize(n);
   const int chunk = std::max(1, o.chunk_clips);
   for (int c0 = 0; c0 < n; c0 += chunk) {
@@ -120,6 +121,7 @@ FolderPlan plan_folder(const std::string& dir, const WindowExportOptions& o) {
       check_same_skeleton(first, lm);
       if (lm.motion.frames < 1) throw Error(lm.path + ": no frames");
       varies[i] = varying_translations(lm.motion);
+      standing[i] = clip_standing_height(lm.motion);
       Clip& c = p.dataset.clips[i];
       c.name = lm.name;
       c.path = lm.path;
@@ -134,6 +136,7 @@ FolderPlan plan_folder(const std::string& dir, const WindowExportOptions& o) {
   }
   p.trajectory = pick_trajectory_joint(varies, J);
   p.dataset.rig = make_feature_rig(first.motion, p.trajectory);
+  p.dataset.rig.floor = dataset_floor(std::move(standing));
   p.dataset.source = dir;
   p.dataset.layout = p.listing.layout;
   return p;

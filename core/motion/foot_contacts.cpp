@@ -267,4 +267,19 @@ FootContacts find_contacts(const Motion& motion, const std::vector<int>& feet,
   return out;
 }
 
+std::optional<float> standing_height(const Motion& motion) {
+  const std::vector<Leg> legs = find_legs(motion.skeleton);
+  if (legs.empty() || motion.frames < 1) return std::nullopt;
+  std::vector<int> toes;
+  for (const Leg& leg : legs) toes.push_back(leg.toe);
+  const FootContacts c = find_contacts(motion, toes);
+  std::vector<float> lowest(static_cast<std::size_t>(motion.frames),
+                            std::numeric_limits<float>::max());
+  for (const auto& track : c.smooth)
+    for (int f = 0; f < motion.frames; ++f) lowest[f] = std::min(lowest[f], track[f].y());
+  const std::size_t k = lowest.size() / 4;
+  std::nth_element(lowest.begin(), lowest.begin() + static_cast<std::ptrdiff_t>(k), lowest.end());
+  return lowest[k];
+}
+
 }  // namespace saae

@@ -129,4 +129,13 @@ std::vector<float> lowest_within(const std::vector<float>& values, int half_wind
 FootContacts find_contacts(const Motion& motion, const std::vector<int>& feet,
                            const ContactOptions& options = {});
 
+// The height a clip stands at: the lower quartile over its frames of the
+// lower toe's height on find_contacts' smooth tracks, for the legs
+// find_legs finds. A body that walks, runs or jumps has a foot on the
+// ground on well over a quarter of its frames (a run's flights and a jump's
+// included), so this is where the ground is, and a brief dip of the feet (a
+// generated landing that sinks) does not move it. Unset for a skeleton
+// without legs or a clip without frames.
+std::optional<float> standing_height(const Motion& motion);
+
 }  // namespace saae

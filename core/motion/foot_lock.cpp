@@ -408,6 +408,30 @@ std::optional<Motion> settle_on_ground(const Motion& in, const FootContacts& con
   return out;
 }
 
+// The clip moved up or down as a whole so that the height it stands at
+// (standing_height) is `floor`: the body joint's translation, on every
+// frame, by the difference, in its parent's frame.
+Motion put_on_floor(const Motion& in, const Leg& leg, float floor) {
+  const std::optional<float> standing = standing_height(in);
+  if (!standing) return in;
+  const float up = floor - *standing;
+  if (!std::isfinite(up) || up == 0.0f) return in;
+  Motion out = in;
+  const int body = body_joint(in, leg);
+  const int parent = in.skeleton.joints[body].parent;
+  std::vector<Eigen::Vector3f> pos;
+  std::vector<Eigen::Quaternionf> rot;
+  for (int f = 0; f < in.frames; ++f) {
+    Eigen::Quaternionf parent_world = Eigen::Quaternionf::Identity();
+    if (parent >= 0) {
+      forward_kinematics(in, f, pos, &rot);
+      parent_world = rot[parent];
+    }
+    out.translation(f, body) += parent_world.conjugate() * Eigen::Vector3f(0, up, 0);
+  }
+  return out;
+}
+
 }  // namespace
 
 Motion foot_lock(const Motion& source, const FootLockOptions& options, FootLockStats* stats) {
@@ -419,6 +443,13 @@ Motion foot_lock(const Motion& source, const FootLockOptions& options, FootLockS
   }
   std::vector<int> toes;
   for (const Leg& leg : legs) toes.push_back(leg.toe);
+  if (options.floor && !options.contacts.ground) {
+    // Locked as it is, then stood on the floor: the lock moves a floating
+    // body, and the height a clip stands at is the locked clip's.
+    FootLockOptions as_is = options;
+    as_is.floor.reset();
+    return put_on_floor(foot_lock(source, as_is, stats), legs.front(), *options.floor);
+  }
   FootContacts contacts = find_contacts(source, toes, options.contacts);
   // The contacts are found again only on a clip the settling has moved.
   const std::optional<Motion> settled =

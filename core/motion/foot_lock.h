@@ -15,6 +15,7 @@
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <optional>
 
 #include "core/motion/foot_contacts.h"
 #include "core/motion/motion.h"
@@ -114,6 +115,17 @@ struct FootLockOptions {
   float hold_reach = 0.3f;
   float step_seconds = 0.6f;
   float step_lift = 0.03f;
+  // Where the floor of the clip's world is (the height the training clips
+  // stand at: FeatureRig::floor). When set, the locked clip is moved up or
+  // down as a whole, by the joint that carries the body, so that the height
+  // it stands at (standing_height) is the floor: the lock's choices, and so
+  // its feet's slide and jerk, are those of the clip where it was. A model's clip stands wherever
+  // its decoder put the body's height and its legs: the demo's default models stood 4 to 15 cm
+  // under their floor, and an exported clip sank into a scene's (README,
+  // Measured). Held to the floor as its ground instead, a dataset-2 model's
+  // windows slid 4.80 units/s against 2.97. Unset, or with `contacts.ground`
+  // given: the clip stays at its height.
+  std::optional<float> floor;
 };
 
 struct FootLockStats {

@@ -42,6 +42,14 @@ double whole_number(const std::string& text) {
   return used > 0 && used == text.size() ? v : std::nan("");
 }
 
+// The foot lock of a model's clip: on the floor of the model's data, where
+// its file knows it (FootLockOptions::floor).
+FootLockOptions lock_on_floor(const FeatureRig& rig) {
+  FootLockOptions o;
+  o.floor = rig.floor;
+  return o;
+}
+
 // The loop's cross-fade length for a clip of n frames and windows of T.
 int loop_blend(int n, int T) { return std::clamp(T / 4, 4, std::max(1, n / 2)); }
 
@@ -118,7 +126,7 @@ Motion locked_loop(const ModelBundle& bundle, const FeatureRig& rig, const Featu
   start.x = static_cast<float>(-back.x());
   start.z = static_cast<float>(-back.z());
   const Motion raw = features_to_clip(bundle, laps, rig, start);
-  const Motion locked = foot_lock(raw);
+  const Motion locked = foot_lock(raw, lock_on_floor(rig));
   if (stillest) {
     double least = 0;
     *stillest = 0;
@@ -325,7 +333,7 @@ Motion make_clip(const ModelBundle& bundle, const FeatureRig& rig, const ClipPla
     return features_to_clip(bundle, closed, rig);
   }
   Motion m = features_to_clip(bundle, x, rig);
-  if (plan.foot_lock) m = foot_lock(m);
+  if (plan.foot_lock) m = foot_lock(m, lock_on_floor(rig));
   return m;
 }
 

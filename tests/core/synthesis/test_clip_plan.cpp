@@ -9,6 +9,7 @@
 #include "core/data/demo_corpus.h"
 #include "core/eval/metrics.h"
 #include "core/motion/foot_lock.h"
+#include "core/motion/kinematics.h"
 #include "core/synthesis/clip_plan.h"
 #include "core/synthesis/synthesis.h"
 #include "tests/core/tiny_model_fixtures.h"
@@ -321,6 +322,33 @@ TEST_CASE("motion stats see a statue, a seam and a loop", "[clip_plan][metrics]"
   p.foot_lock = false;
   p.loop = true;
   CHECK(motion_stats(make_clip(m.bundle, m.rig, p)).loop_gap_over_step < 1.5);
+}
+
+TEST_CASE("a model's clip stands on the floor of its data", "[clip_plan][foot_lock]") {
+  // The demo's clips stand at height 0, which the model file keeps as its
+  // floor; a clip of the model, locked, stands there whatever height its
+  // decoder gave the body (this one's, of random weights, stands elsewhere
+  // raw). A file without the floor (older ones) leaves the clip at its own
+  // height.
+  const TinyDemoModel& m = tiny_demo_model();
+  REQUIRE(m.rig.floor);
+  CHECK(std::abs(*m.rig.floor) < 0.1f);
+  CHECK(model_rig(m.bundle, "tiny").floor == m.rig.floor);
+  for (const bool loop : {false, true}) {
+    CAPTURE(loop);
+    ClipPlan p;
+    p.frames = 150;
+    p.loop = loop;
+    p.foot_lock = false;
+    const Motion raw = make_clip(m.bundle, m.rig, p);
+    p.foot_lock = true;
+    const Motion locked = make_clip(m.bundle, m.rig, p);
+    CHECK(std::abs(*standing_height(raw) - *m.rig.floor) > 1.0f);
+    CHECK(*standing_height(locked) == Approx(*m.rig.floor).margin(0.3));
+    FeatureRig old = m.rig;
+    old.floor.reset();
+    CHECK(std::abs(*standing_height(make_clip(m.bundle, old, p)) - *m.rig.floor) > 1.0f);
+  }
 }
 
 TEST_CASE("a looped clip's feet are locked across its seam", "[clip_plan][foot_lock]") {
