@@ -349,6 +349,29 @@ std::vector<double> smooth_under(const std::vector<float>& values, int half, dou
   return gaussian_inside(std::vector<double>(least.begin(), least.end()), half, sigma);
 }
 
+// The clip with the joint that carries the body (body_joint) raised by
+// up(f) on each frame f (lowered where it is negative), in world space: its
+// translation moves in its parent's frame.
+template <class Up>
+Motion raise_body(const Motion& in, const Leg& leg, Up&& up) {
+  Motion out = in;
+  const int body = body_joint(in, leg);
+  const int parent = in.skeleton.joints[body].parent;
+  std::vector<Eigen::Vector3f> pos;
+  std::vector<Eigen::Quaternionf> rot;
+  for (int f = 0; f < in.frames; ++f) {
+    const float by = up(f);
+    if (by == 0.0f) continue;
+    Eigen::Quaternionf parent_world = Eigen::Quaternionf::Identity();
+    if (parent >= 0) {
+      forward_kinematics(in, f, pos, &rot);
+      parent_world = rot[parent];
+    }
+    out.translation(f, body) += parent_world.conjugate() * Eigen::Vector3f(0, by, 0);
+  }
+  return out;
+}
+
 // The body lowered where it floats. Per frame, h is the lowest toe's height
 // above the ground on the contacts' smooth tracks, and e the least h within
 // half a settle window either side (lowest_within): a body that stands, runs
@@ -391,21 +414,8 @@ std::optional<Motion> settle_on_ground(const Motion& in, const FootContacts& con
   if (most <= 1e-3f * leg_len) return std::nullopt;
 
   Motion out = in;
-  const int body = body_joint(in, leg);
-  const int parent = in.skeleton.joints[body].parent;
-  std::vector<Eigen::Vector3f> pos;
-  std::vector<Eigen::Quaternionf> rot;
-  for (int f = 0; f < F; ++f) {
-    if (down[f] <= 0) continue;
-    Eigen::Quaternionf parent_world = Eigen::Quaternionf::Identity();
-    if (parent >= 0) {
-      forward_kinematics(in, f, pos, &rot);
-      parent_world = rot[parent];
-    }
-    out.translation(f, body) += parent_world.conjugate() * Eigen::Vector3f(0, -down[f], 0);
-    *lowered_frames += down[f] > 1e-3f * leg_len;
-  }
-  return out;
+  for (int f = 0; f < F; ++f) *lowered_frames += down[f] > 1e-3f * leg_len;
+  return raise_body(in, leg, [&](int f) { return -down[f]; });
 }
 
 // The clip moved up or down as a whole so that the height it stands at
@@ -416,20 +426,7 @@ Motion put_on_floor(const Motion& in, const Leg& leg, float floor) {
   if (!standing) return in;
   const float up = floor - *standing;
   if (!std::isfinite(up) || up == 0.0f) return in;
-  Motion out = in;
-  const int body = body_joint(in, leg);
-  const int parent = in.skeleton.joints[body].parent;
-  std::vector<Eigen::Vector3f> pos;
-  std::vector<Eigen::Quaternionf> rot;
-  for (int f = 0; f < in.frames; ++f) {
-    Eigen::Quaternionf parent_world = Eigen::Quaternionf::Identity();
-    if (parent >= 0) {
-      forward_kinematics(in, f, pos, &rot);
-      parent_world = rot[parent];
-    }
-    out.translation(f, body) += parent_world.conjugate() * Eigen::Vector3f(0, up, 0);
-  }
-  return out;
+  return raise_body(in, leg, [&](int) { return up; });
 }
 
 }  // namespace
