@@ -104,18 +104,19 @@ Dataset load_dataset(const std::string& dir, const DatasetOptions& options = {})
 // anything else is a folder for load_dataset.
 Dataset load_dataset_or_demo(const std::string& path_or_demo, const DatasetOptions& options = {});
 
-// Turn motions into a dataset: checks that they share one skeleton, picks
-// one trajectory joint for all clips (the joint whose translation varies in
-// the most clips, the first on a tie; a clip's ancestors of it that move as
-// well still place it correctly, but come back at their first frame's place
-// from features_to_motion) and computes features. Motions are consumed. Label indices must be
-// valid for the given lists; unused labels are dropped and indices remapped.
 // The height a clip stands at (standing_height, core/motion/foot_contacts.h),
 // NaN for a skeleton without legs; and a dataset's floor from its clips'
 // (FeatureRig::floor): the median of the finite ones, unset without any.
 float clip_standing_height(const Motion& motion);
 std::optional<float> dataset_floor(std::vector<float> standing);
 
+// Turn motions into a dataset: checks that they share one skeleton, picks
+// one trajectory joint for all clips (the joint whose translation varies in
+// the most clips, the first on a tie; a clip's ancestors of it that move as
+// well still place it correctly, but come back at their first frame's place
+// from features_to_motion) and computes features, and the floor
+// (dataset_floor). Motions are consumed. Label indices must be
+// valid for the given lists; unused labels are dropped and indices remapped.
 Dataset make_dataset(std::vector<LabelledMotion> motions, std::vector<std::string> activities,
                      std::vector<std::string> emotions, const DatasetOptions& options = {});
 
