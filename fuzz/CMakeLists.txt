@@ -11,7 +11,8 @@ endif()
 # fuzz build then takes a fraction of a full build (the CI budget is shared).
 set(_fuzz_core_sources base/atomic_file motion/bone_mesh formats/bvh data/dataset data/dataset_load
     data/demo_corpus data/features formats/gltf_export formats/gltf_import motion/kinematics
-    motion/motion motion/resample base/safetensors motion/skeleton formats/tinygltf_impl)
+    motion/foot_contacts motion/motion motion/resample base/safetensors motion/skeleton
+    formats/tinygltf_impl)
 list(TRANSFORM _fuzz_core_sources PREPEND ${PROJECT_SOURCE_DIR}/core/)
 list(TRANSFORM _fuzz_core_sources APPEND .cpp)
 add_library(saae_fuzz_core STATIC ${_fuzz_core_sources})
