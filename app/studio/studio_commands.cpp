@@ -637,13 +637,13 @@ void App::update_compare() {
     std::optional<EncodedClip> enc;
     if (have_clip && bundle && compatible(*bundle, *dataset)) enc = encode_clip(*bundle, *dataset, clip, ws);
     const Clip* c = have_clip ? &dataset->clips[static_cast<std::size_t>(clip)] : nullptr;
+    // As the Generate panel's clip is shown: locked on the model's floor.
+    FootLockOptions lock;
+    if (bundle) lock.floor = rig_of(*bundle).floor;
     auto decoded = [&](const std::vector<float>& z, int a, int ea, int eb, float mix, int frames) {
       const ModelConfig& cfg = bundle->model.config;
       Motion m = decode_motion(*bundle, z, condition(cfg, a, ea, eb, mix), frames, bundle->frame_time, ws);
-      // As the Generate panel's clip is shown: on the model's floor.
-      FootLockOptions o;
-      o.floor = rig_of(*bundle).floor;
-      return ui.foot_lock ? foot_lock(m, o) : m;
+      return ui.foot_lock ? foot_lock(m, lock) : m;
     };
     if (shown(ui::CompareRole::Real)) {
       if (!c) notes.push_back("select a clip in the Data panel for the real one");
