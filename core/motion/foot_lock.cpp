@@ -418,13 +418,11 @@ std::optional<Motion> settle_on_ground(const Motion& in, const FootContacts& con
   return raise_body(in, leg, [&](int f) { return -down[f]; });
 }
 
-// The clip moved up or down as a whole so that the height it stands at
-// (standing_height) is `floor`: the body joint's translation, on every
-// frame, by the difference, in its parent's frame.
-Motion put_on_floor(const Motion& in, const Leg& leg, float floor) {
-  const std::optional<float> standing = standing_height(in);
-  if (!standing) return in;
-  const float up = floor - *standing;
+// The clip moved up or down as a whole so that `ground` comes to `floor`:
+// the body joint's translation, on every frame, by the difference, in its
+// parent's frame.
+Motion put_on_floor(const Motion& in, const Leg& leg, float ground, float floor) {
+  const float up = floor - ground;
   if (!std::isfinite(up) || up == 0.0f) return in;
   return raise_body(in, leg, [&](int) { return up; });
 }
@@ -442,10 +440,13 @@ Motion foot_lock(const Motion& source, const FootLockOptions& options, FootLockS
   for (const Leg& leg : legs) toes.push_back(leg.toe);
   if (options.floor && !options.contacts.ground) {
     // Locked as it is, then stood on the floor: the lock moves a floating
-    // body, and the height a clip stands at is the locked clip's.
+    // body, and the ground it holds the feet on is the locked clip's.
     FootLockOptions as_is = options;
     as_is.floor.reset();
-    return put_on_floor(foot_lock(source, as_is, stats), legs.front(), *options.floor);
+    FootLockStats locked_st;
+    const Motion locked = foot_lock(source, as_is, &locked_st);
+    if (stats) *stats = locked_st, stats->ground = *options.floor;
+    return put_on_floor(locked, legs.front(), locked_st.ground, *options.floor);
   }
   FootContacts contacts = find_contacts(source, toes, options.contacts);
   // The contacts are found again only on a clip the settling has moved.
@@ -471,6 +472,7 @@ Motion foot_lock(const Motion& source, const FootLockOptions& options, FootLockS
   const auto rot = [&](int f, int j) -> const Eigen::Quaternionf& { return R[size_t(f) * J + j]; };
 
   const float ground = contacts.ground;
+  st.ground = ground;
   const float fps = in.fps() > 0 ? in.fps() : 30.0f;
   const int blend = std::max(1, static_cast<int>(std::lround(options.blend_seconds * fps)));
   st.legs = static_cast<int>(legs.size());

@@ -117,14 +117,18 @@ struct FootLockOptions {
   float step_lift = 0.03f;
   // Where the floor of the clip's world is (the height the training clips
   // stand at: FeatureRig::floor). When set, the locked clip is moved up or
-  // down as a whole, by the joint that carries the body, so that the height
-  // it stands at (standing_height) is the floor: the lock's choices, and so
-  // its feet's slide and jerk, are those of the clip where it was. A model's clip stands wherever
-  // its decoder put the body's height and its legs: the demo's default models stood 4 to 15 cm
-  // under their floor, and an exported clip sank into a scene's (README,
-  // Measured). Held to the floor as its ground instead, a dataset-2 model's
-  // windows slid 4.80 units/s against 2.97. Unset, or with `contacts.ground`
-  // given: the clip stays at its height.
+  // down as a whole, by the joint that carries the body, so that the ground
+  // the lock held its feet on, and kept them above, is the floor: the lock's
+  // choices, and so its feet's slide and jerk, are those of the clip where
+  // it was, and no ankle or toe goes under the floor. A model's clip stands
+  // wherever its decoder put the body's height and its legs: the demo's
+  // default models stood 4 to 15 cm under their floor, and an exported clip
+  // sank into a scene's (README, Measured). Its ground, not the height it
+  // stands at (standing_height, a lower quartile), is what comes to the
+  // floor: moved by that height, the lowest 5% of its toes' frames were 1 to
+  // 4 cm under the floor. Detected against the floor as its ground instead,
+  // a dataset-2 model's windows slid 4.80 units/s against 2.97. Unset, or
+  // with `contacts.ground` given: the clip stays at its height.
   std::optional<float> floor;
 };
 
@@ -137,6 +141,7 @@ struct FootLockStats {
   int smoothed_legs = 0;  // legs whose correction the jerk guard low-passed further
   int steps = 0;           // steps cut out of gliding contacts (glide_seconds, hold_reach)
   int lowered_frames = 0;  // frames on which the floating body was lowered (settle_seconds)
+  float ground = 0;        // the height the feet were held on and kept above (the floor, if set)
 };
 
 // The clip with its feet locked. First, where the body floats (no toe comes

@@ -472,29 +472,33 @@ TEST_CASE("foot lock keeps every foot above a given ground", "[foot_lock]") {
 }
 
 TEST_CASE("foot lock with a floor stands a sunken or raised clip on it", "[foot_lock]") {
-  // The walk stands with its stance toe at some height; moved 10 cm down
-  // (a generated clip sunk under its data's floor) or 6 up, and locked with
-  // the floor where the walk stood, the clip stands there again. The move
-  // is the whole change: the clip is the one the lock makes where it was,
-  // the body raised or lowered by the same height on every frame. Without
-  // the floor the lock keeps the clip's own height.
+  // Locked where it is, the walk's lowest ankle or toe is on the ground the
+  // lock held its feet on. Moved 10 cm down (a generated clip sunk under its
+  // data's floor) or 6 up, and locked with the floor at that height, the
+  // clip's feet come down on the floor again and none goes under it. The
+  // move is the whole change: the clip is the one the lock makes where it
+  // was, the body raised or lowered by the same height on every frame.
+  // Without the floor the lock keeps the clip's own height.
   const Motion walk = sliding_walk(1.0f, 30.0f, 20);
-  const std::optional<float> standing = standing_height(walk);
-  REQUIRE(standing);
+  FootLockStats here;
+  const float floor = lowest_foot(foot_lock(walk, {}, &here));
+  CHECK(here.ground == Approx(floor).margin(1e-3));
   for (const float shift : {-10.0f, 6.0f}) {
     CAPTURE(shift);
     Motion moved = walk;
     for (int f = 0; f < moved.frames; ++f) moved.translation(f, 0).y() += shift;
-    REQUIRE(*standing_height(moved) == Approx(*standing + shift).margin(1e-3));
     FootLockOptions options;
-    options.floor = *standing;
-    const Motion out = foot_lock(moved, options);
-    CHECK(*standing_height(out) == Approx(*standing).margin(1e-3));
+    options.floor = floor;
+    FootLockStats st;
+    const Motion out = foot_lock(moved, options, &st);
+    CHECK(lowest_foot(out) == Approx(floor).margin(1e-3));
+    CHECK(st.ground == floor);
+    CHECK(st.locked_frames == here.locked_frames);
     const Motion as_is = foot_lock(moved);
-    CHECK(*standing_height(as_is) == Approx(*standing + shift).margin(0.05));
+    CHECK(lowest_foot(as_is) == Approx(floor + shift).margin(1e-3));
     const std::vector<Eigen::Vector3f> p = world_positions(out), q = world_positions(as_is);
     const float up = p[0].y() - q[0].y();
-    CHECK(up == Approx(-shift).margin(0.05));
+    CHECK(up == Approx(-shift).margin(1e-3));
     for (std::size_t i = 0; i < p.size(); ++i) {
       CHECK(p[i].x() == Approx(q[i].x()).margin(1e-3));
       CHECK(p[i].y() == Approx(q[i].y() + up).margin(1e-3));

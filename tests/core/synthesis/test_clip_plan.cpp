@@ -326,14 +326,23 @@ TEST_CASE("motion stats see a statue, a seam and a loop", "[clip_plan][metrics]"
 
 TEST_CASE("a model's clip stands on the floor of its data", "[clip_plan][foot_lock]") {
   // The demo's clips stand at height 0, which the model file keeps as its
-  // floor; a clip of the model, locked, stands there whatever height its
-  // decoder gave the body (this one's, of random weights, stands elsewhere
-  // raw). A file without the floor (older ones) leaves the clip at its own
-  // height.
+  // floor; a clip of the model, locked, has its feet come down on it, and
+  // none under it, whatever height its decoder gave the body (this one's,
+  // of random weights, stands elsewhere raw). A file without the floor
+  // (older ones) leaves the clip at its own height.
   const TinyDemoModel& m = tiny_demo_model();
   REQUIRE(m.rig.floor);
   CHECK(std::abs(*m.rig.floor) < 0.1f);
   CHECK(model_rig(m.bundle, "tiny").floor == m.rig.floor);
+  const auto lowest_foot = [](const Motion& clip) {
+    const std::vector<Eigen::Vector3f> w = world_positions(clip);
+    float low = 1e30f;
+    for (int f = 0; f < clip.frames; ++f)
+      for (const Leg& leg : find_legs(clip.skeleton))
+        for (const int j : {leg.ankle, leg.toe})
+          low = std::min(low, w[size_t(f) * clip.joint_count() + j].y());
+    return low;
+  };
   for (const bool loop : {false, true}) {
     CAPTURE(loop);
     ClipPlan p;
@@ -344,10 +353,10 @@ TEST_CASE("a model's clip stands on the floor of its data", "[clip_plan][foot_lo
     p.foot_lock = true;
     const Motion locked = make_clip(m.bundle, m.rig, p);
     CHECK(std::abs(*standing_height(raw) - *m.rig.floor) > 1.0f);
-    CHECK(*standing_height(locked) == Approx(*m.rig.floor).margin(0.3));
+    CHECK(lowest_foot(locked) == Approx(*m.rig.floor).margin(0.01));
     FeatureRig old = m.rig;
     old.floor.reset();
-    CHECK(std::abs(*standing_height(make_clip(m.bundle, old, p)) - *m.rig.floor) > 1.0f);
+    CHECK(std::abs(lowest_foot(make_clip(m.bundle, old, p)) - *m.rig.floor) > 1.0f);
   }
 }
 
