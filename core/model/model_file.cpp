@@ -307,6 +307,16 @@ std::string model_file_bytes(const ModelBundle& b) {
     st.tensors["latent.label_std"] = vec_tensor(l.std.data(), cfg.Z);
     st.tensors["latent.label_count"] = vec_tensor(count.data(), count.size());
   }
+  if (b.detail) {
+    const DetailNoise& d = *b.detail;
+    if (d.D != cfg.D || d.A != std::max<int>(1, static_cast<int>(b.activities.size())) ||
+        d.E != std::max<int>(1, static_cast<int>(b.emotions.size())) || !detail_noise_valid(d))
+      throw Error("model file: the detail noise does not match the model's labels and features");
+    FloatTensor t;
+    t.shape = {static_cast<std::int64_t>(d.A) * d.E, d.D, kDetailStride};
+    t.data = d.ar;
+    st.tensors["detail.ar"] = std::move(t);
+  }
   auto& m = st.metadata;
   m["format"] = "saae-model";
   m["format_version"] = std::to_string(kModelFileVersion);
@@ -429,6 +439,11 @@ ModelBundle parse_model_file(std::string_view bytes, const std::string& name) {
       throw Error(name + ": not a usable SAAE model: the label latents hold a non-finite or non-positive value");
     b.label_latents = std::move(l);
   }
+  const FloatTensor* detail = nullptr;
+  if (const auto it = st.tensors.find("detail.ar"); it != st.tensors.end()) {
+    detail = &it->second;
+    used.insert(it->first);
+  }
   for (const auto& [k, t] : st.tensors)
     if (!used.count(k)) throw Error(name + ": not a usable SAAE model: unknown tensor " + k);
 
@@ -440,6 +455,25 @@ ModelBundle parse_model_file(std::string_view bytes, const std::string& name) {
                 " activity and " + std::to_string(b.emotions.size()) +
                 " emotion names for a model of A = " + std::to_string(cfg.A) +
                 ", E = " + std::to_string(cfg.E));
+  if (detail) {
+    DetailNoise d;
+    d.A = std::max<int>(1, static_cast<int>(b.activities.size()));
+    d.E = std::max<int>(1, static_cast<int>(b.emotions.size()));
+    d.D = cfg.D;
+    if (detail->shape !=
+        std::vector<std::int64_t>{static_cast<std::int64_t>(d.A) * d.E, d.D, kDetailStride})
+      throw Error(name + ": not a usable SAAE model: tensor detail.ar should be (" +
+                  std::to_string(d.A * d.E) + ", " + std::to_string(d.D) + ", " +
+                  std::to_string(kDetailStride) +
+                  "), one row of AR coefficients per label pair and feature");
+    d.ar = detail->data;
+    if (!detail_noise_valid(d))
+      throw Error(
+          name +
+          ": not a usable SAAE model: tensor detail.ar holds a non-finite value or a process "
+          "that is not stationary");
+    b.detail = std::move(d);
+  }
   // Files written before the skeleton became BVH text hold a JSON joint list.
   const std::string& sk = meta.at("skeleton");
   const std::size_t first = sk.find_first_not_of(" \t\r\n");

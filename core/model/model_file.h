@@ -26,6 +26,7 @@
 #include <string>
 #include <vector>
 
+#include "core/model/detail_noise.h"
 #include "core/model/saae_model.h"
 #include "core/motion/skeleton.h"
 
@@ -57,6 +58,8 @@ struct ModelBundle {
   std::optional<LatentGaussian> gaussian;  // fitted after training (Seq2Seq sampling)
   std::optional<LatentPca> pca;
   std::optional<LabelLatents> label_latents;  // csaae: where each label pair's training codes lie
+  std::optional<DetailNoise>
+      detail;  // the fast detail the decoder leaves out (core/model/detail_noise.h)
   std::vector<std::string> activities, emotions;  // label names, index = label id
   Skeleton skeleton;                               // of the training clips
   float frame_time = 1.0f / 30.0f;

@@ -17,19 +17,6 @@
 
 namespace saae {
 
-namespace {
-
-// The discriminator and the regulariser learn at adversarial_lr_ratio times
-// the autoencoder's rate (the spec's 1e-4 against 1e-3 is 0.1), whatever the
-// schedule makes of it.
-void apply_lr(Optimizers& opt, float lr, float adversarial_ratio) {
-  opt.ae.lr = lr;
-  opt.d.lr = lr * adversarial_ratio;
-  opt.g.lr = lr * adversarial_ratio;
-}
-
-constexpr double kPi = 3.14159265358979323846;
-
 // One-hot conditions for windows idx[0..B) into c (B, A+E).
 void fill_conditions(const ModelConfig& cfg, const WindowSet& w, const int* idx, int B,
                      std::vector<float>& c) {
@@ -47,6 +34,19 @@ void fill_windows(const WindowSet& w, const int* idx, int B, std::vector<float>&
   x.resize(static_cast<std::size_t>(B) * n);
   for (int b = 0; b < B; ++b) std::copy_n(w.window(idx[b]), n, x.data() + b * n);
 }
+
+namespace {
+
+// The discriminator and the regulariser learn at adversarial_lr_ratio times
+// the autoencoder's rate (the spec's 1e-4 against 1e-3 is 0.1), whatever the
+// schedule makes of it.
+void apply_lr(Optimizers& opt, float lr, float adversarial_ratio) {
+  opt.ae.lr = lr;
+  opt.d.lr = lr * adversarial_ratio;
+  opt.g.lr = lr * adversarial_ratio;
+}
+
+constexpr double kPi = 3.14159265358979323846;
 
 void check_windows(const WindowSet& w, const ModelConfig& cfg, const char* what) {
   if (w.count() == 0) return;
@@ -492,6 +492,12 @@ void Trainer::run() {
       b.label_latents = fit_label_latents(codes.data(), train_.activity.data(), train_.emotion.data(), N, cfg.A,
                                           cfg.E, cfg.Z);
     b.pca = fit_latent_pca(codes.data(), N, cfg.Z);
+    if (N > 0 && b.frame_time > 0) {
+      const auto [first, last] = detail_features(b.skeleton.joint_count(), cfg.D);
+      b.detail =
+          fit_detail_noise(r.model, train_, static_cast<int>(b.activities.size()),
+                           static_cast<int>(b.emotions.size()), 1.0f / b.frame_time, first, last);
+    }
     const EpochRecord last_epoch = r.history.epochs.empty() ? EpochRecord{} : r.history.epochs.back();
     const StepRecord last_step = r.history.steps.empty() ? StepRecord{} : r.history.steps.back();
     b.training = {r.epoch, r.step, last_step.L_rec, last_step.L_D, last_step.L_G,

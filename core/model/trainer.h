@@ -343,6 +343,12 @@ class Trainer {
   bool have_result_ = false;
 };
 
+// One-hot conditions (B, A+E) of windows idx[0..B) into c; empty for a
+// model without labels (C = 0).
+void fill_conditions(const ModelConfig& cfg, const WindowSet& w, const int* idx, int B,
+                     std::vector<float>& c);
+// Windows idx[0..B) copied into x (B, T, D).
+void fill_windows(const WindowSet& w, const int* idx, int B, std::vector<float>& x);
 // Encodes windows in batches into codes (N, Z) row-major.
 std::vector<float> encode_windows(const SaaeModel& model, const WindowSet& windows);
 // Principal axes of codes (N, Z), N >= 1; all Z axes.

@@ -116,7 +116,9 @@ def test_init(a):
     s0 = os.path.join(a.work, "again.safetensors")
     train_py(["--windows", w, "--init", s, "--steps", "0", "--out", s0])
     meta_0, ten_0 = st_io.read(s0)
-    weights = [k for k in ten_s if not k.startswith(("latent.", "norm."))]
+    # The detail noise (saae detail) is the Eigen side's alone: train.py writes none.
+    check("detail.ar" in ten_s and "detail.ar" not in ten_0, "saae train fits the detail, train.py leaves it out")
+    weights = [k for k in ten_s if not k.startswith(("latent.", "norm.", "detail."))]
     check(len(weights) == 20 and all(np.array_equal(ten_s[k], ten_0[k]) for k in weights + ["norm.mean", "norm.std"]),
           "train.py --init with no step writes saae train's weights and statistics bit for bit")
     check(json.loads(meta_0["training"])["steps"] == steps_s, "the step count carries over")

@@ -267,7 +267,8 @@ TEST_CASE("trainer stopped at random moments, saves included, leaves a loadable 
   }
 }
 
-TEST_CASE("trainer fits the Seq2Seq Gaussian and ordered PCA axes of the codes", "[trainer]") {
+TEST_CASE("trainer fits the Seq2Seq Gaussian, ordered PCA axes of the codes and the detail noise",
+          "[trainer]") {
   Setup s = tiny_setup(ModelKind::seq2seq);
   Trainer t(s.model, s.train, s.val, tiny_options(2));
   t.start();
@@ -275,6 +276,12 @@ TEST_CASE("trainer fits the Seq2Seq Gaussian and ordered PCA axes of the codes",
   const ModelBundle b = t.result();
   REQUIRE(b.gaussian);
   REQUIRE(b.pca);
+  // The detail the decoder leaves out, fitted for the file's labels.
+  REQUIRE(b.detail);
+  CHECK(detail_noise_valid(*b.detail));
+  CHECK(b.detail->A == 3);
+  CHECK(b.detail->E == 2);
+  CHECK(b.detail->D == b.model.config.D);
   const std::vector<float> codes = encode_windows(b.model, s.train);
   const int Z = b.model.config.Z, N = s.train.count();
   Eigen::VectorXf mean = Eigen::VectorXf::Zero(Z);
