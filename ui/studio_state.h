@@ -254,6 +254,7 @@ struct UiState {
   std::string video_path = "preview.mp4";  // .mp4 (through ffmpeg) or .gif
   float export_seconds = 10;  // length of a generated clip (what plays and exports); 0: the model's window
   bool foot_lock = true;      // planted feet on generated clips (off: the model's raw output)
+  bool detail = true;  // the model's detail noise in generated clips (off: the decoder's mean)
   bool loop_clip = false;     // a generated clip is a seamless loop, as saae generate --loop makes
   float export_fps = 30;
   bool browser_open = false;
@@ -301,6 +302,9 @@ struct Seek { int frame = 0; };
 struct SetSpeed { float speed = 1; };
 struct SetLoop { bool loop = true; };
 struct SetFootLock { bool on = true; };  // planted feet on generated clips (decodes again)
+struct SetDetail {
+  bool on = true;
+};  // the model's detail noise in generated clips (decodes again)
 // A generated clip as a seamless loop (decodes again).
 struct SetLoopClip {
   bool on = false;
@@ -336,15 +340,14 @@ struct DropFiles { std::vector<std::string> paths; };
 struct SetCompare { CompareSettings settings; };
 }  // namespace cmd
 
-using Command =
-    std::variant<cmd::OpenDataset, cmd::Browse, cmd::SelectClip, cmd::StartTraining,
-                 cmd::PauseTraining, cmd::ResumeTraining, cmd::StopTraining, cmd::SaveModel,
-                 cmd::LoadModel, cmd::SetLabels, cmd::SetZ, cmd::Randomise, cmd::ResetZ,
-                 cmd::EncodeClip, cmd::Restyle, cmd::StoreCode, cmd::Interpolate, cmd::Play,
-                 cmd::StepFrames, cmd::Seek, cmd::SetSpeed, cmd::SetLoop, cmd::SetFootLock,
-                 cmd::ExportBvh, cmd::ExportGltf, cmd::ExportVideo, cmd::CancelVideo, cmd::Undo,
-                 cmd::Redo, cmd::OpenClip, cmd::DropFiles, cmd::AddSegment, cmd::RemoveSegment,
-                 cmd::MoveSegment, cmd::EditSegment, cmd::SetTransition, cmd::ClearSequence,
-                 cmd::PlaySequence, cmd::SetClipSeconds, cmd::SetCompare, cmd::SetLoopClip>;
+using Command = std::variant<
+    cmd::OpenDataset, cmd::Browse, cmd::SelectClip, cmd::StartTraining, cmd::PauseTraining,
+    cmd::ResumeTraining, cmd::StopTraining, cmd::SaveModel, cmd::LoadModel, cmd::SetLabels,
+    cmd::SetZ, cmd::Randomise, cmd::ResetZ, cmd::EncodeClip, cmd::Restyle, cmd::StoreCode,
+    cmd::Interpolate, cmd::Play, cmd::StepFrames, cmd::Seek, cmd::SetSpeed, cmd::SetLoop,
+    cmd::SetFootLock, cmd::SetDetail, cmd::ExportBvh, cmd::ExportGltf, cmd::ExportVideo,
+    cmd::CancelVideo, cmd::Undo, cmd::Redo, cmd::OpenClip, cmd::DropFiles, cmd::AddSegment,
+    cmd::RemoveSegment, cmd::MoveSegment, cmd::EditSegment, cmd::SetTransition, cmd::ClearSequence,
+    cmd::PlaySequence, cmd::SetClipSeconds, cmd::SetCompare, cmd::SetLoopClip>;
 
 }  // namespace saae::ui

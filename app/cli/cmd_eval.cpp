@@ -34,7 +34,7 @@ int cmd_eval(int argc, char** argv) {
   cli.name("saae eval");
   std::vector<std::string> paths;
   std::string data_dir, split = "test", out, evaluator_path, latent = "both";
-  bool json = false;
+  bool json = false, no_detail = false;
   int n_gen = 10000, n_metric = 1000, seeds = 20, stride = 0, evaluator_epochs = 30, threads = 0;
   std::uint64_t seed = 1;
   cli.add_option("MODEL", paths, "Model files (saae train)")->required()->check(CLI::ExistingFile);
@@ -55,6 +55,10 @@ int cmd_eval(int argc, char** argv) {
                  "csaae sampling: 'label' draws z around the asked label pair's training codes (fitted from the "
                  "training split when the file has none), 'prior' from the prior, 'both' reports each")
       ->check(CLI::IsMember({"label", "prior", "both"}));
+  cli.add_flag(
+      "--no-detail", no_detail,
+      "Score the decoder's mean: leave out the detail the model file samples into generated clips "
+      "(saae detail), which the generated windows otherwise carry");
   cli.add_option("--threads", threads, "Threads (0: default)");
   if (const int rc = parse_or_exit(cli, argc, argv); rc >= 0) return rc;
   try {
@@ -84,6 +88,7 @@ int cmd_eval(int argc, char** argv) {
       m.stats = norm_stats(b);
       m.gaussian = b.gaussian;
       m.label_latents = b.label_latents;
+      if (!no_detail) m.detail = b.detail;
       models.push_back(std::move(m));
     }
     if (stride <= 0) stride = std::max(1, T / 4);

@@ -30,7 +30,7 @@ int cmd_eval_clips(int argc, char** argv) {
   cli.name("saae eval-clips");
   std::vector<std::string> paths, activities, emotions;
   std::string data_dir, out, latent = "label";
-  bool json = false, no_foot_lock = false;
+  bool json = false, no_foot_lock = false, no_detail = false;
   ClipCheckOptions o;
   cli.add_option("MODEL", paths, "Model files (csaae, or saae with --prior mixture)")
       ->required()
@@ -51,6 +51,8 @@ int cmd_eval_clips(int argc, char** argv) {
       ->check(CLI::IsMember({"label", "prior"}))
       ->capture_default_str();
   cli.add_flag("--no-foot-lock", no_foot_lock, "Measure the model's raw output (no foot locking)");
+  cli.add_flag("--no-detail", no_detail,
+               "Leave out the detail the model file samples into its clips (saae detail)");
   cli.add_option("--activities", activities, "Only these activities (comma-separated names)")
       ->delimiter(',');
   cli.add_option("--emotions", emotions, "Only these emotions (comma-separated names)")
@@ -72,6 +74,7 @@ int cmd_eval_clips(int argc, char** argv) {
   if (const int rc = parse_or_exit(cli, argc, argv); rc >= 0) return rc;
   try {
     o.foot_lock = !no_foot_lock;
+    o.detail = !no_detail;
     o.activities = activities;
     o.emotions = emotions;
     o.progress = [](const std::string& s) {

@@ -37,6 +37,7 @@ int cmd_generate(int argc, char** argv);
 int cmd_restyle(int argc, char** argv);
 int cmd_encode(int argc, char** argv);
 int cmd_label_latents(int argc, char** argv);
+int cmd_detail(int argc, char** argv);
 // Benchmarks (rows of benchmarks()).
 int cmd_bench_io(int argc, char** argv);
 int cmd_bench_gltf(int argc, char** argv);

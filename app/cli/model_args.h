@@ -78,10 +78,11 @@ struct ClipArgs {
   bool loop = false;
   double transition = 0.5;
   bool no_foot_lock = false;
+  bool no_detail = false;
 };
 
 // Adds --activity, --emotion, --seed, --frames, --seconds, --loop,
-// --sequence, --transition and --no-foot-lock (each help text says
+// --sequence, --transition, --no-foot-lock and --no-detail (each help text says
 // "`what`: ..." so that commands with other inputs can say which apply).
 // Returns the --seed option (generate excludes it with --z).
 inline CLI::Option* add_clip_options(CLI::App& cli, ClipArgs& a, const std::string& what = "") {
@@ -105,6 +106,10 @@ inline CLI::Option* add_clip_options(CLI::App& cli, ClipArgs& a, const std::stri
   cli.add_option("--transition", a.transition, pre + "--sequence: seconds of each transition (default 0.5)")
       ->check(CLI::Range(0.0, 60.0));
   cli.add_flag("--no-foot-lock", a.no_foot_lock, pre + "keep the model's raw output (no foot locking)");
+  cli.add_flag("--no-detail", a.no_detail,
+               pre +
+                   "leave out the fast detail (tremor, shake) the model file samples into its "
+                   "clips: the decoder's mean");
   return seed;
 }
 
@@ -120,6 +125,7 @@ inline ClipPlan clip_plan(const char* cmd, const ModelBundle& bundle, const Clip
   plan.loop = a.loop;
   plan.transition_s = a.transition;
   plan.foot_lock = !a.no_foot_lock;
+  plan.detail = !a.no_detail;
   if (!a.sequence.empty()) {
     if (a.loop) throw Error("--loop and --sequence cannot be combined");
     if (!a.activity.empty() || !a.emotion.empty())

@@ -1080,6 +1080,10 @@ void App::apply(const ui::Command& command) {
             // Only a generated clip is locked; a dataset clip in view stays as it is.
             if (plays_generated()) regenerate = true;
           },
+          [&](const ui::cmd::SetDetail& c) {
+            ui.detail = c.on;
+            if (plays_generated()) regenerate = true;
+          },
           [&](const ui::cmd::SetLoopClip& c) {
             ui.loop_clip = c.on;
             // A sequence and a dataset clip are not loops.

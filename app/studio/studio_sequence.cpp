@@ -64,6 +64,7 @@ ClipPlan App::view_plan() const {
   const ModelConfig& cfg = bundle->model.config;
   ClipPlan plan;
   plan.foot_lock = ui.foot_lock;
+  plan.detail = ui.detail;
   if (plays_sequence()) {
     for (const ui::SegmentView& s : view.sequence.segments)
       plan.segments.push_back(clip_segment(cfg, s));

@@ -96,6 +96,7 @@ StudioSettings load_settings(const std::string& dir, std::string& warning) {
     read(j, "show_validation", u.show_validation);
     read(j, "side_by_side", u.side_by_side);
     read(j, "foot_lock", u.foot_lock);
+    read(j, "detail", u.detail);
     read(j, "loop_clip", u.loop_clip);
     if (auto c = j.find("compare"); c != j.end() && c->is_object()) {
       ui::CompareSettings& cs = u.compare;
@@ -181,6 +182,7 @@ void save_settings(const std::string& dir, const StudioSettings& s) {
             {"show_validation", u.show_validation},
             {"side_by_side", u.side_by_side},
             {"foot_lock", u.foot_lock},
+            {"detail", u.detail},
             {"loop_clip", u.loop_clip},
             {"compare",
              {{"on", u.compare.on},

@@ -82,6 +82,7 @@ ClipCheckReport check_clips(const ModelBundle& bundle, const FeatureRig& rig, co
       plan.emotion = e;
       plan.seed = o.seed;
       plan.foot_lock = o.foot_lock;
+      plan.detail = o.detail;
       plan.frames = segment_frames(bundle, o.seconds);
       p.clip = motion_stats(make_clip(bundle, rig, plan));
       if (o.loop_frames > 0) {
@@ -117,12 +118,12 @@ std::string clip_check_markdown(const ModelBundle& bundle, const ClipCheckReport
   std::string s;
   char buf[512];
   std::snprintf(buf, sizeof buf,
-                "%g s clips%s of %d label pairs, against the real clips of the same labels:\n\n"
+                "%g s clips%s%s of %d label pairs, against the real clips of the same labels:\n\n"
                 "- keep moving (median angular speed >= %.2gx the real clips'): %d of %d\n"
                 "- smooth joins (acceleration p99/median <= %.2gx the real clips'): %d of %d\n"
                 "- both: **%d of %d**\n",
-                o.seconds, o.foot_lock ? "" : " (no foot lock)", n, o.min_motion_ratio, r.moving, n,
-                o.max_accel_ratio, r.smooth, n, r.both, n);
+                o.seconds, o.foot_lock ? "" : " (no foot lock)", o.detail ? "" : " (no detail)", n,
+                o.min_motion_ratio, r.moving, n, o.max_accel_ratio, r.smooth, n, r.both, n);
   s += buf;
   if (o.loop_frames > 0) {
     std::snprintf(
@@ -154,6 +155,7 @@ nlohmann::json clip_check_json(const ModelBundle& bundle, const ClipCheckReport&
   j["loop_frames"] = r.options.loop_frames;
   j["seed"] = r.options.seed;
   j["foot_lock"] = r.options.foot_lock;
+  j["detail"] = r.options.detail && bundle.detail.has_value();
   j["pairs_total"] = r.pairs.size();
   j["moving"] = r.moving;
   j["smooth"] = r.smooth;

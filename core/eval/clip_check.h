@@ -28,6 +28,7 @@ struct ClipCheckOptions {
   int loop_frames = 90;    // the loop's length in frames; 0: no loop
   std::uint64_t seed = 1;  // of the clips' latent paths
   bool foot_lock = true;
+  bool detail = true;  // the model's detail noise (ClipPlan::detail)
   // A pair passes when its long clip's acceleration p99/median is at most
   // max_accel_ratio times the real clips' (no seam or pop sharper than the
   // real motion's own peaks), its median angular speed at least

@@ -304,6 +304,13 @@ RowMatrixXf generate_rows(const EvalModel& m, int N, int T, const std::vector<in
                    emotion.empty() ? nullptr : emotion.data() + b0, B, z.data());
     decode(*m.model, z.data(), c.empty() ? nullptr : c.data() + std::size_t(b0) * cfg.C(), B, T,
            rows.data() + std::size_t(b0) * rows.cols(), ws);
+    if (m.detail)
+      for (int b = 0; b < B; ++b) {
+        const std::size_t i = std::size_t(b0) + b;
+        add_detail_noise(*m.detail, activity.empty() ? 0 : activity[i],
+                         emotion.empty() ? 0 : emotion[i], -1, 0, rows.data() + i * rows.cols(), T,
+                         seed ^ (0x9e3779b97f4a7c15ull * (i + 1)));
+      }
   }
   return rows;
 }
@@ -469,6 +476,7 @@ EvalReport evaluate_models(const EvalData& data, const Evaluator& evaluator, con
     ModelMetrics mm;
     mm.kind = std::string(model_kind_name(cfg.kind));
     mm.name = m.name.empty() ? mm.kind : m.name;
+    mm.detail = m.detail.has_value();
 
     // Parzen: the model's own normalisation (it generates in it), the same windows.
     say("eval: " + mm.name + ": generating " + std::to_string(o.n_gen) + " windows for the Parzen estimator");
@@ -591,6 +599,7 @@ std::string eval_report_json(const EvalReport& r) {
   for (const ModelMetrics& m : r.models) {
     nlohmann::json o{{"model", m.kind},
                      {"name", m.name},
+                     {"detail", m.detail},
                      {"parzen_ll", m.parzen.test.mean_ll},
                      {"parzen_se", m.parzen.test.std_error},
                      {"parzen_sigma", m.parzen.test.sigma},

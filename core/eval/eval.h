@@ -27,6 +27,7 @@
 #include "core/eval/evaluator.h"
 #include "core/eval/metrics.h"
 #include "core/eval/parzen.h"
+#include "core/model/detail_noise.h"
 #include "core/model/saae_model.h"
 
 namespace saae {
@@ -103,6 +104,9 @@ struct EvalModel {
   // csaae: when present, codes are drawn around the asked label pair's
   // training codes (core/model/saae_model.h) instead of from the prior.
   std::optional<LabelLatents> label_latents;
+  // When present, each generated window carries it, as saae generate's
+  // clips do (ModelBundle::detail, core/model/detail_noise.h).
+  std::optional<DetailNoise> detail;
 };
 
 // Labels for generation drawn from the training windows' label distribution.
@@ -149,6 +153,7 @@ struct EvalOptions {
 
 struct ModelMetrics {
   std::string name, kind;
+  bool detail = false;  // whether the generated windows carried the model's detail
   ParzenEvaluation parzen;
   Reconstruction reconstruction;  // of the test windows
   MeanCI fid, diversity, multimodality;

@@ -27,7 +27,11 @@ FeatureMatrix piece_features(const ModelBundle& bundle, const ClipPlan& plan, in
     std::mt19937_64 rng(seed);
     codes = latent_path(bundle, rng, activity, emotion, window_count(bundle, frames), emotion_b, mix);
   }
-  return decode_frames(bundle, codes, activity, emotion, frames, emotion_b, mix);
+  FeatureMatrix x = decode_frames(bundle, codes, activity, emotion, frames, emotion_b, mix);
+  if (plan.detail && bundle.detail)
+    add_detail_noise(*bundle.detail, activity, emotion, emotion_b, mix, x.data(),
+                     static_cast<int>(x.rows()), seed ^ 0x6a09e667f3bcc909ull);
+  return x;
 }
 
 // `text` read whole as a number; NaN when it is not one (or has more after it).

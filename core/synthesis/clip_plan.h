@@ -70,6 +70,9 @@ struct ClipPlan {
   bool loop_closing_frame = false;
   double transition_s = 0.5;  // sequences: cross-fade between segments, seconds
   bool foot_lock = true;
+  // The model's detail (ModelBundle::detail, core/model/detail_noise.h)
+  // sampled into each piece, where its file has one; off: the decoder's mean.
+  bool detail = true;
 };
 
 // The frame rate of the model's clips (its training data's).

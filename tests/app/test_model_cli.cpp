@@ -365,3 +365,57 @@ TEST_CASE("saae label-latents fits a csaae's label latents as training did and r
   CHECK_THAT(wrong.err, Catch::Contains("conditional (csaae)"));
   CHECK(run(saae::app::cmd_label_latents, {"label-latents", model}, dir).code == 2);  // no --data
 }
+
+TEST_CASE(
+    "saae detail fits a model's detail as training did, and --no-detail generates the decoder's "
+    "mean",
+    "[cli][detail_noise]") {
+  const auto dir = saae::test::scratch_dir("cli_detail");
+  const std::string model = train_tiny(dir, "csaae");
+  const saae::ModelBundle trained = saae::load_model_file(model);
+  REQUIRE(trained.detail);
+  saae::ModelBundle bare = trained;
+  bare.detail.reset();
+  const std::string bare_path = (dir / "bare.safetensors").string(),
+                    out = (dir / "refit.safetensors").string();
+  saae::save_model_file(bare_path, bare);
+  const Run r = run(saae::app::cmd_detail,
+                    {"detail", bare_path, "--data", "demo", "--seed", "4", "-o", out}, dir);
+  INFO(r.err);
+  REQUIRE(r.code == 0);
+  CHECK_THAT(r.err, Catch::Contains("detail added to"));
+  const saae::ModelBundle refit = saae::load_model_file(out);
+  REQUIRE(refit.detail);
+  REQUIRE(refit.detail->ar.size() == trained.detail->ar.size());
+  double most = 0;
+  for (std::size_t i = 0; i < refit.detail->ar.size(); ++i)
+    most = std::max(most, double(std::abs(refit.detail->ar[i] - trained.detail->ar[i])));
+  CHECK(most < 1e-4);
+  CHECK_FALSE(saae::load_model_file(bare_path).detail);  // -o leaves the input as it was
+
+  // The clip of the model with its detail differs from the mean; with
+  // --no-detail it is the clip of the file without detail.
+  const auto clip = [&](const std::string& m, const std::vector<std::string>& extra) {
+    const std::string bvh = (dir / "clip.bvh").string();
+    std::vector<std::string> args = {"generate",       m,     "--activity", "walk",
+                                     "--emotion",      "sad", "--frames",   "120",
+                                     "--no-foot-lock", "-o",  bvh};
+    args.insert(args.end(), extra.begin(), extra.end());
+    const Run g = run(saae::app::cmd_generate, args, dir);
+    INFO(g.err);
+    REQUIRE(g.code == 0);
+    return saae::load_bvh(bvh).motion;
+  };
+  const auto apart = [](const saae::Motion& a, const saae::Motion& b) {
+    REQUIRE(a.rotations.size() == b.rotations.size());
+    double gap = 0;
+    for (std::size_t i = 0; i < a.rotations.size(); ++i)
+      gap = std::max(
+          gap, double((a.rotations[i].coeffs() - b.rotations[i].coeffs()).cwiseAbs().maxCoeff()));
+    return gap;
+  };
+  const saae::Motion mean = clip(bare_path, {});
+  CHECK(apart(clip(model, {"--no-detail"}), mean) == 0.0);
+  CHECK(apart(clip(model, {}), mean) > 1e-3);
+  CHECK(run(saae::app::cmd_detail, {"detail", model}, dir).code == 2);  // no --data
+}

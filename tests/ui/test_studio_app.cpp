@@ -106,6 +106,42 @@ TEST_CASE("changing the emotion changes the decoded clip", "[ui][app]") {
   CHECK(motion_difference(app.generated, raw_neutral) < 0.01 * motion_difference(neutral, sad));
 }
 
+TEST_CASE("the detail checkbox shows a model's clip with its detail or the decoder's mean",
+          "[ui][app]") {
+  auto o = headless("app-detail");
+  o.model = write_model(o.config_dir, 3);
+  {
+    // Every feature of every pair shakes a little (an AR(1) of 0.05).
+    ModelBundle b = load_model_file(o.model);
+    DetailNoise d;
+    d.A = static_cast<int>(b.activities.size()), d.E = static_cast<int>(b.emotions.size()),
+    d.D = b.model.config.D;
+    d.ar.assign(size_t(d.A) * d.E * d.D * kDetailStride, 0.0f);
+    for (size_t i = 0; i < d.ar.size(); i += kDetailStride)
+      d.ar[i] = 0.5f, d.ar[i + kDetailOrder] = 0.05f;
+    b.detail = d;
+    save_model_file(o.model, b);
+  }
+  app::App app(o);
+  REQUIRE(app.bundle);
+  REQUIRE(app.bundle->detail);
+  CHECK(app.ui.detail);
+  app.apply(ui::cmd::SetLabels{0, 0, 0, 0});
+  frames(app, 1);
+  ClipPlan plan;
+  plan.code = app.view.gen.z;
+  plan.frames = app.generated.frames;
+  CHECK(motion_difference(app.generated, make_clip(*app.bundle, app::rig_of(*app.bundle), plan)) <
+        1e-6);
+  plan.detail = false;
+  const Motion mean = make_clip(*app.bundle, app::rig_of(*app.bundle), plan);
+  CHECK(motion_difference(app.generated, mean) > 1e-4);
+  app.apply(ui::cmd::SetDetail{false});
+  frames(app, 1);
+  CHECK_FALSE(app.ui.detail);
+  CHECK(motion_difference(app.generated, mean) < 1e-6);
+}
+
 TEST_CASE("dragging the latent map point in a studio frame changes z and the motion", "[ui][app]") {
   auto o = headless("app-drag");
   o.model = write_model(o.config_dir, 4);

@@ -323,9 +323,12 @@ TEST_CASE("a monkey's random commands leave the studio consistent", "[ui][monkey
           break;
         }
         case 9:
-          if (pick(2)) {
+          if (const int k = pick(3); k == 0) {
             what << "SetFootLock";
             app.apply(ui::cmd::SetFootLock{pick(2) == 0});
+          } else if (k == 1) {
+            what << "SetDetail";
+            app.apply(ui::cmd::SetDetail{pick(2) == 0});
           } else {
             what << "SetLoopClip";
             app.apply(ui::cmd::SetLoopClip{pick(2) == 0});

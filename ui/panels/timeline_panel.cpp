@@ -56,6 +56,14 @@ void timeline_panel(const StudioView& view, UiState& ui, std::vector<Command>& o
   if (ImGui::Checkbox("planted feet", &lock)) out.push_back(cmd::SetFootLock{lock});
   if (ImGui::IsItemHovered())
     ImGui::SetTooltip("Foot locking on generated clips: feet in contact hold still. Off shows the model's raw output.");
+  ImGui::SameLine();
+  bool detail = ui.detail;
+  if (ImGui::Checkbox("detail", &detail)) out.push_back(cmd::SetDetail{detail});
+  if (ImGui::IsItemHovered())
+    ImGui::SetTooltip(
+        "The fast shake and tremor of the training clips that the model's decoder leaves out, "
+        "sampled into generated clips where the model file has it (saae detail). Off shows the "
+        "decoder's mean.");
   if (p.has_reference) {
     ImGui::SameLine();
     ImGui::Checkbox("original beside it", &ui.side_by_side);

@@ -464,3 +464,37 @@ TEST_CASE("a loop's closing frame is its first frame come round again", "[clip_p
     CHECK(root_step(119, 120) <= 1.01f * largest);
   }
 }
+
+TEST_CASE("a clip of a model with detail carries it, and --no-detail leaves the mean",
+          "[detail_noise][clip_plan]") {
+  TinyDemoModel tiny = tiny_demo_model();
+  ModelBundle& b = tiny.bundle;
+  ClipPlan p;
+  p.activity = 1, p.emotion = 2, p.frames = 400;
+  const FeatureMatrix plain = plan_features(b, p);
+  DetailNoise d;
+  d.A = static_cast<int>(b.activities.size()), d.E = static_cast<int>(b.emotions.size()),
+  d.D = b.model.config.D;
+  d.ar.assign(size_t(d.A) * d.E * d.D * kDetailStride, 0.0f);
+  float* pair = d.ar.data() + (size_t(1) * d.E + 2) * d.D * kDetailStride;
+  pair[kDetailStride * 5] = 0.5f, pair[kDetailStride * 5 + kDetailOrder] =
+                                      0.2f;  // feature 5 of pair (1, 2) only
+  b.detail = d;
+  const FeatureMatrix shaken = plan_features(b, p);
+  p.detail = false;
+  CHECK(plan_features(b, p) == plain);
+  const FeatureMatrix diff = shaken - plain;
+  for (int c = 0; c < diff.cols(); ++c) {
+    CAPTURE(c);
+    if (c != 5) CHECK(diff.col(c).cwiseAbs().maxCoeff() == 0.0f);
+  }
+  const double var = diff.col(5).squaredNorm() / diff.rows();
+  CHECK(var ==
+        Approx(0.2 * 0.2 / (1 - 0.5 * 0.5)).epsilon(0.3));  // the AR(1)'s stationary variance
+  // Another pair of the same model gets nothing.
+  p.detail = true;
+  p.emotion = 3;
+  const FeatureMatrix other = plan_features(b, p);
+  b.detail.reset();
+  CHECK(plan_features(b, p) == other);
+}
