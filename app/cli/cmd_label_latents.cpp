@@ -9,8 +9,9 @@
 
 #include "app/cli/cli_parse.h"
 #include "app/cli/commands.h"
-#include "core/data/dataset.h"
+#include "app/cli/model_args.h"
 #include "core/base/error.h"
+#include "core/data/dataset.h"
 #include "core/eval/eval.h"
 #include "core/eval/experiment.h"
 #include "core/model/model_file.h"
@@ -23,31 +24,22 @@ int cmd_label_latents(int argc, char** argv) {
                "which generation samples around) to its dataset's training windows and save them in the model "
                "file. Training does this itself; this is for files saved without them."};
   cli.name("saae label-latents");
-  std::string model_path, data_dir, out;
-  std::uint64_t seed = 1;
-  int stride = 0;
-  cli.add_option("MODEL", model_path, "csaae model file (.safetensors)")->required()->check(CLI::ExistingFile);
-  cli.add_option("--data", data_dir, "The dataset it was trained on (folder, or 'demo')")->required();
-  cli.add_option("--seed", seed, "Seed of the split, as in training (default 1)");
-  cli.add_option("--stride", stride, "Window stride in frames, as in training (0: T/4)");
-  cli.add_option("-o,--out", out, "Write here instead of replacing MODEL");
+  RefitArgs a;
+  add_refit_options(cli, a, "csaae model file (.safetensors)");
   if (const int rc = parse_or_exit(cli, argc, argv); rc >= 0) return rc;
   try {
-    ModelBundle b = load_model_file(model_path);
+    ModelBundle b = load_model_file(a.model_path);
     const ModelConfig& cfg = b.model.config;
     if (cfg.kind != ModelKind::csaae)
-      throw Error(model_path + ": a " + std::string(model_kind_name(cfg.kind)) +
+      throw Error(a.model_path + ": a " + std::string(model_kind_name(cfg.kind)) +
                   " model; label latents belong to conditional (csaae) models");
-    const Dataset ds = load_dataset_or_demo(data_dir);
-    if (b.activities != ds.activities || b.emotions != ds.emotions || cfg.D != ds.dim())
-      throw Error(model_path + ": its labels or features differ from " + data_dir + "'s");
-    if (stride <= 0) stride = std::max(1, cfg.T / 4);
-    const EvalData data = make_eval_data(ds, cfg.T, stride, seed);
+    const Dataset ds = refit_dataset(b, a);
+    const EvalData data = make_eval_data(ds, cfg.T, a.stride, a.seed);
     const int N = static_cast<int>(data.train.size());
     b.label_latents = label_latents_of(b.model, norm_stats(b), ds, data.train);
     int pairs = 0;
     for (int c : b.label_latents->count) pairs += c >= 2;
-    const std::string dest = out.empty() ? model_path : out;
+    const std::string dest = a.out.empty() ? a.model_path : a.out;
     save_model_file(dest, b);
     std::fprintf(stderr,
                  "saae label-latents: %d training windows, %d of %d label pairs with codes of their own; "

@@ -153,6 +153,33 @@ inline Motion generate_clip(const char* cmd, const ModelBundle& bundle, const st
   return make_clip(bundle, model_rig(bundle, model_path), clip_plan(cmd, bundle, a, code));
 }
 
+// What the commands that fit something more of a model to its training
+// windows share (label-latents, detail): the model, the dataset it was
+// trained on, the split's seed and stride as in training, and where to
+// write (the model itself, atomically, unless -o).
+struct RefitArgs {
+  std::string model_path, data_dir, out;
+  std::uint64_t seed = 1;
+  int stride = 0;  // 0: T/4, training's
+};
+inline void add_refit_options(CLI::App& cli, RefitArgs& a, const std::string& model_help) {
+  cli.add_option("MODEL", a.model_path, model_help)->required()->check(CLI::ExistingFile);
+  cli.add_option("--data", a.data_dir, "The dataset it was trained on (folder, or 'demo')")
+      ->required();
+  cli.add_option("--seed", a.seed, "Seed of the split, as in training (--split-seed, default 1)");
+  cli.add_option("--stride", a.stride, "Window stride in frames, as in training (0: T/4)");
+  cli.add_option("-o,--out", a.out, "Write here instead of replacing MODEL");
+}
+// The dataset of a refit, checked against the model's labels and features
+// (throws saae::Error naming both), and the stride resolved.
+inline Dataset refit_dataset(const ModelBundle& b, RefitArgs& a) {
+  Dataset ds = load_dataset_or_demo(a.data_dir);
+  if (b.activities != ds.activities || b.emotions != ds.emotions || b.model.config.D != ds.dim())
+    throw Error(a.model_path + ": its labels or features differ from " + a.data_dir + "'s");
+  if (a.stride <= 0) a.stride = std::max(1, b.model.config.T / 4);
+  return ds;
+}
+
 inline std::string csv_path_for(const std::string& model_path) {
   const std::string ext = ".safetensors";
   if (model_path.size() > ext.size() &&
