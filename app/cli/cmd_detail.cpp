@@ -36,9 +36,10 @@ int cmd_detail(int argc, char** argv) {
     // cut with the model's own normalisation.
     const Split split = make_training_data(ds, cfg.T, a.stride, a.seed).split;
     const WindowSet windows = make_window_set(ds, norm_stats(b), split.train, cfg.T, a.stride);
-    const auto [first, last] = detail_features(b.skeleton.joint_count(), cfg.D);
+    const FeatureRig rig = model_rig(b, a.model_path);
     b.detail = fit_detail_noise(b.model, windows, static_cast<int>(b.activities.size()),
-                                static_cast<int>(b.emotions.size()), 1.0f / b.frame_time, first, last);
+                                static_cast<int>(b.emotions.size()), 1.0f / b.frame_time,
+                                detail_features(b.skeleton, rig.layout.trajectory_joint, cfg.D));
     const DetailNoise& d = *b.detail;
     long shaking = 0;
     for (std::size_t i = kDetailOrder; i < d.ar.size(); i += kDetailStride) shaking += d.ar[i] > 0;

@@ -75,16 +75,27 @@ bool stationary(const float* a, int p) {
 
 }  // namespace
 
-std::pair<int, int> detail_features(int joints, int D) {
-  if (joints < 1) return {0, D};
-  const FeatureLayout layout = make_feature_layout(joints, 0);
-  if (layout.dim != D) return {0, D};
-  return {layout.rotation_offset, layout.rotation(joints)};
+std::vector<bool> detail_features(const Skeleton& skeleton, int trajectory_joint, int D) {
+  const int J = skeleton.joint_count();
+  if (J < 1 || trajectory_joint < 0 || trajectory_joint >= J)
+    return std::vector<bool>(std::max(D, 0), true);
+  const FeatureLayout layout = make_feature_layout(J, trajectory_joint);
+  if (layout.dim != D) return std::vector<bool>(std::max(D, 0), true);
+  std::vector<bool> out(D, false);
+  std::vector<bool> carrier(J, false);
+  for (int j = trajectory_joint; j >= 0; j = skeleton.joints[j].parent) carrier[j] = true;
+  for (int j = 0; j < J; ++j)
+    if (!carrier[j])
+      for (int k = 0; k < 6; ++k) out[layout.rotation(j) + k] = true;
+  return out;
 }
 
 DetailNoise fit_detail_noise(const SaaeModel& model, const WindowSet& w, int A, int E, float fps,
-                             int first_feature, int last_feature) {
+                             const std::vector<bool>& shaken) {
   const ModelConfig& cfg = model.config;
+  if (static_cast<int>(shaken.size()) != cfg.D)
+    throw Error("detail noise: " + std::to_string(shaken.size()) +
+                " feature flags for a model of D = " + std::to_string(cfg.D));
   if (w.count() > 0 && (w.T != cfg.T || w.D != cfg.D))
     throw Error("detail noise: windows of " + std::to_string(w.T) + "x" + std::to_string(w.D) +
                 ", the model's are " + std::to_string(cfg.T) + "x" + std::to_string(cfg.D));
@@ -113,7 +124,8 @@ DetailNoise fit_detail_noise(const SaaeModel& model, const WindowSet& w, int A, 
       const int a = std::clamp(w.activity[idx[b]], 0, out.A - 1), e = std::clamp(w.emotion[idx[b]], 0, out.E - 1);
       DetailSums& s = sums[static_cast<std::size_t>(a) * out.E + e];
       const std::size_t base = static_cast<std::size_t>(b) * T * D;
-      for (int d = std::max(first_feature, 0); d < std::min(last_feature, D); ++d) {
+      for (int d = 0; d < D; ++d) {
+        if (!shaken[d]) continue;
         for (int t = 0; t < T; ++t) column[t] = x[base + static_cast<std::size_t>(t) * D + d];
         const std::vector<float> fx = fast_part(column, fps);
         for (int t = 0; t < T; ++t) column[t] = y[base + static_cast<std::size_t>(t) * D + d];

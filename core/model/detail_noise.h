@@ -16,10 +16,10 @@
 #pragma once
 
 #include <cstdint>
-#include <utility>
 #include <vector>
 
 #include "core/model/saae_model.h"
+#include "core/motion/skeleton.h"
 
 namespace saae {
 
@@ -51,21 +51,23 @@ struct DetailNoise {
 
 // Fits the detail of the training windows (normalised, with their labels)
 // that `model`'s reconstructions lack, for A x E label pairs at `fps`
-// frames per second, on features [first, last): the joint rotations
-// (detail_features). A pair with fewer than two windows takes the fit of
+// frames per second, on the features `shaken` marks (D flags;
+// detail_features). A pair with fewer than two windows takes the fit of
 // all windows together. Frames within an eighth of a window of its ends,
 // where the low-pass runs out and the decoder settles, are left out.
 // Throws saae::Error on windows of another size than the model's.
-DetailNoise fit_detail_noise(const SaaeModel& model, const WindowSet& windows, int A, int E, float fps,
-                             int first, int last);
+DetailNoise fit_detail_noise(const SaaeModel& model, const WindowSet& windows, int A, int E,
+                             float fps, const std::vector<bool>& shaken);
 
-// The features that get detail for a skeleton of `joints` joints and D
-// features: its joints' rotations (core/data/features.h), not the
-// trajectory. The trajectory moves the whole body; a shake of it that no
-// step causes slides the body against its planted feet (measured on the
-// demo, it was half of the jerk the detail added). All D features for a
+// The features that get detail (D flags) for a skeleton whose features
+// follow make_feature_layout (core/data/features.h) with the trajectory
+// joint `trajectory_joint`: the rotations of every joint but the trajectory
+// joint and those above it. Those carry the whole body, and a shake of
+// them that no step causes moves the body against its planted feet
+// (measured: on the demo the trajectory's shake was half of the jerk the
+// detail added; on dataset-2 the Hips' a quarter). Every feature for a
 // layout that is not the skeleton's.
-std::pair<int, int> detail_features(int joints, int D);
+std::vector<bool> detail_features(const Skeleton& skeleton, int trajectory_joint, int D);
 
 // Whether every coefficient is finite and each feature's process is
 // stationary (its noise does not grow without bound), as a model file must

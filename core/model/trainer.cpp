@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <nlohmann/json.hpp>
 #include <random>
 
 #ifdef __linux__
@@ -493,10 +494,16 @@ void Trainer::run() {
                                           cfg.E, cfg.Z);
     b.pca = fit_latent_pca(codes.data(), N, cfg.Z);
     if (N > 0 && b.frame_time > 0) {
-      const auto [first, last] = detail_features(b.skeleton.joint_count(), cfg.D);
-      b.detail =
-          fit_detail_noise(r.model, train_, static_cast<int>(b.activities.size()),
-                           static_cast<int>(b.emotions.size()), 1.0f / b.frame_time, first, last);
+      // The layout's trajectory joint, where the file names one (a trainer
+      // fed windows alone may have no layout: every feature then).
+      int trajectory_joint = -1;
+      try {
+        trajectory_joint = nlohmann::json::parse(b.feature_layout).value("trajectory_joint", -1);
+      } catch (const nlohmann::json::exception&) {
+      }
+      b.detail = fit_detail_noise(r.model, train_, static_cast<int>(b.activities.size()),
+                                  static_cast<int>(b.emotions.size()), 1.0f / b.frame_time,
+                                  detail_features(b.skeleton, trajectory_joint, cfg.D));
     }
     const EpochRecord last_epoch = r.history.epochs.empty() ? EpochRecord{} : r.history.epochs.back();
     const StepRecord last_step = r.history.steps.empty() ? StepRecord{} : r.history.steps.back();

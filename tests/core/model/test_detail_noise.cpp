@@ -147,7 +147,9 @@ TEST_CASE("the detail fit finds the tremor the decoder leaves out, per label pai
       }
       w.add_window(first, 0, e);
     }
-  const DetailNoise fit = fit_detail_noise(tiny.bundle.model, w, cfg.A, cfg.E, 30.0f, 0, D - 1);
+  std::vector<bool> shaken(D, true);
+  shaken[D - 1] = false;
+  const DetailNoise fit = fit_detail_noise(tiny.bundle.model, w, cfg.A, cfg.E, 30.0f, shaken);
   REQUIRE(detail_noise_valid(fit));
   CHECK(fit.A == cfg.A);
   CHECK(fit.E == cfg.E);
@@ -162,12 +164,26 @@ TEST_CASE("the detail fit finds the tremor the decoder leaves out, per label pai
   // A pair without windows takes the fit of all of them.
   CHECK(fit.pair(3, 4)[kDetailOrder] > 0);
   CHECK(sampled(fit, 3, 4, 0).var < shaking.var);
-  // Features past `last` get none, though the last one shakes as feature 0 does.
+  // A feature not marked gets none, though the last one shakes as feature 0 does.
   for (int p = 0; p < fit.A * fit.E; ++p) CHECK(fit.ar[(size_t(p) * D + D - 1) * kDetailStride + kDetailOrder] == 0);
-  // The features of a skeleton's layout that get detail: its rotations.
-  CHECK(detail_features(21, 130) == std::pair<int, int>(0, 126));
-  CHECK(detail_features(0, 12) == std::pair<int, int>(0, 12));
-  CHECK(detail_features(3, 12) == std::pair<int, int>(0, 12));
+  // The features of a skeleton's layout that get detail: the rotations of
+  // the joints that do not carry the body (the demo's trajectory joint is
+  // its root, joint 0), not the trajectory block.
+  REQUIRE(demo.rig.layout.trajectory_joint == 0);
+  const std::vector<bool> demo_features = detail_features(demo.skeleton(), 0, D);
+  for (int f = 0; f < D; ++f) {
+    CAPTURE(f);
+    CHECK(demo_features[f] == (f >= 6 && f < D - 4));
+  }
+  // A trajectory joint under a still root (Bandai's Hips under joint_Root): neither shakes.
+  Skeleton rooted;
+  rooted.joints.push_back({"joint_Root", -1, {0, 0, 0}, {}});
+  rooted.joints.push_back({"Hips", 0, {0, 90, 0}, {}});
+  rooted.joints.push_back({"Spine", 1, {0, 10, 0}, {}});
+  const std::vector<bool> hips = detail_features(rooted, 1, 6 * 3 + 4);
+  for (int f = 0; f < 22; ++f) CHECK(hips[f] == (f >= 12 && f < 18));
+  CHECK(detail_features(rooted, 1, 12) ==
+        std::vector<bool>(12, true));  // not this skeleton's layout
 }
 
 TEST_CASE("a model file keeps its detail and refuses a damaged one", "[detail_noise][model_file]") {
