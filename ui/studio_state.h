@@ -302,9 +302,10 @@ struct Seek { int frame = 0; };
 struct SetSpeed { float speed = 1; };
 struct SetLoop { bool loop = true; };
 struct SetFootLock { bool on = true; };  // planted feet on generated clips (decodes again)
+// The model's detail noise in generated clips (decodes again).
 struct SetDetail {
   bool on = true;
-};  // the model's detail noise in generated clips (decodes again)
+};
 // A generated clip as a seamless loop (decodes again).
 struct SetLoopClip {
   bool on = false;

@@ -1,4 +1,4 @@
-// core/model/detail_noise.cpp: the detail's AR(2) fit and its sampling.
+// core/model/detail_noise.cpp: the detail's autoregressive fit and its sampling.
 #include "core/model/detail_noise.h"
 
 #include <algorithm>
@@ -150,8 +150,7 @@ DetailNoise fit_detail_noise(const SaaeModel& model, const WindowSet& w, int A, 
       // What the reconstructions lack: the data's autocovariances less
       // theirs, which carry the missing part's spectrum (the decoder may
       // have too much of the fastest motion and too little of the rest)
-      // as well as its variance, up to the lag of a third difference, so
-      // that the detail adds the jerk the decoder lacks.
+      // as well as its variance, up to the lag a third difference reads.
       double g[kDetailOrder + 1];
       for (int k = 0; k <= kDetailOrder; ++k)
         g[k] = s.lag[static_cast<std::size_t>(d) * (kDetailOrder + 1) + k] / s.frames;
@@ -192,9 +191,8 @@ void add_detail_noise(const DetailNoise& detail, int activity, int emotion, int 
       const double sigma = c[kDetailOrder];
       if (sigma <= 0) continue;
       // Run in from rest for kDetailBurnIn steps, so that the first frame
-      // shakes as much as the rest: the fit keeps every reflection
-      // coefficient under 0.99, and the slowest such process forgets its
-      // start by a factor of e in under a hundred steps.
+      // shakes as much as the rest (an AR(1) at the fit's bound of 0.99
+      // forgets its start by a factor of e in a hundred steps).
       std::fill(past, past + kDetailOrder, 0.0);
       for (int t = -kDetailBurnIn; t < frames; ++t) {
         double v = sigma * normal(rng);
