@@ -75,6 +75,13 @@ bool stationary(const float* a, int p) {
 
 }  // namespace
 
+DetailNoise empty_detail(int A, int E, int D) {
+  DetailNoise out;
+  out.A = std::max(A, 1), out.E = std::max(E, 1), out.D = std::max(D, 0);
+  out.ar.assign(static_cast<std::size_t>(out.A) * out.E * out.D * kDetailStride, 0.0f);
+  return out;
+}
+
 std::vector<bool> detail_features(const Skeleton& skeleton, int trajectory_joint, int D) {
   const int J = skeleton.joint_count();
   if (J < 1 || trajectory_joint < 0 || trajectory_joint >= J)
@@ -99,50 +106,46 @@ DetailNoise fit_detail_noise(const SaaeModel& model, const WindowSet& w, int A, 
   if (w.count() > 0 && (w.T != cfg.T || w.D != cfg.D))
     throw Error("detail noise: windows of " + std::to_string(w.T) + "x" + std::to_string(w.D) +
                 ", the model's are " + std::to_string(cfg.T) + "x" + std::to_string(cfg.D));
-  DetailNoise out;
-  out.A = std::max(A, 1), out.E = std::max(E, 1), out.D = cfg.D;
+  DetailNoise out = empty_detail(A, E, cfg.D);
   const int T = cfg.T, D = cfg.D, P = out.A * out.E;
   const int margin = std::max(2, T / 8);
   std::vector<DetailSums> sums(static_cast<std::size_t>(P), DetailSums(D));
 
   // Each window reconstructed (encoded and decoded with its own labels), in batches.
   Workspace ws;
-  std::vector<float> x, c, z, y, column(T);
-  std::vector<int> idx;
-  const int B = std::max(1, cfg.B);
-  for (int first = 0; first < w.count(); first += B) {
-    const int nb = std::min(B, w.count() - first);
-    idx.resize(static_cast<std::size_t>(nb));
-    for (int b = 0; b < nb; ++b) idx[b] = first + b;
-    fill_windows(w, idx.data(), nb, x);
-    fill_conditions(cfg, w, idx.data(), nb, c);
-    z.resize(static_cast<std::size_t>(nb) * cfg.Z);
-    y.resize(x.size());
-    encode(model, x.data(), c.empty() ? nullptr : c.data(), nb, T, z.data(), ws);
-    decode(model, z.data(), c.empty() ? nullptr : c.data(), nb, T, y.data(), ws);
-    for (int b = 0; b < nb; ++b) {
-      const int a = std::clamp(w.activity[idx[b]], 0, out.A - 1), e = std::clamp(w.emotion[idx[b]], 0, out.E - 1);
-      DetailSums& s = sums[static_cast<std::size_t>(a) * out.E + e];
-      const std::size_t base = static_cast<std::size_t>(b) * T * D;
-      for (int d = 0; d < D; ++d) {
-        if (!shaken[d]) continue;
-        for (int t = 0; t < T; ++t) column[t] = x[base + static_cast<std::size_t>(t) * D + d];
-        const std::vector<float> fx = fast_part(column, fps);
-        for (int t = 0; t < T; ++t) column[t] = y[base + static_cast<std::size_t>(t) * D + d];
-        const std::vector<float> fy = fast_part(column, fps);
-        double* lag = s.lag.data() + static_cast<std::size_t>(d) * (kDetailOrder + 1);
-        for (int t = margin + kDetailOrder; t < T - margin; ++t)
-          for (int k = 0; k <= kDetailOrder; ++k)
-            lag[k] += double(fx[t]) * fx[t - k] - double(fy[t]) * fy[t - k];
-      }
-      s.frames += std::max(0, T - 2 * margin - kDetailOrder);
-      s.windows += 1;
-    }
-  }
+  std::vector<float> z, y, column(T);
+  for_each_batch(cfg, w, cfg.B,
+                 [&](int first, int nb, const std::vector<float>& x, const std::vector<float>& c) {
+                   z.resize(static_cast<std::size_t>(nb) * cfg.Z);
+                   y.resize(x.size());
+                   encode(model, x.data(), c.empty() ? nullptr : c.data(), nb, T, z.data(), ws);
+                   decode(model, z.data(), c.empty() ? nullptr : c.data(), nb, T, y.data(), ws);
+                   for (int b = 0; b < nb; ++b) {
+                     const int a = std::clamp(w.activity[first + b], 0, out.A - 1),
+                               e = std::clamp(w.emotion[first + b], 0, out.E - 1);
+                     DetailSums& s = sums[static_cast<std::size_t>(a) * out.E + e];
+                     const std::size_t base = static_cast<std::size_t>(b) * T * D;
+                     for (int d = 0; d < D; ++d) {
+                       if (!shaken[d]) continue;
+                       for (int t = 0; t < T; ++t)
+                         column[t] = x[base + static_cast<std::size_t>(t) * D + d];
+                       const std::vector<float> fx = fast_part(column, fps);
+                       for (int t = 0; t < T; ++t)
+                         column[t] = y[base + static_cast<std::size_t>(t) * D + d];
+                       const std::vector<float> fy = fast_part(column, fps);
+                       double* lag =
+                           s.lag.data() + static_cast<std::size_t>(d) * (kDetailOrder + 1);
+                       for (int t = margin + kDetailOrder; t < T - margin; ++t)
+                         for (int k = 0; k <= kDetailOrder; ++k)
+                           lag[k] += double(fx[t]) * fx[t - k] - double(fy[t]) * fy[t - k];
+                     }
+                     s.frames += std::max(0, T - 2 * margin - kDetailOrder);
+                     s.windows += 1;
+                   }
+                 });
 
   DetailSums all(D);
   for (const DetailSums& s : sums) all.add(s);
-  out.ar.assign(static_cast<std::size_t>(P) * D * kDetailStride, 0.0f);
   for (int p = 0; p < P; ++p) {
     const DetailSums& s = sums[p].windows >= 2 ? sums[p] : all;
     if (s.frames <= 0) continue;

@@ -49,6 +49,10 @@ struct DetailNoise {
   }
 };
 
+// Detail for A x E label pairs (at least 1 each) and D features that adds
+// nothing: every coefficient 0.
+DetailNoise empty_detail(int A, int E, int D);
+
 // Fits the detail of the training windows (normalised, with their labels)
 // that `model`'s reconstructions lack, for A x E label pairs at `fps`
 // frames per second, on the features `shaken` marks (D flags;

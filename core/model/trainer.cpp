@@ -5,7 +5,6 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <nlohmann/json.hpp>
 #include <random>
 
 #ifdef __linux__
@@ -15,6 +14,7 @@
 #endif
 
 #include "core/base/error.h"
+#include "core/model/training_data.h"
 
 namespace saae {
 
@@ -450,16 +450,13 @@ void Trainer::run() {
         // Validation L_rec over the whole split, batch by batch, weighted by
         // batch size so the last partial batch counts as much as it holds.
         double total = 0;
-        std::vector<int> vidx;
-        for (int first = 0; first < val_.count(); first += B) {
-          const int nb = std::min(B, val_.count() - first);
-          vidx.resize(static_cast<std::size_t>(nb));
-          for (int b = 0; b < nb; ++b) vidx[b] = first + b;
-          fill_windows(val_, vidx.data(), nb, x);
-          fill_conditions(cfg, val_, vidx.data(), nb, c);
-          total += static_cast<double>(reconstruction_loss(
-                       r.model, x.data(), c.empty() ? nullptr : c.data(), nb, cfg.T, r.ws)) * nb;
-        }
+        for_each_batch(
+            cfg, val_, B,
+            [&](int, int nb, const std::vector<float>& vx, const std::vector<float>& vc) {
+              total += static_cast<double>(reconstruction_loss(
+                           r.model, vx.data(), vc.empty() ? nullptr : vc.data(), nb, cfg.T, r.ws)) *
+                       nb;
+            });
         er.val_L_rec = static_cast<float>(total / val_.count());
       }
       r.history.epochs.push_back(er);
@@ -494,12 +491,12 @@ void Trainer::run() {
                                           cfg.E, cfg.Z);
     b.pca = fit_latent_pca(codes.data(), N, cfg.Z);
     if (N > 0 && b.frame_time > 0) {
-      // The layout's trajectory joint, where the file names one (a trainer
-      // fed windows alone may have no layout: every feature then).
+      // The rig's trajectory joint, where the file has a usable layout (a
+      // trainer fed windows alone may have none: every feature then).
       int trajectory_joint = -1;
       try {
-        trajectory_joint = nlohmann::json::parse(b.feature_layout).value("trajectory_joint", -1);
-      } catch (const nlohmann::json::exception&) {
+        trajectory_joint = model_rig(b, "training").layout.trajectory_joint;
+      } catch (const Error&) {
       }
       b.detail = fit_detail_noise(r.model, train_, static_cast<int>(b.activities.size()),
                                   static_cast<int>(b.emotions.size()), 1.0f / b.frame_time,
@@ -539,17 +536,11 @@ std::vector<float> encode_windows(const SaaeModel& model, const WindowSet& w) {
   const int N = w.count();
   std::vector<float> codes(static_cast<std::size_t>(N) * cfg.Z);
   Workspace ws;
-  std::vector<float> x, c;
-  std::vector<int> idx;
-  const int B = std::max(1, cfg.B);
-  for (int first = 0; first < N; first += B) {
-    const int nb = std::min(B, N - first);
-    idx.resize(static_cast<std::size_t>(nb));
-    for (int b = 0; b < nb; ++b) idx[b] = first + b;
-    fill_windows(w, idx.data(), nb, x);
-    fill_conditions(cfg, w, idx.data(), nb, c);
-    encode(model, x.data(), c.empty() ? nullptr : c.data(), nb, w.T, codes.data() + static_cast<std::size_t>(first) * cfg.Z, ws);
-  }
+  for_each_batch(cfg, w, cfg.B,
+                 [&](int first, int nb, const std::vector<float>& x, const std::vector<float>& c) {
+                   encode(model, x.data(), c.empty() ? nullptr : c.data(), nb, w.T,
+                          codes.data() + static_cast<std::size_t>(first) * cfg.Z, ws);
+                 });
   return codes;
 }
 

@@ -349,6 +349,23 @@ void fill_conditions(const ModelConfig& cfg, const WindowSet& w, const int* idx,
                      std::vector<float>& c);
 // Windows idx[0..B) copied into x (B, T, D).
 void fill_windows(const WindowSet& w, const int* idx, int B, std::vector<float>& x);
+// The windows in order, in batches of at most B: for each batch of nb
+// windows from `first` on, x (nb, T, D) and c (nb, C) are filled
+// (fill_windows, fill_conditions) and fn(first, nb, x, c) is called.
+template <class Fn>
+void for_each_batch(const ModelConfig& cfg, const WindowSet& w, int B, Fn&& fn) {
+  std::vector<float> x, c;
+  std::vector<int> idx;
+  B = std::max(1, B);
+  for (int first = 0; first < w.count(); first += B) {
+    const int nb = std::min(B, w.count() - first);
+    idx.resize(static_cast<std::size_t>(nb));
+    for (int b = 0; b < nb; ++b) idx[b] = first + b;
+    fill_windows(w, idx.data(), nb, x);
+    fill_conditions(cfg, w, idx.data(), nb, c);
+    fn(first, nb, x, c);
+  }
+}
 // Encodes windows in batches into codes (N, Z) row-major.
 std::vector<float> encode_windows(const SaaeModel& model, const WindowSet& windows);
 // Principal axes of codes (N, Z), N >= 1; all Z axes.

@@ -113,10 +113,8 @@ TEST_CASE("the detail checkbox shows a model's clip with its detail or the decod
   {
     // Every feature of every pair shakes a little (an AR(1) of 0.05).
     ModelBundle b = load_model_file(o.model);
-    DetailNoise d;
-    d.A = static_cast<int>(b.activities.size()), d.E = static_cast<int>(b.emotions.size()),
-    d.D = b.model.config.D;
-    d.ar.assign(size_t(d.A) * d.E * d.D * kDetailStride, 0.0f);
+    DetailNoise d = empty_detail(static_cast<int>(b.activities.size()),
+                                 static_cast<int>(b.emotions.size()), b.model.config.D);
     for (size_t i = 0; i < d.ar.size(); i += kDetailStride)
       d.ar[i] = 0.5f, d.ar[i + kDetailOrder] = 0.05f;
     b.detail = d;

@@ -190,9 +190,8 @@ TEST_CASE("a model file keeps its detail and refuses a damaged one", "[detail_no
   const Dataset demo = small_demo();
   test::TinyModel tiny = test::tiny_csaae(demo);
   ModelBundle& b = tiny.bundle;
-  DetailNoise d;
-  d.A = static_cast<int>(b.activities.size()), d.E = static_cast<int>(b.emotions.size()), d.D = b.model.config.D;
-  d.ar.assign(size_t(d.A) * d.E * d.D * kDetailStride, 0.0f);
+  DetailNoise d = empty_detail(static_cast<int>(b.activities.size()),
+                               static_cast<int>(b.emotions.size()), b.model.config.D);
   for (size_t i = 0; i < d.ar.size(); i += kDetailStride) d.ar[i] = 0.3f, d.ar[i + kDetailOrder] = 0.01f * float(i % 7);
   b.detail = d;
   const ModelBundle back = parse_model_file(model_file_bytes(b), "m.safetensors");

@@ -472,10 +472,8 @@ TEST_CASE("a clip of a model with detail carries it, and --no-detail leaves the 
   ClipPlan p;
   p.activity = 1, p.emotion = 2, p.frames = 400;
   const FeatureMatrix plain = plan_features(b, p);
-  DetailNoise d;
-  d.A = static_cast<int>(b.activities.size()), d.E = static_cast<int>(b.emotions.size()),
-  d.D = b.model.config.D;
-  d.ar.assign(size_t(d.A) * d.E * d.D * kDetailStride, 0.0f);
+  DetailNoise d = empty_detail(static_cast<int>(b.activities.size()),
+                               static_cast<int>(b.emotions.size()), b.model.config.D);
   float* pair = d.ar.data() + (size_t(1) * d.E + 2) * d.D * kDetailStride;
   pair[kDetailStride * 5] = 0.5f, pair[kDetailStride * 5 + kDetailOrder] =
                                       0.2f;  // feature 5 of pair (1, 2) only
