@@ -41,7 +41,7 @@ int cmd_encode(int argc, char** argv) {
     }
     const BvhReadResult clip = load_bvh(in);
     for (const auto& w : clip.warnings) std::fprintf(stderr, "saae encode: warning: %s\n", w.c_str());
-    const FeatureMatrix x = clip_features(*bundle, clip.motion, in, true);
+    const FeatureMatrix x = clip_features(*bundle, clip.motion, in, bundle->model.config.T);
     const ClipCodes codes = encode_frames(*bundle, x, a, e);
     const int n = static_cast<int>(codes.starts.size());
     if (json) {

@@ -18,8 +18,10 @@
 namespace saae::app {
 
 int cmd_restyle(int argc, char** argv) {
-  CLI::App cli{"Restyle a BVH clip with a trained model: encode it with its own labels "
-               "(--from-activity, --from-emotion, or from its dataset folder) and decode it with new ones."};
+  CLI::App cli{
+      "Restyle a BVH clip with a trained model: encode it with its own labels "
+      "(--from-activity, --from-emotion, or from its dataset folder) and decode it with new ones. "
+      "A clip shorter than the model's window, down to half of it, is held to one."};
   cli.name("saae restyle");
   std::string model_path, in, out, activity, emotion, from_activity, from_emotion;
   cli.add_option("MODEL", model_path, "Model file (.safetensors)")->required();
@@ -64,7 +66,8 @@ int cmd_restyle(int argc, char** argv) {
                    "saae restyle: note: %s runs at %.3g fps, the model was trained at %.3g fps "
                    "(resample it with saae convert --fps for best results)\n",
                    in.c_str(), clip.motion.fps(), 1.0f / bundle->frame_time);
-    const FeatureMatrix x = clip_features(*bundle, clip.motion, in, true);
+    const FeatureMatrix x =
+        clip_features(*bundle, clip.motion, in, restyle_min_frames(bundle->model.config.T));
     const FeatureMatrix y = restyle_frames(*bundle, x, fa, fe, ta, te);
     // The clip's own bone lengths, start position and heading.
     const FeatureRig base = model_rig(*bundle, model_path);

@@ -54,10 +54,14 @@ std::vector<float> condition(const ModelConfig& config, int activity, int emotio
 }
 
 namespace {
+// The clip's middle window; a clip shorter than T, down to T/2, held to
+// one as training holds it (make_windows).
 Window middle_window(const Dataset& dataset, int clip, int T) {
   const int frames = dataset.clips.at(static_cast<std::size_t>(clip)).frames;
-  if (frames < T) throw Error(dataset.clips[clip].name + ": " + std::to_string(frames) +
-                              " frames, shorter than the model's window of " + std::to_string(T));
+  if (2 * frames < T)
+    throw Error(dataset.clips[clip].name + ": " + std::to_string(frames) +
+                " frames, shorter than half the model's window of " + std::to_string(T));
+  if (frames < T) return make_windows(dataset, std::span<const int>(&clip, 1), T, T).front();
   return Window{clip, (frames - T) / 2, T};
 }
 }  // namespace
@@ -94,7 +98,7 @@ EncodedClip encode_clip(const ModelBundle& bundle, const Dataset& dataset, int c
   out.z.resize(static_cast<std::size_t>(cfg.Z));
   encode(bundle.model, x.data(), c.empty() ? nullptr : c.data(), 1, cfg.T, out.z.data(), ws);
   const Clip& cl = dataset.clips[clip];
-  FeatureMatrix raw = cl.features.middleRows(w.start, w.frames);
+  FeatureMatrix raw = window_features(dataset, w);
   out.original = features_to_motion(raw, clip_rig(dataset, clip));
   out.original.frame_time = cl.frame_time;
   return out;
@@ -141,10 +145,10 @@ LatentMap latent_map(const ModelBundle& bundle, const Dataset& dataset, bool fit
   const ModelConfig& cfg = bundle.model.config;
   LatentMap map;
   if (!compatible(bundle, dataset)) return map;
-  // Clips shorter than the window have no code; they are rare (the demo has none).
+  // Clips shorter than half the window have no code (the demo has none).
   std::vector<Window> usable;
   for (int i = 0; i < static_cast<int>(dataset.clips.size()); ++i)
-    if (dataset.clips[i].frames >= cfg.T) {
+    if (2 * dataset.clips[i].frames >= cfg.T) {
       usable.push_back(middle_window(dataset, i, cfg.T));
       map.clips.push_back(i);
     }

@@ -279,34 +279,78 @@ void denormalise(FeatureMatrix& features, const NormStats& stats) {
   features = ((features.array().rowwise() * stats.std.transpose().array()).matrix().rowwise() + stats.mean.transpose());
 }
 
-std::vector<Window> make_windows(const Dataset& dataset, std::span<const int> clips, int T, int stride) {
+std::vector<Window> make_windows(const Dataset& dataset, std::span<const int> clips, int T,
+                                 int stride, bool held) {
   if (T <= 0 || stride <= 0)
     throw Error("windows need a positive length and stride (got " + std::to_string(T) + " and " +
                 std::to_string(stride) + ")");
   std::vector<Window> out;
   for (int c : clips) {
     const int frames = dataset.clips.at(c).frames;
-    for (int s = 0; s + T <= frames; s += stride) out.push_back({c, s, T});
+    for (int s = 0; s + T <= frames; s += stride) out.push_back({c, s, T, 0});
+    if (held && frames < T && 2 * frames >= T) out.push_back({c, 0, T, (T - frames) / 2});
   }
   return out;
 }
 
+bool held_window(const Dataset& dataset, const Window& w) {
+  return w.lead > 0 || (w.clip >= 0 && w.clip < static_cast<int>(dataset.clips.size()) &&
+                        w.start + w.frames > dataset.clips[w.clip].frames);
+}
+
 namespace {
+// Inside its clip, or a held window: the whole clip after `lead` held frames.
 void check_window(const Dataset& dataset, const Window& w) {
-  if (w.clip < 0 || w.clip >= static_cast<int>(dataset.clips.size()) || w.start < 0 || w.frames <= 0 ||
-      w.start + w.frames > dataset.clips[w.clip].frames)
-    throw Error("window (clip " + std::to_string(w.clip) + ", frames " + std::to_string(w.start) + ".." +
-                std::to_string(w.start + w.frames - 1) + ") is outside the dataset");
+  const bool known = w.clip >= 0 && w.clip < static_cast<int>(dataset.clips.size()) && w.frames > 0;
+  const int n = known ? dataset.clips[w.clip].frames : 0;
+  const bool inside = w.lead == 0 && w.start >= 0 && w.start + w.frames <= n;
+  const bool held = w.start == 0 && w.lead >= 0 && n > 0 && w.lead + n <= w.frames;
+  if (!known || !(inside || held))
+    throw Error("window (clip " + std::to_string(w.clip) + ", frames " + std::to_string(w.start) +
+                ".." + std::to_string(w.start + w.frames - 1) + ", lead " + std::to_string(w.lead) +
+                ") is outside the dataset");
 }
 }  // namespace
 
 const float* window_data(const Dataset& dataset, const Window& window) {
   check_window(dataset, window);
+  if (held_window(dataset, window))
+    throw Error(
+        "window (clip " + std::to_string(window.clip) +
+        ") holds a clip shorter than itself: it has no view, only a copy (window_features)");
   return dataset.clips[window.clip].features.data() + static_cast<size_t>(window.start) * dataset.dim();
 }
 
 ConstFeatureMap window_view(const Dataset& dataset, const Window& window) {
   return ConstFeatureMap(window_data(dataset, window), window.frames, dataset.dim());
+}
+
+FeatureMatrix held_frames(const FeatureMatrix& clip, int frames, int lead,
+                          const FeatureLayout& layout) {
+  if (clip.rows() < 1 || lead < 0 || lead + clip.rows() > frames)
+    throw Error("held_frames: a clip of " + std::to_string(clip.rows()) + " frames after " +
+                std::to_string(lead) + " held ones does not fit " + std::to_string(frames) +
+                " frames");
+  const int n = static_cast<int>(clip.rows());
+  const bool trajectory = layout.dim == clip.cols();
+  FeatureMatrix out(frames, clip.cols());
+  for (int f = 0; f < frames; ++f) {
+    const int at = f - lead;
+    out.row(f) = clip.row(std::clamp(at, 0, n - 1));
+    if (trajectory && (at < 0 || at >= n)) {
+      out(f, layout.velocity_offset) = 0;
+      out(f, layout.velocity_offset + 1) = 0;
+      out(f, layout.yaw_velocity_offset) = 0;
+    }
+  }
+  return out;
+}
+
+FeatureMatrix window_features(const Dataset& dataset, const Window& w) {
+  check_window(dataset, w);
+  const Clip& c = dataset.clips[w.clip];
+  if (!held_window(dataset, w)) return c.features.middleRows(w.start, w.frames);
+  return held_frames(c.features, w.frames, w.lead, dataset.rig.layout);
 }
 
 void fill_batch(const Dataset& dataset, const NormStats& stats, std::span<const Window> windows, float* x,
@@ -326,7 +370,11 @@ void fill_batch(const Dataset& dataset, const NormStats& stats, std::span<const 
   for (size_t b = 0; b < windows.size(); ++b) {
     const Window& w = windows[b];
     Eigen::Map<FeatureMatrix> out(x + b * static_cast<size_t>(T) * D, T, D);
-    out = ((window_view(dataset, w).rowwise() - mean).array().rowwise() / sd.array()).matrix();
+    if (held_window(dataset, w))
+      out =
+          ((window_features(dataset, w).rowwise() - mean).array().rowwise() / sd.array()).matrix();
+    else
+      out = ((window_view(dataset, w).rowwise() - mean).array().rowwise() / sd.array()).matrix();
     if (activity) activity[b] = dataset.clips[w.clip].activity;
     if (emotion) emotion[b] = dataset.clips[w.clip].emotion;
   }

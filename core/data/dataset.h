@@ -17,7 +17,8 @@
 // Clips keep their features, not their Motion (unless asked): Bandai
 // dataset-2 would otherwise hold every joint's quaternion twice over.
 // Windows are (clip, start) pairs whose frames are a contiguous block of the
-// clip's row-major feature matrix; the model reads them through fill_batch.
+// clip's row-major feature matrix, or a short clip held to a window's length;
+// the model reads them through fill_batch.
 // Splits are by clip, never by window, so no frame of a validation or test
 // clip is ever seen in training.
 #pragma once
@@ -213,25 +214,47 @@ void denormalise(FeatureMatrix& features, const NormStats& stats);
 
 // ---- windows ------------------------------------------------------------
 
-// Frames start .. start+frames-1 of clip `clip`.
+// Frames start .. start+frames-1 of clip `clip`; or, for a held window, the
+// whole of a clip shorter than the window (start 0) after `lead` frames of
+// its first pose, then its last pose until the window ends.
 struct Window {
   int clip = 0;
   int start = 0;
   int frames = 0;  // T
+  int lead = 0;    // held window: frames of the first pose before the clip's first frame
 };
+// True for a window longer than what its clip has from `start` on.
+bool held_window(const Dataset& dataset, const Window& window);
 
 // Every window of T frames with the given stride in each listed clip
-// (starts 0, stride, 2*stride, ... while start + T <= frames); clips shorter
-// than T give none. Throws saae::Error if T or stride is not positive.
+// (starts 0, stride, 2*stride, ... while start + T <= frames). A clip
+// shorter than T but at least T/2 long gives one held window, the clip in
+// its middle. Without them, the activities made of short takes are learned
+// and judged from their longest takes alone: Bandai dataset-2's raise-ups
+// last 40 to 150 frames at 30 fps, and every raise-up take of its active and
+// normal styles is shorter than 64 frames. `held` false leaves them out (the
+// windows of before). Shorter clips give none. Throws saae::Error if T or
+// stride is not positive.
 std::vector<Window> make_windows(const Dataset& dataset, std::span<const int> clips, int T,
-                                 int stride);
+                                 int stride, bool held = true);
 
 // A view of a window's (T, D) features: no copy.
 using ConstFeatureMap = Eigen::Map<const FeatureMatrix>;
-// Throws saae::Error if the window does not lie inside its clip.
+// Throws saae::Error if the window does not lie inside its clip, or is held
+// (window_features copies those).
 ConstFeatureMap window_view(const Dataset& dataset, const Window& window);
 // The window's first float; frames * D floats follow contiguously.
 const float* window_data(const Dataset& dataset, const Window& window);
+// A copy of the window's (T, D) features. The held frames of a held window
+// repeat the first or last pose with the trajectory's velocities (ground
+// and yaw) at zero: the body stands where the take begins and ends.
+FeatureMatrix window_features(const Dataset& dataset, const Window& window);
+// A clip's features held to `frames` frames: `lead` frames of its first pose,
+// the clip, then its last pose, velocities zero on held frames (`layout`'s
+// trajectory block, when its dimension is the clip's). Throws saae::Error
+// if the clip does not fit.
+FeatureMatrix held_frames(const FeatureMatrix& clip, int frames, int lead,
+                          const FeatureLayout& layout);
 
 // Fill a batch for the model: x is (B, T, D) row-major with B =
 // windows.size() and T their common length, each window normalised with

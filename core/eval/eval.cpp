@@ -162,8 +162,12 @@ Plausibility mean_plausibility(const Dataset& dataset, const NormStats& stats, c
 // ---- the evaluator ------------------------------------------------------------
 
 std::string evaluator_dataset_id(const EvalData& data, std::uint64_t split_seed) {
+  // Held windows (make_windows) name themselves: an evaluator of a dataset
+  // with short takes, trained before they had windows, is not reused.
+  long held = 0;
+  for (const Window& w : data.train) held += held_window(*data.dataset, w);
   return dataset_fingerprint(*data.dataset) + ":split" + std::to_string(split_seed) + ":T" +
-         std::to_string(data.T);
+         std::to_string(data.T) + (held > 0 ? ":held" + std::to_string(held) : "");
 }
 
 namespace {

@@ -19,14 +19,28 @@ WindowSet make_window_set(const Dataset& dataset, const NormStats& stats, std::s
   // The frames of each clip that has a window, normalised, once; windows
   // come clip by clip from make_windows, so a clip is appended when its
   // first window appears.
+  // A held window (a clip shorter than T, the only window of its clip) is
+  // stored as its own T rows.
   std::int64_t total = 0;
   for (std::size_t k = 0; k < windows.size(); ++k)
-    if (k == 0 || windows[k].clip != windows[k - 1].clip) total += dataset.clips[windows[k].clip].frames;
+    if (held_window(dataset, windows[k]))
+      total += T;
+    else if (k == 0 || windows[k].clip != windows[k - 1].clip)
+      total += dataset.clips[windows[k].clip].frames;
   w.frames.reserve(static_cast<std::size_t>(total) * w.D);
   std::int64_t clip_row = 0;
   for (std::size_t k = 0; k < windows.size(); ++k) {
     const Window& win = windows[k];
     const Clip& c = dataset.clips[win.clip];
+    if (held_window(dataset, win)) {
+      const std::int64_t row = w.frame_count();
+      const FeatureMatrix held = window_features(dataset, win);
+      for (int f = 0; f < T; ++f)
+        for (int d = 0; d < w.D; ++d)
+          w.frames.push_back((held(f, d) - stats.mean[d]) / stats.std[d]);
+      w.add_window(row, c.activity, c.emotion);
+      continue;
+    }
     if (k == 0 || win.clip != windows[k - 1].clip) {
       clip_row = w.frame_count();
       const float* src = window_data(dataset, {win.clip, 0, c.frames});

@@ -165,21 +165,28 @@ WindowExportSummary export_from(const Dataset& dataset, const FeatureSource& fea
   // a row offset into its split's frames.
   WindowExportSummary sum;
   sum.D = D;
+  // A clip shorter than a window that make_windows holds to one is stored
+  // as itself, then as its held window (T rows more), which the window
+  // points at: the statistics read each clip's own rows.
   std::array<std::vector<std::int64_t>, 3> starts, clip_row;
   std::array<std::vector<std::int32_t>, 3> act, emo, wclip;
+  std::array<std::vector<int>, 3> held_lead;  // per clip: the held window's lead, or -1
   for (int s = 0; s < 3; ++s) {
     const std::vector<int>& clips = *parts[s];
     std::int64_t row = 0;
     for (std::size_t k = 0; k < clips.size(); ++k) {
       clip_row[s].push_back(row);
+      held_lead[s].push_back(-1);
       const Clip& c = dataset.clips[clips[k]];
       for (const Window& w : make_windows(dataset, std::span<const int>(&clips[k], 1), T, stride)) {
-        starts[s].push_back(row + w.start);
+        const bool held = held_window(dataset, w);
+        if (held) held_lead[s].back() = w.lead;
+        starts[s].push_back(held ? row + c.frames : row + w.start);
         act[s].push_back(c.activity);
         emo[s].push_back(c.emotion);
         wclip[s].push_back(static_cast<std::int32_t>(k));
       }
-      row += c.frames;
+      row += c.frames + (held_lead[s].back() >= 0 ? T : 0);
     }
     sum.clips[s] = static_cast<int>(clips.size());
     sum.windows[s] = static_cast<std::int64_t>(starts[s].size());
@@ -269,6 +276,13 @@ WindowExportSummary export_from(const Dataset& dataset, const FeatureSource& fea
                          static_cast<std::uint64_t>(clip_row[s][c0 + k]) * row_bytes,
                      {reinterpret_cast<const char*>(X.data()),
                       static_cast<std::size_t>(X.size()) * sizeof(float)});
+        if (const int lead = held_lead[s][c0 + k]; lead >= 0) {
+          const FeatureMatrix H = held_frames(X, T, lead, dataset.rig.layout);
+          out.write_at(base + entries[e_frames[s]].begin +
+                           static_cast<std::uint64_t>(clip_row[s][c0 + k] + c.frames) * row_bytes,
+                       {reinterpret_cast<const char*>(H.data()),
+                        static_cast<std::size_t>(H.size()) * sizeof(float)});
+        }
         if (s == 0) {
           clip_sums.push_back(X.cast<double>().colwise().sum().transpose());
           n_frames += X.rows();

@@ -6,7 +6,9 @@
 //
 //   tensors  norm.mean, norm.std (D) F32     z-scoring of the training clips' features
 //            S.frames (F_S, D) F32            normalised frames of every clip of split S,
-//                                             clip after clip in the split's order
+//                                             clip after clip in the split's order; a clip
+//                                             shorter than T held to a window (make_windows)
+//                                             is followed by that window's T rows
 //            S.start (N_S) I64                window i is rows start[i] .. start[i]+T-1 of S.frames
 //            S.activity, S.emotion (N_S) I32  the labels of window i (indices into the names)
 //            S.clip (N_S) I32                 the clip of window i (index into split's names)

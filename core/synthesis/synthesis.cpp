@@ -313,8 +313,8 @@ ClipCodes encode_frames(const ModelBundle& bundle, const FeatureMatrix& x, int a
   return out;
 }
 
-FeatureMatrix clip_features(const ModelBundle& bundle, const Motion& motion, const std::string& name,
-                            bool need_window) {
+FeatureMatrix clip_features(const ModelBundle& bundle, const Motion& motion,
+                            const std::string& name, int min_frames) {
   const Skeleton& want = bundle.skeleton;
   bool same = motion.skeleton.joint_count() == want.joint_count();
   for (int j = 0; same && j < want.joint_count(); ++j)
@@ -325,9 +325,13 @@ FeatureMatrix clip_features(const ModelBundle& bundle, const Motion& motion, con
                 " joints) is not the model's (" + std::to_string(want.joint_count()) +
                 " joints with the training clips' names)");
   const FeatureRig rig = model_rig(bundle, name);
-  if (need_window && motion.frames < bundle.model.config.T)
-    throw Error(name + ": the clip has " + std::to_string(motion.frames) +
-                " frames; the model's windows need " + std::to_string(bundle.model.config.T));
+  if (motion.frames < min_frames)
+    throw Error(name + ": the clip has " + std::to_string(motion.frames) + " frames; " +
+                (min_frames >= bundle.model.config.T
+                     ? "the model's windows need " + std::to_string(min_frames)
+                     : "it needs at least " + std::to_string(min_frames) +
+                           ", half of the model's windows of " +
+                           std::to_string(bundle.model.config.T)));
   FeatureMatrix x = motion_to_features(motion, rig.layout.trajectory_joint);
   const NormStats stats = norm_stats(bundle);
   normalise(x, stats);
@@ -342,14 +346,24 @@ FeatureMatrix restyle_frames(const ModelBundle& bundle, const FeatureMatrix& x, 
     throw Error(std::string("a ") + std::string(model_kind_name(cfg.kind)) +
                 " model with a Gaussian prior has no notion of labels to restyle with; train a "
                 "csaae model or use --prior mixture");
+  const int n = static_cast<int>(x.rows());
+  if (n < restyle_min_frames(cfg.T))
+    throw Error("the clip has " + std::to_string(n) + " frames; restyling needs at least " +
+                std::to_string(restyle_min_frames(cfg.T)) + ", half of the model's windows of " +
+                std::to_string(cfg.T));
   // The clip is read with its first frame held for stitch_lead(T) frames
   // before it, which are dropped again: the first window's decoder settles
-  // over them instead of over the clip's first frames.
-  const int lead = stitch_lead(cfg.T);
-  FeatureMatrix held = x;
-  if (lead > 0) {
-    held.resize(x.rows() + lead, x.cols());
-    held << x.topRows(1).replicate(lead, 1), x;
+  // over them instead of over the clip's first frames. A clip shorter than a
+  // window is held to one, standing in its last pose after it, as training
+  // holds a short take (make_windows).
+  const int lead = stitch_lead(cfg.T), tail = std::max(0, cfg.T - lead - n);
+  FeatureMatrix held(lead + n + tail, x.cols());
+  held << x.topRows(1).replicate(lead, 1), x, x.bottomRows(1).replicate(tail, 1);
+  if (tail > 0) {
+    const FeatureLayout layout = model_rig(bundle, "the model").layout;
+    const NormStats stats = norm_stats(bundle);
+    for (int d : {layout.velocity_offset, layout.velocity_offset + 1, layout.yaw_velocity_offset})
+      held.col(d).tail(tail).setConstant(-stats.mean[d] / stats.std[d]);  // zero, normalised
   }
   ClipCodes codes = encode_frames(bundle, held, from_activity, from_emotion);
   // The codes of a label pair sit around its centre (its mode, or for a
@@ -364,13 +378,13 @@ FeatureMatrix restyle_frames(const ModelBundle& bundle, const FeatureMatrix& x, 
   if (shift)
     for (std::size_t k = 0; k < codes.starts.size(); ++k)
       Eigen::Map<Eigen::VectorXf>(codes.z.data() + k * cfg.Z, cfg.Z) += *shift;
-  const int n = static_cast<int>(codes.starts.size());
-  const std::vector<float> c = conditions(cfg, to_activity, to_emotion, n);
-  std::vector<float> y(static_cast<std::size_t>(n) * cfg.T * cfg.D);
+  const int windows = static_cast<int>(codes.starts.size());
+  const std::vector<float> c = conditions(cfg, to_activity, to_emotion, windows);
+  std::vector<float> y(static_cast<std::size_t>(windows) * cfg.T * cfg.D);
   Workspace ws;
-  decode(bundle.model, codes.z.data(), or_null(c), n, cfg.T, y.data(), ws);
+  decode(bundle.model, codes.z.data(), or_null(c), windows, cfg.T, y.data(), ws);
   return stitch_windows(y.data(), codes.starts, cfg.T, cfg.D, static_cast<int>(held.rows()))
-      .bottomRows(x.rows());
+      .middleRows(lead, n);
 }
 
 Motion features_to_clip(const ModelBundle& bundle, const FeatureMatrix& normalised,

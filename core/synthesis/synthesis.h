@@ -109,16 +109,20 @@ ClipCodes encode_frames(const ModelBundle& bundle, const FeatureMatrix& normalis
 
 // A clip in the model's feature space: checks that its skeleton matches the
 // model's (joint names in order), converts and normalises. `name` is used in
-// messages. Throws saae::Error if the clip is shorter than T frames and
-// `need_window` is set.
-FeatureMatrix clip_features(const ModelBundle& bundle, const Motion& motion, const std::string& name,
-                            bool need_window);
+// messages. Throws saae::Error if the clip is shorter than `min_frames`
+// (T for a clip to encode, restyle_min_frames(T) for one to restyle).
+FeatureMatrix clip_features(const ModelBundle& bundle, const Motion& motion,
+                            const std::string& name, int min_frames);
 
 // Restyle: encode with the source labels, move the codes (decoder labels for
 // csaae, and from the source pair's centre to the target's where it has
 // label latents; from the source to the target mode for a mixture prior), decode
-// and stitch. Throws saae::Error for models that have no notion of labels
-// (unconditional with a Gaussian prior, Seq2Seq).
+// and stitch. A clip shorter than a window (at least restyle_min_frames) is
+// held to one. Throws saae::Error for models that have no notion of labels
+// (unconditional with a Gaussian prior, Seq2Seq) and for shorter clips.
+inline int restyle_min_frames(int T) {
+  return (T + 1) / 2;
+}
 FeatureMatrix restyle_frames(const ModelBundle& bundle, const FeatureMatrix& normalised,
                              int from_activity, int from_emotion, int to_activity, int to_emotion);
 

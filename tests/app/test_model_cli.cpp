@@ -280,6 +280,35 @@ TEST_CASE("saae restyle changes the output when the emotion changes", "[cli][res
   const Run rn = run(saae::app::cmd_restyle, {"restyle", model, clip, "--emotion", "happy", "-o", inferred}, dir);
   CHECK(rn.code == 1);
   CHECK_THAT(rn.err, Catch::Contains("give --from-activity and --from-emotion"));
+
+  // A clip shorter than the model's window of 16 frames, down to 8, is
+  // held to one and comes back as long as it was; a shorter one is refused,
+  // naming the file.
+  const saae::Motion whole = saae::load_bvh(clip).motion;
+  auto cut = [&](int n) {
+    const std::string p = (dir / ("short" + std::to_string(n) + ".bvh")).string();
+    saae::save_bvh(p, saae::motion_frames(whole, 20, n));
+    return p;
+  };
+  for (int n : {8, 11}) {
+    const std::string out = (dir / ("short_to_happy" + std::to_string(n) + ".bvh")).string();
+    const Run rs = run(saae::app::cmd_restyle,
+                       {"restyle", model, cut(n), "--from-activity", "walk", "--from-emotion",
+                        "sad", "--emotion", "happy", "-o", out},
+                       dir);
+    INFO(rs.err);
+    REQUIRE(rs.code == 0);
+    CHECK(saae::load_bvh(out).motion.frames == n);
+  }
+  const std::string seven = cut(7);
+  const Run r7 = run(saae::app::cmd_restyle,
+                     {"restyle", model, seven, "--from-activity", "walk", "--from-emotion", "sad",
+                      "--emotion", "happy", "-o", (dir / "x7.bvh").string()},
+                     dir);
+  CHECK(r7.code == 1);
+  CHECK_THAT(r7.err, Catch::Contains(seven) && Catch::Contains("7 frames") &&
+                         Catch::Contains("at least 8"));
+  CHECK_FALSE(std::filesystem::exists(dir / "x7.bvh"));
 }
 
 TEST_CASE("saae encode prints one code per window", "[cli][encode]") {

@@ -515,3 +515,28 @@ TEST_CASE("the next session opens on the last session's model, labels and code",
   CHECK(later.view.play.has_motion);
   CHECK(later.view.play.title.find("clip ") == 0);
 }
+
+TEST_CASE("a clip shorter than the model's window, down to half of it, is encoded held to one",
+          "[ui][app]") {
+  const auto dir = test::scratch_dir("studio_short_clip");
+  const ModelBundle b = load_model_file(test::write_model(dir.string(), 3));
+  const int T = b.model.config.T;
+  Dataset d = load_dataset_or_demo("demo");
+  // Clip 0 cut to T - 3 frames, clip 1 to under half a window.
+  for (auto [c, n] : {std::pair{0, T - 3}, std::pair{1, T / 2 - 1}}) {
+    d.clips[c].frames = n;
+    d.clips[c].features.conservativeResize(n, Eigen::NoChange);
+  }
+  Workspace ws;
+  const app::EncodedClip e = app::encode_clip(b, d, 0, ws);
+  CHECK(e.z.size() == static_cast<std::size_t>(b.model.config.Z));
+  // The original shown beside it is the held window: T frames, standing
+  // in the clip's first pose before it.
+  CHECK(e.original.frames == T);
+  CHECK(e.original.rotation(0, 3).isApprox(e.original.rotation(1, 3)));
+  CHECK_THROWS_WITH(app::encode_clip(b, d, 1, ws), Catch::Contains("shorter than half"));
+  // The latent map has a code for the held clip, none for the shorter one.
+  const app::LatentMap map = app::latent_map(b, d);
+  CHECK(std::count(map.clips.begin(), map.clips.end(), 0) == 1);
+  CHECK(std::count(map.clips.begin(), map.clips.end(), 1) == 0);
+}

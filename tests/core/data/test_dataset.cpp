@@ -1,15 +1,15 @@
+#include <algorithm>
 #include <catch2/catch.hpp>
-
 #include <filesystem>
 #include <functional>
 #include <set>
 
 #include "core/base/atomic_file.h"
-#include "core/formats/bvh.h"
-#include "core/data/dataset.h"
 #include "core/base/error.h"
-#include "core/motion/kinematics.h"
+#include "core/data/dataset.h"
 #include "core/data/demo_corpus.h"
+#include "core/formats/bvh.h"
+#include "core/motion/kinematics.h"
 #include "core/motion/resample.h"
 #include "tests/test_paths.h"
 
@@ -332,4 +332,58 @@ TEST_CASE("every Bandai Namco dataset-1 clip round-trips through its features", 
   }
   INFO("largest joint error " << worst << " cm in " << worst_clip);
   CHECK(worst < 0.017f);  // 1e-4 of a 170 cm actor
+}
+
+TEST_CASE("a clip shorter than a window but at least half as long is held to one window",
+          "[dataset]") {
+  const Dataset d = make_demo_corpus({.takes = 1});
+  const int c = 2, n = d.clips[c].frames;
+  const std::vector<int> clips{c};
+  // Windows of n + 11 frames: one, the clip after 5 frames of its first pose.
+  const int T = n + 11;
+  const std::vector<Window> w = make_windows(d, clips, T, 4);
+  REQUIRE(w.size() == 1);
+  CHECK(w[0].start == 0);
+  CHECK(w[0].lead == 5);
+  CHECK(held_window(d, w[0]));
+  CHECK(make_windows(d, clips, T, 4, /*held=*/false).empty());
+  // Half a window is the shortest clip held; a shorter one gives none.
+  CHECK(make_windows(d, clips, 2 * n, 4).size() == 1);
+  CHECK(make_windows(d, clips, 2 * n + 1, 4).empty());
+  // Views are of whole windows only.
+  CHECK_THROWS_WITH(window_view(d, w[0]), Catch::Contains("window_features"));
+
+  const FeatureMatrix& x = d.clips[c].features;
+  const FeatureMatrix h = window_features(d, w[0]);
+  REQUIRE(h.rows() == T);
+  const FeatureLayout& L = d.rig.layout;
+  const std::vector<int> still{L.velocity_offset, L.velocity_offset + 1, L.yaw_velocity_offset};
+  // The clip itself in the middle, every feature as it is.
+  CHECK((h.middleRows(5, n) - x).cwiseAbs().maxCoeff() == 0.0f);
+  // The held frames: the first and last poses, standing (no velocity).
+  for (int f : {0, 4, n + 5, T - 1}) {
+    INFO("frame " << f);
+    const int src = f < 5 ? 0 : n - 1;
+    for (int k = 0; k < d.dim(); ++k) {
+      const bool velocity = std::find(still.begin(), still.end(), k) != still.end();
+      CHECK(h(f, k) == (velocity ? 0.0f : x(src, k)));
+    }
+  }
+  // The source clip's first frame moves: a held frame that kept its
+  // velocity would differ.
+  CHECK(x.row(0)(still).cwiseAbs().maxCoeff() > 0.0f);
+  // fill_batch normalises that copy.
+  const NormStats s = compute_norm_stats(d, clips);
+  std::vector<float> b(static_cast<std::size_t>(T) * d.dim());
+  fill_batch(d, s, w, b.data(), nullptr, nullptr);
+  const int j = L.height_offset;
+  CHECK(b[static_cast<std::size_t>(2) * d.dim() + j] ==
+        Approx((x(0, j) - s.mean[j]) / s.std[j]).epsilon(1e-6));
+  CHECK(b[static_cast<std::size_t>(2) * d.dim() + L.velocity_offset] ==
+        Approx((0.0f - s.mean[L.velocity_offset]) / s.std[L.velocity_offset]).epsilon(1e-6));
+  // A held window is checked as any other: a lead that pushes the clip past
+  // the window's end is refused.
+  std::vector<Window> bad{{c, 0, T, 12}};
+  CHECK_THROWS_AS(fill_batch(d, s, bad, b.data(), nullptr, nullptr), Error);
+  CHECK_THROWS_AS(window_features(d, {c, 3, T, 5}), Error);
 }

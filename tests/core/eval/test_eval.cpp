@@ -193,6 +193,17 @@ TEST_CASE("the evaluator is reused when the dataset fingerprint matches and retr
   CHECK_FALSE(reused);
   CHECK(third.dataset_id != first.dataset_id);
   CHECK(load_evaluator(cache).dataset_id == third.dataset_id);
+
+  // Held windows name themselves in the id: an evaluator trained before
+  // short clips had windows is not reused for windows that hold them.
+  const int n = ds.clips[0].frames;
+  const EvalData long_windows = make_eval_data(ds, n + 2, 8, 1);
+  long held = 0;
+  for (const Window& w : long_windows.train) held += held_window(ds, w);
+  REQUIRE(held > 0);
+  CHECK_THAT(evaluator_dataset_id(long_windows, 1),
+             Catch::EndsWith(":T" + std::to_string(n + 2) + ":held" + std::to_string(held)));
+  CHECK_THAT(evaluator_dataset_id(data, 1), Catch::EndsWith(":T16"));
 }
 
 TEST_CASE("evaluate_models reports every metric where it applies, on tiny models", "[eval]") {

@@ -117,3 +117,40 @@ TEST_CASE("export-windows refuses windows longer than every training clip") {
                       Catch::Contains("no training clip"));
   REQUIRE_FALSE(std::filesystem::exists(path));
 }
+
+TEST_CASE("export-windows holds a clip shorter than a window to one, as saae train does") {
+  // The demo's clips last 3.5 to 4.5 s: at 24 fps windows of 100 frames
+  // cut the longer ones and hold the shorter ones.
+  const auto dir = test::scratch_dir("window_export_held");
+  DemoCorpusOptions demo;
+  demo.seed = 3;
+  demo.takes = 1;
+  save_demo_corpus((dir / "corpus").string(), demo);
+  DatasetOptions dopt;
+  dopt.fps = 24;
+  const Dataset d = load_dataset((dir / "corpus").string(), dopt);
+  int held = 0, whole = 0;
+  for (const Clip& c : d.clips) (c.frames < 100 ? held : whole) += 1;
+  REQUIRE(held > 3);
+  REQUIRE(whole > 3);
+  WindowExportOptions o;
+  o.T = 100;
+  o.stride = 7;
+  o.seed = 5;
+  o.chunk_clips = 4;
+  o.fps = 24;
+  const std::string streamed = (dir / "streamed.safetensors").string();
+  const std::string whole_path = (dir / "whole.safetensors").string();
+  export_windows((dir / "corpus").string(), streamed, o);
+  export_windows(d, whole_path, o);
+  for (const std::string& p : {streamed, whole_path}) {
+    INFO(p);
+    const WindowFile w = load_window_file(p);
+    require_matches_training_data(w, d, 100, 7, 5);
+    // Each held clip is stored once as itself and once as its window.
+    const TrainingData td = make_training_data(d, 100, 7, 5);
+    long rows = 0;
+    for (int c : td.split.train) rows += d.clips[c].frames + (d.clips[c].frames < 100 ? 100 : 0);
+    CHECK(w.sets[0].frame_count() == rows);
+  }
+}
