@@ -223,7 +223,7 @@ struct Window {
   int frames = 0;  // T
   int lead = 0;    // held window: frames of the first pose before the clip's first frame
 };
-// True for a window longer than what its clip has from `start` on.
+// True for a held window: one with a lead, or longer than its clip from `start` on.
 bool held_window(const Dataset& dataset, const Window& window);
 
 // Every window of T frames with the given stride in each listed clip

@@ -18,9 +18,8 @@ WindowSet make_window_set(const Dataset& dataset, const NormStats& stats, std::s
                 " for features of " + std::to_string(w.D));
   // The frames of each clip that has a window, normalised, once; windows
   // come clip by clip from make_windows, so a clip is appended when its
-  // first window appears.
-  // A held window (a clip shorter than T, the only window of its clip) is
-  // stored as its own T rows.
+  // first window appears. A held window (a clip shorter than T, the only
+  // window of its clip) is stored as its own T rows instead.
   std::int64_t total = 0;
   for (std::size_t k = 0; k < windows.size(); ++k)
     if (held_window(dataset, windows[k]))

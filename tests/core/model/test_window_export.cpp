@@ -55,6 +55,28 @@ void require_matches_training_data(const WindowFile& w, const Dataset& d, int T,
   REQUIRE(w.metadata.at("stride") == std::to_string(stride));
 }
 
+// The demo corpus, one take of each pair (seed 3), as a folder of BVH files.
+std::string save_one_take_corpus(const std::filesystem::path& dir) {
+  DemoCorpusOptions demo;
+  demo.seed = 3;
+  demo.takes = 1;
+  save_demo_corpus((dir / "corpus").string(), demo);
+  return (dir / "corpus").string();
+}
+
+// Windows of T every 7 frames, split seed 5, read 4 clips at a time
+// (several chunks, the last one short) and resampled to 24 fps on the way,
+// as saae train --fps does.
+WindowExportOptions chunked_at_24_fps(int T) {
+  WindowExportOptions o;
+  o.T = T;
+  o.stride = 7;
+  o.seed = 5;
+  o.chunk_clips = 4;
+  o.fps = 24;
+  return o;
+}
+
 }  // namespace
 
 TEST_CASE(
@@ -77,22 +99,12 @@ TEST_CASE(
 TEST_CASE(
     "export-windows streams a folder in chunks to the same windows as the dataset loaded whole") {
   const auto dir = test::scratch_dir("window_export_folder");
-  DemoCorpusOptions demo;
-  demo.seed = 3;
-  demo.takes = 1;
-  save_demo_corpus((dir / "corpus").string(), demo);
-  WindowExportOptions o;
-  o.T = 20;
-  o.stride = 7;
-  o.seed = 5;
-  o.chunk_clips = 4;  // several chunks, the last one short
-  o.fps = 24;         // and resampled on the way, as saae train --fps does
+  const std::string corpus = save_one_take_corpus(dir);
   const std::string path = (dir / "w.safetensors").string();
-  export_windows((dir / "corpus").string(), path, o);
+  export_windows(corpus, path, chunked_at_24_fps(20));
   DatasetOptions dopt;
   dopt.fps = 24;
-  const Dataset d = load_dataset((dir / "corpus").string(), dopt);
-  require_matches_training_data(load_window_file(path), d, 20, 7, 5);
+  require_matches_training_data(load_window_file(path), load_dataset(corpus, dopt), 20, 7, 5);
 }
 
 TEST_CASE("a windows file with a flipped byte is refused, naming the file") {
@@ -122,26 +134,18 @@ TEST_CASE("export-windows holds a clip shorter than a window to one, as saae tra
   // The demo's clips last 3.5 to 4.5 s: at 24 fps windows of 100 frames
   // cut the longer ones and hold the shorter ones.
   const auto dir = test::scratch_dir("window_export_held");
-  DemoCorpusOptions demo;
-  demo.seed = 3;
-  demo.takes = 1;
-  save_demo_corpus((dir / "corpus").string(), demo);
+  const std::string corpus = save_one_take_corpus(dir);
   DatasetOptions dopt;
   dopt.fps = 24;
-  const Dataset d = load_dataset((dir / "corpus").string(), dopt);
+  const Dataset d = load_dataset(corpus, dopt);
   int held = 0, whole = 0;
   for (const Clip& c : d.clips) (c.frames < 100 ? held : whole) += 1;
   REQUIRE(held > 3);
   REQUIRE(whole > 3);
-  WindowExportOptions o;
-  o.T = 100;
-  o.stride = 7;
-  o.seed = 5;
-  o.chunk_clips = 4;
-  o.fps = 24;
+  const WindowExportOptions o = chunked_at_24_fps(100);
   const std::string streamed = (dir / "streamed.safetensors").string();
   const std::string whole_path = (dir / "whole.safetensors").string();
-  export_windows((dir / "corpus").string(), streamed, o);
+  export_windows(corpus, streamed, o);
   export_windows(d, whole_path, o);
   for (const std::string& p : {streamed, whole_path}) {
     INFO(p);
