@@ -326,7 +326,7 @@ ConstFeatureMap window_view(const Dataset& dataset, const Window& window) {
 }
 
 FeatureMatrix held_frames(const FeatureMatrix& clip, int frames, int lead,
-                          const FeatureLayout& layout) {
+                          const FeatureLayout& layout, const NormStats* normalised) {
   if (clip.rows() < 1 || lead < 0 || lead + clip.rows() > frames)
     throw Error("held_frames: a clip of " + std::to_string(clip.rows()) + " frames after " +
                 std::to_string(lead) + " held ones does not fit " + std::to_string(frames) +
@@ -337,11 +337,9 @@ FeatureMatrix held_frames(const FeatureMatrix& clip, int frames, int lead,
   for (int f = 0; f < frames; ++f) {
     const int at = f - lead;
     out.row(f) = clip.row(std::clamp(at, 0, n - 1));
-    if (trajectory && (at < 0 || at >= n)) {
-      out(f, layout.velocity_offset) = 0;
-      out(f, layout.velocity_offset + 1) = 0;
-      out(f, layout.yaw_velocity_offset) = 0;
-    }
+    if (trajectory && (at < 0 || at >= n))
+      for (int d : {layout.velocity_offset, layout.velocity_offset + 1, layout.yaw_velocity_offset})
+        out(f, d) = normalised ? -normalised->mean[d] / normalised->std[d] : 0.0f;
   }
   return out;
 }
@@ -370,11 +368,14 @@ void fill_batch(const Dataset& dataset, const NormStats& stats, std::span<const 
   for (size_t b = 0; b < windows.size(); ++b) {
     const Window& w = windows[b];
     Eigen::Map<FeatureMatrix> out(x + b * static_cast<size_t>(T) * D, T, D);
+    // A held window is a copy; any other is read in place.
+    const auto normalised = [&](const auto& src) {
+      out = ((src.rowwise() - mean).array().rowwise() / sd.array()).matrix();
+    };
     if (held_window(dataset, w))
-      out =
-          ((window_features(dataset, w).rowwise() - mean).array().rowwise() / sd.array()).matrix();
+      normalised(window_features(dataset, w));
     else
-      out = ((window_view(dataset, w).rowwise() - mean).array().rowwise() / sd.array()).matrix();
+      normalised(window_view(dataset, w));
     if (activity) activity[b] = dataset.clips[w.clip].activity;
     if (emotion) emotion[b] = dataset.clips[w.clip].emotion;
   }

@@ -251,10 +251,11 @@ const float* window_data(const Dataset& dataset, const Window& window);
 FeatureMatrix window_features(const Dataset& dataset, const Window& window);
 // A clip's features held to `frames` frames: `lead` frames of its first pose,
 // the clip, then its last pose, velocities zero on held frames (`layout`'s
-// trajectory block, when its dimension is the clip's). Throws saae::Error
-// if the clip does not fit.
+// trajectory block, when its dimension is the clip's). A clip normalised
+// with `normalised` gets the velocities' zero in that normalisation. Throws
+// saae::Error if the clip does not fit.
 FeatureMatrix held_frames(const FeatureMatrix& clip, int frames, int lead,
-                          const FeatureLayout& layout);
+                          const FeatureLayout& layout, const NormStats* normalised = nullptr);
 
 // Fill a batch for the model: x is (B, T, D) row-major with B =
 // windows.size() and T their common length, each window normalised with

@@ -358,12 +358,12 @@ FeatureMatrix restyle_frames(const ModelBundle& bundle, const FeatureMatrix& x, 
   // holds a short take (make_windows).
   const int lead = stitch_lead(cfg.T), tail = std::max(0, cfg.T - lead - n);
   FeatureMatrix held(lead + n + tail, x.cols());
-  held << x.topRows(1).replicate(lead, 1), x, x.bottomRows(1).replicate(tail, 1);
   if (tail > 0) {
-    const FeatureLayout layout = model_rig(bundle, "the model").layout;
     const NormStats stats = norm_stats(bundle);
-    for (int d : {layout.velocity_offset, layout.velocity_offset + 1, layout.yaw_velocity_offset})
-      held.col(d).tail(tail).setConstant(-stats.mean[d] / stats.std[d]);  // zero, normalised
+    held << x.topRows(1).replicate(lead, 1),
+        held_frames(x, n + tail, 0, model_rig(bundle, "the model").layout, &stats);
+  } else {
+    held << x.topRows(1).replicate(lead, 1), x;
   }
   ClipCodes codes = encode_frames(bundle, held, from_activity, from_emotion);
   // The codes of a label pair sit around its centre (its mode, or for a
