@@ -7,9 +7,10 @@
 
 #include "app/cli/cli_parse.h"
 #include "app/cli/commands.h"
+#include "app/cli/data/character_output.h"
 #include "app/cli/model_args.h"
-#include "core/formats/bvh.h"
 #include "core/base/error.h"
+#include "core/formats/bvh.h"
 
 namespace saae::app {
 
@@ -32,35 +33,40 @@ std::vector<float> parse_code(const std::string& text, int Z) {
     z.push_back(v);
   }
   if (static_cast<int>(z.size()) != Z)
-    throw Error("--z has " + std::to_string(z.size()) + " values; the model's codes have Z = " +
-                std::to_string(Z));
+    throw Error("--z has " + std::to_string(z.size()) +
+                " values; the model's codes have Z = " + std::to_string(Z));
   return z;
 }
 
 }  // namespace
 
 int cmd_generate(int argc, char** argv) {
-  CLI::App cli{"Generate a BVH clip from a trained model: any length (stitched from overlapping "
-               "windows with cross-fades), a loop, or a sequence of labelled segments; feet planted "
-               "by foot locking unless --no-foot-lock."};
+  CLI::App cli{
+      "Generate a BVH clip from a trained model: any length (stitched from overlapping "
+      "windows with cross-fades), a loop, or a sequence of labelled segments; feet planted "
+      "by foot locking unless --no-foot-lock."};
   cli.name("saae generate");
   std::string model_path, z_text, out, latent = "label";
   ClipArgs clip;
   cli.add_option("MODEL", model_path, "Model file (.safetensors)")->required();
   auto* seed_opt = add_clip_options(cli, clip);
-  cli.add_option("--z", z_text, "A latent code v1,v2,...,vZ used for every window")->excludes(seed_opt);
+  cli.add_option("--z", z_text, "A latent code v1,v2,...,vZ used for every window")
+      ->excludes(seed_opt);
   cli.add_option("--latent", latent, kLatentHelp)->check(CLI::IsMember({"label", "prior"}));
-  cli.add_option("-o,--out", out, "BVH file to write")->required();
+  cli.add_option("-o,--out", out,
+                 "File to write: .bvh, or .glb/.gltf (with --character: its mesh, animated)")
+      ->required();
+  CharacterArgs character;
+  add_character_options(cli, character);
   if (const int rc = parse_or_exit(cli, argc, argv); rc >= 0) return rc;
   auto bundle = load_model_or_report("generate", model_path);
   if (!bundle) return 1;
   apply_latent_choice(*bundle, latent);
   try {
-    const std::vector<float> code = z_text.empty() ? std::vector<float>{}
-                                                   : parse_code(z_text, bundle->model.config.Z);
+    const std::vector<float> code =
+        z_text.empty() ? std::vector<float>{} : parse_code(z_text, bundle->model.config.Z);
     const Motion m = generate_clip("generate", *bundle, model_path, clip, code);
-    for (const auto& w : save_bvh(out, m))
-      std::fprintf(stderr, "saae generate: warning: %s\n", w.c_str());
+    write_clip("generate", out, m, character);
     std::fprintf(stderr, "saae generate: wrote %s (%d frames at %.3g fps)\n", out.c_str(), m.frames,
                  m.fps());
     return 0;

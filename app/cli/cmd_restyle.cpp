@@ -7,13 +7,14 @@
 
 #include "app/cli/cli_parse.h"
 #include "app/cli/commands.h"
+#include "app/cli/data/character_output.h"
 #include "app/cli/model_args.h"
-#include "core/motion/foot_lock.h"
-#include "core/formats/bvh.h"
-#include "core/data/dataset.h"
 #include "core/base/error.h"
-#include "core/synthesis/synthesis.h"
+#include "core/data/dataset.h"
+#include "core/formats/bvh.h"
 #include "core/model/training_data.h"
+#include "core/motion/foot_lock.h"
+#include "core/synthesis/synthesis.h"
 
 namespace saae::app {
 
@@ -28,13 +29,19 @@ int cmd_restyle(int argc, char** argv) {
   cli.add_option("IN", in, "BVH clip with the model's skeleton")->required();
   cli.add_option("--emotion", emotion, "Target emotion / style")->required();
   cli.add_option("--activity", activity, "Target activity (default: the clip's own)");
-  cli.add_option("--from-emotion", from_emotion,
-                 "The clip's emotion (default: from its dataset folder: labels.csv, Bandai file name or "
-                 "ACTIVITY/EMOTION folders)");
-  cli.add_option("--from-activity", from_activity, "The clip's activity (default: from its dataset folder)");
+  cli.add_option(
+      "--from-emotion", from_emotion,
+      "The clip's emotion (default: from its dataset folder: labels.csv, Bandai file name or "
+      "ACTIVITY/EMOTION folders)");
+  cli.add_option("--from-activity", from_activity,
+                 "The clip's activity (default: from its dataset folder)");
   bool no_foot_lock = false;
   cli.add_flag("--no-foot-lock", no_foot_lock, "Keep the model's raw output (no foot locking)");
-  cli.add_option("-o,--out", out, "BVH file to write")->required();
+  cli.add_option("-o,--out", out,
+                 "File to write: .bvh, or .glb/.gltf (with --character: its mesh, animated)")
+      ->required();
+  CharacterArgs character;
+  add_character_options(cli, character);
   if (const int rc = parse_or_exit(cli, argc, argv); rc >= 0) return rc;
   const auto bundle = load_model_or_report("restyle", model_path);
   if (!bundle) return 1;
@@ -45,22 +52,26 @@ int cmd_restyle(int argc, char** argv) {
                   " model with a Gaussian prior does not know labels; restyle needs a csaae model "
                   "or one trained with --prior mixture");
     if (from_activity.empty() || from_emotion.empty()) {
-      const std::optional<ClipLabels> found = infer_clip_labels(in, bundle->activities, bundle->emotions);
+      const std::optional<ClipLabels> found =
+          infer_clip_labels(in, bundle->activities, bundle->emotions);
       if (!found)
-        throw Error(in + ": the clip's labels are not known: give --from-activity and --from-emotion (no "
-                    "labels.csv lists it, its name is not dataset-K_CONTENT_STYLE_TAKE.bvh and its folders "
-                    "are not ACTIVITY/EMOTION with the model's labels)");
+        throw Error(
+            in +
+            ": the clip's labels are not known: give --from-activity and --from-emotion (no "
+            "labels.csv lists it, its name is not dataset-K_CONTENT_STYLE_TAKE.bvh and its folders "
+            "are not ACTIVITY/EMOTION with the model's labels)");
       if (from_activity.empty()) from_activity = found->activity;
       if (from_emotion.empty()) from_emotion = found->emotion;
-      std::fprintf(stderr, "saae restyle: %s is %s/%s (labels from %s)\n", in.c_str(), from_activity.c_str(),
-                   from_emotion.c_str(), found->source.c_str());
+      std::fprintf(stderr, "saae restyle: %s is %s/%s (labels from %s)\n", in.c_str(),
+                   from_activity.c_str(), from_emotion.c_str(), found->source.c_str());
     }
     const int fa = find_label(bundle->activities, from_activity, "activity");
     const int fe = find_label(bundle->emotions, from_emotion, "emotion");
     const int ta = activity.empty() ? fa : find_label(bundle->activities, activity, "activity");
     const int te = find_label(bundle->emotions, emotion, "emotion");
     const BvhReadResult clip = load_bvh(in);
-    for (const auto& w : clip.warnings) std::fprintf(stderr, "saae restyle: warning: %s\n", w.c_str());
+    for (const auto& w : clip.warnings)
+      std::fprintf(stderr, "saae restyle: warning: %s\n", w.c_str());
     if (std::abs(clip.motion.frame_time - bundle->frame_time) > 1e-4f * bundle->frame_time)
       std::fprintf(stderr,
                    "saae restyle: note: %s runs at %.3g fps, the model was trained at %.3g fps "
@@ -82,8 +93,7 @@ int cmd_restyle(int argc, char** argv) {
       o.floor = standing_height(clip.motion);
       m = foot_lock(m, o);
     }
-    for (const auto& w : save_bvh(out, m))
-      std::fprintf(stderr, "saae restyle: warning: %s\n", w.c_str());
+    write_clip("restyle", out, m, character);
     std::fprintf(stderr, "saae restyle: wrote %s (%d frames, %s/%s -> %s/%s)\n", out.c_str(),
                  m.frames, bundle->activities[fa].c_str(), bundle->emotions[fe].c_str(),
                  bundle->activities[ta].c_str(), bundle->emotions[te].c_str());

@@ -25,6 +25,8 @@ std::span<const Command> commands() {
       {"info", "Describe a BVH or glTF file (joints, frames, rate; --json)", cmd_info},
       {"convert", "Convert BVH <-> glTF (.glb/.gltf) or BVH to the conventional layout (--fps)",
        cmd_convert},
+      {"retarget", "Put a clip or a folder of clips on another skeleton or character (BVH, glTF; --to TARGET)",
+       cmd_retarget},
       {"dataset", "Describe a dataset folder or the demo corpus (clips, labels, table; --json)",
        cmd_dataset},
       {"demo-corpus", "Write the built-in demo corpus as BVH + labels.csv", cmd_demo_corpus},

@@ -29,6 +29,7 @@ std::span<const Command> benchmarks();
 int cmd_bench(int argc, char** argv);
 int cmd_info(int argc, char** argv);
 int cmd_convert(int argc, char** argv);
+int cmd_retarget(int argc, char** argv);
 int cmd_dataset(int argc, char** argv);
 int cmd_demo_corpus(int argc, char** argv);
 int cmd_export_windows(int argc, char** argv);

@@ -36,11 +36,15 @@ namespace saae {
 
 // 1. The data ------------------------------------------------------------------
 
-// An RGBA8 image, rows top to bottom, as glTF's texture coordinates expect
-// (v = 0 is the top row).
+// A base colour image as the file holds it: PNG or JPEG bytes, not decoded.
+// Decoding is the renderer's business (render/ has stb_image; core reads no
+// image formats). Once decoded, rows run top to bottom, which is what glTF's
+// texture coordinates expect (v = 0 is the top row), so an image uploaded
+// row 0 first is sampled at (u, v) as it is.
 struct CharacterTexture {
-  int width = 0, height = 0;
-  std::vector<std::uint8_t> rgba;  // width * height * 4
+  std::string name;                   // the image's name or URI, for messages
+  std::string mime_type;              // "image/png" or "image/jpeg"
+  std::vector<std::uint8_t> encoded;  // the file's bytes
 };
 
 // glTF's metallic-roughness material, of which the studio draws the base
@@ -60,8 +64,11 @@ struct SkinnedMesh {
   std::string name;
   int material = -1;  // index into Character::materials, -1: a plain grey
   std::vector<Eigen::Vector3f> positions;
-  std::vector<Eigen::Vector3f> normals;  // unit length; computed from the faces where the file has none
-  std::vector<Eigen::Vector2f> uvs;      // empty where the file has none
+  std::vector<Eigen::Vector3f>
+      normals;                       // unit length; computed from the faces where the file has none
+  std::vector<Eigen::Vector2f> uvs;  // empty where the file has none
+  std::vector<Eigen::Vector4f>
+      colors;  // COLOR_0, linear RGBA, multiplies the base colour; empty where none
   std::vector<std::array<std::uint16_t, 4>> joints;
   std::vector<Eigen::Vector4f> weights;
   std::vector<std::uint32_t> indices;  // three per triangle
@@ -101,14 +108,22 @@ struct Character {
 
 // A .glb or .gltf with a skin (its first skin, the meshes skinned to it,
 // their materials and base colour textures; animations are ignored), or a
-// .bvh (its skeleton, no mesh). Throws saae::Error naming the file on a file
+// .bvh (its skeleton, no mesh; a BVH whose rest pose is degenerate_rest
+// stands in its first frame's rotations instead). Throws saae::Error naming the file on a file
 // that cannot be read, has no skin, or has a mesh whose skin data is broken.
 Character load_character(const std::string& path);
 // The same from bytes: `name` is used in messages, `base_dir` resolves the
 // glTF's external buffers and images.
-Character parse_character(std::string_view bytes, const std::string& name, const std::string& base_dir);
+Character parse_character(std::string_view bytes, const std::string& name,
+                          const std::string& base_dir);
 
 // 3. Posing and skinning -----------------------------------------------------------
+
+// Whether a rest pose says nothing of the body: every joint on (or very near)
+// one line, as in BVH files whose bones all point along their local X and
+// whose real pose lives in the rotations (Bandai Namco's, Maya exports).
+bool degenerate_rest(const Skeleton& skeleton,
+                     const std::vector<Eigen::Quaternionf>& rest_rotations);
 
 // `frames` frames of the character standing in its bind pose.
 Motion rest_motion(const Character& character, int frames = 1, float frame_time = 1.0f / 30.0f);

@@ -1,6 +1,4 @@
 // core/formats/gltf_export.cpp: Motion -> glTF 2.0 (see core/formats/gltf.h).
-#include "core/formats/tinygltf_config.h"
-
 #include <algorithm>
 #include <cmath>
 #include <cstring>
@@ -9,9 +7,11 @@
 #include <sstream>
 
 #include "core/base/atomic_file.h"
-#include "core/motion/bone_mesh.h"
 #include "core/base/error.h"
 #include "core/formats/gltf.h"
+#include "core/formats/gltf_buffer.h"
+#include "core/formats/tinygltf_config.h"
+#include "core/motion/bone_mesh.h"
 
 namespace saae {
 
@@ -59,58 +59,6 @@ bool is_gltf_path(const std::string& path) {
 
 namespace {
 
-// Appends typed arrays to the one buffer of the model, each in its own
-// bufferView aligned to 4 bytes (what every accessor type here needs).
-struct BufferWriter {
-  tinygltf::Model& model;
-
-  int view(const void* data, size_t bytes, int target) {
-    std::vector<unsigned char>& buf = model.buffers[0].data;
-    buf.resize((buf.size() + 3) & ~size_t{3}, 0);
-    tinygltf::BufferView bv;
-    bv.buffer = 0;
-    bv.byteOffset = buf.size();
-    bv.byteLength = bytes;
-    bv.target = target;
-    const auto* p = static_cast<const unsigned char*>(data);
-    buf.insert(buf.end(), p, p + bytes);
-    model.bufferViews.push_back(bv);
-    return static_cast<int>(model.bufferViews.size()) - 1;
-  }
-
-  int accessor(int view_index, int component_type, int type, size_t count,
-               std::vector<double> min = {}, std::vector<double> max = {}) {
-    tinygltf::Accessor a;
-    a.bufferView = view_index;
-    a.byteOffset = 0;
-    a.componentType = component_type;
-    a.type = type;
-    a.count = count;
-    a.minValues = std::move(min);
-    a.maxValues = std::move(max);
-    model.accessors.push_back(a);
-    return static_cast<int>(model.accessors.size()) - 1;
-  }
-
-  // Floats with `components` per element; min/max are written when asked, as
-  // the spec requires for POSITION and animation inputs.
-  int floats(const std::vector<float>& v, int type, int components, bool bounds, int target = 0) {
-    const size_t count = v.size() / components;
-    std::vector<double> lo, hi;
-    if (bounds) {
-      lo.assign(components, std::numeric_limits<double>::max());
-      hi.assign(components, std::numeric_limits<double>::lowest());
-      for (size_t i = 0; i < count; ++i)
-        for (int c = 0; c < components; ++c) {
-          lo[c] = std::min(lo[c], static_cast<double>(v[i * components + c]));
-          hi[c] = std::max(hi[c], static_cast<double>(v[i * components + c]));
-        }
-    }
-    const int bv = view(v.data(), v.size() * sizeof(float), target);
-    return accessor(bv, TINYGLTF_COMPONENT_TYPE_FLOAT, type, count, std::move(lo), std::move(hi));
-  }
-};
-
 tinygltf::Value channels_value(const Joint& jt) {
   tinygltf::Value::Array names;
   for (Channel c : jt.channels) names.emplace_back(std::string(channel_name(c)));
@@ -137,22 +85,26 @@ void add_mesh(tinygltf::Model& model, BufferWriter& out, const Skeleton& skeleto
   }
   tinygltf::Primitive prim;
   prim.mode = TINYGLTF_MODE_TRIANGLES;
-  prim.attributes["POSITION"] = out.floats(pos, TINYGLTF_TYPE_VEC3, 3, true, TINYGLTF_TARGET_ARRAY_BUFFER);
-  prim.attributes["NORMAL"] = out.floats(nrm, TINYGLTF_TYPE_VEC3, 3, false, TINYGLTF_TARGET_ARRAY_BUFFER);
-  prim.attributes["JOINTS_0"] =
-      out.accessor(out.view(jts.data(), jts.size() * sizeof(std::uint16_t), TINYGLTF_TARGET_ARRAY_BUFFER),
-                   TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT, TINYGLTF_TYPE_VEC4, mesh.joints.size());
-  prim.attributes["WEIGHTS_0"] = out.floats(wts, TINYGLTF_TYPE_VEC4, 4, false, TINYGLTF_TARGET_ARRAY_BUFFER);
+  prim.attributes["POSITION"] =
+      out.floats(pos, TINYGLTF_TYPE_VEC3, 3, true, TINYGLTF_TARGET_ARRAY_BUFFER);
+  prim.attributes["NORMAL"] =
+      out.floats(nrm, TINYGLTF_TYPE_VEC3, 3, false, TINYGLTF_TARGET_ARRAY_BUFFER);
+  prim.attributes["JOINTS_0"] = out.accessor(
+      out.view(jts.data(), jts.size() * sizeof(std::uint16_t), TINYGLTF_TARGET_ARRAY_BUFFER),
+      TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT, TINYGLTF_TYPE_VEC4, mesh.joints.size());
+  prim.attributes["WEIGHTS_0"] =
+      out.floats(wts, TINYGLTF_TYPE_VEC4, 4, false, TINYGLTF_TARGET_ARRAY_BUFFER);
   if (mesh.positions.size() <= 65535) {
     std::vector<std::uint16_t> idx(mesh.indices.begin(), mesh.indices.end());
-    prim.indices = out.accessor(
-        out.view(idx.data(), idx.size() * sizeof(std::uint16_t), TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER),
-        TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT, TINYGLTF_TYPE_SCALAR, idx.size());
+    prim.indices =
+        out.accessor(out.view(idx.data(), idx.size() * sizeof(std::uint16_t),
+                              TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER),
+                     TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT, TINYGLTF_TYPE_SCALAR, idx.size());
   } else {
-    prim.indices = out.accessor(out.view(mesh.indices.data(), mesh.indices.size() * sizeof(std::uint32_t),
-                                         TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER),
-                                TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT, TINYGLTF_TYPE_SCALAR,
-                                mesh.indices.size());
+    prim.indices = out.accessor(
+        out.view(mesh.indices.data(), mesh.indices.size() * sizeof(std::uint32_t),
+                 TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER),
+        TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT, TINYGLTF_TYPE_SCALAR, mesh.indices.size());
   }
   tinygltf::Material mat;
   mat.name = "bone";
@@ -182,7 +134,8 @@ tinygltf::Model build_model(const Motion& motion, const GltfExportOptions& optio
   if (J == 0) throw Error("the motion has no joints");
   if (motion.frames <= 0) throw Error("the motion has no frames");
   if (!(motion.frame_time > 0)) throw Error("the motion's frame time is not positive");
-  if (J > 65535) throw Error("the skeleton has more joints than glTF joint indices can name here (65535)");
+  if (J > 65535)
+    throw Error("the skeleton has more joints than glTF joint indices can name here (65535)");
   for (int j = 1; j < J; ++j)
     if (sk.joints[j].parent < 0)
       throw Error("the skeleton has more than one root (joint '" + sk.joints[j].name +
@@ -194,7 +147,8 @@ tinygltf::Model build_model(const Motion& motion, const GltfExportOptions& optio
     throw Error("the scale must be a positive number of metres per unit");
 
   const float extent = skeleton_extent(sk);
-  const SourceUnits units = options.scale > 0 ? units_for_scale(options.scale) : detect_source_units(sk);
+  const SourceUnits units =
+      options.scale > 0 ? units_for_scale(options.scale) : detect_source_units(sk);
   const float s = units.scale;
 
   tinygltf::Model model;

@@ -1,10 +1,8 @@
 // core/formats/gltf_import.cpp: glTF 2.0 -> Motion (see core/formats/gltf.h).
 //
-// Sections: reading accessors; node transforms; the skeleton (which nodes
-// are joints, in what order); animation tracks and their sampling; the
-// Motion; loading bytes and files.
-#include "core/formats/tinygltf_config.h"
-
+// Sections: animation tracks and their sampling; the Motion; loading files.
+// Reading accessors, node transforms, the skeleton's nodes and a file's
+// bytes are shared with the character loader (core/formats/gltf_reader.h).
 #include <algorithm>
 #include <cmath>
 #include <cstring>
@@ -16,217 +14,13 @@
 #include "core/base/atomic_file.h"
 #include "core/base/error.h"
 #include "core/formats/gltf.h"
+#include "core/formats/gltf_reader.h"
 
 namespace saae {
 
 namespace {
 
-// ---------------------------------------------------------------------------
-// Reading accessors
-
-struct Reader {
-  const tinygltf::Model& model;
-  const std::string& file;
-
-  [[noreturn]] void fail(const std::string& msg) const { throw Error(file + ": " + msg); }
-
-  // Every element of accessor `index` as floats (`type` checked), with
-  // integer components normalised when the accessor says so.
-  std::vector<float> floats(int index, int type, const std::string& what) const {
-    if (index < 0 || index >= static_cast<int>(model.accessors.size()))
-      fail(what + " refers to accessor " + std::to_string(index) + ", which does not exist");
-    const tinygltf::Accessor& a = model.accessors[index];
-    const std::string where = what + " (accessor " + std::to_string(index) + ")";
-    if (a.type != type) fail(where + " has the wrong element type");
-    if (a.sparse.isSparse) fail(where + " is a sparse accessor, which SAAE does not read");
-    const int comps = tinygltf::GetNumComponentsInType(static_cast<uint32_t>(a.type));
-    const int csize = tinygltf::GetComponentSizeInBytes(static_cast<uint32_t>(a.componentType));
-    if (comps <= 0 || csize <= 0) fail(where + " has an unknown component type");
-    if (a.componentType != TINYGLTF_COMPONENT_TYPE_FLOAT && !a.normalized)
-      fail(where + " holds integers that are not normalised; motion data must be float");
-    // The count is checked before allocating: an accessor without a
-    // bufferView costs no bytes in the file however large its count.
-    if (a.count > static_cast<size_t>(kMaxMotionSamples))
-      fail(where + " claims " + std::to_string(a.count) + " elements, more than the " +
-           std::to_string(kMaxMotionSamples) + " SAAE reads");
-    if (a.bufferView < 0) return std::vector<float>(a.count * comps, 0.0f);  // the spec's all-zeros accessor
-    if (a.bufferView >= static_cast<int>(model.bufferViews.size()))
-      fail(where + " refers to bufferView " + std::to_string(a.bufferView) + ", which does not exist");
-    const tinygltf::BufferView& bv = model.bufferViews[a.bufferView];
-    if (bv.buffer < 0 || bv.buffer >= static_cast<int>(model.buffers.size()))
-      fail(where + ": its bufferView refers to a buffer that does not exist");
-    const std::vector<unsigned char>& buf = model.buffers[bv.buffer].data;
-    const size_t elem = static_cast<size_t>(comps) * csize;
-    const size_t stride = bv.byteStride ? bv.byteStride : elem;
-    // Sizes come from the file: compare without sums that could wrap.
-    if (bv.byteOffset > buf.size() || bv.byteLength > buf.size() - bv.byteOffset)
-      fail(where + ": its bufferView runs past the end of buffer " + std::to_string(bv.buffer) + " (" +
-           std::to_string(buf.size()) + " bytes)");
-    if (stride < elem)
-      fail(where + " has a byteStride of " + std::to_string(stride) + " bytes, less than its " +
-           std::to_string(elem) + "-byte elements");
-    if (a.count > 0 && (a.byteOffset > bv.byteLength || elem > bv.byteLength - a.byteOffset ||
-                        (a.count - 1) > (bv.byteLength - a.byteOffset - elem) / stride))
-      fail(where + " runs past the end of its bufferView");
-    std::vector<float> out(a.count * comps, 0.0f);
-    const unsigned char* base = buf.data() + bv.byteOffset + a.byteOffset;
-    for (size_t i = 0; i < a.count; ++i) {
-      const unsigned char* e = base + i * stride;
-      for (int c = 0; c < comps; ++c) out[i * comps + c] = component(e + c * csize, a.componentType);
-    }
-    for (float v : out)
-      if (!std::isfinite(v)) fail(where + " holds a value that is not finite");
-    return out;
-  }
-
-  static float component(const unsigned char* p, int type) {
-    // Normalised integers as the spec maps them to [-1, 1] or [0, 1].
-    switch (type) {
-      case TINYGLTF_COMPONENT_TYPE_FLOAT: {
-        float f;
-        std::memcpy(&f, p, 4);
-        return f;
-      }
-      case TINYGLTF_COMPONENT_TYPE_BYTE: {
-        std::int8_t v;
-        std::memcpy(&v, p, 1);
-        return std::max(v / 127.0f, -1.0f);
-      }
-      case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: return *p / 255.0f;
-      case TINYGLTF_COMPONENT_TYPE_SHORT: {
-        std::int16_t v;
-        std::memcpy(&v, p, 2);
-        return std::max(v / 32767.0f, -1.0f);
-      }
-      case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: {
-        std::uint16_t v;
-        std::memcpy(&v, p, 2);
-        return v / 65535.0f;
-      }
-      default: return 0.0f;  // rejected by the checks above (UNSIGNED_INT is never normalised)
-    }
-  }
-};
-
-// ---------------------------------------------------------------------------
-// Node transforms
-
-struct Trs {
-  Eigen::Vector3d t = Eigen::Vector3d::Zero();
-  Eigen::Quaterniond r = Eigen::Quaterniond::Identity();
-  Eigen::Vector3d s = Eigen::Vector3d::Ones();
-};
-
-// A node's local transform as translation, rotation and scale; a matrix is
-// decomposed, and refused if it shears or mirrors.
-Trs node_trs(const Reader& rd, int index) {
-  const tinygltf::Node& n = rd.model.nodes[index];
-  const std::string who = "node " + std::to_string(index) + " ('" + n.name + "')";
-  Trs x;
-  if (n.matrix.size() == 16) {
-    Eigen::Matrix4d m;
-    for (int k = 0; k < 16; ++k) m.data()[k] = n.matrix[k];  // column-major, as Eigen
-    x.t = m.block<3, 1>(0, 3);
-    Eigen::Matrix3d a = m.block<3, 3>(0, 0);
-    for (int c = 0; c < 3; ++c) x.s[c] = a.col(c).norm();
-    if (!(x.s.minCoeff() > 1e-12)) rd.fail(who + " has a degenerate matrix");
-    for (int c = 0; c < 3; ++c) a.col(c) /= x.s[c];
-    if (!(a.transpose() * a).isIdentity(1e-4) || a.determinant() < 0)
-      rd.fail(who + " has a matrix that shears or mirrors, which a skeleton cannot");
-    x.r = Eigen::Quaterniond(a).normalized();
-    return x;
-  }
-  if (!n.matrix.empty()) rd.fail(who + " has a matrix of " + std::to_string(n.matrix.size()) + " numbers");
-  if (n.translation.size() == 3) x.t = Eigen::Vector3d(n.translation[0], n.translation[1], n.translation[2]);
-  if (n.rotation.size() == 4) {
-    x.r = Eigen::Quaterniond(n.rotation[3], n.rotation[0], n.rotation[1], n.rotation[2]);
-    if (!(x.r.norm() > 1e-6)) rd.fail(who + " has a zero rotation quaternion");
-    x.r.normalize();
-  }
-  if (n.scale.size() == 3) x.s = Eigen::Vector3d(n.scale[0], n.scale[1], n.scale[2]);
-  return x;
-}
-
-Eigen::Matrix4d trs_matrix(const Trs& x) {
-  Eigen::Matrix4d m = Eigen::Matrix4d::Identity();
-  m.block<3, 3>(0, 0) = x.r.toRotationMatrix() * x.s.asDiagonal();
-  m.block<3, 1>(0, 3) = x.t;
-  return m;
-}
-
-bool unit_scale(const Eigen::Vector3d& s) { return (s - Eigen::Vector3d::Ones()).cwiseAbs().maxCoeff() <= 1e-3; }
-
-// ---------------------------------------------------------------------------
-// The skeleton: the first skin's joints, closed under "the nodes between a
-// joint and the joints' common root", in depth-first order.
-
-struct SkeletonNodes {
-  std::vector<int> order;      // node index of each joint, parents first
-  std::vector<int> parent;     // index into `order`, -1 for the root
-  std::vector<int> ancestors;  // nodes above the root, outermost first
-};
-
-SkeletonNodes skeleton_nodes(const Reader& rd) {
-  const tinygltf::Model& m = rd.model;
-  const int N = static_cast<int>(m.nodes.size());
-  std::vector<int> parent(N, -1);
-  for (int i = 0; i < N; ++i)
-    for (int c : m.nodes[i].children) {
-      if (c < 0 || c >= N) rd.fail("node " + std::to_string(i) + " has a child " + std::to_string(c) + " that does not exist");
-      if (parent[c] >= 0 || c == i) rd.fail("node " + std::to_string(c) + " has more than one parent");
-      parent[c] = i;
-    }
-  auto path_up = [&](int node) {
-    std::vector<int> path;
-    for (int k = node; k >= 0; k = parent[k]) {
-      if (static_cast<int>(path.size()) > N) rd.fail("the node hierarchy has a cycle");
-      path.push_back(k);
-    }
-    return path;
-  };
-  const tinygltf::Skin& skin = m.skins[0];
-  if (skin.joints.empty()) rd.fail("the first skin has no joints");
-  for (int j : skin.joints)
-    if (j < 0 || j >= N) rd.fail("the first skin names joint node " + std::to_string(j) + ", which does not exist");
-
-  // The common root: the first node on the first joint's way up that every
-  // joint passes through.
-  std::vector<std::set<int>> up;
-  for (int j : skin.joints) {
-    const std::vector<int> p = path_up(j);
-    up.emplace_back(p.begin(), p.end());
-  }
-  int root = -1;
-  for (int k : path_up(skin.joints[0])) {
-    bool common = true;
-    for (const auto& s : up) common = common && s.count(k);
-    if (common) {
-      root = k;
-      break;
-    }
-  }
-  if (root < 0) rd.fail("the first skin's joints have no common root node");
-
-  std::set<int> members;
-  for (int j : skin.joints)
-    for (int k = j; k != root; k = parent[k]) members.insert(k);
-  members.insert(root);
-
-  SkeletonNodes out;
-  std::vector<std::pair<int, int>> stack{{root, -1}};  // (node, parent's joint index)
-  while (!stack.empty()) {
-    const auto [node, p] = stack.back();
-    stack.pop_back();
-    out.order.push_back(node);
-    out.parent.push_back(p);
-    const int me = static_cast<int>(out.order.size()) - 1;
-    const auto& kids = m.nodes[node].children;
-    for (auto it = kids.rbegin(); it != kids.rend(); ++it)
-      if (members.count(*it)) stack.push_back({*it, me});
-  }
-  for (int k = parent[root]; k >= 0; k = parent[k]) out.ancestors.insert(out.ancestors.begin(), k);
-  return out;
-}
+using namespace gltf_read;
 
 // ---------------------------------------------------------------------------
 // Animation tracks
@@ -240,17 +34,22 @@ struct Track {
   Interp interp = Interp::Linear;
 };
 
-Track read_track(const Reader& rd, int animation, int sampler_index, int comps, const std::string& what) {
+Track read_track(const Reader& rd, int animation, int sampler_index, int comps,
+                 const std::string& what) {
   const tinygltf::Animation& anim = rd.model.animations[animation];
   if (sampler_index < 0 || sampler_index >= static_cast<int>(anim.samplers.size()))
     rd.fail(what + " uses sampler " + std::to_string(sampler_index) + ", which does not exist");
   const tinygltf::AnimationSampler& s = anim.samplers[sampler_index];
   Track t;
   t.comps = comps;
-  if (s.interpolation == "LINEAR" || s.interpolation.empty()) t.interp = Interp::Linear;
-  else if (s.interpolation == "STEP") t.interp = Interp::Step;
-  else if (s.interpolation == "CUBICSPLINE") t.interp = Interp::Cubic;
-  else rd.fail(what + " has unknown interpolation '" + s.interpolation + "'");
+  if (s.interpolation == "LINEAR" || s.interpolation.empty())
+    t.interp = Interp::Linear;
+  else if (s.interpolation == "STEP")
+    t.interp = Interp::Step;
+  else if (s.interpolation == "CUBICSPLINE")
+    t.interp = Interp::Cubic;
+  else
+    rd.fail(what + " has unknown interpolation '" + s.interpolation + "'");
   t.times = rd.floats(s.input, TINYGLTF_TYPE_SCALAR, what + " times");
   const int type = comps == 4 ? TINYGLTF_TYPE_VEC4 : TINYGLTF_TYPE_VEC3;
   t.values = rd.floats(s.output, type, what + " values");
@@ -258,10 +57,12 @@ Track read_track(const Reader& rd, int animation, int sampler_index, int comps, 
   if (keys == 0) rd.fail(what + " has no keyframes");
   const size_t per_key = t.interp == Interp::Cubic ? 3 : 1;
   if (t.values.size() != keys * per_key * comps)
-    rd.fail(what + " has " + std::to_string(t.values.size() / comps) + " values for " + std::to_string(keys) +
-            " key times" + (per_key == 3 ? " (CUBICSPLINE needs three per key)" : ""));
+    rd.fail(what + " has " + std::to_string(t.values.size() / comps) + " values for " +
+            std::to_string(keys) + " key times" +
+            (per_key == 3 ? " (CUBICSPLINE needs three per key)" : ""));
   for (size_t k = 1; k < keys; ++k)
-    if (!(t.times[k] > t.times[k - 1])) rd.fail(what + " key times do not increase at key " + std::to_string(k));
+    if (!(t.times[k] > t.times[k - 1]))
+      rd.fail(what + " key times do not increase at key " + std::to_string(k));
   return t;
 }
 
@@ -288,8 +89,10 @@ void sample(const Track& tr, double t, double* out) {
     rotation(v);
     return;
   }
-  const size_t k = static_cast<size_t>(std::upper_bound(tr.times.begin(), tr.times.end(), static_cast<float>(t)) -
-                                       tr.times.begin()) - 1;
+  const size_t k = static_cast<size_t>(
+                       std::upper_bound(tr.times.begin(), tr.times.end(), static_cast<float>(t)) -
+                       tr.times.begin()) -
+                   1;
   const double t0 = tr.times[k], t1 = tr.times[std::min(k + 1, keys - 1)];
   const double u = t1 > t0 ? std::clamp((t - t0) / (t1 - t0), 0.0, 1.0) : 0.0;
   if (tr.interp == Interp::Step || k + 1 >= keys) {
@@ -298,7 +101,8 @@ void sample(const Track& tr, double t, double* out) {
     if (C == 4) {
       // The spec's LINEAR for rotations is spherical (the shorter arc).
       const Eigen::Quaterniond a(value(k, 3), value(k, 0), value(k, 1), value(k, 2));
-      const Eigen::Quaterniond b(value(k + 1, 3), value(k + 1, 0), value(k + 1, 1), value(k + 1, 2));
+      const Eigen::Quaterniond b(value(k + 1, 3), value(k + 1, 0), value(k + 1, 1),
+                                 value(k + 1, 2));
       const Eigen::Quaterniond q = a.normalized().slerp(u, b.normalized());
       v[0] = q.x(), v[1] = q.y(), v[2] = q.z(), v[3] = q.w();
     } else {
@@ -311,9 +115,10 @@ void sample(const Track& tr, double t, double* out) {
     const double u2 = u * u, u3 = u2 * u;
     for (int c = 0; c < C; ++c) {
       const double p0 = value(k, c), p1 = value(k + 1, c);
-      const double m0 = d * tr.values[((k * 3) + 2) * C + c];        // out-tangent of key k
-      const double m1 = d * tr.values[((k + 1) * 3 + 0) * C + c];    // in-tangent of key k + 1
-      v[c] = (2 * u3 - 3 * u2 + 1) * p0 + (u3 - 2 * u2 + u) * m0 + (-2 * u3 + 3 * u2) * p1 + (u3 - u2) * m1;
+      const double m0 = d * tr.values[((k * 3) + 2) * C + c];      // out-tangent of key k
+      const double m1 = d * tr.values[((k + 1) * 3 + 0) * C + c];  // in-tangent of key k + 1
+      v[c] = (2 * u3 - 3 * u2 + 1) * p0 + (u3 - 2 * u2 + u) * m0 + (-2 * u3 + 3 * u2) * p1 +
+             (u3 - u2) * m1;
     }
   }
   rotation(v);
@@ -387,13 +192,16 @@ Motion build_motion(const Reader& rd, const GltfImportOptions& options) {
     const auto it = joint_of.find(ch.target_node);
     if (it == joint_of.end()) continue;  // animates something other than the skeleton
     const int j = it->second;
-    if (ch.target_path == "translation") trans[j] = read_track(rd, 0, ch.sampler, 3, what);
-    else if (ch.target_path == "rotation") rot[j] = read_track(rd, 0, ch.sampler, 4, what);
+    if (ch.target_path == "translation")
+      trans[j] = read_track(rd, 0, ch.sampler, 3, what);
+    else if (ch.target_path == "rotation")
+      rot[j] = read_track(rd, 0, ch.sampler, 4, what);
     else if (ch.target_path == "scale") {
       const Track s = read_track(rd, 0, ch.sampler, 3, what);
       for (size_t k = 0; k < s.values.size(); k += 3)
         if (!unit_scale(Eigen::Vector3d(s.values[k], s.values[k + 1], s.values[k + 2])))
-          rd.fail(what + " scales joint '" + m.nodes[ch.target_node].name + "'; SAAE motions have no scale");
+          rd.fail(what + " scales joint '" + m.nodes[ch.target_node].name +
+                  "'; SAAE motions have no scale");
     } else {
       rd.fail(what + " has unknown target path '" + ch.target_path + "'");
     }
@@ -433,24 +241,17 @@ Motion build_motion(const Reader& rd, const GltfImportOptions& options) {
   const double span = std::floor((static_cast<double>(t_last) - t_first) / dt + 0.5) + 1;
   if (!(span * std::max(J, 1) <= static_cast<double>(kMaxMotionSamples)))
     rd.fail("the animation would be " + std::to_string(span) + " frames of " + std::to_string(J) +
-            " joints, more than the " + std::to_string(kMaxMotionSamples) + " frame-joint samples SAAE reads");
+            " joints, more than the " + std::to_string(kMaxMotionSamples) +
+            " frame-joint samples SAAE reads");
   const int frames = static_cast<int>(span);
 
   // Static nodes above the root (Blender's "Armature") are baked in: their
   // rotation and translation into the root, a uniform scale into every
   // translation.
-  Eigen::Matrix4d above_m = Eigen::Matrix4d::Identity();
-  for (int k : sn.ancestors) above_m = above_m * trs_matrix(node_trs(rd, k));
-  Eigen::Matrix3d a3 = above_m.block<3, 3>(0, 0);
-  const double s_above = a3.col(0).norm();
-  if (!(s_above > 1e-12) || std::abs(a3.col(1).norm() - s_above) > 1e-4 * s_above ||
-      std::abs(a3.col(2).norm() - s_above) > 1e-4 * s_above)
-    rd.fail("the nodes above the skeleton scale it unevenly, which SAAE cannot bake in");
-  a3 /= s_above;
-  if (!(a3.transpose() * a3).isIdentity(1e-4) || a3.determinant() < 0)
-    rd.fail("the nodes above the skeleton shear or mirror it, which SAAE cannot bake in");
-  const Eigen::Quaterniond r_above(a3);
-  const Eigen::Vector3d t_above = above_m.block<3, 1>(0, 3);
+  const AboveRoot baked = above_root(rd, sn);
+  const Eigen::Quaterniond r_above = baked.r;
+  const Eigen::Vector3d t_above = baked.t;
+  const double s_above = baked.s;
 
   Motion motion;
   motion.frames = frames;
@@ -463,7 +264,8 @@ Motion build_motion(const Reader& rd, const GltfImportOptions& options) {
     const tinygltf::Node& n = m.nodes[node];
     const Trs rest = node_trs(rd, node);
     if (!unit_scale(rest.s))
-      rd.fail("joint node " + std::to_string(node) + " ('" + n.name + "') is scaled; SAAE motions have no scale");
+      rd.fail("joint node " + std::to_string(node) + " ('" + n.name +
+              "') is scaled; SAAE motions have no scale");
     Joint& jt = motion.skeleton.joints[j];
     jt.name = n.name.empty() ? "node" + std::to_string(node) : n.name;
     jt.parent = sn.parent[j];
@@ -489,8 +291,9 @@ Motion build_motion(const Reader& rd, const GltfImportOptions& options) {
       motion.translation(f, j) = tr.cast<float>();
       motion.rotation(f, j) = q.normalized().cast<float>();
     }
-    const Eigen::Vector3d offset =
-        jt.parent < 0 ? Eigen::Vector3d(t_above + s_above * (r_above * rest.t)) : Eigen::Vector3d(s_above * rest.t);
+    const Eigen::Vector3d offset = jt.parent < 0
+                                       ? Eigen::Vector3d(t_above + s_above * (r_above * rest.t))
+                                       : Eigen::Vector3d(s_above * rest.t);
     jt.offset = offset.cast<float>();
     if (const auto e = extras_end_site(n)) {
       jt.has_end_site = true;
@@ -501,7 +304,8 @@ Motion build_motion(const Reader& rd, const GltfImportOptions& options) {
     // whose translation moves needs position channels; one whose translation
     // is constant and has none takes that constant as its offset.
     const auto stored = extras_channels(n);
-    if (stored) jt.channels = *stored;
+    if (stored)
+      jt.channels = *stored;
     else if (jt.parent < 0)
       jt.channels = {Channel::Xposition, Channel::Yposition, Channel::Zposition,
                      Channel::Zrotation, Channel::Xrotation, Channel::Yrotation};
@@ -509,62 +313,19 @@ Motion build_motion(const Reader& rd, const GltfImportOptions& options) {
       jt.channels = {Channel::Zrotation, Channel::Xrotation, Channel::Yrotation};
     bool constant = true;
     for (int f = 1; f < frames && constant; ++f)
-      constant = (motion.translation(f, j) - motion.translation(0, j)).cwiseAbs().maxCoeff() <= 1e-6f;
+      constant =
+          (motion.translation(f, j) - motion.translation(0, j)).cwiseAbs().maxCoeff() <= 1e-6f;
     if (!motion.skeleton.has_position_channels(j)) {
       if (constant) {
         jt.offset = motion.translation(0, j);
         for (int f = 0; f < frames; ++f) motion.translation(f, j) = jt.offset;
       } else {
-        jt.channels.insert(jt.channels.begin(), {Channel::Xposition, Channel::Yposition, Channel::Zposition});
+        jt.channels.insert(jt.channels.begin(),
+                           {Channel::Xposition, Channel::Yposition, Channel::Zposition});
       }
     }
   }
   return motion;
-}
-
-// ---------------------------------------------------------------------------
-// Loading bytes and files
-
-std::string trimmed(std::string s) {
-  while (!s.empty() && (s.back() == '\n' || s.back() == '\r' || s.back() == ' ')) s.pop_back();
-  for (char& c : s)
-    if (c == '\n') c = ' ';
-  return s;
-}
-
-std::uint32_t le32(const char* p) {
-  const auto* u = reinterpret_cast<const unsigned char*>(p);
-  return u[0] | (u[1] << 8) | (u[2] << 16) | (static_cast<std::uint32_t>(u[3]) << 24);
-}
-
-tinygltf::Model load_model(std::string_view bytes, const std::string& name, const std::string& base_dir) {
-  std::string ext = std::filesystem::path(name).extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(),
-                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-  const bool glb = bytes.size() >= 4 && std::memcmp(bytes.data(), "glTF", 4) == 0;
-  if (bytes.empty()) throw Error(name + ": the file is empty");
-  if (ext == ".glb" && !glb)
-    throw Error(name + ": not a binary glTF (GLB) file: it does not start with the magic bytes 'glTF'");
-  if (bytes.size() > 0xffffffffu) throw Error(name + ": larger than glTF's 4 GiB limit");
-  tinygltf::TinyGLTF loader;
-  tinygltf::Model model;
-  std::string err, warn;
-  bool ok;
-  if (glb) {
-    if (bytes.size() < 20) throw Error(name + ": truncated GLB: " + std::to_string(bytes.size()) + " bytes, shorter than its headers");
-    const std::uint32_t version = le32(bytes.data() + 4), length = le32(bytes.data() + 8);
-    if (version != 2) throw Error(name + ": GLB version " + std::to_string(version) + "; only glTF 2.0 is read");
-    if (length > bytes.size())
-      throw Error(name + ": truncated GLB: its header declares " + std::to_string(length) + " bytes but the file has " +
-                  std::to_string(bytes.size()));
-    ok = loader.LoadBinaryFromMemory(&model, &err, &warn, reinterpret_cast<const unsigned char*>(bytes.data()),
-                                     static_cast<unsigned int>(bytes.size()), base_dir);
-  } else {
-    ok = loader.LoadASCIIFromString(&model, &err, &warn, bytes.data(), static_cast<unsigned int>(bytes.size()),
-                                    base_dir);
-  }
-  if (!ok) throw Error(name + ": not a readable glTF file: " + trimmed(err.empty() ? "tinygltf gave no reason" : err));
-  return model;
 }
 
 }  // namespace
@@ -600,11 +361,13 @@ GltfInfo inspect_gltf(const std::string& path, const GltfImportOptions& options)
   for (const auto& mesh : model.meshes)
     for (const auto& p : mesh.primitives) {
       const auto it = p.attributes.find("POSITION");
-      if (it != p.attributes.end() && it->second >= 0 && it->second < static_cast<int>(model.accessors.size()))
+      if (it != p.attributes.end() && it->second >= 0 &&
+          it->second < static_cast<int>(model.accessors.size()))
         info.vertices += static_cast<int>(model.accessors[it->second].count);
     }
   std::set<std::string> kinds;
-  for (const auto& s : model.animations[0].samplers) kinds.insert(s.interpolation.empty() ? "LINEAR" : s.interpolation);
+  for (const auto& s : model.animations[0].samplers)
+    kinds.insert(s.interpolation.empty() ? "LINEAR" : s.interpolation);
   for (const auto& k : kinds) info.interpolation += (info.interpolation.empty() ? "" : "+") + k;
   return info;
 }
