@@ -10,7 +10,7 @@ endif()
 # The parsers and what they call, without the model's heavy Eigen code: the
 # fuzz build then takes a fraction of a full build (the CI budget is shared).
 set(_fuzz_core_sources base/atomic_file motion/bone_mesh formats/bvh data/dataset data/dataset_load
-    data/demo_corpus data/features formats/gltf_export formats/gltf_import motion/kinematics
+    data/demo_corpus data/features formats/gltf_export formats/gltf_import formats/gltf_reader character/character motion/kinematics
     motion/foot_contacts motion/motion motion/resample base/safetensors motion/skeleton
     formats/tinygltf_impl)
 list(TRANSFORM _fuzz_core_sources PREPEND ${PROJECT_SOURCE_DIR}/core/)
@@ -21,7 +21,7 @@ target_include_directories(saae_fuzz_core SYSTEM PRIVATE ${SAAE_TINYGLTF_INCLUDE
 target_link_libraries(saae_fuzz_core PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX nlohmann_json::nlohmann_json)
 target_compile_definitions(saae_fuzz_core PUBLIC EIGEN_MPL2_ONLY)
 
-foreach(target bvh labels_csv safetensors gltf)
+foreach(target bvh labels_csv safetensors gltf character)
   add_executable(fuzz_${target} fuzz_${target}.cpp)
   target_link_libraries(fuzz_${target} PRIVATE saae_fuzz_core)
   target_link_options(fuzz_${target} PRIVATE -fsanitize=fuzzer)

@@ -1,5 +1,5 @@
 // fuzz/write_seeds.cpp: writes the fuzzers' seed corpora, `fuzz_write_seeds
-// DIR` -> DIR/{bvh,labels_csv,safetensors,gltf}/. The seeds are valid files
+// DIR` -> DIR/{bvh,labels_csv,safetensors,gltf,character}/. The seeds are valid files
 // of every dialect the readers accept (the BVH dialects of the tests, a demo
 // clip as the writer exports it, labels files with quotes, CRLF and a byte
 // order mark, a small model-like safetensors file, GLB and glTF JSON), so
@@ -102,6 +102,9 @@ int main(int argc, char** argv) {
     write_labels_seeds(out / "labels_csv");
     write_safetensors_seeds(out / "safetensors");
     write_gltf_seeds(out / "gltf");
+    // The character loader reads the same files (a skin, a mesh), so the
+    // glTF seeds serve it too.
+    write_gltf_seeds(out / "character");
   } catch (const saae::Error& e) {
     std::fprintf(stderr, "fuzz_write_seeds: %s\n", e.what());
     return 1;

@@ -132,6 +132,12 @@ SkinnedMesh read_primitive(const Reader& rd, const tinygltf::Primitive& p, const
   mesh.material = p.material;
   const int pos_acc = attribute(p, "POSITION");
   if (pos_acc < 0) rd.fail(what + " has no POSITION attribute");
+  // A bound before anything is allocated: an accessor without a buffer
+  // costs no bytes in the file however many vertices it claims.
+  if (pos_acc < static_cast<int>(rd.model.accessors.size()) &&
+      rd.model.accessors[pos_acc].count > kMaxCharacterVertices)
+    rd.fail(what + " claims " + std::to_string(rd.model.accessors[pos_acc].count) +
+            " vertices, more than the " + std::to_string(kMaxCharacterVertices) + " SAAE draws");
   const std::vector<float> pos = rd.floats(pos_acc, TINYGLTF_TYPE_VEC3, what + " POSITION");
   const size_t V = pos.size() / 3;
   mesh.positions.resize(V);
@@ -175,7 +181,9 @@ SkinnedMesh read_primitive(const Reader& rd, const tinygltf::Primitive& p, const
     for (size_t v = 0; v < V; ++v) mesh.uvs[v] = {uv[2 * v], uv[2 * v + 1]};
   }
   if (const int a = attribute(p, "COLOR_0"); a >= 0) {
-    const int type = rd.model.accessors.at(a).type;
+    if (a >= static_cast<int>(rd.model.accessors.size()))
+      rd.fail(what + " COLOR_0 refers to an accessor that does not exist");
+    const int type = rd.model.accessors[a].type;
     if (type != TINYGLTF_TYPE_VEC3 && type != TINYGLTF_TYPE_VEC4)
       rd.fail(what + " COLOR_0 is neither VEC3 nor VEC4");
     const int comps = type == TINYGLTF_TYPE_VEC3 ? 3 : 4;
@@ -213,6 +221,8 @@ SkinnedMesh read_primitive(const Reader& rd, const tinygltf::Primitive& p, const
       mesh.joints[v][k] = static_cast<std::uint16_t>(skin_joint[slot]);
     }
     const float sum = w.sum();
+    if (!std::isfinite(sum))
+      rd.fail(what + " vertex " + std::to_string(v) + " has weights too large to add up");
     mesh.weights[v] = sum > 1e-8f ? Eigen::Vector4f(w / sum) : Eigen::Vector4f(1, 0, 0, 0);
   }
   return mesh;
@@ -243,8 +253,10 @@ void read_meshes(const Reader& rd, const SkeletonNodes& sn, Character& c) {
       // A mesh with no skin (or another skin) is drawn only when it hangs
       // under a joint: it moves with that joint, as a helmet on a head.
       Eigen::Matrix4d local = Eigen::Matrix4d::Identity();
-      int k = i;
+      int k = i, steps = 0;
       while (k >= 0 && !joint_of.count(k)) {
+        if (++steps > N)
+          rd.fail("the node hierarchy above node " + std::to_string(i) + " has a cycle");
         local = trs_matrix(node_trs(rd, k)) * local;
         k = parent[k];
       }

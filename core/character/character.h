@@ -25,6 +25,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <array>
+#include <cstddef>
 #include <cstdint>
 #include <string>
 #include <string_view>
@@ -74,6 +75,11 @@ struct SkinnedMesh {
   std::vector<std::uint32_t> indices;  // three per triangle
   int triangle_count() const { return static_cast<int>(indices.size() / 3); }
 };
+
+// The most vertices one primitive may have: 4M, far more than a game
+// character's (the shared ones have 3k to 14k), checked before a reader
+// allocates for them.
+inline constexpr std::size_t kMaxCharacterVertices = std::size_t{1} << 22;
 
 struct Character {
   std::string path;  // the file it was read from

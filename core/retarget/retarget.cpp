@@ -181,7 +181,101 @@ float standing_toe_level(const Motion& m, const Body& b) {
   return low[low.size() / 4];
 }
 
+// The points of each foot's mesh: the vertices weighted mostly to the foot
+// or toe joint, in that joint's frame at bind time, at most `most` of them
+// (the lowest first, since they are the ones that reach the floor).
+struct SolePoint {
+  int joint;
+  Eigen::Vector3f local;
+};
+
+std::vector<SolePoint> sole_points(const Character& c, const Body& b, int most) {
+  std::vector<int> feet;
+  for (const BodySide* s : {&b.left, &b.right})
+    for (int j : {s->foot, s->toe})
+      if (j >= 0) feet.push_back(j);
+  std::vector<std::pair<float, SolePoint>> all;
+  const Motion rest = rest_motion(c);
+  std::vector<Eigen::Matrix4f> skin;
+  skinning_matrices(c, rest, 0, skin);
+  for (const SkinnedMesh& m : c.meshes) {
+    const std::vector<Eigen::Vector3f> world = skin_positions(m, skin);
+    for (size_t v = 0; v < m.positions.size(); ++v) {
+      int k = 0;
+      for (int q = 1; q < 4; ++q)
+        if (m.weights[v][q] > m.weights[v][k]) k = q;
+      const int j = m.joints[v][k];
+      if (m.weights[v][k] < 0.5f || std::find(feet.begin(), feet.end(), j) == feet.end()) continue;
+      // In the joint's frame: the bind transform's inverse takes the
+      // vertex there.
+      const Eigen::Vector4f local = c.inverse_bind[j] * m.positions[v].homogeneous();
+      all.push_back({world[v].dot(b.up), {j, local.head<3>()}});
+    }
+  }
+  std::sort(all.begin(), all.end(), [](const auto& x, const auto& y) { return x.first < y.first; });
+  std::vector<SolePoint> out;
+  for (size_t i = 0; i < all.size() && static_cast<int>(out.size()) < most; ++i)
+    out.push_back(all[i].second);
+  return out;
+}
+
 }  // namespace
+
+int keep_soles_above(Motion& m, const Character& c, const Body& b) {
+  const std::vector<SolePoint> soles = sole_points(c, b, 256);
+  if (soles.empty() || m.frames == 0) return 0;
+  // The floor is where the mesh's own soles stand at rest.
+  float floor = INFINITY;
+  {
+    std::vector<Eigen::Vector3f> p;
+    std::vector<Eigen::Quaternionf> r;
+    forward_kinematics(rest_motion(c), 0, p, &r);
+    for (const SolePoint& s : soles)
+      floor = std::min(floor, (p[s.joint] + r[s.joint] * s.local).dot(b.up));
+  }
+  const int F = m.frames;
+  std::vector<float> need(F, 0.0f);
+  std::vector<Eigen::Vector3f> p;
+  std::vector<Eigen::Quaternionf> r;
+  for (int f = 0; f < F; ++f) {
+    forward_kinematics(m, f, p, &r);
+    float low = INFINITY;
+    for (const SolePoint& s : soles)
+      low = std::min(low, (p[s.joint] + r[s.joint] * s.local).dot(b.up));
+    need[f] = std::max(0.0f, floor - low);
+  }
+  // A lift that follows the need without a kink: the running maximum over a
+  // tenth of a second either side, low-passed over the same span, which
+  // stays at or above the need wherever the need is flat or rising slowly.
+  const int h = std::max(1, static_cast<int>(std::lround(0.1f / std::max(m.frame_time, 1e-4f))));
+  std::vector<float> lift(F, 0.0f);
+  for (int f = 0; f < F; ++f)
+    for (int g = std::max(0, f - h); g <= std::min(F - 1, f + h); ++g)
+      lift[f] = std::max(lift[f], need[g]);
+  std::vector<float> smooth(F, 0.0f);
+  for (int f = 0; f < F; ++f) {
+    float sum = 0, wsum = 0;
+    for (int g = std::max(0, f - h); g <= std::min(F - 1, f + h); ++g) {
+      const float w = 1.0f + float(h - std::abs(g - f));
+      sum += w * lift[g];
+      wsum += w;
+    }
+    smooth[f] = std::max(need[f], sum / wsum);
+  }
+  int lifted = 0;
+  for (int f = 0; f < F; ++f) {
+    if (smooth[f] <= 0) continue;
+    ++lifted;
+    const int hips = b.hips, parent = m.skeleton.joints[hips].parent;
+    Eigen::Quaternionf above = Eigen::Quaternionf::Identity();
+    if (parent >= 0) {
+      forward_kinematics(m, f, p, &r);
+      above = r[parent];
+    }
+    m.translation(f, hips) += above.conjugate() * (smooth[f] * b.up);
+  }
+  return lifted;
+}
 
 RestPose identity_rest(const Skeleton& skeleton) {
   return {std::vector<Eigen::Quaternionf>(skeleton.joint_count(), Eigen::Quaternionf::Identity())};
@@ -289,8 +383,10 @@ Motion retarget(const Motion& source, const RestPose& source_rest, const Charact
     Eigen::Vector3f hips_world = anchor_t + k * (C * (sp[hips_pair_source] - anchor_s));
     Eigen::Vector3f travel = Eigen::Vector3f::Zero();
     if (options.root_motion == RootMotion::InPlace) {
+      // The root joint above the hips takes the travel (the hips stay where
+      // they are in the world), or it is dropped.
       travel = horizontal(hips_world - t0.pos[hips_target], tb.up);
-      hips_world -= travel;
+      if (!root_above) hips_world -= travel;
     }
     for (int j = 0; j < Jt; ++j) {
       const int p = ts.joints[j].parent;
@@ -327,6 +423,7 @@ Motion retarget(const Motion& source, const RestPose& source_rest, const Charact
   if (options.lock_feet && F > 0) {
     out = lock_feet(out, tb, tb.floor, &rep.feet);
     rep.feet_locked = rep.feet.legs > 0;
+    if (target.has_mesh()) rep.mesh_lifted_frames = keep_soles_above(out, target, tb);
   }
   if (report) {
     rep.map = map;

@@ -16,8 +16,9 @@
 // sliding, and its height over the floor by the same ratio, measured from
 // each rig's floor (the source clip's standing toe height, the target's
 // rest toes). Then the target's feet are planted again with the foot lock
-// (core/motion/foot_lock.h), and no foot goes under its floor. Units and
-// up axes stay each file's own.
+// (core/motion/foot_lock.h), and no foot goes under its floor: not its
+// joints, and on a character with a mesh not its soles (keep_soles_above).
+// Units and up axes stay each file's own.
 //
 //   1. Options and report.
 //   2. retarget.
@@ -55,6 +56,8 @@ struct RetargetReport {
   float travel_scale = 1.0f;  // target leg length / source leg length
   FootLockStats feet;
   bool feet_locked = false;
+  int mesh_lifted_frames =
+      0;  // frames on which the body was raised to keep the mesh's soles on the floor
 };
 
 // A source rig: its skeleton's rest rotations (identity for BVH and for the
@@ -65,6 +68,13 @@ struct RestPose {
 RestPose identity_rest(const Skeleton& skeleton);
 
 // 2. Retargeting ---------------------------------------------------------------------
+
+// The foot lock plants the feet's joints; a mesh's soles reach further (a
+// heel under a rolling foot). For a character with a mesh, the body (its
+// hips) is raised, smoothly, on the frames where the lowest vertex of a
+// foot would go under the floor its soles stand on at rest. Returns the
+// frames raised. `body` is find_body's reading of the character.
+int keep_soles_above(Motion& motion, const Character& character, const Body& body);
 
 // `source` (a motion on a skeleton standing in `source_rest`) onto
 // target.skeleton: a Motion with the target's skeleton and the source's

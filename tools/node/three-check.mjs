@@ -7,7 +7,7 @@
 // engine shows against its own forward kinematics. Exit 0 when it loaded, 2
 // when it did not.
 import fs from 'node:fs';
-import { AnimationMixer, Vector3 } from 'three';
+import { AnimationMixer, Texture, Vector3 } from 'three';
 import { GLTFLoader } from 'three/examples/jsm/loaders/GLTFLoader.js';
 
 const file = process.argv[2];
@@ -19,6 +19,10 @@ if (!file || (time !== null && !Number.isFinite(time))) {
 const data = fs.readFileSync(file);
 const buffer = data.buffer.slice(data.byteOffset, data.byteOffset + data.byteLength);
 const loader = new GLTFLoader();
+// Node has no image decoder (GLTFLoader's texture path needs a browser's
+// `self`, Image and createImageBitmap): textures load as empty ones, since
+// what is checked is the skeleton, the skin and the animation.
+loader.register(() => ({ name: 'saae_no_images', loadTexture: () => Promise.resolve(new Texture()) }));
 loader.parse(
   file.toLowerCase().endsWith('.gltf') ? data.toString('utf8') : buffer,
   '',

@@ -3,7 +3,6 @@
 // and three.js's GLTFLoader on real exports, and (when blender is on PATH)
 // Blender's own glTF importer.
 #include <catch2/catch.hpp>
-
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -13,12 +12,13 @@
 #include <string>
 
 #include "core/base/atomic_file.h"
-#include "core/motion/bone_mesh.h"
-#include "core/formats/bvh.h"
-#include "tests/core/bvh_fixtures.h"
 #include "core/base/error.h"
+#include "core/formats/bvh.h"
 #include "core/formats/gltf.h"
+#include "core/motion/bone_mesh.h"
 #include "core/motion/kinematics.h"
+#include "tests/core/bvh_fixtures.h"
+#include "tests/core/node_tools.h"
 #include "tests/test_paths.h"
 
 using namespace saae;
@@ -26,8 +26,9 @@ using nlohmann::json;
 
 namespace {
 
-const std::vector<Channel> kRootChannels{Channel::Xposition, Channel::Yposition, Channel::Zposition,
-                                         Channel::Zrotation, Channel::Xrotation, Channel::Yrotation};
+const std::vector<Channel> kRootChannels{Channel::Xposition, Channel::Yposition,
+                                         Channel::Zposition, Channel::Zrotation,
+                                         Channel::Xrotation, Channel::Yrotation};
 
 std::vector<Channel> rotations(const char* order) {
   std::vector<Channel> c;
@@ -55,7 +56,8 @@ Motion synthetic_motion(int frames = 24) {
   for (int f = 0; f < frames; ++f) {
     const float t = f / 30.0f;
     m.translation(f, 0) = {40.0f * t, 95.0f + 3.0f * std::sin(6.0f * t), -20.0f * t};
-    m.translation(f, 5) = s.joints[5].offset + Eigen::Vector3f(0, 2.0f * std::sin(5.0f * t), 1.0f * t);
+    m.translation(f, 5) =
+        s.joints[5].offset + Eigen::Vector3f(0, 2.0f * std::sin(5.0f * t), 1.0f * t);
     for (int j = 0; j < s.joint_count(); ++j) {
       const float a = 35.0f * std::sin(2.0f * t + j), b = 50.0f * std::cos(3.0f * t + 0.5f * j),
                   c = 170.0f * std::sin(1.3f * t + 0.2f * j);
@@ -71,7 +73,8 @@ void check_positions_match(const Motion& source, float scale, const Motion& load
   const auto want = world_positions(source);
   const auto got = world_positions(loaded);
   float worst = 0;
-  for (size_t i = 0; i < want.size(); ++i) worst = std::max(worst, (want[i] * scale - got[i]).norm());
+  for (size_t i = 0; i < want.size(); ++i)
+    worst = std::max(worst, (want[i] * scale - got[i]).norm());
   INFO("largest joint position error " << worst << " m");
   CHECK(worst < tol);
 }
@@ -97,7 +100,9 @@ float end_site_error(const Motion& src, float scale, const Motion& back) {
     forward_kinematics(back, f, p2, &r2);
     for (int j = 0; j < src.joint_count(); ++j)
       if (src.skeleton.joints[j].has_end_site)
-        worst = std::max(worst, (end_site_position(src, j, p1, r1) * scale - end_site_position(back, j, p2, r2)).norm());
+        worst = std::max(
+            worst, (end_site_position(src, j, p1, r1) * scale - end_site_position(back, j, p2, r2))
+                       .norm());
   }
   return worst;
 }
@@ -125,25 +130,8 @@ struct Bin {
   }
 };
 
-// Node on PATH and the npm packages in tools/node, or the reason they are not there.
-std::string node_tools_missing(const char* package) {
-  if (std::system("node --version > /dev/null 2>&1") != 0) return "Node is not installed";
-  const auto dir = std::filesystem::path(SAAE_SOURCE_DIR) / "tools/node/node_modules" / package;
-  if (!std::filesystem::exists(dir))
-    return std::string("the npm package ") + package + " is not in tools/node (npm install --prefix tools/node)";
-  return "";
-}
-
-std::string run_node(const std::string& script, const std::filesystem::path& file,
-                     const std::filesystem::path& out, const std::string& extra = "") {
-  const std::string cmd = "node '" + (std::filesystem::path(SAAE_SOURCE_DIR) / "tools/node" / script).string() +
-                          "' '" + file.string() + "' " + extra + " > '" + out.string() + "' 2>&1";
-  const int rc = std::system(cmd.c_str());
-  const std::string text = read_file(out.string());
-  INFO(cmd << "\n" << text);
-  REQUIRE(rc == 0);
-  return text;
-}
+using test::node_tools_missing;
+using test::run_node;
 
 }  // namespace
 
@@ -159,7 +147,8 @@ TEST_CASE("glTF units come from the skeleton's size or the scale given", "[gltf]
   CHECK(units_for_scale(0.5f).name == "custom");
 }
 
-TEST_CASE("glTF export has a skin, an animation and a skinned body as the spec requires", "[gltf]") {
+TEST_CASE("glTF export has a skin, an animation and a skinned body as the spec requires",
+          "[gltf]") {
   const Motion m = synthetic_motion();
   const auto dir = test::scratch_dir("gltf-structure");
   const std::string path = (dir / "clip.gltf").string();
@@ -201,7 +190,8 @@ TEST_CASE("glTF export has a skin, an animation and a skinned body as the spec r
 
   // The body mesh: a few hundred vertices with skinning attributes and bounds.
   const auto& prim = g["meshes"][0]["primitives"][0];
-  for (const char* a : {"POSITION", "NORMAL", "JOINTS_0", "WEIGHTS_0"}) CHECK(prim["attributes"].contains(a));
+  for (const char* a : {"POSITION", "NORMAL", "JOINTS_0", "WEIGHTS_0"})
+    CHECK(prim["attributes"].contains(a));
   const auto& position = g["accessors"][prim["attributes"]["POSITION"].get<int>()];
   CHECK(position["count"].get<int>() > 100);
   CHECK(position["count"].get<int>() < 1000);
@@ -212,7 +202,8 @@ TEST_CASE("glTF export has a skin, an animation and a skinned body as the spec r
   CHECK(g["nodes"][J]["mesh"] == 0);
 }
 
-TEST_CASE("glTF export then import keeps every joint's world position, as GLB and as JSON", "[gltf]") {
+TEST_CASE("glTF export then import keeps every joint's world position, as GLB and as JSON",
+          "[gltf]") {
   const Motion m = synthetic_motion();
   const auto dir = test::scratch_dir("gltf-roundtrip");
   for (const char* name : {"clip.glb", "clip.gltf"}) {
@@ -228,7 +219,8 @@ TEST_CASE("glTF export then import keeps every joint's world position, as GLB an
       CHECK(back.skeleton.joints[j].parent == m.skeleton.joints[j].parent);
       CHECK(back.skeleton.joints[j].channels == m.skeleton.joints[j].channels);
       CHECK(back.skeleton.joints[j].has_end_site == m.skeleton.joints[j].has_end_site);
-      CHECK((back.skeleton.joints[j].end_site - 0.01f * m.skeleton.joints[j].end_site).norm() < 1e-6f);
+      CHECK((back.skeleton.joints[j].end_site - 0.01f * m.skeleton.joints[j].end_site).norm() <
+            1e-6f);
     }
   }
   // An explicit scale wins over detection, and is stated in the file.
@@ -238,7 +230,8 @@ TEST_CASE("glTF export then import keeps every joint's world position, as GLB an
   CHECK(inspect_gltf(inches).source_units == "inches");
 }
 
-TEST_CASE("glTF import samples LINEAR, STEP and CUBICSPLINE tracks and bakes an Armature node", "[gltf]") {
+TEST_CASE("glTF import samples LINEAR, STEP and CUBICSPLINE tracks and bakes an Armature node",
+          "[gltf]") {
   // A Blender-like file written by hand: an "Armature" node (moved, turned 90
   // degrees about X, scaled to centimetres) above a hip -> knee -> foot skin.
   const auto dir = test::scratch_dir("gltf-sampling");
@@ -253,13 +246,16 @@ TEST_CASE("glTF import samples LINEAR, STEP and CUBICSPLINE tracks and bakes an 
   const size_t o_t2 = bin.add({0.0f, 0.5f}), o_hip_r = bin.add({0, 0, 0, 1, 0, h, 0, h});
   const size_t o_t01 = bin.add({0.0f, 1.0f});
   // CUBICSPLINE keys: (in-tangent, value, out-tangent) each; zero tangents.
-  const size_t o_knee_r = bin.add({0, 0, 0, 0, 0, 0, 0, 1, 0, 0, 0, 0, 0, 0, 0, 0, h, 0, 0, h, 0, 0, 0, 0});
+  const size_t o_knee_r =
+      bin.add({0, 0, 0, 0, 0, 0, 0, 1, 0, 0, 0, 0, 0, 0, 0, 0, h, 0, 0, h, 0, 0, 0, 0});
   // A CUBICSPLINE translation over 2 s with non-zero tangents (scaled by the
   // key interval, per the spec).
   const size_t o_t02 = bin.add({0.0f, 2.0f});
   const size_t o_knee_t = bin.add({0, 0, 0, 0, -50, 0, 10, 0, 0, 0, 0, -20, 0, -50, 0, 0, 0, 0});
   write_bytes(dir / "anim.bin", bin.bytes);
-  auto view = [](size_t offset, size_t bytes) { return json{{"buffer", 0}, {"byteOffset", offset}, {"byteLength", bytes}}; };
+  auto view = [](size_t offset, size_t bytes) {
+    return json{{"buffer", 0}, {"byteOffset", offset}, {"byteLength", bytes}};
+  };
   auto acc = [](int v, int count, const char* type, double last_time = -1) {
     json a{{"bufferView", v}, {"componentType", 5126}, {"count", count}, {"type", type}};
     if (last_time >= 0) a["min"] = {0.0}, a["max"] = {last_time};  // key times need bounds
@@ -270,7 +266,10 @@ TEST_CASE("glTF import samples LINEAR, STEP and CUBICSPLINE tracks and bakes an 
       {"scene", 0},
       {"scenes", {{{"nodes", {0}}}}},
       {"nodes",
-       {{{"name", "Armature"}, {"translation", {1, 0, 0}}, {"rotation", {h, 0, 0, h}}, {"scale", {0.01, 0.01, 0.01}},
+       {{{"name", "Armature"},
+         {"translation", {1, 0, 0}},
+         {"rotation", {h, 0, 0, h}},
+         {"scale", {0.01, 0.01, 0.01}},
          {"children", {1}}},
         {{"name", "hip"}, {"translation", {0, 100, 0}}, {"children", {2}}},
         {{"name", "knee"}, {"translation", {0, -50, 0}}, {"children", {3}}},
@@ -278,11 +277,11 @@ TEST_CASE("glTF import samples LINEAR, STEP and CUBICSPLINE tracks and bakes an 
       {"skins", {{{"joints", {1, 2, 3}}}}},
       {"buffers", {{{"uri", "anim.bin"}, {"byteLength", bin.bytes.size()}}}},
       {"bufferViews",
-       {view(o_t11, 44), view(o_hip_t, 132), view(o_t2, 8), view(o_hip_r, 32), view(o_t01, 8), view(o_knee_r, 96),
-        view(o_t02, 8), view(o_knee_t, 72)}},
+       {view(o_t11, 44), view(o_hip_t, 132), view(o_t2, 8), view(o_hip_r, 32), view(o_t01, 8),
+        view(o_knee_r, 96), view(o_t02, 8), view(o_knee_t, 72)}},
       {"accessors",
-       {acc(0, 11, "SCALAR", 1.0), acc(1, 11, "VEC3"), acc(2, 2, "SCALAR", 0.5), acc(3, 2, "VEC4"), acc(4, 2, "SCALAR", 1.0),
-        acc(5, 6, "VEC4"), acc(6, 2, "SCALAR", 2.0), acc(7, 6, "VEC3")}},
+       {acc(0, 11, "SCALAR", 1.0), acc(1, 11, "VEC3"), acc(2, 2, "SCALAR", 0.5), acc(3, 2, "VEC4"),
+        acc(4, 2, "SCALAR", 1.0), acc(5, 6, "VEC4"), acc(6, 2, "SCALAR", 2.0), acc(7, 6, "VEC3")}},
       {"animations",
        {{{"channels",
           {{{"sampler", 0}, {"target", {{"node", 1}, {"path", "translation"}}}},
@@ -309,10 +308,12 @@ TEST_CASE("glTF import samples LINEAR, STEP and CUBICSPLINE tracks and bakes an 
     const Eigen::Vector3d hip_local(10.0 * std::min(t, 1.0), 100, 0);  // held after its last key
     // Hermite basis on u = t / 2 with tangents times the 2 s interval.
     const double u = t / 2;
-    const Eigen::Vector3d knee_local = Eigen::Vector3d(0, -50, 0) + (u * u * u - 2 * u * u + u) * 2 * Eigen::Vector3d(10, 0, 0) +
+    const Eigen::Vector3d knee_local = Eigen::Vector3d(0, -50, 0) +
+                                       (u * u * u - 2 * u * u + u) * 2 * Eigen::Vector3d(10, 0, 0) +
                                        (u * u * u - u * u) * 2 * Eigen::Vector3d(0, 0, -20);
-    const Eigen::Quaterniond hip_rot = t >= 0.5 ? Eigen::Quaterniond(Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitY()))
-                                                 : Eigen::Quaterniond::Identity();
+    const Eigen::Quaterniond hip_rot =
+        t >= 0.5 ? Eigen::Quaterniond(Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitY()))
+                 : Eigen::Quaterniond::Identity();
     // Hermite with zero tangents: weight 3u^2 - 2u^3 on the second key, then normalised.
     const double tc = std::min(t, 1.0);
     const double w = 3 * tc * tc - 2 * tc * tc * tc;
@@ -320,7 +321,9 @@ TEST_CASE("glTF import samples LINEAR, STEP and CUBICSPLINE tracks and bakes an 
     knee_rot.normalize();
     const Eigen::Vector3d knee = hip_local + hip_rot * knee_local;
     const Eigen::Vector3d foot = knee + hip_rot * (knee_rot * Eigen::Vector3d(0, 0, 20));
-    auto world = [&](const Eigen::Vector3d& p) -> Eigen::Vector3d { return Eigen::Vector3d(1, 0, 0) + 0.01 * (arm * p); };
+    auto world = [&](const Eigen::Vector3d& p) -> Eigen::Vector3d {
+      return Eigen::Vector3d(1, 0, 0) + 0.01 * (arm * p);
+    };
     forward_kinematics(m, f, pos);
     INFO("frame " << f);
     CHECK((pos[0].cast<double>() - world(hip_local)).norm() < 1e-5);
@@ -331,7 +334,9 @@ TEST_CASE("glTF import samples LINEAR, STEP and CUBICSPLINE tracks and bakes an 
   const Motion m40 = load_gltf((dir / "walk.gltf").string(), {.fps = 40});
   CHECK(m40.frames == 81);
   forward_kinematics(m40, 4, pos);  // t = 0.1 s, hip at x = 1 cm before the Armature
-  CHECK((pos[0].cast<double>() - (Eigen::Vector3d(1, 0, 0) + 0.01 * (arm * Eigen::Vector3d(1, 100, 0)))).norm() < 1e-5);
+  CHECK((pos[0].cast<double>() -
+         (Eigen::Vector3d(1, 0, 0) + 0.01 * (arm * Eigen::Vector3d(1, 100, 0))))
+            .norm() < 1e-5);
 }
 
 TEST_CASE("glTF import refuses bad files with a message naming the file", "[gltf]") {
@@ -350,11 +355,13 @@ TEST_CASE("glTF import refuses bad files with a message naming the file", "[gltf
   refused("truncated.glb", bytes.substr(0, bytes.size() / 2), "truncated GLB");
   refused("cut-short.glb", bytes.substr(0, 10), "truncated GLB");
   refused("magic.glb", "glTX" + bytes.substr(4), "magic");
-  refused("json.gltf", "{\"asset\": {\"version\": \"2.0\"}, \"nodes\": [", "not a readable glTF file");
+  refused("json.gltf", "{\"asset\": {\"version\": \"2.0\"}, \"nodes\": [",
+          "not a readable glTF file");
   refused("empty.gltf", "", "empty");
   // GLB with a BIN chunk shorter than the buffer it declares.
   std::string short_bin = bytes;
-  const std::uint32_t json_len = static_cast<unsigned char>(bytes[12]) | (static_cast<unsigned char>(bytes[13]) << 8) |
+  const std::uint32_t json_len = static_cast<unsigned char>(bytes[12]) |
+                                 (static_cast<unsigned char>(bytes[13]) << 8) |
                                  (static_cast<unsigned char>(bytes[14]) << 16);
   short_bin.resize(20 + json_len);  // drop the BIN chunk entirely
   const std::uint32_t total = static_cast<std::uint32_t>(short_bin.size());
@@ -362,28 +369,39 @@ TEST_CASE("glTF import refuses bad files with a message naming the file", "[gltf
   refused("nobin.glb", short_bin, "not a readable glTF file");
 
   const json asset = {{"version", "2.0"}};
-  const json nodes = {{{"name", "a"}, {"children", {1}}}, {{"name", "b"}, {"translation", {0, 1, 0}}}};
-  refused("missing-buffer.gltf",
-          json{{"asset", asset}, {"buffers", {{{"uri", "nowhere.bin"}, {"byteLength", 64}}}}}.dump(),
-          "not a readable glTF file");
+  const json nodes = {{{"name", "a"}, {"children", {1}}},
+                      {{"name", "b"}, {"translation", {0, 1, 0}}}};
+  refused(
+      "missing-buffer.gltf",
+      json{{"asset", asset}, {"buffers", {{{"uri", "nowhere.bin"}, {"byteLength", 64}}}}}.dump(),
+      "not a readable glTF file");
   refused("static.gltf", json{{"asset", asset}, {"nodes", nodes}}.dump(), "no skin");
-  refused("no-anim.gltf", json{{"asset", asset}, {"nodes", nodes}, {"skins", {{{"joints", {0, 1}}}}}}.dump(),
+  refused("no-anim.gltf",
+          json{{"asset", asset}, {"nodes", nodes}, {"skins", {{{"joints", {0, 1}}}}}}.dump(),
           "no animation");
   // An accessor that claims more keys than its bufferView holds.
   Bin bin;
   bin.add({0.0f, 1.0f});
   bin.add({0, 0, 0, 1, 0, 0, 0, 1});
   write_bytes(dir / "short.bin", bin.bytes);
-  const json anim = {{"channels", {{{"sampler", 0}, {"target", {{"node", 1}, {"path", "rotation"}}}}}},
-                     {"samplers", {{{"input", 0}, {"output", 1}}}}};
+  const json anim = {
+      {"channels", {{{"sampler", 0}, {"target", {{"node", 1}, {"path", "rotation"}}}}}},
+      {"samplers", {{{"input", 0}, {"output", 1}}}}};
   refused("overrun.gltf",
           json{{"asset", asset},
                {"nodes", nodes},
                {"skins", {{{"joints", {0, 1}}}}},
                {"buffers", {{{"uri", "short.bin"}, {"byteLength", 40}}}},
-               {"bufferViews", {{{"buffer", 0}, {"byteLength", 8}}, {{"buffer", 0}, {"byteOffset", 8}, {"byteLength", 32}}}},
+               {"bufferViews",
+                {{{"buffer", 0}, {"byteLength", 8}},
+                 {{"buffer", 0}, {"byteOffset", 8}, {"byteLength", 32}}}},
                {"accessors",
-                {{{"bufferView", 0}, {"componentType", 5126}, {"count", 2}, {"type", "SCALAR"}, {"min", {0}}, {"max", {1}}},
+                {{{"bufferView", 0},
+                  {"componentType", 5126},
+                  {"count", 2},
+                  {"type", "SCALAR"},
+                  {"min", {0}},
+                  {"max", {1}}},
                  {{"bufferView", 1}, {"componentType", 5126}, {"count", 3}, {"type", "VEC4"}}}},
                {"animations", {anim}}}
               .dump(),
@@ -400,13 +418,16 @@ TEST_CASE("glTF export refuses what it cannot write and leaves the old file inta
   empty.rotations.clear();
   empty.translations.clear();
   CHECK(error_of([&] { save_gltf(path, empty); }).find("no frames") != std::string::npos);
-  CHECK(error_of([&] { save_gltf((dir / "clip.fbx").string(), synthetic_motion(3)); }).find(".glb or .gltf") !=
-        std::string::npos);
+  CHECK(error_of([&] {
+          save_gltf((dir / "clip.fbx").string(), synthetic_motion(3));
+        }).find(".glb or .gltf") != std::string::npos);
   CHECK(read_file(path) == before);
-  CHECK(std::distance(std::filesystem::directory_iterator(dir), std::filesystem::directory_iterator()) == 1);
+  CHECK(std::distance(std::filesystem::directory_iterator(dir),
+                      std::filesystem::directory_iterator()) == 1);
 }
 
-TEST_CASE("glTF exports pass the Khronos glTF validator with no errors or warnings", "[gltf][node]") {
+TEST_CASE("glTF exports pass the Khronos glTF validator with no errors or warnings",
+          "[gltf][node]") {
   const std::string missing = node_tools_missing("gltf-validator");
   if (!missing.empty()) SAAE_SKIP(missing);
   const auto dir = test::scratch_dir("gltf-validator");
@@ -414,7 +435,8 @@ TEST_CASE("glTF exports pass the Khronos glTF validator with no errors or warnin
   for (const char* name : {"clip.glb", "clip.gltf"}) {
     const auto path = dir / name;
     save_gltf(path.string(), m);
-    const json report = json::parse(run_node("validate.mjs", path, dir / (std::string(name) + ".json")));
+    const json report =
+        json::parse(run_node("validate.mjs", path, dir / (std::string(name) + ".json")));
     INFO(name << ": " << report["issues"].dump(2));
     CHECK(report["issues"]["numErrors"] == 0);
     CHECK(report["issues"]["numWarnings"] == 0);
@@ -423,7 +445,8 @@ TEST_CASE("glTF exports pass the Khronos glTF validator with no errors or warnin
   }
 }
 
-TEST_CASE("three.js GLTFLoader reads an export with every bone, the whole clip and the right pose", "[gltf][node]") {
+TEST_CASE("three.js GLTFLoader reads an export with every bone, the whole clip and the right pose",
+          "[gltf][node]") {
   const std::string missing = node_tools_missing("three");
   if (!missing.empty()) SAAE_SKIP(missing);
   const auto dir = test::scratch_dir("gltf-three");
@@ -443,7 +466,9 @@ TEST_CASE("three.js GLTFLoader reads an export with every bone, the whole clip a
   for (int j = 0; j < m.joint_count(); ++j) {
     const auto& b = r["bones_world"][j];
     INFO("bone " << j);
-    CHECK((Eigen::Vector3f(b[0].get<float>(), b[1].get<float>(), b[2].get<float>()) - 0.01f * pos[j]).norm() < 1e-5f);
+    CHECK(
+        (Eigen::Vector3f(b[0].get<float>(), b[1].get<float>(), b[2].get<float>()) - 0.01f * pos[j])
+            .norm() < 1e-5f);
   }
   const BoneMesh mesh = make_bone_mesh(m.skeleton, 0.01f, skeleton_extent(m.skeleton));
   const auto rest = rest_world_positions(m.skeleton, 0.01f);
@@ -453,7 +478,9 @@ TEST_CASE("three.js GLTFLoader reads an export with every bone, the whole clip a
     const int j = mesh.joints[i][0];
     const Eigen::Vector3f want = rot[j] * (mesh.positions[i] - rest[j]) + 0.01f * pos[j];
     const auto& v = r["skinned"][i];
-    worst = std::max(worst, (Eigen::Vector3f(v[0].get<float>(), v[1].get<float>(), v[2].get<float>()) - want).norm());
+    worst = std::max(
+        worst,
+        (Eigen::Vector3f(v[0].get<float>(), v[1].get<float>(), v[2].get<float>()) - want).norm());
   }
   CHECK(worst < 1e-5f);
   CHECK(r["bones"] == m.joint_count());
@@ -465,7 +492,8 @@ TEST_CASE("three.js GLTFLoader reads an export with every bone, the whole clip a
   CHECK(r["vertices"].get<int>() > 100);
 }
 
-TEST_CASE("BVH -> glTF -> BVH keeps world positions in metres for every rotation order and dialect", "[gltf][bvh]") {
+TEST_CASE("BVH -> glTF -> BVH keeps world positions in metres for every rotation order and dialect",
+          "[gltf][bvh]") {
   const auto dir = test::scratch_dir("gltf-bvh-roundtrip");
   std::vector<test::DialectOptions> variants(3);
   variants[1].root_positions = false;
@@ -492,7 +520,8 @@ TEST_CASE("BVH -> glTF -> BVH keeps world positions in metres for every rotation
   CHECK(end_site_error(body, 0.01f, back) < 1e-3f);
 }
 
-TEST_CASE("BVH -> glTF -> BVH on real Bandai-Namco clips keeps positions within a millimetre", "[gltf][bvh][shared]") {
+TEST_CASE("BVH -> glTF -> BVH on real Bandai-Namco clips keeps positions within a millimetre",
+          "[gltf][bvh][shared]") {
   if (!test::have_bandai()) SAAE_SKIP("../shared/data/bandai-namco is absent");
   std::vector<std::filesystem::path> files;
   for (const auto& e : std::filesystem::directory_iterator(test::bandai_dir(1) / "data"))
@@ -510,10 +539,12 @@ TEST_CASE("BVH -> glTF -> BVH on real Bandai-Namco clips keeps positions within 
   }
 }
 
-TEST_CASE("bone mesh: an outward-facing octahedron per bone, rigidly weighted, no giant root bone", "[gltf]") {
+TEST_CASE("bone mesh: an outward-facing octahedron per bone, rigidly weighted, no giant root bone",
+          "[gltf]") {
   Skeleton s;
   s.joints.push_back({"ground", -1, {0, 0, 0}, kRootChannels});
-  s.joints.push_back({"Hips", 0, {0, 94, -452}, kRootChannels});  // a root far from the body, as in Bandai-Namco
+  s.joints.push_back(
+      {"Hips", 0, {0, 94, -452}, kRootChannels});  // a root far from the body, as in Bandai-Namco
   s.joints.push_back({"Spine", 1, {0, 40, 0}, rotations("ZXY")});
   s.joints.push_back({"Head", 2, {0, 30, 0}, rotations("ZXY"), true, {0, 20, 0}});
   s.joints.push_back({"Leg", 1, {10, -90, 0}, rotations("ZXY"), true, {0, 0, 0}});  // zero End Site
@@ -543,7 +574,10 @@ TEST_CASE("bone mesh: an outward-facing octahedron per bone, rigidly weighted, n
   }
 }
 
-TEST_CASE("glTF import takes the nodes between skin joints, in parent-first order, and decomposes matrices", "[gltf]") {
+TEST_CASE(
+    "glTF import takes the nodes between skin joints, in parent-first order, and decomposes "
+    "matrices",
+    "[gltf]") {
   // The skin lists the foot before the hip and leaves out the knee between
   // them; the hip's rest transform is a matrix (90 degrees about Z, moved).
   const auto dir = test::scratch_dir("gltf-closure");
@@ -561,9 +595,16 @@ TEST_CASE("glTF import takes the nodes between skin joints, in parent-first orde
         {{"name", "body"}, {"children", {0}}}}},
       {"skins", {{{"joints", {2, 0}}}}},
       {"buffers", {{{"uri", "pose.bin"}, {"byteLength", 40}}}},
-      {"bufferViews", {{{"buffer", 0}, {"byteLength", 8}}, {{"buffer", 0}, {"byteOffset", 8}, {"byteLength", 32}}}},
+      {"bufferViews",
+       {{{"buffer", 0}, {"byteLength", 8}},
+        {{"buffer", 0}, {"byteOffset", 8}, {"byteLength", 32}}}},
       {"accessors",
-       {{{"bufferView", 0}, {"componentType", 5126}, {"count", 2}, {"type", "SCALAR"}, {"min", {0}}, {"max", {1}}},
+       {{{"bufferView", 0},
+         {"componentType", 5126},
+         {"count", 2},
+         {"type", "SCALAR"},
+         {"min", {0}},
+         {"max", {1}}},
         {{"bufferView", 1}, {"componentType", 5126}, {"count", 2}, {"type", "VEC4"}}}},
       {"animations",
        {{{"channels", {{{"sampler", 0}, {"target", {{"node", 2}, {"path", "rotation"}}}}}},
@@ -587,15 +628,17 @@ namespace {
 
 // Blender on PATH and tools/blender/check_gltf.py run on `file` with the
 // scene at `fps` and the pose sampled at `times`; the script's JSON report.
-json run_blender_check(const std::filesystem::path& file, int fps, const std::vector<double>& times) {
+json run_blender_check(const std::filesystem::path& file, int fps,
+                       const std::vector<double>& times) {
   std::string list;
   for (double t : times) list += (list.empty() ? "" : ",") + std::to_string(t);
   const auto out = file.parent_path() / "blender.json";
   const auto log = file.parent_path() / "blender.log";
-  const std::string cmd = "blender -b --factory-startup --python '" +
-                          (std::filesystem::path(SAAE_SOURCE_DIR) / "tools/blender/check_gltf.py").string() +
-                          "' -- '" + file.string() + "' '" + out.string() + "' --fps " + std::to_string(fps) +
-                          " --times " + list + " > '" + log.string() + "' 2>&1";
+  const std::string cmd =
+      "blender -b --factory-startup --python '" +
+      (std::filesystem::path(SAAE_SOURCE_DIR) / "tools/blender/check_gltf.py").string() + "' -- '" +
+      file.string() + "' '" + out.string() + "' --fps " + std::to_string(fps) + " --times " + list +
+      " > '" + log.string() + "' 2>&1";
   const int rc = std::system(cmd.c_str());
   INFO(cmd << "\n" << read_file(log.string()));
   REQUIRE(rc == 0);
@@ -638,7 +681,8 @@ void check_in_blender(const Motion& m, float scale, const std::filesystem::path&
     REQUIRE(deforms.size() == pos.size());
     for (size_t j = 0; j < pos.size(); ++j) {
       const Eigen::Vector3f want = C * (scale * pos[j]);
-      const Eigen::Vector3f got(heads[j][0].get<float>(), heads[j][1].get<float>(), heads[j][2].get<float>());
+      const Eigen::Vector3f got(heads[j][0].get<float>(), heads[j][1].get<float>(),
+                                heads[j][2].get<float>());
       worst = std::max(worst, (got - want).norm());
       // Our rest pose has no rotations, so a bone's skinning rotation is its
       // joint's world rotation, seen in Blender's axes.
@@ -673,25 +717,31 @@ void check_in_blender(const Motion& m, float scale, const std::filesystem::path&
       worst_vertex = std::max(worst_vertex, nearest);
     }
   }
-  INFO("largest bone head error in Blender " << worst << " m, largest deform rotation entry error " << worst_rot
-                                             << ", largest skinned vertex error " << worst_vertex << " m");
+  INFO("largest bone head error in Blender " << worst << " m, largest deform rotation entry error "
+                                             << worst_rot << ", largest skinned vertex error "
+                                             << worst_vertex << " m");
   WARN("Blender " << r["blender"].get<std::string>() << ": " << r["bones"] << " bones, frames "
                   << r["frame_range"][0] << ".." << r["frame_range"][1] << " at " << fps
-                  << " fps, largest bone head error " << worst << " m, largest deform rotation entry error "
-                  << worst_rot << ", largest skinned vertex error " << worst_vertex << " m, "
+                  << " fps, largest bone head error " << worst
+                  << " m, largest deform rotation entry error " << worst_rot
+                  << ", largest skinned vertex error " << worst_vertex << " m, "
                   << r["samples"][1]["vertices"].size() << " vertices");
   CHECK(worst < 1e-3f);
   CHECK(worst_rot < 1e-4f);
   CHECK(worst_vertex < 1e-3f);
 }
 
-bool have_blender() { return std::system("blender --version > /dev/null 2>&1") == 0; }
+bool have_blender() {
+  return std::system("blender --version > /dev/null 2>&1") == 0;
+}
 
 }  // namespace
 
-TEST_CASE("Blender's glTF importer reads every bone, the clip's frames and our pose (synthetic body)",
-          "[gltf][blender]") {
-  if (!have_blender()) SAAE_SKIP("blender is not on PATH (apt-get install blender to run this check)");
+TEST_CASE(
+    "Blender's glTF importer reads every bone, the clip's frames and our pose (synthetic body)",
+    "[gltf][blender]") {
+  if (!have_blender())
+    SAAE_SKIP("blender is not on PATH (apt-get install blender to run this check)");
   const auto dir = test::scratch_dir("gltf-blender-body");
   const Motion m = synthetic_motion(31);
   const auto path = dir / "body.glb";
@@ -701,10 +751,12 @@ TEST_CASE("Blender's glTF importer reads every bone, the clip's frames and our p
 
 TEST_CASE("Blender's glTF importer reads every bone, the clip's frames and our pose (Bandai clip)",
           "[gltf][blender][shared]") {
-  if (!have_blender()) SAAE_SKIP("blender is not on PATH (apt-get install blender to run this check)");
+  if (!have_blender())
+    SAAE_SKIP("blender is not on PATH (apt-get install blender to run this check)");
   if (!test::have_bandai()) SAAE_SKIP("../shared/data/bandai-namco is absent");
   const auto dir = test::scratch_dir("gltf-blender-bandai");
-  const Motion m = load_bvh((test::bandai_dir(1) / "data/dataset-1_bow_active_001.bvh").string()).motion;
+  const Motion m =
+      load_bvh((test::bandai_dir(1) / "data/dataset-1_bow_active_001.bvh").string()).motion;
   const auto path = dir / "bow.glb";
   save_gltf(path.string(), m);
   check_in_blender(m, 0.01f, path);
