@@ -68,6 +68,8 @@ std::span<const Command> benchmarks() {
       {"clip", "The clip plan the studio plays and exports (10 s, a sequence) against one decoder run", cmd_bench_clip},
       {"render", "Renderer ms per frame, headless (demo walk or IN.bvh; --size 512x512 --frames N)", cmd_bench_render},
       {"parzen", "Parzen log-likelihood, 10,000 x 10,000 windows of 64 x 136", cmd_bench_parzen},
+      {"retarget", "Retargeting a 10 s clip onto a character, with and without the feet planted (--to FILE)",
+       cmd_bench_retarget},
   };
   return table;
 }

@@ -52,5 +52,6 @@ int cmd_eval(int argc, char** argv);
 int cmd_eval_clips(int argc, char** argv);
 int cmd_experiment(int argc, char** argv);
 int cmd_bench_parzen(int argc, char** argv);
+int cmd_bench_retarget(int argc, char** argv);  // app/cli/bench/cmd_bench_retarget.cpp
 
 }  // namespace saae::app

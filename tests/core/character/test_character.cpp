@@ -203,3 +203,48 @@ TEST_CASE("a clip on a shared character exports as a glb that keeps its mesh and
     CHECK(far < 0.005f);  // metres
   }
 }
+
+TEST_CASE("a recording retargeted onto the rig it was made for comes out as the recording",
+          "[character][retarget]") {
+  if (!have_characters()) SAAE_SKIP("no shared characters at " << characters_dir());
+  // CesiumMan's own walk, read as a clip (its bind pose, an A-pose with bent
+  // knees, from its skin) and put back on it as a character: every limb must point
+  // where the recording points it, through the rest alignment, the world
+  // deltas and the travel of a real rig whose bind pose is not the identity.
+  const std::string file = (characters_dir() / "cesium_man.glb").string();
+  const Motion walk = load_gltf(file);
+  const Character source_rig = load_character(file);
+  const Character target = source_rig;
+  RetargetOptions o;
+  o.lock_feet = false;
+  RetargetReport rep;
+  const Motion out = retarget(walk, RestPose{source_rig.rest_rotations}, target, o, &rep);
+  CHECK(rep.map.pairs.size() == 19);
+  CHECK(rep.travel_scale == Approx(1.0f).margin(1e-3));
+  std::vector<double> angles, errors;
+  std::vector<Eigen::Vector3f> ps, pt;
+  for (int f = 0; f < walk.frames; ++f) {
+    forward_kinematics(walk, f, ps);
+    forward_kinematics(out, f, pt);
+    for (const JointPair& a : rep.map.pairs)
+      for (const JointPair& b : rep.map.pairs) {
+        if (walk.skeleton.joints[b.source].parent != a.source) continue;
+        const Eigen::Vector3f ds = (ps[b.source] - ps[a.source]).normalized(),
+                              dt = (pt[b.target] - pt[a.target]).normalized();
+        angles.push_back(std::acos(std::clamp(ds.dot(dt), -1.0f, 1.0f)) * 180.0 / M_PI);
+      }
+    for (const JointPair& p : rep.map.pairs)
+      errors.push_back((ps[p.source] - pt[p.target]).squaredNorm());
+  }
+  std::sort(angles.begin(), angles.end());
+  const double h = character_height(target);
+  double mse = 0;
+  for (double e : errors) mse += e;
+  mse /= double(errors.size()) * h * h;
+  WARN("limb directions against the recording: median "
+       << angles[angles.size() / 2] << " deg, 95th percentile " << angles[angles.size() * 95 / 100]
+       << " deg; position error / height^2: " << mse);
+  CHECK(angles[angles.size() / 2] < 1.0);
+  CHECK(angles[angles.size() * 95 / 100] < 3.0);
+  CHECK(mse < 1e-4);
+}
