@@ -4,28 +4,17 @@
 //
 // Panels never block, never read files and never touch the model: that is
 // what lets the tests run them headless (font atlas built, DisplaySize set,
-// synthetic mouse and keys) and check the commands they emit. The layout is
-// fixed (no docking): studio_frame() places the windows from the display
-// size on first use, after which imgui.ini remembers where the user put them.
+// synthetic mouse and keys) and check the commands they emit. studio_frame()
+// places the windows from ui/layout.h: from the window's size until the user
+// moves one, after which imgui.ini remembers where the user put them.
 #pragma once
 
 #include <vector>
 
+#include "ui/layout.h"
 #include "ui/studio_state.h"
 
-struct ImVec2;
-
 namespace saae::ui {
-
-// Window rectangles of the default layout for a display of w x h pixels.
-struct Rect {
-  float x = 0, y = 0, w = 0, h = 0;
-};
-struct Layout {
-  Rect data, training, generate, latent_map, timeline, sequence, exporting, viewport;
-  Rect compare;  // inside the viewport, at its top right; its height follows its contents
-};
-Layout default_layout(float display_w, float display_h);
 
 void data_panel(const StudioView& view, UiState& ui, std::vector<Command>& out);
 void training_panel(const StudioView& view, UiState& ui, std::vector<Command>& out);
@@ -45,7 +34,11 @@ void shortcuts(const StudioView& view, UiState& ui, std::vector<Command>& out);
 // camera from the mouse over the viewport, i.e. where no window is.
 void viewport_input(UiState& ui);
 
-// One whole studio frame of panels, between ImGui::NewFrame and Render.
+// Draws one panel into the current window (or tab).
+void draw_panel(Panel panel, const StudioView& view, UiState& ui, std::vector<Command>& out);
+
+// One whole studio frame of panels, between ImGui::NewFrame and Render: the
+// layout for ImGui's display size at ui.layout.scale, each slot a window.
 void studio_frame(const StudioView& view, UiState& ui, std::vector<Command>& out);
 
 }  // namespace saae::ui

@@ -15,6 +15,8 @@
 #include <variant>
 #include <vector>
 
+#include "ui/rect.h"
+
 namespace saae::ui {
 
 // ---------------------------------------------------------------- views
@@ -245,6 +247,22 @@ struct CompareSettings {
   bool operator==(const CompareSettings&) const = default;
 };
 
+// The window's layout (ui/layout.h): placed from the window's size, again
+// on every resize, until the user moves or resizes a panel; from then on the
+// user's places are kept (ImGui's imgui.ini) until View > Reset layout.
+struct LayoutState {
+  float ui_size = 1;      // View > UI size, on top of the monitor's content scale (persisted)
+  bool arranged = false;  // the user has moved or resized a panel (persisted)
+  int arrangement = 1;    // the Arrangement in use, kept while `arranged` (persisted)
+  // Set by the App before each frame: the scale the fonts and the style
+  // are built at (the monitor's content scale times ui_size).
+  float scale = 1;
+  // Set by studio_frame each frame: where the 3D view and its caption are.
+  Rect viewport, caption;
+  // The window size and scale the panels were last placed for.
+  float placed_w = 0, placed_h = 0, placed_scale = 0;
+};
+
 // What panels keep between frames: text fields, toggles, the camera.
 // The App persists part of it in the settings file.
 struct UiState {
@@ -272,6 +290,7 @@ struct UiState {
   bool reset_layout = false;  // re-apply the default window layout next frame
   int heat_activity = -1;     // heat-map cell whose clips are listed
   int heat_emotion = -1;
+  LayoutState layout;
 };
 
 // ---------------------------------------------------------------- commands

@@ -201,6 +201,27 @@ void GlWindow::framebuffer_size(int& w, int& h) const {
   h = context->framebuffer_height();
 }
 
+float GlWindow::ui_content_scale() const {
+  auto* window = static_cast<GLFWwindow*>(context->native_window());
+  if (!window) return 1.0f;
+  float sx = 1, sy = 1;
+  glfwGetWindowContentScale(window, &sx, &sy);
+  int ww = 0, wh = 0, fw = 0, fh = 0;
+  glfwGetWindowSize(window, &ww, &wh);
+  glfwGetFramebufferSize(window, &fw, &fh);
+  const float framebuffer =
+      ww > 0 && fw > 0 ? static_cast<float>(fw) / static_cast<float>(ww) : 1.0f;
+  const float s = sy / std::max(framebuffer, 1e-3f);
+  return std::isfinite(s) && s > 0 ? s : 1.0f;
+}
+
+void GlWindow::reload_fonts() {
+  // The backend's objects are made again at its next frame, the font
+  // texture from the atlas as it is now.
+  ImGui_ImplOpenGL3_DestroyDeviceObjects();
+  canvas_fresh = true;
+}
+
 std::vector<unsigned char> GlWindow::read_pixels(int& w, int& h) const {
   framebuffer_size(w, h);
   const GlApi& gl = context->gl();

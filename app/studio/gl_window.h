@@ -53,6 +53,11 @@ struct GlWindow {
   // True when the canvas was (re)created this frame: everything is repainted.
   bool canvas_fresh = true;
   void framebuffer_size(int& w, int& h) const;
+  // The monitor's content scale (glfwGetWindowContentScale) over the
+  // framebuffer's own scale: the factor the UI is drawn larger by.
+  float ui_content_scale() const;
+  // Uploads ImGui's font atlas again, after it was rebuilt at a new scale.
+  void reload_fonts();
   // Reads the back buffer as top-down RGBA rows (call before present).
   std::vector<unsigned char> read_pixels(int& w, int& h) const;
 

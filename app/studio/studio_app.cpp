@@ -26,6 +26,7 @@
 #include "ui/keys.h"
 #include "ui/panels.h"
 #include "ui/soft_raster.h"
+#include "ui/ui_scale.h"
 
 namespace saae::app {
 
@@ -45,19 +46,19 @@ ImGuiSession::ImGuiSession(int width, int height, const std::string& ini) : ini_
   io.IniFilename = ini_path.empty() ? nullptr : ini_path.c_str();
   io.DisplaySize = ImVec2(static_cast<float>(width), static_cast<float>(height));
   io.DeltaTime = 1.0f / 60.0f;
-  ImGui::StyleColorsDark();
-  ImGuiStyle& style = ImGui::GetStyle();
-  style.WindowRounding = 3;
-  style.FrameRounding = 2;
-  style.WindowBorderSize = 1;
-  style.ItemSpacing.y = 3;
-  style.Colors[ImGuiCol_WindowBg].w = 0.94f;
-  // Built here so that headless frames (and their software screenshots) have
+  set_scale(1);
+  ui::key::install_key_map(io);
+}
+
+void ImGuiSession::set_scale(float s) {
+  ImGui::SetCurrentContext(context);
+  ui::apply_ui_scale(s);
+  scale = s;
+  // Kept here so that headless frames (and their software screenshots) have
   // the same atlas as windowed ones; the GL backend uploads it again itself.
   unsigned char* pixels = nullptr;
-  io.Fonts->GetTexDataAsRGBA32(&pixels, &font_w, &font_h);
+  ImGui::GetIO().Fonts->GetTexDataAsRGBA32(&pixels, &font_w, &font_h);
   font_rgba.assign(pixels, pixels + static_cast<std::size_t>(font_w) * font_h * 4);
-  ui::key::install_key_map(io);
 }
 
 ImGuiSession::~ImGuiSession() { ImGui::DestroyContext(context); }
@@ -148,6 +149,7 @@ void App::frame(double dt) {
   const auto t0 = std::chrono::steady_clock::now();
   ImGui::SetCurrentContext(imgui->context);  // this App's, whichever was current
   ImGuiIO& io = ImGui::GetIO();
+  update_scale();  // before the backends' frame, which uploads a rebuilt font atlas
   if (window) {
     window->begin_frame();
   } else {
@@ -181,7 +183,7 @@ void App::frame(double dt) {
   advance(dt);
   if (video) advance_video(10.0);
   if (window) {
-    const ui::Rect vr = ui::default_layout(io.DisplaySize.x, io.DisplaySize.y).viewport;
+    const ui::Rect vr = ui.layout.viewport;
     if (io.DisplaySize.x != last_w || io.DisplaySize.y != last_h) damage.first = true;
     last_w = io.DisplaySize.x;
     last_h = io.DisplaySize.y;
@@ -215,6 +217,26 @@ void App::frame(double dt) {
   }
 }
 
+void App::update_scale() {
+  // The monitor's content scale over the framebuffer's (1 on X11 and
+  // Windows; on a Retina Mac the framebuffer already has the pixels) times
+  // the user's UI size: the fonts and the style are built again when it
+  // changes (View > UI size, or the window moved to another monitor).
+  ui.layout.ui_size = ui::clamp_ui_size(ui.layout.ui_size);
+  const float content = window ? window->ui_content_scale() : 1.0f;
+  const float scale =
+      std::clamp(std::round(content * ui.layout.ui_size * 20.0f) / 20.0f, 0.5f, 4.0f);
+  if (scale != imgui->scale) {
+    imgui->set_scale(scale);
+    if (window)
+      window->reload_fonts();
+    else
+      ImGui::GetIO().Fonts->SetTexID(reinterpret_cast<ImTextureID>(static_cast<std::intptr_t>(1)));
+    damage.first = true;
+  }
+  ui.layout.scale = scale;
+}
+
 std::vector<unsigned char> App::screenshot_rgba(int& w, int& h) {
   if (window) return window->read_pixels(w, h);
   ui::RgbaImage font{imgui->font_w, imgui->font_h, imgui->font_rgba};
@@ -228,8 +250,9 @@ std::vector<unsigned char> App::screenshot_rgba(int& w, int& h) {
   }
   // The viewport through the renderer on an OSMesa context, made on first use
   // so that headless runs without screenshots need no GL at all.
-  const ui::Rect r = ui::default_layout(static_cast<float>(img.width), static_cast<float>(img.height)).viewport;
-  const int vw = static_cast<int>(r.w), vh = static_cast<int>(r.h), vx = static_cast<int>(r.x), vy = static_cast<int>(r.y);
+  const ui::Rect r = ui.layout.viewport;
+  const int vw = static_cast<int>(r.w), vh = static_cast<int>(r.h), vx = static_cast<int>(r.x),
+            vy = static_cast<int>(r.y);
   if (const std::optional<Image> shot_view = render_view(vw, vh)) {
     const Image& shot = *shot_view;
     for (int y = 0; y < vh && vy + y < img.height; ++y)

@@ -62,6 +62,9 @@ struct ImGuiSession {
   std::string ini_path;  // ImGui keeps a pointer to it
   std::vector<unsigned char> font_rgba;  // the font atlas, for headless screenshots
   int font_w = 0, font_h = 0;
+  float scale = 1;  // the UI scale the style and the font atlas are built at
+  // Builds the style and the font atlas at a UI scale (ui/ui_scale.h).
+  void set_scale(float scale);
 };
 
 struct App {
@@ -91,6 +94,11 @@ struct App {
   // The 3D view alone, w x h, as the headless screenshot draws it (high
   // quality); nothing when nothing plays. For tests and scripted runs.
   std::optional<Image> render_view(int w, int h);
+
+  // The last frame as --screenshot saves it, top-down RGBA rows: the
+  // window's pixels, or (headless) the 3D view rendered offscreen with the
+  // panels rasterised over it. For tests and scripted runs.
+  std::vector<unsigned char> screenshot_rgba(int& w, int& h);
 
   // The latest statistics: frame times in ms (all frames run so far).
   std::vector<double> frame_ms;
@@ -246,6 +254,9 @@ struct App {
   // poll_dataset() installs it, or shows its error, once it is read.
   void open_dataset_async(const std::string& path);
   void poll_dataset();
+  // The UI scale of this frame (the monitor's content scale times View > UI
+  // size): fonts and style built again when it changed.
+  void update_scale();
   void install_dataset(std::unique_ptr<Dataset> d, const std::string& path);
   void size_training_to_data();
   void start_training(const ui::TrainSettings& settings);
@@ -309,7 +320,6 @@ struct App {
   static std::vector<Actor> compare_actors(const std::vector<CompareActor>& cast, bool overlaid);
   static std::vector<Actor> clip_actors(const Motion& motion, const Motion* reference);
   void write_outputs();
-  std::vector<unsigned char> screenshot_rgba(int& w, int& h);
 };
 
 }  // namespace saae::app

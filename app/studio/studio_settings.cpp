@@ -9,6 +9,7 @@
 #include "core/base/error.h"
 #include "core/model/saae_model.h"
 #include "core/model/trainer.h"
+#include "ui/ui_scale.h"
 
 namespace saae::app {
 
@@ -139,6 +140,13 @@ StudioSettings load_settings(const std::string& dir, std::string& warning) {
       if (!(u.train.amplitude_loss >= 0 && u.train.amplitude_loss <= max_amplitude_loss))
         u.train.amplitude_loss = 0;
     }
+    if (auto l = j.find("layout"); l != j.end() && l->is_object()) {
+      read(*l, "ui_size", u.layout.ui_size);
+      u.layout.ui_size = ui::clamp_ui_size(u.layout.ui_size);
+      read(*l, "arranged", u.layout.arranged);
+      read(*l, "arrangement", u.layout.arrangement);
+      u.layout.arrangement = std::clamp(u.layout.arrangement, 0, 2);
+    }
     if (auto c = j.find("camera"); c != j.end() && c->is_object()) {
       read(*c, "yaw_deg", u.camera.yaw_deg);
       read(*c, "pitch_deg", u.camera.pitch_deg);
@@ -211,6 +219,10 @@ void save_settings(const std::string& dir, const StudioSettings& s) {
               {"seed", u.train.seed},
               {"velocity_loss", u.train.velocity_loss},
               {"amplitude_loss", u.train.amplitude_loss}}},
+            {"layout",
+             {{"ui_size", u.layout.ui_size},
+              {"arranged", u.layout.arranged},
+              {"arrangement", u.layout.arrangement}}},
             {"camera",
              {{"yaw_deg", u.camera.yaw_deg},
               {"pitch_deg", u.camera.pitch_deg},

@@ -149,9 +149,9 @@ TEST_CASE("dragging the latent map point in a studio frame changes z and the mot
   frames(app, 2);
   const std::vector<float> z0 = app.view.gen.z;
   const Motion m0 = app.generated;
-  const ui::Layout l = ui::default_layout(1280, 800);
+  const ui::Rect map = ui::studio_layout(1280, 800, 1).rect_of(ui::Panel::LatentMap);
   // Press inside the map (below the colour toggle), then drag with the button held.
-  const float x = l.latent_map.x + l.latent_map.w * 0.4f, y = l.latent_map.y + l.latent_map.h * 0.6f;
+  const float x = map.x + map.w * 0.4f, y = map.y + map.h * 0.6f;
   ImGuiIO& io = ImGui::GetIO();
   io.MousePos = ImVec2(x, y);
   io.MouseDown[0] = false;

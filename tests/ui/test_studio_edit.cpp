@@ -148,9 +148,9 @@ TEST_CASE("a drag of the map point in studio frames is one undo step, and Ctrl+Z
   REQUIRE(app.view.model.map.size() == app.dataset->clips.size());
   test::frames(app, 2);
   const std::vector<float> z0 = app.view.gen.z;
-  const ui::Layout l = ui::default_layout(1280, 800);
-  const float x = l.latent_map.x + l.latent_map.w * 0.4f,
-              y = l.latent_map.y + l.latent_map.h * 0.6f;
+  const ui::Layout l = ui::studio_layout(1280, 800, 1);
+  const ui::Rect map = l.rect_of(ui::Panel::LatentMap);
+  const float x = map.x + map.w * 0.4f, y = map.y + map.h * 0.6f;
   ImGuiIO& io = ImGui::GetIO();
   io.MousePos = ImVec2(x, y);
   io.MouseDown[0] = false;

@@ -199,8 +199,9 @@ TEST_CASE("a monkey's random commands leave the studio consistent", "[ui][monkey
   app.ui.export_seconds = 1;
   app.ui.train = tiny_training(rng);
   app.apply(ui::cmd::Browse{files.dir.string()});
-  const ui::Layout layout =
-      ui::default_layout(static_cast<float>(o.width), static_cast<float>(o.height));
+  const ui::Rect map =
+      ui::studio_layout(static_cast<float>(o.width), static_cast<float>(o.height), 1)
+          .rect_of(ui::Panel::LatentMap);
 
   auto pick = [&](int n) { return static_cast<int>(rng() % static_cast<std::uint64_t>(n)); };
   auto uniform = [&](float lo, float hi) {
@@ -258,8 +259,8 @@ TEST_CASE("a monkey's random commands leave the studio consistent", "[ui][monkey
           break;
         case 3: {
           // A drag on the latent map, through real frames of mouse input.
-          const float x = layout.latent_map.x + layout.latent_map.w * uniform(0.05f, 0.95f);
-          const float y = layout.latent_map.y + layout.latent_map.h * uniform(0.15f, 0.95f);
+          const float x = map.x + map.w * uniform(0.05f, 0.95f);
+          const float y = map.y + map.h * uniform(0.15f, 0.95f);
           what << "map drag at " << x << "," << y;
           ++drags;
           io.MousePos = ImVec2(x, y);

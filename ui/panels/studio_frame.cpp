@@ -1,44 +1,91 @@
-// The fixed layout and one whole frame of the studio's panels.
+// One whole frame of the studio's panels: each slot of the layout a window
+// (its panels as tabs when it holds several), the menu bar, the Compare
+// window and the caption over the 3D view.
 #include <imgui.h>
 
 #include <algorithm>
+#include <cmath>
+#include <cstdio>
 
 #include "ui/panels.h"
+#include "ui/ui_scale.h"
 
 namespace saae::ui {
 
-Layout default_layout(float w, float h) {
-  const float top = 20;  // the main menu bar
-  const float left = std::clamp(w * 0.27f, 300.0f, 420.0f);
-  const float right = std::clamp(w * 0.29f, 320.0f, 440.0f);
-  const float timeline = 66;
-  const float body = h - top;
-  // The sequence's rows above the timeline: a header and four segments at
-  // the default size, fewer on a small display.
-  const float sequence = std::clamp(body * 0.2f, 90.0f, 170.0f);
-  Layout l;
-  l.data = {0, top, left, body * 0.44f};
-  l.training = {0, top + body * 0.44f, left, body * 0.56f};
-  l.generate = {w - right, top, right, body * 0.49f};
-  l.latent_map = {w - right, top + body * 0.49f, right, body * 0.30f};
-  l.exporting = {w - right, top + body * 0.79f, right, body * 0.21f};
-  l.timeline = {left, h - timeline, w - left - right, timeline};
-  l.sequence = {left, h - timeline - sequence, w - left - right, sequence};
-  l.viewport = {left, top, w - left - right, body - timeline - sequence};
-  const float cw = std::min(270.0f, l.viewport.w);
-  l.compare = {l.viewport.x + l.viewport.w - cw - 6, l.viewport.y + 6, cw, 0};
-  return l;
+namespace {
+
+void panel_body(Panel panel, const StudioView& view, UiState& ui, std::vector<Command>& out) {
+  switch (panel) {
+    case Panel::Data:
+      return data_panel(view, ui, out);
+    case Panel::Training:
+      return training_panel(view, ui, out);
+    case Panel::Generate:
+      return generate_panel(view, ui, out);
+    case Panel::LatentMap:
+      return latent_map_panel(view, ui, out);
+    case Panel::Export:
+      return export_panel(view, ui, out);
+    case Panel::Sequence:
+      return sequence_panel(view, ui, out);
+    case Panel::Timeline:
+      return timeline_panel(view, ui, out);
+  }
+}
+
+}  // namespace
+
+void draw_panel(Panel panel, const StudioView& view, UiState& ui, std::vector<Command>& out) {
+  // A panel's text wraps at its window's edge rather than run past it.
+  ImGui::PushTextWrapPos(0.0f);
+  panel_body(panel, view, ui, out);
+  ImGui::PopTextWrapPos();
 }
 
 namespace {
 
-template <class Panel>
-void window(const char* title, const Rect& r, bool reset, Panel&& panel) {
-  const ImGuiCond cond = reset ? ImGuiCond_Always : ImGuiCond_FirstUseEver;
-  ImGui::SetNextWindowPos(ImVec2(r.x, r.y), cond);
-  ImGui::SetNextWindowSize(ImVec2(r.w, r.h), cond);
-  if (ImGui::Begin(title, nullptr, ImGuiWindowFlags_NoCollapse)) panel();
+// Did the user move or resize the current window away from `r`? (ImGui
+// keeps whole pixels; the layout's rectangles are whole too.)
+bool moved_from(const Rect& r, bool size_too) {
+  const ImVec2 p = ImGui::GetWindowPos(), s = ImGui::GetWindowSize();
+  const bool pos = std::fabs(p.x - r.x) > 0.5f || std::fabs(p.y - r.y) > 0.5f;
+  return pos || (size_too && (std::fabs(s.x - r.w) > 0.5f || std::fabs(s.y - r.h) > 0.5f));
+}
+
+// One slot: a window at its rectangle when `place`, else where the user (or
+// imgui.ini) put it; several panels are tabs.
+void slot_window(const Slot& slot, bool place, const StudioView& view, UiState& ui,
+                 std::vector<Command>& out) {
+  const ImGuiCond cond = place ? ImGuiCond_Always : ImGuiCond_FirstUseEver;
+  ImGui::SetNextWindowPos(ImVec2(slot.rect.x, slot.rect.y), cond);
+  ImGui::SetNextWindowSize(ImVec2(slot.rect.w, slot.rect.h), cond);
+  const bool open = ImGui::Begin(slot.title.c_str(), nullptr, ImGuiWindowFlags_NoCollapse);
+  if (!place && !ui.layout.arranged && moved_from(slot.rect, true)) ui.layout.arranged = true;
+  if (open) {
+    if (slot.panels.size() == 1) {
+      draw_panel(slot.panels[0], view, ui, out);
+    } else if (ImGui::BeginTabBar("##panels", ImGuiTabBarFlags_FittingPolicyResizeDown)) {
+      for (Panel p : slot.panels)
+        if (ImGui::BeginTabItem(panel_title(p))) {
+          // A child, so that a long panel scrolls under its tab bar.
+          if (ImGui::BeginChild(panel_title(p))) draw_panel(p, view, ui, out);
+          ImGui::EndChild();
+          ImGui::EndTabItem();
+        }
+      ImGui::EndTabBar();
+    }
+  }
   ImGui::End();
+}
+
+// Text wrapped to `r`'s width from its top, cut at its bottom; returns the
+// height it took.
+float text_in(ImDrawList* dl, const Rect& r, float y, ImU32 ink, const char* text) {
+  if (r.w <= 0 || y >= r.bottom()) return 0;
+  const ImVec4 clip(r.x, r.y, r.right(), r.bottom());
+  dl->AddText(ImGui::GetFont(), ImGui::GetFontSize(), ImVec2(r.x, y), ink, text, nullptr, r.w,
+              &clip);
+  return ImGui::GetFont()->CalcTextSizeA(ImGui::GetFontSize(), 1e9f, r.w, text).y;
 }
 
 void menu_bar(const StudioView& view, UiState& ui, std::vector<Command>& out) {
@@ -52,6 +99,20 @@ void menu_bar(const StudioView& view, UiState& ui, std::vector<Command>& out) {
   }
   if (ImGui::BeginMenu("View")) {
     if (ImGui::MenuItem("Reset layout")) ui.reset_layout = true;
+    if (ImGui::IsItemHovered())
+      ImGui::SetTooltip(ui.layout.arranged
+                            ? "Your arrangement of the panels is kept; this places them from the "
+                              "window's size again."
+                            : "The panels follow the window's size until you move one.");
+    if (ImGui::BeginMenu("UI size")) {
+      for (float size : kUiSizes) {
+        char label[16];
+        std::snprintf(label, sizeof label, "%.0f%%", size * 100);
+        if (ImGui::MenuItem(label, nullptr, std::fabs(ui.layout.ui_size - size) < 1e-3f))
+          ui.layout.ui_size = size;
+      }
+      ImGui::EndMenu();
+    }
     ImGui::MenuItem("Follow the character", nullptr, &ui.camera.follow);
     ImGui::EndMenu();
   }
@@ -74,7 +135,7 @@ void menu_bar(const StudioView& view, UiState& ui, std::vector<Command>& out) {
     ImGui::Text("%s: epoch %d/%d", train_state_name(t.state), t.epoch, t.epochs);
   else
     ImGui::TextDisabled("%s", view.data.loaded ? view.data.source.c_str() : "no dataset");
-  const float right = ImGui::GetWindowWidth() - 120;
+  const float right = ImGui::GetWindowWidth() - px(120);
   ImGui::SameLine(std::max(right, ImGui::GetCursorPosX() + 10));
   ImGui::TextDisabled("%.1f ms/frame", view.frame_ms);
   ImGui::EndMainMenuBar();
@@ -84,23 +145,41 @@ void menu_bar(const StudioView& view, UiState& ui, std::vector<Command>& out) {
 
 void studio_frame(const StudioView& view, UiState& ui, std::vector<Command>& out) {
   const ImGuiIO& io = ImGui::GetIO();
-  const Layout l = default_layout(io.DisplaySize.x, io.DisplaySize.y);
-  const bool reset = ui.reset_layout;
+  LayoutState& ls = ui.layout;
+  const float w = io.DisplaySize.x, h = io.DisplaySize.y, scale = ls.scale;
+  if (ui.reset_layout) ls.arranged = false;
+  // The panels follow the window (placed again whenever its size or the
+  // scale changes) until the user arranges them; then their arrangement
+  // stays as it was, unless it no longer leaves the view any room.
+  Layout l = ls.arranged ? studio_layout(w, h, scale,
+                                         static_cast<Arrangement>(std::clamp(ls.arrangement, 0, 2)))
+                         : studio_layout(w, h, scale);
+  if (l.viewport.w <= 0 || l.viewport.h <= 0) l = studio_layout(w, h, scale);
+  const bool place =
+      ui.reset_layout ||
+      (!ls.arranged && (w != ls.placed_w || h != ls.placed_h || scale != ls.placed_scale));
   ui.reset_layout = false;
+  if (place) {
+    ls.placed_w = w;
+    ls.placed_h = h;
+    ls.placed_scale = scale;
+  }
+  ls.arrangement = static_cast<int>(l.arrangement);
+  ls.viewport = l.viewport;
+  ls.caption = l.caption;
   menu_bar(view, ui, out);
-  window("Data", l.data, reset, [&] { data_panel(view, ui, out); });
-  window("Training", l.training, reset, [&] { training_panel(view, ui, out); });
-  window("Generate", l.generate, reset, [&] { generate_panel(view, ui, out); });
-  window("Latent map", l.latent_map, reset, [&] { latent_map_panel(view, ui, out); });
-  window("Export", l.exporting, reset, [&] { export_panel(view, ui, out); });
-  window("Timeline", l.timeline, reset, [&] { timeline_panel(view, ui, out); });
-  window("Sequence", l.sequence, reset, [&] { sequence_panel(view, ui, out); });
-  // The Compare window sits over the viewport's corner and takes the size
-  // of what it shows: one line while the comparison is off.
-  ImGui::SetNextWindowPos(ImVec2(l.compare.x, l.compare.y), reset ? ImGuiCond_Always : ImGuiCond_FirstUseEver);
-  ImGui::SetNextWindowSizeConstraints(ImVec2(l.compare.w, 0), ImVec2(l.compare.w, 1e4f));
-  if (ImGui::Begin("Compare", nullptr, ImGuiWindowFlags_NoCollapse | ImGuiWindowFlags_AlwaysAutoResize))
-    compare_panel(view, ui, out);
+  for (const Slot& slot : l.slots) slot_window(slot, place, view, ui, out);
+  // The Compare window sits in the viewport's top right corner, below the
+  // caption and above the controls line, and takes the size of what it
+  // shows (one line while the comparison is off), scrolling past its room.
+  const ImGuiCond cond = place ? ImGuiCond_Always : ImGuiCond_FirstUseEver;
+  ImGui::SetNextWindowPos(ImVec2(l.compare.x, l.compare.y), cond);
+  ImGui::SetNextWindowSizeConstraints(ImVec2(l.compare.w, 0),
+                                      ImVec2(l.compare.w, std::max(l.compare.h, 1.0f)));
+  const bool compare_open = ImGui::Begin(
+      "Compare", nullptr, ImGuiWindowFlags_NoCollapse | ImGuiWindowFlags_AlwaysAutoResize);
+  if (!place && !ls.arranged && moved_from(l.compare, false)) ls.arranged = true;
+  if (compare_open) compare_panel(view, ui, out);
   ImGui::End();
   // A caption in the viewport says what is playing, or what to do first.
   ImDrawList* bg = ImGui::GetBackgroundDrawList();
@@ -109,28 +188,37 @@ void studio_frame(const StudioView& view, UiState& ui, std::vector<Command>& out
                                              : "Open a dataset in the Data panel to begin.";
   // Dark text over the renderer's light sky; light text on the empty background.
   const ImU32 ink = view.play.has_motion ? IM_COL32(20, 22, 26, 255) : IM_COL32(230, 230, 235, 255);
-  bg->AddText(ImVec2(l.viewport.x + 12, l.viewport.y + 10), ink, caption);
+  text_in(bg, l.caption, l.caption.y, ink, caption);
+  const float line = ImGui::GetTextLineHeightWithSpacing();
   if (view.play.has_motion && !view.compare.cast.empty()) {
     // The legend: a swatch and a name per character, one a line, in the
     // order they stand.
-    const float x = l.viewport.x + 12;
-    float y = l.viewport.y + 28;
-    if (view.compare.cast.size() > 1) {
-      bg->AddText(ImVec2(x, y), IM_COL32(20, 22, 26, 255), ui.compare.overlaid ? "overlaid:" : "left to right:");
-      y += 16;
-    }
+    const Rect& g = l.legend;
+    float y = g.y;
+    if (view.compare.cast.size() > 1)
+      y += text_in(bg, g, y, IM_COL32(20, 22, 26, 255),
+                   ui.compare.overlaid ? "overlaid:" : "left to right:");
+    const float box = std::round(ImGui::GetFontSize() * 0.75f),
+                off = std::round((ImGui::GetFontSize() - box) * 0.5f);
     for (const CompareEntry& e : view.compare.cast) {
+      if (y + line > g.bottom() + 1) break;
       const ImU32 c = ImGui::ColorConvertFloat4ToU32(ImVec4(e.rgb[0], e.rgb[1], e.rgb[2], 1));
-      bg->AddRectFilled(ImVec2(x, y + 2), ImVec2(x + 10, y + 12), c);
-      bg->AddText(ImVec2(x + 16, y), IM_COL32(20, 22, 26, 255), e.label.c_str());
-      y += 16;
+      bg->AddRectFilled(ImVec2(g.x, y + off), ImVec2(g.x + box, y + off + box), c);
+      const Rect name{g.x + box + px(6), g.y, std::max(g.w - box - px(6), 0.0f), g.h};
+      text_in(bg, name, y, IM_COL32(20, 22, 26, 255), e.label.c_str());
+      y += line;
     }
-  } else if (view.play.has_motion && view.play.has_reference && ui.side_by_side)
-    bg->AddText(ImVec2(l.viewport.x + 12, l.viewport.y + 28), IM_COL32(20, 22, 26, 255),
-                "left (blue): the original clip    right (orange): the model's version");
-  if (view.play.has_motion)
-    bg->AddText(ImVec2(l.viewport.x + 12, l.viewport.y + l.viewport.h - 22), IM_COL32(60, 62, 70, 255),
-                "drag: orbit   shift/middle drag: pan   wheel: zoom   double-click: reset view");
+  } else if (view.play.has_motion && view.play.has_reference && ui.side_by_side) {
+    text_in(bg, l.legend, l.legend.y, IM_COL32(20, 22, 26, 255),
+            "left (blue): the original clip    right (orange): the model's version");
+  }
+  if (view.play.has_motion) {
+    // The controls in one line: the short form where the long one would wrap.
+    const char* help =
+        "drag: orbit   shift/middle drag: pan   wheel: zoom   double-click: reset view";
+    if (ImGui::CalcTextSize(help).x > l.help.w) help = "drag: orbit  shift drag: pan  wheel: zoom";
+    text_in(bg, l.help, l.help.y, IM_COL32(60, 62, 70, 255), help);
+  }
   shortcuts(view, ui, out);
   viewport_input(ui);
 }
