@@ -538,7 +538,8 @@ void App::decode_current() {
     sv.starts.clear();
     sv.frames = 0;
     if (!plan.segments.empty()) {
-      title = "sequence of " + std::to_string(plan.segments.size()) + " segments";
+      title = "sequence of " + std::to_string(plan.segments.size()) +
+              (plan.segments.size() == 1 ? " segment" : " segments");
       for (const ClipSegment& s : plan.segments) {
         sv.starts.push_back(sv.frames);
         sv.frames += segment_frames(*bundle, s.seconds);

@@ -1,5 +1,8 @@
-#include <catch2/catch.hpp>
+#include <imgui.h>
+#include <imgui_internal.h>
 
+#include <algorithm>
+#include <catch2/catch.hpp>
 #include <cmath>
 #include <variant>
 
@@ -7,6 +10,7 @@
 #include "ui/latent_math.h"
 #include "ui/panels/loss_plot.h"
 #include "ui/panels.h"
+#include "ui/soft_raster.h"
 #include "tests/ui/ui_harness.h"
 
 using namespace saae;
@@ -127,18 +131,22 @@ TEST_CASE("the whole studio frame runs headless at several sizes without emittin
     h.mouse(-1, -1, false);
     for (int i = 0; i < 3; ++i) h.raw_frame([&] { ui::studio_frame(v, u, cmds); });
     CHECK(cmds.empty());
-    // Every panel window exists and lies inside the display.
-    for (const char* name : {"Data", "Training", "Generate", "Latent map", "Export", "Timeline", "Sequence"}) {
-      ImGui::NewFrame();
-      const bool found = ImGui::Begin(name);
-      const ImVec2 p = ImGui::GetWindowPos(), s = ImGui::GetWindowSize();
-      ImGui::End();
-      ImGui::EndFrame();
-      CHECK(found);
-      CHECK(p.x >= 0);
-      CHECK(p.y >= 0);
-      CHECK(p.x + s.x <= size.x + 0.5f);
-      CHECK(p.y + s.y <= size.y + 0.5f);
+    // Every slot of the layout is a window where the layout puts it, inside
+    // the display.
+    const ui::Layout l = ui::studio_layout(size.x, size.y, 1);
+    for (const ui::Slot& slot : l.slots) {
+      INFO(slot.title);
+      const ImGuiWindow* w = ImGui::FindWindowByName(slot.title.c_str());
+      REQUIRE(w);
+      CHECK(w->Active);
+      CHECK(w->Pos.x == slot.rect.x);
+      CHECK(w->Pos.y == slot.rect.y);
+      CHECK(w->Size.x == slot.rect.w);
+      CHECK(w->Size.y == slot.rect.h);
+      CHECK(w->Pos.x >= 0);
+      CHECK(w->Pos.y >= 0);
+      CHECK(w->Pos.x + w->Size.x <= size.x + 0.5f);
+      CHECK(w->Pos.y + w->Size.y <= size.y + 0.5f);
     }
   }
 }
@@ -247,4 +255,55 @@ TEST_CASE("damage tracking repaints only the window whose drawing changed", "[ui
       for (const ui::Rect& r : split) hit = hit || (x >= r.x && x < r.x + r.w && y >= r.y && y < r.y + r.h);
       CHECK(hit == inside);
     }
+}
+
+TEST_CASE("the latent map draws its axes inside its own rectangle, and none off the codes' box",
+          "[ui]") {
+  // The map's background and its axes' colours in a software-rasterised
+  // frame: the axes' pixels lie inside the background's box, and there are
+  // none when the codes' origin is off the map.
+  auto pixels_of = [](const ui::RgbaImage& img, int r, int g, int b, ui::Rect& box) {
+    int n = 0;
+    float x0 = 1e9f, y0 = 1e9f, x1 = -1, y1 = -1;
+    for (int y = 0; y < img.height; ++y)
+      for (int x = 0; x < img.width; ++x) {
+        const unsigned char* p = &img.pixels[(static_cast<std::size_t>(y) * img.width + x) * 4];
+        if (p[0] != r || p[1] != g || p[2] != b) continue;
+        ++n;
+        x0 = std::min(x0, float(x));
+        y0 = std::min(y0, float(y));
+        x1 = std::max(x1, float(x + 1));
+        y1 = std::max(y1, float(y + 1));
+      }
+    box = {x0, y0, x1 - x0, y1 - y0};
+    return n;
+  };
+  for (const float shift : {0.0f, 5.0f}) {
+    INFO("codes shifted by " << shift);
+    test::ImGuiHarness h(600, 500);
+    ui::StudioView v = latent_view();
+    for (ui::MapPoint& p : v.model.map) {
+      p.x += shift;
+      p.y += shift;
+    }
+    ui::UiState u;
+    std::vector<ui::Command> cmds;
+    h.mouse(-1, -1, false);
+    // Above the map's window, another panel (as Generate is above it).
+    for (int i = 0; i < 2; ++i)
+      h.frame([&] { ui::latent_map_panel(v, u, cmds); }, ImVec2(100, 200), ImVec2(400, 260));
+    ui::RgbaImage img{600, 500, std::vector<unsigned char>(600 * 500 * 4, 0)};
+    ui::rasterise(*ImGui::GetDrawData(), ui::RgbaImage{}, ImGui::GetIO().Fonts->TexID, img);
+    ui::Rect map, axes;
+    REQUIRE(pixels_of(img, 25, 27, 32, map) > 1000);
+    CHECK(map.y > 200);
+    CHECK(map.bottom() <= 460);
+    const int axis_pixels = pixels_of(img, 55, 57, 65, axes);
+    if (shift == 0) {
+      CHECK(axis_pixels > 200);
+      CHECK(ui::contains(map, axes));
+    } else {
+      CHECK(axis_pixels == 0);
+    }
+  }
 }

@@ -10,6 +10,7 @@
 #include <algorithm>
 
 #include "ui/panels.h"
+#include "ui/ui_scale.h"
 
 namespace saae::ui {
 
@@ -28,13 +29,13 @@ void compare_panel(const StudioView& view, UiState& ui, std::vector<Command>& ou
       if (on_stage != view.compare.cast.end()) {
         ImGui::ColorButton(compare_role_name(role),
                            ImVec4(on_stage->rgb[0], on_stage->rgb[1], on_stage->rgb[2], 1),
-                           ImGuiColorEditFlags_NoTooltip, ImVec2(12, 12));
+                           ImGuiColorEditFlags_NoTooltip, ImVec2(px(12), px(12)));
       } else {
-        ImGui::Dummy(ImVec2(12, 12));
+        ImGui::Dummy(ImVec2(px(12), px(12)));
       }
       ImGui::SameLine();
       changed |= ImGui::Checkbox(compare_role_name(role), &s.show[static_cast<std::size_t>(r)]);
-      if (r % 2 == 0) ImGui::SameLine(124);
+      if (r % 2 == 0) ImGui::SameLine(px(124));
     }
     int layout = s.overlaid ? 1 : 0;
     changed |= ImGui::RadioButton("side by side", &layout, 0);
@@ -47,11 +48,11 @@ void compare_panel(const StudioView& view, UiState& ui, std::vector<Command>& ou
     ImGui::SameLine();
     changed |= ImGui::Checkbox("trails", &s.trails);
     if (s.trails) {
-      ImGui::SetNextItemWidth(150);
+      ImGui::SetNextItemWidth(px(150));
       changed |= ImGui::SliderInt("##trail", &s.trail_frames, 2, 240, "trail %d frames");
     }
     if (!view.compare.note.empty()) {
-      ImGui::PushTextWrapPos(ImGui::GetCursorPosX() + 240);
+      ImGui::PushTextWrapPos(ImGui::GetCursorPosX() + px(240));
       ImGui::TextDisabled("%s", view.compare.note.c_str());
       ImGui::PopTextWrapPos();
     }

@@ -8,6 +8,7 @@
 #include <filesystem>
 
 #include "ui/panels.h"
+#include "ui/ui_scale.h"
 
 namespace saae::ui {
 
@@ -60,7 +61,9 @@ void heat_map(const StudioView& view, UiState& ui) {
   const bool big = na > 8 || ne > 8;
   ImGuiTableFlags flags = ImGuiTableFlags_Borders | ImGuiTableFlags_SizingFixedFit;
   if (big) flags |= ImGuiTableFlags_ScrollX | ImGuiTableFlags_ScrollY;
-  if (!ImGui::BeginTable("heat", ne + 1, flags, ImVec2(0, big ? 150.0f : 0.0f))) return;
+  if (!ImGui::BeginTable("heat", ne + 1, flags, ImVec2(0, big ? px(150) : 0.0f))) return;
+  // The cells' names and counts stay on one line (the table scrolls instead).
+  ImGui::PushTextWrapPos(-1.0f);
   ImGui::TableSetupScrollFreeze(1, 1);
   ImGui::TableSetupColumn("");
   for (int e = 0; e < ne; ++e) ImGui::TableSetupColumn(d.emotions[e].c_str());
@@ -86,6 +89,7 @@ void heat_map(const StudioView& view, UiState& ui) {
       ImGui::PopID();
     }
   }
+  ImGui::PopTextWrapPos();
   ImGui::EndTable();
 }
 
@@ -118,7 +122,7 @@ void data_panel(const StudioView& view, UiState& ui, std::vector<Command>& out) 
       ImGui::EndCombo();
     }
   }
-  ImGui::SetNextItemWidth(-60);
+  ImGui::SetNextItemWidth(-px(60));
   const bool enter = ImGui::InputTextWithHint("##path", "folder of .bvh clips", &ui.data_path,
                                               ImGuiInputTextFlags_EnterReturnsTrue);
   ImGui::SameLine();

@@ -10,7 +10,9 @@
 
 #include "ui/latent_math.h"
 #include "ui/panels.h"
+#include "ui/panels/flow.h"
 #include "ui/panels/label_combo.h"
+#include "ui/ui_scale.h"
 
 namespace saae::ui {
 
@@ -19,6 +21,10 @@ namespace {
 // The last item is held and was already held last frame: a change now
 // continues a drag rather than starting one.
 bool dragging() { return ImGui::IsItemActive() && !ImGui::IsItemActivated(); }
+
+float st_inner() {
+  return ImGui::GetStyle().ItemInnerSpacing.x;
+}
 
 void labels(const StudioView& view, std::vector<Command>& out) {
   const ModelView& m = view.model;
@@ -29,17 +35,21 @@ void labels(const StudioView& view, std::vector<Command>& out) {
   }
   cmd::SetLabels next{g.activity, g.emotion_a, g.emotion_b, g.emotion_mix};
   bool changed = false;
-  const float half = (ImGui::GetContentRegionAvail().x - ImGui::GetStyle().ItemSpacing.x) * 0.5f;
-  ImGui::SetNextItemWidth(half);
-  changed |= label_combo("##activity", m.activities, next.activity);
-  if (ImGui::IsItemHovered()) ImGui::SetTooltip("Activity");
+  // Two controls a row, each with its name beside it: the activity and the
+  // emotion, then the emotion to blend in and how much of it.
+  const ImGuiStyle& st = ImGui::GetStyle();
+  const float half = (ImGui::GetContentRegionAvail().x - st.ItemSpacing.x) * 0.5f;
+  auto width_for = [&](const char* label) {
+    return std::max(half - ImGui::CalcTextSize(label).x - st.ItemInnerSpacing.x, px(40));
+  };
+  ImGui::SetNextItemWidth(width_for("activity"));
+  changed |= label_combo("activity", m.activities, next.activity);
   ImGui::SameLine();
-  ImGui::SetNextItemWidth(half);
-  changed |= label_combo("##emotion", m.emotions, next.emotion_a);
-  if (ImGui::IsItemHovered()) ImGui::SetTooltip("Emotion");
-  ImGui::SetNextItemWidth(half);
-  changed |= label_combo("##blendwith", m.emotions, next.emotion_b);
-  if (ImGui::IsItemHovered()) ImGui::SetTooltip("A second emotion to blend in");
+  ImGui::SetNextItemWidth(width_for("emotion"));
+  changed |= label_combo("emotion", m.emotions, next.emotion_a);
+  ImGui::SetNextItemWidth(width_for("blend with"));
+  changed |= label_combo("blend with", m.emotions, next.emotion_b);
+  if (ImGui::IsItemHovered()) ImGui::SetTooltip("A second emotion to blend into the first.");
   ImGui::SameLine();
   ImGui::SetNextItemWidth(half);
   const bool mixed = ImGui::SliderFloat("##blend", &next.mix, 0.0f, 1.0f, "blend %.2f");
@@ -55,7 +65,7 @@ void latent_sliders(const StudioView& view, UiState& ui, std::vector<Command>& o
   const std::vector<float>& z = view.gen.z;
   int mode = static_cast<int>(ui.slider_mode);
   ImGui::RadioButton("principal axes", &mode, 0);
-  ImGui::SameLine();
+  flow(checkbox_width("raw z"));
   ImGui::RadioButton("raw z", &mode, 1);
   ui.slider_mode = static_cast<SliderMode>(mode);
   const bool have_axes = !m.pc_axes.empty();
@@ -78,7 +88,7 @@ void latent_sliders(const StudioView& view, UiState& ui, std::vector<Command>& o
       float v = coords[k] / sd;  // in standard deviations of the training codes
       char label[16];
       std::snprintf(label, sizeof label, "PC %d", k + 1);
-      ImGui::SetNextItemWidth(-60);
+      ImGui::SetNextItemWidth(-px(60));
       if (ImGui::SliderFloat(label, &v, -3.0f, 3.0f, "%+.2f sd"))
         out.push_back(cmd::SetZ{set_axis_coordinate(z, m.pc_mean, m.pc_axes, k, v * sd), dragging()});
     }
@@ -87,7 +97,7 @@ void latent_sliders(const StudioView& view, UiState& ui, std::vector<Command>& o
       float v = z[i];
       char label[16];
       std::snprintf(label, sizeof label, "z %d", i);
-      ImGui::SetNextItemWidth(-60);
+      ImGui::SetNextItemWidth(-px(60));
       if (ImGui::SliderFloat(label, &v, -3.0f, 3.0f, "%+.2f")) {
         std::vector<float> next = z;
         next[i] = v;
@@ -109,21 +119,18 @@ void generate_panel(const StudioView& view, UiState& ui, std::vector<Command>& o
     return;
   }
   ImGui::Text("%s, latent %d", model_kind_name(m.kind), m.latent);
-  if (!m.activities.empty()) {
-    ImGui::SameLine();
-    ImGui::TextDisabled("  activity / emotion:");
-  }
   labels(view, out);
 
   if (ImGui::Button("Randomise (R)")) {
     out.push_back(cmd::Randomise{ui.seed});
     ++ui.seed;
   }
-  if (ImGui::IsItemHovered()) ImGui::SetTooltip("Sample z from the prior with this seed (then the seed moves on).");
-  ImGui::SameLine();
+  if (ImGui::IsItemHovered())
+    ImGui::SetTooltip("Sample z from the prior with this seed (then the seed moves on).");
+  flow(button_width("Reset"));
   if (ImGui::Button("Reset")) out.push_back(cmd::ResetZ{});
-  ImGui::SameLine();
-  ImGui::SetNextItemWidth(-40);
+  flow(labelled_width(px(90), "seed"));
+  ImGui::SetNextItemWidth(-ImGui::CalcTextSize("seed").x - st_inner());
   ImGui::InputScalar("seed", ImGuiDataType_U64, &ui.seed);
   latent_sliders(view, ui, out);
 
@@ -134,20 +141,21 @@ void generate_panel(const StudioView& view, UiState& ui, std::vector<Command>& o
   if (ImGui::Button("Encode clip")) out.push_back(cmd::EncodeClip{clip});
   if (ImGui::IsItemHovered()) ImGui::SetTooltip("Set z to the code of the clip selected in the Data panel.");
   if (!m.emotions.empty()) {
-    ImGui::SameLine();
+    flow(button_width("Restyle as") + px(90));
     if (ImGui::Button("Restyle as")) out.push_back(cmd::Restyle{clip, ui.restyle_emotion});
     ImGui::SameLine();
     ImGui::SetNextItemWidth(-1);
     label_combo("##restyle", m.emotions, ui.restyle_emotion);
+    if (ImGui::IsItemHovered()) ImGui::SetTooltip("The emotion Restyle as gives the clip.");
   }
   ImGui::EndDisabled();
   if (!have_clip) ImGui::TextDisabled("Select a clip in the Data panel to encode or restyle it.");
 
   // Interpolation between two stored codes.
   if (ImGui::Button("Store as A")) out.push_back(cmd::StoreCode{0});
-  ImGui::SameLine();
+  flow(button_width("Store as B"));
   if (ImGui::Button("Store as B")) out.push_back(cmd::StoreCode{1});
-  ImGui::SameLine();
+  flow(px(90));
   const bool both = !g.stored[0].empty() && !g.stored[1].empty();
   ImGui::BeginDisabled(!both);
   ImGui::SetNextItemWidth(-1);

@@ -9,6 +9,8 @@
 
 #include "ui/latent_math.h"
 #include "ui/panels.h"
+#include "ui/panels/flow.h"
+#include "ui/ui_scale.h"
 
 namespace saae::ui {
 
@@ -34,14 +36,15 @@ void latent_map_panel(const StudioView& view, UiState& ui, std::vector<Command>&
   }
   int by = static_cast<int>(ui.colour_by);
   ImGui::TextUnformatted("colour by");
-  ImGui::SameLine();
+  flow(checkbox_width("activity"));
   ImGui::RadioButton("activity", &by, 0);
-  ImGui::SameLine();
+  flow(checkbox_width("emotion"));
   ImGui::RadioButton("emotion", &by, 1);
   ui.colour_by = static_cast<ColourBy>(by);
   const std::vector<std::string>& names = ui.colour_by == ColourBy::Activity ? view.data.activities : view.data.emotions;
 
-  const float legend_w = names.empty() ? 0.0f : 90.0f;
+  const float k = ImGui::GetFontSize() / 13.0f;  // the UI scale: dots and marks grow with the text
+  const float legend_w = names.empty() ? 0.0f : px(90);
   const ImVec2 avail = ImGui::GetContentRegionAvail();
   const ImVec2 size(std::max(avail.x - legend_w, 60.0f), std::max(avail.y, 60.0f));
   const ImVec2 p0 = ImGui::GetCursorScreenPos();
@@ -72,16 +75,22 @@ void latent_map_panel(const StudioView& view, UiState& ui, std::vector<Command>&
   dl->AddRectFilled(p0, p1, IM_COL32(25, 27, 32, 255));
   dl->AddRect(p0, p1, IM_COL32(90, 90, 100, 255));
   dl->PushClipRect(p0, p1, true);
+  // The axes through the codes' origin, each only where it crosses the map
+  // and no longer than the map is wide or tall: the map's own rectangle is
+  // all it draws in, whatever the clip rectangle of the backend does.
   const ImVec2 origin = to_screen(0, 0);
-  dl->AddLine(ImVec2(p0.x, origin.y), ImVec2(p1.x, origin.y), IM_COL32(55, 57, 65, 255));
-  dl->AddLine(ImVec2(origin.x, p0.y), ImVec2(origin.x, p1.y), IM_COL32(55, 57, 65, 255));
+  if (std::isfinite(origin.y) && origin.y > p0.y && origin.y < p1.y)
+    dl->AddLine(ImVec2(p0.x + 1, origin.y), ImVec2(p1.x - 1, origin.y), IM_COL32(55, 57, 65, 255));
+  if (std::isfinite(origin.x) && origin.x > p0.x && origin.x < p1.x)
+    dl->AddLine(ImVec2(origin.x, p0.y + 1), ImVec2(origin.x, p1.y - 1), IM_COL32(55, 57, 65, 255));
   int nearest = -1;
-  float nearest_d2 = 36.0f;  // within 6 pixels
+  float nearest_d2 = 36.0f * k * k;  // within 6 pixels at scale 1
   const ImVec2 mouse = ImGui::GetIO().MousePos;
   for (int i = 0; i < static_cast<int>(m.map.size()); ++i) {
     const MapPoint& p = m.map[i];
     const ImVec2 s = to_screen(p.x, p.y);
-    dl->AddCircleFilled(s, 3.0f, category_colour(ui.colour_by == ColourBy::Activity ? p.activity : p.emotion));
+    dl->AddCircleFilled(
+        s, 3.0f * k, category_colour(ui.colour_by == ColourBy::Activity ? p.activity : p.emotion));
     const float d2 = (s.x - mouse.x) * (s.x - mouse.x) + (s.y - mouse.y) * (s.y - mouse.y);
     if (hovered && !active && d2 < nearest_d2) {
       nearest_d2 = d2;
@@ -89,10 +98,10 @@ void latent_map_panel(const StudioView& view, UiState& ui, std::vector<Command>&
     }
   }
   ImVec2 zs = to_screen(here.size() > 0 ? here[0] : 0, here.size() > 1 ? here[1] : 0);
-  zs.x = std::clamp(zs.x, p0.x + 4, p1.x - 4);
-  zs.y = std::clamp(zs.y, p0.y + 4, p1.y - 4);
-  dl->AddCircleFilled(zs, 6.0f, IM_COL32(255, 255, 255, 255));
-  dl->AddCircle(zs, 8.0f, IM_COL32(0, 0, 0, 255), 0, 2.0f);
+  zs.x = std::clamp(zs.x, p0.x + 4 * k, p1.x - 4 * k);
+  zs.y = std::clamp(zs.y, p0.y + 4 * k, p1.y - 4 * k);
+  dl->AddCircleFilled(zs, 6.0f * k, IM_COL32(255, 255, 255, 255));
+  dl->AddCircle(zs, 8.0f * k, IM_COL32(0, 0, 0, 255), 0, 2.0f * k);
   dl->PopClipRect();
 
   if (active) {
@@ -122,8 +131,9 @@ void latent_map_panel(const StudioView& view, UiState& ui, std::vector<Command>&
     ImGui::BeginGroup();
     for (int i = 0; i < static_cast<int>(names.size()); ++i) {
       const ImVec2 c = ImGui::GetCursorScreenPos();
-      ImGui::GetWindowDrawList()->AddCircleFilled(ImVec2(c.x + 5, c.y + 8), 4.0f, category_colour(i));
-      ImGui::SetCursorScreenPos(ImVec2(c.x + 14, c.y));
+      ImGui::GetWindowDrawList()->AddCircleFilled(ImVec2(c.x + 5 * k, c.y + 8 * k), 4.0f * k,
+                                                  category_colour(i));
+      ImGui::SetCursorScreenPos(ImVec2(c.x + 14 * k, c.y));
       ImGui::TextUnformatted(names[i].c_str());
     }
     ImGui::EndGroup();

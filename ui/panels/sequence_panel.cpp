@@ -12,7 +12,9 @@
 #include <cstdio>
 
 #include "ui/panels.h"
+#include "ui/panels/flow.h"
 #include "ui/panels/label_combo.h"
+#include "ui/ui_scale.h"
 
 namespace saae::ui {
 
@@ -52,13 +54,13 @@ void sequence_panel(const StudioView& view, UiState& /*ui*/, std::vector<Command
     ImGui::SetTooltip(
         "Plays the segments as one clip (and Export writes it); off plays the Generate panel's "
         "clip.");
-  ImGui::SameLine();
+  flow(button_width("Add labels"));
   if (ImGui::Button("Add labels")) out.push_back(cmd::AddSegment{2.0f, -1});
   if (ImGui::IsItemHovered())
     ImGui::SetTooltip("A segment of 2 s with the Generate panel's activity and emotion (blend).");
-  ImGui::SameLine();
+  flow(px(120));
   float transition = s.transition_s;
-  ImGui::SetNextItemWidth(120);
+  ImGui::SetNextItemWidth(px(120));
   if (ImGui::DragFloat("##transition", &transition, 0.01f, 0.0f, 10.0f, "transition %.2f s",
                        ImGuiSliderFlags_AlwaysClamp))
     out.push_back(cmd::SetTransition{transition, dragging()});
@@ -67,9 +69,13 @@ void sequence_panel(const StudioView& view, UiState& /*ui*/, std::vector<Command
         "Each segment cross-fades into the next over this long (at most half of either segment).");
   float total = 0;
   for (const SegmentView& seg : s.segments) total += seg.seconds;
-  ImGui::SameLine();
-  ImGui::TextDisabled("%d, %.1f s", static_cast<int>(s.segments.size()), total);
-  ImGui::SameLine();
+  const int count = static_cast<int>(s.segments.size());
+  char summary[64];
+  std::snprintf(summary, sizeof summary, "%d segment%s, %.1f s", count, count == 1 ? "" : "s",
+                total);
+  flow(ImGui::CalcTextSize(summary).x);
+  ImGui::TextDisabled("%s", summary);
+  flow(small_button_width("Clear"));
   ImGui::BeginDisabled(s.segments.empty());
   if (ImGui::SmallButton("Clear")) out.push_back(cmd::ClearSequence{});
   ImGui::EndDisabled();
@@ -87,7 +93,7 @@ void sequence_panel(const StudioView& view, UiState& /*ui*/, std::vector<Command
                          ImVec2(0, ImGui::GetContentRegionAvail().y)))
     return;
   ImGui::TableSetupScrollFreeze(0, 1);
-  ImGui::TableSetupColumn("#", ImGuiTableColumnFlags_WidthFixed, 22);
+  ImGui::TableSetupColumn("#", ImGuiTableColumnFlags_WidthFixed, px(22));
   if (labelled) {
     ImGui::TableSetupColumn("activity", ImGuiTableColumnFlags_WidthStretch, 1.2f);
     ImGui::TableSetupColumn("emotion", ImGuiTableColumnFlags_WidthStretch, 1.0f);
@@ -96,7 +102,7 @@ void sequence_panel(const StudioView& view, UiState& /*ui*/, std::vector<Command
   }
   ImGui::TableSetupColumn("seconds", ImGuiTableColumnFlags_WidthStretch, 0.7f);
   ImGui::TableSetupColumn("into next", ImGuiTableColumnFlags_WidthStretch, 0.8f);
-  ImGui::TableSetupColumn("##order", ImGuiTableColumnFlags_WidthFixed, 72);
+  ImGui::TableSetupColumn("##order", ImGuiTableColumnFlags_WidthFixed, px(72));
   ImGui::TableHeadersRow();
   for (int i = 0; i < n; ++i) {
     ImGui::PushID(i);

@@ -8,6 +8,8 @@
 
 #include "ui/keys.h"
 #include "ui/panels.h"
+#include "ui/panels/flow.h"
+#include "ui/ui_scale.h"
 
 namespace saae::ui {
 
@@ -36,27 +38,32 @@ void timeline_panel(const StudioView& view, UiState& ui, std::vector<Command>& o
     ImGui::TextDisabled("Nothing to play yet: pick a clip in the Data panel, or generate one.");
     return;
   }
-  if (ImGui::Button(p.playing ? "Pause" : "Play", ImVec2(60, 0))) out.push_back(cmd::Play{!p.playing});
-  ImGui::SameLine();
+  // One row of controls where the panel is wide enough; past its edge they
+  // wrap onto the next row rather than run off it.
+  if (ImGui::Button(p.playing ? "Pause" : "Play", ImVec2(px(60), 0)))
+    out.push_back(cmd::Play{!p.playing});
+  flow(ImGui::GetFrameHeight());
   if (ImGui::ArrowButton("back", ImGuiDir_Left)) out.push_back(cmd::StepFrames{-1});
-  ImGui::SameLine();
+  flow(ImGui::GetFrameHeight());
   if (ImGui::ArrowButton("fwd", ImGuiDir_Right)) out.push_back(cmd::StepFrames{+1});
-  ImGui::SameLine();
+  flow(checkbox_width("loop"));
   bool loop = p.loop;
   if (ImGui::Checkbox("loop", &loop)) out.push_back(cmd::SetLoop{loop});
-  ImGui::SameLine();
+  flow(labelled_width(px(110), "speed"));
   float speed = p.speed;
-  ImGui::SetNextItemWidth(110);
+  ImGui::SetNextItemWidth(px(110));
   if (ImGui::SliderFloat("speed", &speed, 0.1f, 4.0f, "%.2fx", ImGuiSliderFlags_Logarithmic))
     out.push_back(cmd::SetSpeed{std::clamp(speed, 0.1f, 4.0f)});
-  ImGui::SameLine();
+  flow(checkbox_width("follow"));
   ImGui::Checkbox("follow", &ui.camera.follow);
-  ImGui::SameLine();
+  flow(checkbox_width("planted feet"));
   bool lock = ui.foot_lock;
   if (ImGui::Checkbox("planted feet", &lock)) out.push_back(cmd::SetFootLock{lock});
   if (ImGui::IsItemHovered())
-    ImGui::SetTooltip("Foot locking on generated clips: feet in contact hold still. Off shows the model's raw output.");
-  ImGui::SameLine();
+    ImGui::SetTooltip(
+        "Foot locking on generated clips: feet in contact hold still. Off shows the model's raw "
+        "output.");
+  flow(checkbox_width("detail"));
   bool detail = ui.detail;
   if (ImGui::Checkbox("detail", &detail)) out.push_back(cmd::SetDetail{detail});
   if (ImGui::IsItemHovered())
@@ -65,7 +72,7 @@ void timeline_panel(const StudioView& view, UiState& ui, std::vector<Command>& o
         "sampled into generated clips where the model file has it (saae detail). Off shows the "
         "decoder's mean.");
   if (p.has_reference) {
-    ImGui::SameLine();
+    flow(checkbox_width("original beside it"));
     ImGui::Checkbox("original beside it", &ui.side_by_side);
   }
   ImGui::Text("frame %4d / %d  %5.2f s", p.frame + 1, p.frames, p.frame / std::max(p.fps, 1.0f));
@@ -86,13 +93,13 @@ void export_panel(const StudioView& view, UiState& ui, std::vector<Command>& out
     ImGui::TextDisabled("Generate or pick a clip to export it.");
     return;
   }
-  ImGui::SetNextItemWidth(-70);
+  ImGui::SetNextItemWidth(-px(70));
   ImGui::InputText("file", &ui.export_path);
   if (view.sequence.playing) {
     // A sequence is as long as its segments.
     ImGui::Text("the sequence, %.1f s", view.play.frames / std::max(view.play.fps, 1.0f));
   } else {
-    ImGui::SetNextItemWidth(80);
+    ImGui::SetNextItemWidth(px(80));
     ImGui::InputFloat("seconds", &ui.export_seconds, 0, 0, "%.1f");
     if (ImGui::IsItemHovered())
       ImGui::SetTooltip("Length of a generated clip: it plays and exports this long (0: one model window). "
@@ -100,7 +107,7 @@ void export_panel(const StudioView& view, UiState& ui, std::vector<Command>& out
     if (!(ui.export_seconds >= 0 && ui.export_seconds <= 36000)) ui.export_seconds = 10;
     // The clip that plays is decoded again once the length is typed, not on every key.
     if (ImGui::IsItemDeactivatedAfterEdit()) out.push_back(cmd::SetClipSeconds{ui.export_seconds});
-    ImGui::SameLine();
+    flow(checkbox_width("loop clip"));
     bool loop = ui.loop_clip;
     if (ImGui::Checkbox("loop clip", &loop)) out.push_back(cmd::SetLoopClip{loop});
     if (ImGui::IsItemHovered())
@@ -108,18 +115,22 @@ void export_panel(const StudioView& view, UiState& ui, std::vector<Command>& out
           "A generated clip whose last frame flows into its first, for game loops (saae generate "
           "--loop).");
   }
-  ImGui::SameLine();
-  ImGui::SetNextItemWidth(60);
+  flow(labelled_width(px(60), "fps"));
+  ImGui::SetNextItemWidth(px(60));
   ImGui::InputFloat("fps", &ui.export_fps, 0, 0, "%.0f");
   if (!(ui.export_fps >= 1 && ui.export_fps <= 1000)) ui.export_fps = view.play.fps > 0 ? view.play.fps : 30;
   const int export_frames = static_cast<int>(std::lround(ui.export_seconds * ui.export_fps));
-  if (ImGui::Button("Export BVH (Ctrl+E)")) out.push_back(cmd::ExportBvh{ui.export_path, export_frames, ui.export_fps});
-  ImGui::SameLine();
+  if (ImGui::Button("Export BVH (Ctrl+E)"))
+    out.push_back(cmd::ExportBvh{ui.export_path, export_frames, ui.export_fps});
+  flow(button_width("Export glTF (.glb)"));
   ImGui::BeginDisabled(!e.gltf_available);
   if (ImGui::Button("Export glTF (.glb)")) out.push_back(cmd::ExportGltf{ui.export_path, export_frames, ui.export_fps});
   ImGui::EndDisabled();
   // A preview video of the same length and rate, to show someone the result.
-  ImGui::SetNextItemWidth(-130);
+  // The video's file, with what it is said before it.
+  ImGui::TextUnformatted("video");
+  ImGui::SameLine();
+  ImGui::SetNextItemWidth(-button_width("Export video") - ImGui::GetStyle().ItemSpacing.x);
   ImGui::InputText("##video", &ui.video_path);
   if (ImGui::IsItemHovered())
     ImGui::SetTooltip(e.ffmpeg_available ? "A .mp4 (H.264, through ffmpeg) or an animated .gif, captioned with the labels."
@@ -127,7 +138,6 @@ void export_panel(const StudioView& view, UiState& ui, std::vector<Command>& out
   ImGui::SameLine();
   if (e.video_progress >= 0) {
     if (ImGui::Button("Cancel")) out.push_back(cmd::CancelVideo{});
-    ImGui::SameLine();
     ImGui::ProgressBar(e.video_progress, ImVec2(-1, 0));
   } else if (ImGui::Button("Export video")) {
     out.push_back(cmd::ExportVideo{ui.video_path, ui.export_seconds, ui.export_fps});

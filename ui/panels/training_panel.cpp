@@ -10,7 +10,9 @@
 
 #include "core/model/saae_model.h"
 #include "ui/panels.h"
+#include "ui/panels/flow.h"
 #include "ui/panels/loss_plot.h"
+#include "ui/ui_scale.h"
 
 namespace saae::ui {
 
@@ -39,14 +41,17 @@ void settings_editor(UiState& ui, bool editable) {
   TrainSettings& t = ui.train;
   ImGui::BeginDisabled(!editable);
   int kind = static_cast<int>(t.kind);
-  ImGui::SetNextItemWidth(170);
-  if (ImGui::Combo("model", &kind, "Seq2Seq\0SAAE\0Conditional SAAE\0")) t.kind = static_cast<ModelKind>(kind);
+  ImGui::SetNextItemWidth(px(170));
+  if (ImGui::Combo("model", &kind, "Seq2Seq\0SAAE\0Conditional SAAE\0"))
+    t.kind = static_cast<ModelKind>(kind);
   if (ImGui::IsItemHovered())
-    ImGui::SetTooltip("Conditional SAAE is fed the activity and emotion labels, so you can pick them when generating.");
-  const float w = 90;
+    ImGui::SetTooltip(
+        "Conditional SAAE is fed the activity and emotion labels, so you can pick them when "
+        "generating.");
+  const float w = px(90);
   ImGui::SetNextItemWidth(w);
   ImGui::InputInt("epochs", &t.epochs, 0);
-  ImGui::SameLine();
+  flow(labelled_width(w, "min steps"));
   ImGui::SetNextItemWidth(w);
   ImGui::InputInt("min steps", &t.min_steps, 0);
   if (ImGui::IsItemHovered())
@@ -55,21 +60,21 @@ void settings_editor(UiState& ui, bool editable) {
   ImGui::InputInt("batch", &t.batch, 0);
   ImGui::SetNextItemWidth(w);
   ImGui::InputInt("window", &t.window, 0);
-  ImGui::SameLine();
+  flow(labelled_width(w, "hidden"));
   ImGui::SetNextItemWidth(w);
   ImGui::InputInt("hidden", &t.hidden, 0);
   ImGui::SetNextItemWidth(w);
   ImGui::InputInt("latent", &t.latent, 0);
-  ImGui::SameLine();
+  flow(labelled_width(w, "lr"));
   ImGui::SetNextItemWidth(w);
   ImGui::InputFloat("lr", &t.lr, 0, 0, "%.1e");
-  ImGui::SameLine();
+  flow(checkbox_width("cosine"));
   ImGui::Checkbox("cosine", &t.cosine);
   if (ImGui::IsItemHovered())
     ImGui::SetTooltip("Warm up, then decay the learning rate from lr along a cosine (off: constant lr).");
   ImGui::SetNextItemWidth(w);
   ImGui::InputScalar("seed", ImGuiDataType_U64, &t.seed);
-  ImGui::SameLine();
+  flow(labelled_width(w, "velocity"));
   loss_weight_field(
       "velocity", t.velocity_loss, w,
       "Weight of the frame-to-frame steps' error in the reconstruction loss (saae train "
@@ -123,7 +128,7 @@ void training_panel(const StudioView& view, UiState& ui, std::vector<Command>& o
   ImGui::BeginDisabled(!active);
   if (ImGui::Button("Stop")) out.push_back(cmd::StopTraining{});
   ImGui::EndDisabled();
-  ImGui::SameLine();
+  flow(ImGui::CalcTextSize(train_state_name(t.state)).x);
   ImGui::TextDisabled("%s", train_state_name(t.state));
 
   const float fraction =
@@ -135,20 +140,28 @@ void training_panel(const StudioView& view, UiState& ui, std::vector<Command>& o
   ImGui::ProgressBar(std::clamp(fraction, 0.0f, 1.0f), ImVec2(-1, 0), overlay);
 
   ImGui::Checkbox("log scale", &ui.log_scale);
-  ImGui::SameLine();
+  flow(checkbox_width("validation"));
   ImGui::Checkbox("validation", &ui.show_validation);
-  ImGui::SameLine();
+  flow(ImGui::CalcTextSize("(hover for values)").x);
   ImGui::TextDisabled("(hover for values)");
   const float plot_h = std::max(90.0f, ImGui::GetContentRegionAvail().y - 4 * ImGui::GetFrameHeightWithSpacing());
   loss_plot("losses", t.train_curves, t.val_curves, ui.show_validation, ui.log_scale, plot_h);
   // A legend under the plot, in the curves' colours.
   for (std::size_t k = 0; k < t.train_curves.size(); ++k) {
-    const ImVec4 colours[] = {{0.31f, 0.63f, 1, 1}, {1, 0.59f, 0.24f, 1}, {0.43f, 0.82f, 0.43f, 1}, {0.86f, 0.43f, 0.86f, 1}};
-    if (k) ImGui::SameLine();
-    ImGui::TextColored(colours[k % 4], "- %s", t.train_curves[k].name.c_str());
+    const ImVec4 colours[] = {{0.31f, 0.63f, 1, 1},
+                              {1, 0.59f, 0.24f, 1},
+                              {0.43f, 0.82f, 0.43f, 1},
+                              {0.86f, 0.43f, 0.86f, 1}};
+    char entry[96];
+    std::snprintf(entry, sizeof entry, "- %s", t.train_curves[k].name.c_str());
+    if (k) flow(ImGui::CalcTextSize(entry).x);
+    ImGui::TextColored(colours[k % 4], "%s", entry);
   }
 
-  ImGui::SetNextItemWidth(-110);
+  ImGui::TextUnformatted("model file");
+  ImGui::SameLine();
+  ImGui::SetNextItemWidth(-button_width("Save") - button_width("Load") -
+                          2 * ImGui::GetStyle().ItemSpacing.x);
   ImGui::InputText("##modelpath", &ui.model_path);
   ImGui::SameLine();
   ImGui::BeginDisabled(!view.model.loaded);
