@@ -97,6 +97,20 @@ int ink_in(const std::vector<unsigned char>& rgba, int width, const ui::Rect& r)
   return n;
 }
 
+// The screen rectangle of the tab named `name` in any tab bar drawn.
+ui::Rect tab_rect(const char* name) {
+  ImGuiContext& g = *ImGui::GetCurrentContext();
+  for (int i = 0; i < g.TabBars.GetBufSize(); ++i) {
+    ImGuiTabBar* bar = g.TabBars.GetByIndex(i);
+    for (const ImGuiTabItem& tab : bar->Tabs)
+      if (std::string(bar->GetTabName(&tab)) == name)
+        return {bar->BarRect.Min.x + tab.Offset, bar->BarRect.Min.y, tab.Width,
+                bar->BarRect.GetHeight()};
+  }
+  FAIL("no tab named " << name);
+  return {};
+}
+
 }  // namespace
 
 TEST_CASE(
@@ -260,4 +274,39 @@ TEST_CASE("the UI size and the user's arrangement are kept in the settings", "[u
   // Defaults: the panels follow the window at the monitor's own scale.
   CHECK(app::StudioSettings{}.ui.layout.ui_size == 1.0f);
   CHECK_FALSE(app::StudioSettings{}.ui.layout.arranged);
+}
+
+TEST_CASE(
+    "at 1024x700 the Sequence is a tab whose table scrolls sideways instead of squeezing its "
+    "columns",
+    "[ui][app][layout]") {
+  auto o = test::headless("fit-sequence-tab");
+  o.width = 1024;
+  o.height = 700;
+  o.model = test::write_model(o.config_dir, 4);
+  app::App app(o);
+  for (int i = 0; i < 3; ++i) app.apply(ui::cmd::AddSegment{2.0f, -1});
+  settle(app);
+  // A click on the tab shows the sequence's rows.
+  const ui::Rect tab = tab_rect("Sequence");
+  ImGuiIO& io = ImGui::GetIO();
+  io.MousePos = ImVec2(tab.x + tab.w * 0.5f, tab.y + tab.h * 0.5f);
+  test::frames(app, 1);
+  io.MouseDown[0] = true;
+  test::frames(app, 1);
+  io.MouseDown[0] = false;
+  settle(app);
+  // The table's own window, inside the tab's child: wider inside than shown.
+  const ImGuiWindow* table = nullptr;
+  for (ImGuiWindow* w : ImGui::GetCurrentContext()->Windows)
+    if (w->Active && std::string(w->Name).find("segments") != std::string::npos) table = w;
+  REQUIRE(table);
+  CHECK(table->ScrollMax.x > 0);
+  CHECK(table->ContentSize.x >= 600);
+  check_windows(app, 1024, 700);
+  int w = 0, h = 0;
+  const std::vector<unsigned char> rgba = app.screenshot_rgba(w, h);
+  Image img(w, h);
+  img.rgba = rgba;
+  write_png((test::scratch_dir("fit-sequence-tab") / "sequence-tab.png").string(), img);
 }

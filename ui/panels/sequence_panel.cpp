@@ -87,10 +87,15 @@ void sequence_panel(const StudioView& view, UiState& /*ui*/, std::vector<Command
   }
   const int current = playing_segment(view);
   const int n = static_cast<int>(s.segments.size());
-  const ImGuiTableFlags flags = ImGuiTableFlags_RowBg | ImGuiTableFlags_ScrollY |
-                                ImGuiTableFlags_SizingStretchProp | ImGuiTableFlags_BordersInnerV;
+  ImGuiTableFlags flags = ImGuiTableFlags_RowBg | ImGuiTableFlags_ScrollY |
+                          ImGuiTableFlags_SizingStretchProp | ImGuiTableFlags_BordersInnerV;
+  // Narrower than its columns need (the Sequence as a tab of the column),
+  // the table scrolls sideways rather than squeeze its combos unreadable.
+  const float needed = px(labelled ? 620.0f : 320.0f);
+  const bool narrow = ImGui::GetContentRegionAvail().x < needed;
+  if (narrow) flags |= ImGuiTableFlags_ScrollX;
   if (!ImGui::BeginTable("segments", labelled ? 8 : 4, flags,
-                         ImVec2(0, ImGui::GetContentRegionAvail().y)))
+                         ImVec2(0, ImGui::GetContentRegionAvail().y), narrow ? needed : 0.0f))
     return;
   ImGui::TableSetupScrollFreeze(0, 1);
   ImGui::TableSetupColumn("#", ImGuiTableColumnFlags_WidthFixed, px(22));
