@@ -107,7 +107,7 @@ void sequence_panel(const StudioView& view, UiState& /*ui*/, std::vector<Command
   }
   ImGui::TableSetupColumn("seconds", ImGuiTableColumnFlags_WidthStretch, 0.7f);
   ImGui::TableSetupColumn("into next", ImGuiTableColumnFlags_WidthStretch, 0.8f);
-  ImGui::TableSetupColumn("##order", ImGuiTableColumnFlags_WidthFixed, px(72));
+  ImGui::TableSetupColumn("order", ImGuiTableColumnFlags_WidthFixed, px(72));
   ImGui::TableHeadersRow();
   for (int i = 0; i < n; ++i) {
     ImGui::PushID(i);
