@@ -75,6 +75,7 @@ App::App(StudioOptions o) : options(std::move(o)) {
   settings = load_settings(config, warning);
   if (!warning.empty()) std::fprintf(stderr, "saae-studio: %s\n", warning.c_str());
   ui = settings.ui;
+  if (options.ui_size > 0) ui.layout.ui_size = options.ui_size;
   clip_seconds = std::isfinite(ui.export_seconds) ? std::clamp(ui.export_seconds, 0.0f, 36000.0f) : 10.0f;
   view.sequence.segments = settings.sequence;
   view.sequence.transition_s = settings.transition_s;

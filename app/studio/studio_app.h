@@ -47,6 +47,7 @@ struct StudioOptions {
   std::string screenshot;  // PNG of the last frame
   std::string stats;       // frame-time statistics JSON
   int width = 1280, height = 800;
+  float ui_size = 0;       // View > UI size for this session; 0: the setting's
   bool headless = false;   // no window: ImGui frames without a platform
   std::string config_dir;  // empty: $SAAE_STUDIO_CONFIG_DIR, $XDG_CONFIG_HOME/saae-studio, ~/.config/saae-studio
   bool save_settings = true;

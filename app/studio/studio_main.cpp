@@ -18,6 +18,10 @@ int main(int argc, char** argv) {
   cli.add_option("--screenshot", o.screenshot, "Save the last frame as a PNG");
   cli.add_option("--stats", o.stats, "Write frame-time statistics as JSON");
   cli.add_option("--size", size, "Window size WxH");
+  cli.add_option("--ui-size", o.ui_size,
+                 "UI size on top of the monitor's scale, 0.75 to 2 (as View > UI size; kept for "
+                 "the next session)")
+      ->check(CLI::Range(0.75f, 2.0f));
   cli.add_flag("--headless", o.headless, "No window (needs --frames); screenshots are rendered in software");
   cli.add_option("--config-dir", o.config_dir, "Settings folder (default $XDG_CONFIG_HOME/saae-studio)");
   try {

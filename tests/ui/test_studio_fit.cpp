@@ -310,3 +310,18 @@ TEST_CASE(
   img.rgba = rgba;
   write_png((test::scratch_dir("fit-sequence-tab") / "sequence-tab.png").string(), img);
 }
+
+TEST_CASE("a sequence of one segment is named in the singular, of two in the plural",
+          "[ui][app][sequence]") {
+  auto o = test::headless("fit-plural");
+  o.model = test::write_model(o.config_dir, 4);
+  app::App app(o);
+  app.apply(ui::cmd::AddSegment{2.0f, -1});
+  app.apply(ui::cmd::PlaySequence{true});
+  test::frames(app, 1);
+  CHECK(app.view.play.title.find("sequence of 1 segment") != std::string::npos);
+  CHECK(app.view.play.title.find("segments") == std::string::npos);
+  app.apply(ui::cmd::AddSegment{2.0f, -1});
+  test::frames(app, 1);
+  CHECK(app.view.play.title.find("sequence of 2 segments") != std::string::npos);
+}
