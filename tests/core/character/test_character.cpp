@@ -2,6 +2,7 @@
 // skinning on the CPU; an animated character written back as glTF.
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
@@ -201,6 +202,33 @@ TEST_CASE("a clip on a shared character exports as a glb that keeps its mesh and
       far = std::max(far, std::sqrt(nearest));
     }
     CHECK(far < 0.005f);  // metres
+
+    // Blender's own importer, where Blender is installed: the armature with
+    // every joint, and the mesh as it deforms it standing on the floor at
+    // its height (Blender is Z up), each second of the clip.
+    if (std::system("blender --version > /dev/null 2>&1") != 0) continue;
+    const std::string report_path = out + ".blender.json";
+    std::string times;
+    for (float t = 0; t < on.duration() - 0.1f; t += 1.0f)
+      times += (times.empty() ? "" : ",") + std::to_string(t);
+    const std::string cmd =
+        "blender -b --factory-startup --python '" +
+        (std::filesystem::path(SAAE_SOURCE_DIR) / "tools/blender/check_gltf.py").string() +
+        "' -- '" + out + "' '" + report_path + "' --fps 30 --times " + times + " > '" + out +
+        ".blender.log' 2>&1";
+    INFO(cmd);
+    REQUIRE(std::system(cmd.c_str()) == 0);
+    const nlohmann::json blender = nlohmann::json::parse(read_file(report_path));
+    CHECK(blender["bones"].get<int>() == c.joint_count());
+    for (const auto& sample : blender["samples"]) {
+      float lo = INFINITY, hi = -INFINITY;
+      for (const auto& v : sample["vertices"])
+        lo = std::min(lo, v[2].get<float>()), hi = std::max(hi, v[2].get<float>());
+      INFO("Blender at " << sample["time"] << " s: lowest vertex " << lo << ", height " << hi - lo);
+      CHECK(lo >= rest.first - 0.01f);
+      CHECK(lo <= rest.first + 0.06f);
+      CHECK(hi - lo == Approx(rest.second - rest.first).epsilon(0.06));
+    }
   }
 }
 
