@@ -5,14 +5,17 @@
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <filesystem>
+#include <optional>
+#include <set>
 #include <string>
 #include <vector>
 
 #include "app/cli/cli_parse.h"
 #include "app/cli/commands.h"
+#include "app/cli/model_args.h"
 #include "core/base/atomic_file.h"
-#include "core/data/dataset.h"
 #include "core/base/error.h"
+#include "core/data/dataset.h"
 #include "core/eval/eval.h"
 #include "core/eval/experiment.h"
 #include "core/model/model_file.h"
@@ -40,6 +43,17 @@ int cmd_eval(int argc, char** argv) {
   cli.add_option("MODEL", paths, "Model files (saae train)")->required()->check(CLI::ExistingFile);
   cli.add_option("--data", data_dir, "Dataset folder, or 'demo'")->required();
   cli.add_option("--split", split, "Evaluate on the test clips, or on all clips")->check(CLI::IsMember({"test", "all"}));
+  std::string split_by, train_data_dir;
+  cli.add_option("--split-by", split_by,
+                 split_by_help() +
+                     ". Default: the split the first model's file records when it was trained on "
+                     "--data, else 'clip'")
+      ->check(CLI::IsMember({"clip", "take"}));
+  cli.add_option(
+      "--train-data", train_data_dir,
+      "The folder the models were trained on, when --data is other data (other takes of the same "
+      "labels): novelty is measured against the training windows there. Without it, a model "
+      "trained on other data than --data has no novelty figure");
   cli.add_flag("--json", json, "Print the figures as JSON (a 'models' list) on stdout");
   cli.add_option("--out", out, "Also write a markdown report here");
   cli.add_option("--n-gen", n_gen, "Generated windows per model for the Parzen estimator")->check(CLI::PositiveNumber);
@@ -70,6 +84,18 @@ int cmd_eval(int argc, char** argv) {
     }
     progress("eval: loading " + data_dir);
     const Dataset ds = load_dataset_or_demo(data_dir);
+    std::optional<Dataset> train_ds;
+    if (!train_data_dir.empty()) {
+      progress("eval: loading " + train_data_dir + " (the training data)");
+      train_ds = load_dataset_or_demo(train_data_dir);
+    }
+    const std::string ds_id = dataset_fingerprint(ds);
+    if (split_by.empty()) {
+      const auto& r = bundles.front().training_data;
+      split_by = r && r->dataset_id == ds_id ? std::string(split_by_name(r->split_by)) : "clip";
+      if (r && r->dataset_id == ds_id)
+        progress("eval: split by " + split_by + ", as " + paths[0] + " was trained");
+    }
     const int T = bundles.front().model.config.T;
     std::vector<EvalModel> models;
     for (std::size_t i = 0; i < bundles.size(); ++i) {
@@ -92,7 +118,29 @@ int cmd_eval(int argc, char** argv) {
       models.push_back(std::move(m));
     }
     if (stride <= 0) stride = std::max(1, T / 4);
-    const EvalData data = make_eval_data(ds, T, stride, seed, split);
+    const EvalData data = make_eval_data(ds, T, stride, seed, split, parse_split_by(split_by));
+    for (std::size_t i = 0; i < models.size(); ++i) {
+      const std::optional<TrainingDataRecord>& r = bundles[i].training_data;
+      std::string why;
+      models[i].novelty = novelty_base(r, data, train_ds ? &*train_ds : nullptr, seed, stride, why);
+      if (!models[i].novelty)
+        progress("eval: " + models[i].name +
+                 ": novelty cannot be measured and is left out: " + why);
+      // A test split that holds clips the model trained on scores its
+      // memory, not what it learned: say so, with the split it was made with.
+      if (r && r->dataset_id == ds_id && split == "test") {
+        const std::set<std::string> trained(r->train.begin(), r->train.end());
+        int seen = 0;
+        for (int c : data.split.test) seen += trained.count(ds.clips[c].name) > 0;
+        if (seen > 0)
+          progress("eval: warning: " + paths[i] + " trained on " + std::to_string(seen) +
+                   " of the " + std::to_string(data.split.test.size()) +
+                   " test clips; it was split by " + std::string(split_by_name(r->split_by)) +
+                   " with seed " + std::to_string(r->split_seed) +
+                   ": evaluate it with --split-by " + std::string(split_by_name(r->split_by)) +
+                   " --seed " + std::to_string(r->split_seed));
+      }
+    }
     // csaae rows: with label latents, with the prior, or both (in that order).
     for (std::size_t i = models.size(); i-- > 0;) {
       EvalModel& m = models[i];
@@ -123,8 +171,9 @@ int cmd_eval(int argc, char** argv) {
     eo.seed = seed;
     eo.progress = progress;
     const EvalReport rep = evaluate_models(data, evaluator, models, eo);
-    const std::string md = "# saae eval on " + data_dir + " (" + split + " split, " +
-                           std::to_string(data.test.size()) + " windows)\n\n" + eval_report_markdown(rep);
+    const std::string md = "# saae eval on " + data_dir + " (" + split + " split by " + split_by +
+                           ", " + std::to_string(data.test.size()) + " windows)\n\n" +
+                           eval_report_markdown(rep);
     if (!out.empty()) write_file_atomic(out, md);
     std::printf("%s", json ? eval_report_json(rep).c_str() : md.c_str());
     return 0;

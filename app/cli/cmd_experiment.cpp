@@ -16,9 +16,10 @@
 
 #include "app/cli/cli_parse.h"
 #include "app/cli/commands.h"
+#include "app/cli/model_args.h"
 #include "core/base/atomic_file.h"
-#include "core/data/dataset.h"
 #include "core/base/error.h"
+#include "core/data/dataset.h"
 #include "core/eval/eval.h"
 #include "core/eval/experiment.h"
 #include "core/model/model_file.h"
@@ -124,6 +125,12 @@ std::string render_figure(const EvalData& data, const TrainedModel& csaae, const
 }
 #endif
 
+std::string take_list(const std::vector<int>& takes) {
+  std::string s;
+  for (int t : takes) s += (s.empty() ? "" : ", ") + std::to_string(t);
+  return s;
+}
+
 }  // namespace
 
 int cmd_experiment(int argc, char** argv) {
@@ -150,6 +157,10 @@ int cmd_experiment(int argc, char** argv) {
   cli.add_option("--evaluator", evaluator_path, "Evaluator cache file (default OUT/evaluator.safetensors)");
   cli.add_option("--evaluator-epochs", evaluator_epochs, "Training epochs of the evaluator")->check(CLI::PositiveNumber);
   cli.add_option("--threads", threads, "Threads (0: default)");
+  std::string split_by = "clip";
+  cli.add_option("--split-by", split_by, split_by_help())
+      ->check(CLI::IsMember({"clip", "take"}))
+      ->capture_default_str();
   if (const int rc = parse_or_exit(cli, argc, argv); rc >= 0) return rc;
   try {
     if (threads > 0) set_threads(threads);
@@ -160,7 +171,9 @@ int cmd_experiment(int argc, char** argv) {
     const int A = static_cast<int>(ds.activities.size()), E = static_cast<int>(ds.emotions.size());
     const ModelConfig base = model_preset(preset, ModelKind::saae, ds.dim(), A, E);
     if (stride <= 0) stride = std::max(1, base.T / 4);
-    const EvalData data = make_eval_data(ds, base.T, stride, seed);
+    const SplitBy by = parse_split_by(split_by);
+    const EvalData data = make_eval_data(ds, base.T, stride, seed, "test", by);
+    const TrainingDataRecord record = training_data_record(ds, data.split, by, seed, stride);
     progress("experiment: " + std::to_string(ds.clips.size()) + " clips, windows train " +
              std::to_string(data.train.size()) + ", val " + std::to_string(data.val.size()) + ", test " +
              std::to_string(data.test.size()));
@@ -196,6 +209,7 @@ int cmd_experiment(int argc, char** argv) {
       bundle.training.val_L_rec = t.val_L_rec;
       bundle.training.lr = 1.0f;
       bundle.training.seconds = t.seconds;
+      bundle.training_data = record;
       const std::string path =
           (std::filesystem::path(out_dir) / (std::string(model_kind_name(k)) + ".safetensors")).string();
       save_model_file(path, bundle);
@@ -203,10 +217,18 @@ int cmd_experiment(int argc, char** argv) {
     }
     std::vector<EvalModel> models;
     for (const TrainedModel& t : trained) models.push_back(eval_model(t));
+    {
+      std::string why;
+      const std::optional<NoveltyBase> novelty =
+          novelty_base(record, data, nullptr, seed, stride, why);
+      if (!novelty) progress("experiment: novelty cannot be measured and is left out: " + why);
+      for (EvalModel& m : models) m.novelty = novelty;
+    }
     // The conditional SAAE once more with z drawn from the prior, as in the
     // paper, beside its default of z drawn around the label pair's codes.
     models.push_back(eval_model(trained[2], "csaae, z ~ prior"));
     models.back().label_latents.reset();
+    models.back().novelty = models[2].novelty;
     EvalOptions eo;
     eo.n_gen = n_gen;
     eo.n_metric = n_metric;
@@ -228,14 +250,21 @@ int cmd_experiment(int argc, char** argv) {
     const Gap gap = parzen_gap(saae_m.parzen.test, s2s.parzen.test);
     std::ostringstream r;
     r << "# The SAAE paper's experiment, reproduced\n\n";
-    r << "Command: `saae experiment paper --data " << data_dir << " --out " << out_dir << " --epochs " << epochs
-      << (max_steps ? " --max-steps " + std::to_string(max_steps) : std::string()) << " --seed " << seed
-      << " --config " << preset << " --stride " << stride << " --n-gen " << n_gen << " --n-metric " << n_metric
-      << " --seeds " << seeds << " --evaluator-epochs " << evaluator_epochs << "`\n\n";
+    r << "Command: `saae experiment paper --data " << data_dir << " --out " << out_dir
+      << " --epochs " << epochs
+      << (max_steps ? " --max-steps " + std::to_string(max_steps) : std::string()) << " --seed "
+      << seed << " --config " << preset << " --stride " << stride << " --n-gen " << n_gen
+      << " --n-metric " << n_metric << " --seeds " << seeds << " --evaluator-epochs "
+      << evaluator_epochs << (by == SplitBy::take ? " --split-by take" : "") << "`\n\n";
     r << "Data: `" << ds.source << "` (" << ds.layout << "), " << ds.clips.size() << " clips, " << A
-      << " activities, " << E << " emotions; dataset id `" << rep.dataset_id << "`. Windows of " << base.T
-      << " frames, stride " << stride << ": train " << data.train.size() << ", validation " << data.val.size()
-      << ", test " << data.test.size() << " (split by clip: no test frame was seen in training).\n\n";
+      << " activities, " << E << " emotions; dataset id `" << rep.dataset_id << "`. Windows of "
+      << base.T << " frames, stride " << stride << ": train " << data.train.size()
+      << ", validation " << data.val.size() << ", test " << data.test.size()
+      << (by == SplitBy::take
+              ? " (split by take: no test take number was seen in training, takes " +
+                    take_list(record.test_takes) + " in test)"
+              : std::string(" (split by clip: no test frame was seen in training)"))
+      << ".\n\n";
     r << "Configuration `" << preset << "` (B=" << base.B << ", T=" << base.T << ", D=" << base.D
       << ", H=" << base.H << ", Z=" << base.Z << "), " << epochs << " epochs each, seed " << seed << ".\n\n";
     r << "| model | steps | final L_rec | validation L_rec | training time |\n| --- | --- | --- | --- | --- |\n";

@@ -138,6 +138,10 @@ int cmd_train(int argc, char** argv) {
   auto* split_opt = cli.add_option("--split-seed", split_seed,
                                    "Seed of the train/validation/test split alone (default: --seed), so that "
                                    "several training seeds can be scored on the same test clips");
+  std::string split_by = "clip";
+  cli.add_option("--split-by", split_by, split_by_help())
+      ->check(CLI::IsMember({"clip", "take"}))
+      ->capture_default_str();
   cli.add_option("--save-every", save_every, "Also save every N epochs (0: only at the end)")
       ->check(CLI::NonNegativeNumber);
   cli.add_option("--lr", lr,
@@ -254,7 +258,9 @@ int cmd_train(int argc, char** argv) {
     if (kind == ModelKind::seq2seq && cfg.prior == PriorKind::mixture)
       throw Error("--prior mixture needs an adversarial model (saae or csaae)");
     const int stride = std::max(1, cfg.T / 4);
-    TrainingData td = make_training_data(dataset, cfg.T, stride, split_opt->count() ? split_seed : seed);
+    const std::uint64_t the_split_seed = split_opt->count() ? split_seed : seed;
+    const SplitBy by = parse_split_by(split_by);
+    TrainingData td = make_training_data(dataset, cfg.T, stride, the_split_seed, by);
     // The default network is sized to the data: what is not given comes
     // from default_run (core/model/trainer.h).
     if (config == "default") {
@@ -267,13 +273,13 @@ int cmd_train(int argc, char** argv) {
     }
     std::fprintf(
         stderr,
-        "saae train: %s: %zu clips (%zu train, %zu val), %d training windows of %d frames, "
-        "D = %d, %zu activities, %zu emotions; model %s (%s, H %d, velocity term %g, amplitude "
+        "saae train: %s: %zu clips (%zu train, %zu val, split by %s), %d training windows of %d "
+        "frames, D = %d, %zu activities, %zu emotions; model %s (%s, H %d, velocity term %g, amplitude "
         "term %g)\n",
         dataset.source.c_str(), dataset.clips.size(), td.split.train.size(), td.split.val.size(),
-        td.train.count(), cfg.T, cfg.D, dataset.activities.size(), dataset.emotions.size(),
-        kind_name.c_str(), config.c_str(), cfg.H, static_cast<double>(cfg.velocity_loss),
-        static_cast<double>(cfg.amplitude_loss));
+        split_by.c_str(), td.train.count(), cfg.T, cfg.D, dataset.activities.size(),
+        dataset.emotions.size(), kind_name.c_str(), config.c_str(), cfg.H,
+        static_cast<double>(cfg.velocity_loss), static_cast<double>(cfg.amplitude_loss));
 
     TrainerOptions opt;
     opt.epochs = epochs;
@@ -292,6 +298,8 @@ int cmd_train(int argc, char** argv) {
     opt.save_path = out;
     opt.snapshot_every = 5;
     opt.file_template = model_file_template(dataset, td.stats);
+    opt.file_template.training_data =
+        training_data_record(dataset, td.split, by, the_split_seed, stride, fps);
     // Moved, not copied: the windows' frames are the largest thing in memory.
     Trainer trainer(make_model(cfg, seed), std::move(td.train), std::move(td.val), opt);
     {

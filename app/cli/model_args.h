@@ -29,6 +29,15 @@ inline void apply_latent_choice(ModelBundle& bundle, const std::string& latent) 
 inline constexpr const char* kLatentHelp =
     "csaae codes: 'label' drawn around the asked label pair's training codes (default), 'prior' from N(0, I)";
 
+// --split-by of train, eval and experiment.
+inline std::string split_by_help() {
+  return "How the clips are split into training, validation and test (80/10/10): 'clip' deals out "
+         "the clips one by one, so that every label pair trains on most of its takes (the "
+         "default: any corpus can be split so); 'take' holds out whole take numbers (the number a "
+         "clip's name ends in, as Bandai's ..._007.bvh), so that the test is takes of numbers "
+         "never trained on, what a model meets on a new recording (docs/splits.md)";
+}
+
 // Loads a model file, printing "saae CMD: error: ..." on failure.
 inline std::optional<ModelBundle> load_model_or_report(const char* cmd, const std::string& path) {
   try {

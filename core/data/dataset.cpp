@@ -2,9 +2,8 @@
 // batches of core/data/dataset.h (reading folders is core/data/dataset_load.cpp).
 //
 // Sections:
-//   1. random numbers
-//   2. motions -> dataset (skeleton check, trajectory joint, features)
-//   3. splits, normalisation, windows, batches
+//   1. motions -> dataset (skeleton check, trajectory joint, features)
+//   2. splits, normalisation, windows, batches
 #include "core/data/dataset.h"
 
 #include <algorithm>
@@ -15,6 +14,7 @@
 
 #include "core/base/error.h"
 #include "core/base/parallel_for.h"
+#include "core/base/random.h"
 #include "core/motion/foot_contacts.h"
 #include "core/motion/resample.h"
 
@@ -22,22 +22,7 @@ namespace saae {
 
 namespace {
 
-// ---- 1. random numbers --------------------------------------------------
-
-std::uint64_t uniform_below(std::mt19937_64& g, std::uint64_t n) {
-  // Rejection sampling: unbiased and identical on every standard library.
-  const std::uint64_t limit = ~std::uint64_t{0} - (~std::uint64_t{0} % n);
-  std::uint64_t x;
-  do x = g(); while (x >= limit);
-  return x % n;
-}
-
-template <class T>
-void shuffle(std::vector<T>& v, std::mt19937_64& g) {
-  for (size_t i = v.size(); i > 1; --i) std::swap(v[i - 1], v[uniform_below(g, i)]);
-}
-
-// ---- 2. motions -> dataset ------------------------------------------------
+// ---- 1. motions -> dataset ------------------------------------------------
 
 std::string clip_where(const LabelledMotion& m) { return m.path.empty() ? m.name : m.path; }
 
@@ -190,7 +175,7 @@ std::vector<std::vector<int>> label_table(const Dataset& dataset) {
   return t;
 }
 
-// ---- 3. splits, normalisation, windows, batches ---------------------------
+// ---- 2. splits, normalisation, windows, batches ---------------------------
 
 Split split_by_clip(const Dataset& dataset, std::uint64_t seed, const SplitFractions& fr) {
   const std::array<double, 3> share{fr.train, fr.val, fr.test};
@@ -207,12 +192,12 @@ Split split_by_clip(const Dataset& dataset, std::uint64_t seed, const SplitFract
   for (int i = 0; i < static_cast<int>(dataset.clips.size()); ++i) groups[dataset.clips[i].activity].push_back(i);
   std::vector<int> order(groups.size());
   for (size_t i = 0; i < order.size(); ++i) order[i] = static_cast<int>(i);
-  shuffle(order, g);
+  shuffle_portable(order, g);
   std::array<std::vector<int>, 3> out;
   std::array<double, 3> count{0, 0, 0};
   double dealt = 0;
   for (int gi : order) {
-    shuffle(groups[gi], g);
+    shuffle_portable(groups[gi], g);
     for (int clip : groups[gi]) {
       dealt += 1;
       int best = 0;

@@ -19,8 +19,8 @@
 // Windows are (clip, start) pairs whose frames are a contiguous block of the
 // clip's row-major feature matrix, or a short clip held to a window's length;
 // the model reads them through fill_batch.
-// Splits are by clip, never by window, so no frame of a validation or test
-// clip is ever seen in training.
+// Splits are by clip (here) or by take (core/data/split.h), never by window,
+// so no frame of a validation or test clip is ever seen in training.
 #pragma once
 
 #include <cstdint>

@@ -9,10 +9,12 @@
 #include <map>
 #include <nlohmann/json.hpp>
 #include <random>
+#include <set>
 #include <sstream>
 
 #include "core/base/error.h"
 #include "core/eval/metrics.h"
+#include "core/model/training_data.h"
 #include "core/motion/foot_lock.h"
 
 namespace saae {
@@ -36,35 +38,15 @@ MeanCI mean_ci(const std::vector<double>& values) {
 
 // ---- data ---------------------------------------------------------------------
 
-std::string dataset_fingerprint(const Dataset& dataset) {
-  std::uint64_t h = 1469598103934665603ull;
-  auto mix = [&](const std::string& s) {
-    for (unsigned char ch : s) {
-      h ^= ch;
-      h *= 1099511628211ull;
-    }
-    h ^= 0xff;  // separator, so that ("ab","c") and ("a","bc") differ
-    h *= 1099511628211ull;
-  };
-  for (const Clip& c : dataset.clips) {
-    mix(c.name);
-    mix(std::to_string(c.frames));
-    mix(dataset.activities.at(c.activity));
-    mix(dataset.emotions.at(c.emotion));
-  }
-  char buf[17];
-  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
-  return buf;
-}
-
 EvalData make_eval_data(const Dataset& dataset, int T, int stride, std::uint64_t split_seed,
-                        const std::string& test_split) {
+                        const std::string& test_split, SplitBy by) {
   if (test_split != "test" && test_split != "all")
     throw Error("eval: --split must be 'test' or 'all', not '" + test_split + "'");
   EvalData d;
   d.dataset = &dataset;
   d.T = T;
-  d.split = split_by_clip(dataset, split_seed);
+  d.split_by = by;
+  d.split = make_split(dataset, by, split_seed);
   d.train = make_windows(dataset, d.split.train, T, stride);
   d.val = make_windows(dataset, d.split.val, T, stride);
   if (test_split == "all") {
@@ -166,8 +148,11 @@ std::string evaluator_dataset_id(const EvalData& data, std::uint64_t split_seed)
   // with short takes, trained before they had windows, is not reused.
   long held = 0;
   for (const Window& w : data.train) held += held_window(*data.dataset, w);
-  return dataset_fingerprint(*data.dataset) + ":split" + std::to_string(split_seed) + ":T" +
-         std::to_string(data.T) + (held > 0 ? ":held" + std::to_string(held) : "");
+  // A split by take is named; one by clip keeps the id of before, so that
+  // the evaluators cached then are still reused.
+  return dataset_fingerprint(*data.dataset) + ":split" + std::to_string(split_seed) +
+         (data.split_by == SplitBy::take ? ":take" : "") + ":T" + std::to_string(data.T) +
+         (held > 0 ? ":held" + std::to_string(held) : "");
 }
 
 namespace {
@@ -249,6 +234,80 @@ Evaluator prepare_evaluator(const EvalData& data, std::uint64_t split_seed, cons
 }
 
 // ---- models -------------------------------------------------------------------
+
+std::optional<NoveltyBase> novelty_base(const std::optional<TrainingDataRecord>& record,
+                                        const EvalData& data, const Dataset* train_data,
+                                        std::uint64_t seed, int stride, std::string& why) {
+  const Dataset& evaluated = *data.dataset;
+  NoveltyBase base;
+  std::vector<int> clips;
+  if (record) {
+    const std::string evaluated_id = dataset_fingerprint(evaluated);
+    if (record->dataset_id == evaluated_id) {
+      base.dataset = &evaluated;
+    } else if (train_data && record->dataset_id == dataset_fingerprint(*train_data)) {
+      base.dataset = train_data;
+    } else {
+      why =
+          "it was trained on " + record->source + " (dataset id " + record->dataset_id + "), and " +
+          (train_data
+               ? "neither " + evaluated.source + " (" + evaluated_id + ") nor --train-data " +
+                     train_data->source + " (" + dataset_fingerprint(*train_data) + ") is that data"
+               : evaluated.source + " (" + evaluated_id +
+                     ") is other data: give its training folder with --train-data");
+      return std::nullopt;
+    }
+    std::map<std::string, int> index;
+    for (int i = 0; i < static_cast<int>(base.dataset->clips.size()); ++i)
+      index[base.dataset->clips[i].name] = i;
+    for (const std::string& name : record->train) {
+      const auto it = index.find(name);
+      if (it == index.end()) {
+        why = "its training clip '" + name + "' is not in " + base.dataset->source;
+        return std::nullopt;
+      }
+      clips.push_back(it->second);
+    }
+    if (record->stride > 0) stride = record->stride;
+    base.how = "the " + std::to_string(clips.size()) +
+               " training clips its file records (split by " +
+               std::string(split_by_name(record->split_by)) + ", seed " +
+               std::to_string(record->split_seed) + ") in " + base.dataset->source;
+  } else {
+    // A file written before the record: saae train's default split, of
+    // the data said to be its training data.
+    base.dataset = train_data ? train_data : &evaluated;
+    clips = training_split(*base.dataset, seed).train;
+    base.how =
+        "its file records no training data (written by an older saae or another trainer): taken to "
+        "be the split by clip of seed " +
+        std::to_string(seed) + " of " + base.dataset->source + ", saae train's default";
+  }
+  if (base.dataset->dim() != evaluated.dim()) {
+    why = base.dataset->source + " has features of " + std::to_string(base.dataset->dim()) +
+          " values, " + evaluated.source + " of " + std::to_string(evaluated.dim());
+    return std::nullopt;
+  }
+  base.train = make_windows(*base.dataset, clips, data.T, stride);
+  if (base.train.empty()) {
+    why = "its training clips in " + base.dataset->source + " have no window of " +
+          std::to_string(data.T) + " frames";
+    return std::nullopt;
+  }
+  // The evaluated windows of clips it trained on are no reference for
+  // what is new: they are the training windows themselves.
+  std::set<std::string> trained;
+  for (int c : clips) trained.insert(base.dataset->clips[c].name);
+  for (int i = 0; i < static_cast<int>(data.test.size()); ++i)
+    if (!trained.count(evaluated.clips[data.test[i].clip].name)) base.unseen.push_back(i);
+  if (base.unseen.empty()) {
+    why = "every one of the " + std::to_string(data.test.size()) +
+          " evaluated windows comes from a clip it trained on, so no real window shows how far "
+          "unseen takes lie (evaluate with --split test, or on other takes with --train-data)";
+    return std::nullopt;
+  }
+  return base;
+}
 
 void draw_labels(const EvalData& data, std::mt19937_64& rng, int N, std::vector<int>& activity,
                  std::vector<int>& emotion) {
@@ -492,15 +551,29 @@ EvalReport evaluate_models(const EvalData& data, const Evaluator& evaluator, con
     // reconstruction and restyling.
     const RowMatrixXf test_rows = window_rows(ds, m.stats, data.test);
     mm.parzen = parzen_evaluate(window_rows(ds, m.stats, data.val), test_rows, gen, o.sigma_grid);
-    {
-      // Novelty, in the model's normalisation, on at most 2,000 of the windows.
-      const RowMatrixXf train_rows = window_rows(ds, m.stats, data.train);
+    if (m.novelty) {
+      // Novelty, in the model's normalisation, on at most 2,000 of the
+      // generated windows, against the windows the model trained on.
+      const NoveltyBase& nb = *m.novelty;
+      const RowMatrixXf train_rows = window_rows(*nb.dataset, m.stats, nb.train);
+      const RowMatrixXf unseen_rows = test_rows(nb.unseen, Eigen::all);
       const Eigen::Index n = std::min<Eigen::Index>(gen.rows(), 2000);
-      const double real_d = median_nearest_distance(test_rows, train_rows);
+      const double real_d = median_nearest_distance(unseen_rows, train_rows);
       const double gen_d = median_nearest_distance(gen.topRows(n), train_rows);
-      mm.novelty = real_d > 0 ? gen_d / real_d : 0;
-      say("eval: " + mm.name + ": novelty " + std::to_string(mm.novelty) + " (median distance to the nearest "
-          "training window " + std::to_string(gen_d) + ", real test windows " + std::to_string(real_d) + ")");
+      if (real_d > 0) {
+        mm.novelty = gen_d / real_d;
+        say("eval: " + mm.name + ": novelty " + std::to_string(*mm.novelty) +
+            " (median distance to the nearest of " + std::to_string(nb.train.size()) +
+            " training windows " + std::to_string(gen_d) + ", of " +
+            std::to_string(nb.unseen.size()) + " real windows of clips it never trained on " +
+            std::to_string(real_d) + "; training windows: " + nb.how + ")");
+      } else {
+        say("eval: " + mm.name +
+            ": novelty left out: the real windows of clips it never trained on lie on "
+            "training windows (median distance 0), so there is no scale to measure against");
+      }
+    } else {
+      say("eval: " + mm.name + ": novelty left out: the windows it trained on are not known");
     }
     say("eval: " + mm.name + ": parzen " + std::to_string(mm.parzen.test.mean_ll) + " +- " +
         std::to_string(mm.parzen.test.std_error) + " (sigma " + std::to_string(mm.parzen.test.sigma) + ")");
@@ -608,7 +681,6 @@ std::string eval_report_json(const EvalReport& r) {
                      {"parzen_se", m.parzen.test.std_error},
                      {"parzen_sigma", m.parzen.test.sigma},
                      {"recon_mse", m.reconstruction.mse},
-                     {"novelty", m.novelty},
                      {"recon_mse_mean_pose", m.reconstruction.mse_mean_pose},
                      {"fid", ci_json(m.fid)},
                      {"diversity", ci_json(m.diversity)},
@@ -619,6 +691,8 @@ std::string eval_report_json(const EvalReport& r) {
                      {"jerk_raw", ci_json(m.jerk_raw)},
                      {"hover_fraction", ci_json(m.hover)},
                      {"hover_fraction_raw", ci_json(m.hover_raw)}};
+    // Left out when it could not be measured: a 0 would read as a copy.
+    if (m.novelty) o["novelty"] = *m.novelty;
     if (m.activity_acc) o["activity_acc"] = ci_json(*m.activity_acc);
     if (m.emotion_acc) o["emotion_acc"] = ci_json(*m.emotion_acc);
     if (m.restyle_emotion) o["restyle_emotion_acc"] = ci_json(*m.restyle_emotion);
@@ -640,13 +714,15 @@ std::string eval_report_markdown(const EvalReport& r) {
     << fmt_ci(r.real.multimodality, 3) << " | – | – | " << fmt(r.real.foot_skating.mean, 3) << " | "
     << fmt(r.real.jerk.mean, 1) << " | 1 |\n";
   for (const ModelMetrics& m : r.models) {
-    s << "| " << m.name << " | " << fmt(m.parzen.test.mean_ll, 2) << " ± " << fmt(m.parzen.test.std_error, 3)
-      << " | " << fmt(m.reconstruction.mse, 3) << " (" << fmt(m.reconstruction.mse_mean_pose, 3) << ")"
-      << " | " << fmt_opt(m.activity_acc, 3) << " | " << fmt_opt(m.emotion_acc, 3) << " | " << fmt_ci(m.fid, 3)
-      << " | " << fmt_ci(m.diversity, 3) << " | " << fmt_ci(m.multimodality, 3) << " | "
-      << fmt_opt(m.restyle_emotion, 3) << " | " << fmt_opt(m.restyle_activity, 3) << " | "
-      << fmt_ci(m.foot_skating, 3) << " (" << fmt(m.foot_skating_raw.mean, 3) << ") | " << fmt_ci(m.jerk, 1) << " ("
-      << fmt(m.jerk_raw.mean, 1) << ") | " << fmt(m.novelty, 2) << " |\n";
+    s << "| " << m.name << " | " << fmt(m.parzen.test.mean_ll, 2) << " ± "
+      << fmt(m.parzen.test.std_error, 3) << " | " << fmt(m.reconstruction.mse, 3) << " ("
+      << fmt(m.reconstruction.mse_mean_pose, 3) << ")"
+      << " | " << fmt_opt(m.activity_acc, 3) << " | " << fmt_opt(m.emotion_acc, 3) << " | "
+      << fmt_ci(m.fid, 3) << " | " << fmt_ci(m.diversity, 3) << " | " << fmt_ci(m.multimodality, 3)
+      << " | " << fmt_opt(m.restyle_emotion, 3) << " | " << fmt_opt(m.restyle_activity, 3) << " | "
+      << fmt_ci(m.foot_skating, 3) << " (" << fmt(m.foot_skating_raw.mean, 3) << ") | "
+      << fmt_ci(m.jerk, 1) << " (" << fmt(m.jerk_raw.mean, 1) << ") | "
+      << (m.novelty ? fmt(*m.novelty, 2) : std::string("–")) << " |\n";
   }
   return s.str();
 }

@@ -24,10 +24,13 @@
 #include <vector>
 
 #include "core/data/dataset.h"
+#include "core/data/dataset_id.h"
+#include "core/data/split.h"
 #include "core/eval/evaluator.h"
 #include "core/eval/metrics.h"
 #include "core/eval/parzen.h"
 #include "core/model/detail_noise.h"
+#include "core/model/model_file.h"
 #include "core/model/saae_model.h"
 
 namespace saae {
@@ -44,23 +47,20 @@ MeanCI mean_ci(const std::vector<double>& values);
 
 // ---- data -----------------------------------------------------------------
 
-// Hash (FNV-1a 64, hex) of the clip names, frame counts and label names of
-// every clip, in order: what an evaluator was trained on. Two datasets with
-// the same fingerprint give the same training and test windows.
-std::string dataset_fingerprint(const Dataset& dataset);
-
 // The windows the evaluation uses, cut once and shared by every model.
 struct EvalData {
   const Dataset* dataset = nullptr;
   Split split;
+  SplitBy split_by = SplitBy::clip;
   int T = 64;
   std::vector<Window> train, val, test;
 };
-// Splits by clip with `split_seed` and cuts windows of T frames with `stride`.
-// `test_split` "test" evaluates on the test clips, "all" on every clip (for a
-// model that saw them all). Throws saae::Error when a split has no window.
+// Splits by clip or by take (core/data/split.h) with `split_seed` and cuts
+// windows of T frames with `stride`. `test_split` "test" evaluates on the
+// test clips, "all" on every clip (for a model that saw them all). Throws
+// saae::Error when a split has no window.
 EvalData make_eval_data(const Dataset& dataset, int T, int stride, std::uint64_t split_seed,
-                        const std::string& test_split = "test");
+                        const std::string& test_split = "test", SplitBy by = SplitBy::clip);
 
 // Normalised windows flattened to rows (N, T*D), for the Parzen estimator.
 RowMatrixXf window_rows(const Dataset& dataset, const NormStats& stats, const std::vector<Window>& windows);
@@ -84,7 +84,7 @@ struct EvaluatorSetup {
   std::function<void(const std::string&)> progress;  // optional progress lines
 };
 // The id an evaluator trained on `data` carries: the dataset fingerprint, the
-// split and the window length.
+// split (its seed, and ":take" for a split by take) and the window length.
 std::string evaluator_dataset_id(const EvalData& data, std::uint64_t split_seed);
 // Loads the cached evaluator when its id matches, else trains one on the real
 // train windows, measures its accuracy on the real test windows (its ceiling)
@@ -93,6 +93,31 @@ Evaluator prepare_evaluator(const EvalData& data, std::uint64_t split_seed, cons
                             bool* reused = nullptr);
 
 // ---- models ---------------------------------------------------------------
+
+// What novelty compares against (ModelMetrics::novelty): the windows a
+// model trained on, in the dataset that holds them, and which of the
+// evaluated windows come from clips it never trained on.
+struct NoveltyBase {
+  const Dataset* dataset = nullptr;  // the evaluated data, or the --train-data folder
+  std::vector<Window> train;         // the model's training windows in it
+  std::vector<int> unseen;           // indices into EvalData::test of windows of other clips
+  std::string how;                   // where the training windows came from, for a progress line
+};
+
+// The novelty base of a model whose file records `record` (absent for files
+// written before the record, or by another trainer), scored on `data`.
+// The training windows are those of the record's training clips, found in
+// the evaluated dataset when it is the one trained on (same fingerprint),
+// else in `train_data` (may be null) when that one is; a file without a
+// record is taken to have trained on the split by clip of `seed` of
+// `train_data`, or of the evaluated data, as saae train splits by default,
+// and `how` says so. Windows are cut with the record's stride, else
+// `stride`. Returns nullopt, with the reason in `why`, when neither dataset
+// is the one trained on, or when every evaluated window comes from a
+// training clip.
+std::optional<NoveltyBase> novelty_base(const std::optional<TrainingDataRecord>& record,
+                                        const EvalData& data, const Dataset* train_data,
+                                        std::uint64_t seed, int stride, std::string& why);
 
 // A model with what sampling needs: its normalisation, and for seq2seq the
 // Gaussian fitted to its training codes.
@@ -107,6 +132,8 @@ struct EvalModel {
   // When present, each generated window carries it, as saae generate's
   // clips do (ModelBundle::detail, core/model/detail_noise.h).
   std::optional<DetailNoise> detail;
+  // Absent: novelty cannot be measured for this model and is left out.
+  std::optional<NoveltyBase> novelty;
 };
 
 // Labels for generation drawn from the training windows' label distribution.
@@ -168,9 +195,10 @@ struct ModelMetrics {
   MeanCI foot_skating_raw, jerk_raw;  // of the model's raw output
   MeanCI hover, hover_raw;  // Plausibility::hover_fraction, as generate writes them and raw
   // Median distance of generated windows to their nearest training window
-  // over the same for real test windows (median_nearest_distance): 1 is as
-  // new as unseen takes, near 0 copies.
-  double novelty = 0;
+  // over the same for real windows of clips the model never trained on
+  // (median_nearest_distance): 1 is as new as unseen takes, near 0 copies.
+  // Absent when it cannot be measured (EvalModel::novelty).
+  std::optional<double> novelty;
 };
 
 // The real-data references: evaluator accuracy (ceiling), FID of real train

@@ -254,6 +254,51 @@ Skeleton skeleton_from_bvh_hierarchy(const std::string& text, const std::string&
   }
 }
 
+std::string training_data_json(const TrainingDataRecord& r) {
+  json j{{"dataset_id", r.dataset_id},
+         {"source", r.source},
+         {"split_by", std::string(split_by_name(r.split_by))},
+         {"split_seed", r.split_seed},
+         {"stride", r.stride},
+         {"fps", r.fps},
+         {"train", r.train},
+         {"val", r.val}};
+  if (r.split_by == SplitBy::take)
+    j["takes"] = {{"train", r.train_takes}, {"val", r.val_takes}, {"test", r.test_takes}};
+  return j.dump();
+}
+
+TrainingDataRecord training_data_from_json(const std::string& text, const std::string& name) {
+  const std::string what = name + ": not a usable SAAE model: metadata training_data ";
+  TrainingDataRecord r;
+  try {
+    const json j = json::parse(text);
+    if (!j.is_object()) throw Error(what + "is not an object");
+    r.dataset_id = j.at("dataset_id").get<std::string>();
+    r.source = j.at("source").get<std::string>();
+    const std::string by = j.at("split_by").get<std::string>();
+    if (by != "clip" && by != "take")
+      throw Error(what + "has split_by '" + by + "', not clip or take");
+    r.split_by = parse_split_by(by);
+    r.split_seed = j.at("split_seed").get<std::uint64_t>();
+    r.stride = j.at("stride").get<int>();
+    r.fps = j.at("fps").get<float>();
+    r.train = j.at("train").get<std::vector<std::string>>();
+    r.val = j.at("val").get<std::vector<std::string>>();
+    if (r.split_by == SplitBy::take) {
+      const json& t = j.at("takes");
+      r.train_takes = t.at("train").get<std::vector<int>>();
+      r.val_takes = t.at("val").get<std::vector<int>>();
+      r.test_takes = t.at("test").get<std::vector<int>>();
+    }
+  } catch (const json::exception& e) {
+    throw Error(what + "is malformed (" + e.what() + ")");
+  }
+  if (r.stride < 1 || r.train.empty() || !(r.fps >= 0))
+    throw Error(what + "has no training clips, or a stride or frame rate out of range");
+  return r;
+}
+
 std::map<std::string, std::string> model_file_data_metadata(const ModelBundle& b) {
   return {{"activities", json(b.activities).dump()},
           {"emotions", json(b.emotions).dump()},
@@ -324,6 +369,7 @@ std::string model_file_bytes(const ModelBundle& b) {
   m["config"] = config_to_json(cfg).dump();
   for (auto& [k, v] : model_file_data_metadata(b)) m[k] = std::move(v);
   m["training"] = training_to_json(b.training).dump();
+  if (b.training_data) m["training_data"] = training_data_json(*b.training_data);
   return safetensors_to_bytes(st);
 }
 
@@ -491,6 +537,8 @@ ModelBundle parse_model_file(std::string_view bytes, const std::string& name) {
   } catch (const json::exception& e) {
     throw Error(name + ": not a usable SAAE model: metadata training is malformed (" + e.what() + ")");
   }
+  if (const auto it = meta.find("training_data"); it != meta.end())
+    b.training_data = training_data_from_json(it->second, name);
   return b;
 }
 

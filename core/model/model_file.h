@@ -14,18 +14,23 @@
 //            activities, emotions (JSON arrays), skeleton (the HIERARCHY section
 //            of a BVH file, as core/formats/bvh.h writes it, readable by any BVH tool),
 //            frame_time, feature_layout (JSON from the feature code), training
-//            (JSON summary: epochs, steps, final losses), saae.checksum.
+//            (JSON summary: epochs, steps, final losses), saae.checksum;
+//            training_data (JSON, TrainingDataRecord) where the writer knew
+//            the data: files written before it, or by another trainer, read
+//            without it.
 // Loading refuses a damaged, truncated or foreign file with a message naming
 // the file and what is wrong, and checks every tensor's shape against the
 // stored configuration, so a loaded bundle is always usable.
 #pragma once
 
 #include <Eigen/Core>
+#include <cstdint>
 #include <map>
 #include <optional>
 #include <string>
 #include <vector>
 
+#include "core/data/split.h"
 #include "core/model/detail_noise.h"
 #include "core/model/saae_model.h"
 #include "core/motion/skeleton.h"
@@ -52,6 +57,22 @@ struct LatentPca {
   Eigen::VectorXf var;   // (K) variance of the codes along each axis
 };
 
+// The data a model was trained on, so that `saae eval` measures novelty
+// against the windows it learned from whatever data it scores: the
+// dataset's fingerprint (core/data/dataset_id.h) and the folder it was read
+// from, how it was split, and the training and validation clips by name.
+struct TrainingDataRecord {
+  std::string dataset_id;
+  std::string source;  // the folder as given to saae train, or "demo"
+  SplitBy split_by = SplitBy::clip;
+  std::uint64_t split_seed = 1;
+  int stride = 0;                       // of the training windows, in frames
+  float fps = 0;                        // the rate clips were resampled to at load (0: their own)
+  std::vector<std::string> train, val;  // clip names
+  std::vector<int> train_takes, val_takes,
+      test_takes;  // split by take: the take numbers of each side
+};
+
 struct ModelBundle {
   SaaeModel model;
   std::vector<float> norm_mean, norm_std;  // (D) features are (x - mean) / std
@@ -65,7 +86,13 @@ struct ModelBundle {
   float frame_time = 1.0f / 30.0f;
   std::string feature_layout = "{}";  // JSON text describing the features
   TrainingSummary training;
+  std::optional<TrainingDataRecord> training_data;
 };
+
+// The record as the metadata's JSON text, and back; reading throws
+// saae::Error naming `name` on a malformed record.
+std::string training_data_json(const TrainingDataRecord& record);
+TrainingDataRecord training_data_from_json(const std::string& text, const std::string& name);
 
 // Serialise to safetensors bytes / write atomically. Throws saae::Error if
 // the bundle is inconsistent (e.g. norm vectors not of size D).

@@ -4,6 +4,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/base/error.h"
+#include "core/data/dataset_id.h"
 
 namespace saae {
 
@@ -52,9 +53,8 @@ WindowSet make_window_set(const Dataset& dataset, const NormStats& stats, std::s
   return w;
 }
 
-namespace {
-
-Split training_split(const Dataset& dataset, std::uint64_t seed) {
+Split training_split(const Dataset& dataset, std::uint64_t seed, SplitBy by) {
+  if (by == SplitBy::take) return split_by_take(dataset, seed);
   Split split = split_by_clip(dataset, seed);
   if (split.train.empty()) {
     // Too few clips to split: train on all of them, without validation.
@@ -64,18 +64,18 @@ Split training_split(const Dataset& dataset, std::uint64_t seed) {
   return split;
 }
 
-}  // namespace
-
-long training_window_count(const Dataset& dataset, int T, int stride, std::uint64_t seed) {
+long training_window_count(const Dataset& dataset, int T, int stride, std::uint64_t seed,
+                           SplitBy by) {
   if (dataset.clips.empty()) return 0;
   return static_cast<long>(
-      make_windows(dataset, training_split(dataset, seed).train, T, stride).size());
+      make_windows(dataset, training_split(dataset, seed, by).train, T, stride).size());
 }
 
-TrainingData make_training_data(const Dataset& dataset, int T, int stride, std::uint64_t seed) {
+TrainingData make_training_data(const Dataset& dataset, int T, int stride, std::uint64_t seed,
+                                SplitBy by) {
   if (dataset.clips.empty()) throw Error(dataset.source + ": the dataset has no clips");
   TrainingData d;
-  d.split = training_split(dataset, seed);
+  d.split = training_split(dataset, seed, by);
   d.stats = compute_norm_stats(dataset, d.split.train);
   d.train = make_window_set(dataset, d.stats, d.split.train, T, stride);
   d.val = make_window_set(dataset, d.stats, d.split.val, T, stride);
@@ -83,6 +83,25 @@ TrainingData make_training_data(const Dataset& dataset, int T, int stride, std::
     throw Error(dataset.source + ": no training clip has the " + std::to_string(T) +
                 " frames a window needs");
   return d;
+}
+
+TrainingDataRecord training_data_record(const Dataset& dataset, const Split& split, SplitBy by,
+                                        std::uint64_t seed, int stride, float fps) {
+  TrainingDataRecord r;
+  r.dataset_id = dataset_fingerprint(dataset);
+  r.source = dataset.source;
+  r.split_by = by;
+  r.split_seed = seed;
+  r.stride = stride;
+  r.fps = fps;
+  for (int c : split.train) r.train.push_back(dataset.clips.at(c).name);
+  for (int c : split.val) r.val.push_back(dataset.clips.at(c).name);
+  if (by == SplitBy::take) {
+    r.train_takes = takes_of(dataset, split.train);
+    r.val_takes = takes_of(dataset, split.val);
+    r.test_takes = takes_of(dataset, split.test);
+  }
+  return r;
 }
 
 ModelBundle model_file_template(const Dataset& dataset, const NormStats& stats) {

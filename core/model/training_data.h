@@ -12,26 +12,41 @@
 #include <span>
 
 #include "core/data/dataset.h"
+#include "core/data/split.h"
 #include "core/model/model_file.h"
 #include "core/model/trainer.h"
 
 namespace saae {
 
 struct TrainingData {
-  Split split;          // by clip, from the seed
+  Split split;          // by clip or by take, from the seed
   NormStats stats;      // over the training clips only
   WindowSet train, val; // normalised windows of T frames
 };
 
-// Splits the clips (80/10/10 by clip), computes the statistics on the
-// training clips and cuts windows of T frames with the given stride. A
-// dataset too small for a validation split trains on everything it has.
+// The split training uses: 80/10/10 by clip or by take (core/data/split.h)
+// from the seed. A dataset too small for a split by clip trains on every
+// clip, without validation; a split by take that cannot be made throws
+// saae::Error saying why, since it was asked for by name.
+Split training_split(const Dataset& dataset, std::uint64_t seed, SplitBy by = SplitBy::clip);
+
+// Splits the clips (training_split), computes the statistics on the
+// training clips and cuts windows of T frames with the given stride.
 // Throws saae::Error if no training clip is at least T frames long.
-TrainingData make_training_data(const Dataset& dataset, int T, int stride, std::uint64_t seed);
+TrainingData make_training_data(const Dataset& dataset, int T, int stride, std::uint64_t seed,
+                                SplitBy by = SplitBy::clip);
 
 // How many training windows make_training_data would cut (the same split,
 // fallback and stride), without cutting them.
-long training_window_count(const Dataset& dataset, int T, int stride, std::uint64_t seed);
+long training_window_count(const Dataset& dataset, int T, int stride, std::uint64_t seed,
+                           SplitBy by = SplitBy::clip);
+
+// What a model file records of the data it was trained on
+// (TrainingDataRecord): the dataset's fingerprint and source, the split's
+// kind and seed, the window stride, the load's frame rate, the training and
+// validation clips' names and, for a split by take, each side's take numbers.
+TrainingDataRecord training_data_record(const Dataset& dataset, const Split& split, SplitBy by,
+                                        std::uint64_t seed, int stride, float fps = 0);
 
 // Windows of the listed clips, normalised, as a WindowSet.
 WindowSet make_window_set(const Dataset& dataset, const NormStats& stats, std::span<const int> clips,

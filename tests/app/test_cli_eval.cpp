@@ -1,17 +1,19 @@
 // saae eval on model files written by saae train (tiny configuration, demo
 // corpus): the JSON's fields, the evaluator cache and bad input.
-#include <catch2/catch.hpp>
+#include <unistd.h>
 
+#include <catch2/catch.hpp>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 #include <string>
-#include <unistd.h>
 #include <vector>
 
 #include "app/cli/commands.h"
 #include "core/base/atomic_file.h"
+#include "core/data/demo_corpus.h"
+#include "core/data/split.h"
 #include "core/model/model_file.h"
 #include "tests/app/run_command.h"
 #include "tests/test_paths.h"
@@ -151,4 +153,80 @@ TEST_CASE("saae eval-clips checks every asked pair's long clip and loop against 
                       {"eval-clips", train_tiny(dir, "seq2seq"), "--data", "demo"}, dir);
   CHECK(s2s.code == 1);
   CHECK(s2s.err.find("needs a csaae") != std::string::npos);
+}
+
+TEST_CASE("saae train --split-by take records its split, and saae eval measures novelty against it",
+          "[cli][eval][novelty]") {
+  const auto dir = saae::test::scratch_dir("cli_eval_novelty");
+  const std::string model = (dir / "take.safetensors").string();
+  const Run trained = run(
+      saae::app::cmd_train,
+      {"train", "--data", "demo", "--model", "csaae", "--config", "tiny", "--epochs", "1",
+       "--min-steps", "0", "--threads", "1", "--seed", "1", "--split-by", "take", "--out", model},
+      dir);
+  INFO(trained.err);
+  REQUIRE(trained.code == 0);
+  CHECK(trained.err.find("split by take") != std::string::npos);
+  const saae::ModelBundle b = saae::load_model_file(model);
+  REQUIRE(b.training_data);
+  CHECK(b.training_data->split_by == saae::SplitBy::take);
+  CHECK(b.training_data->source == "demo");
+  // The demo corpus has three takes of every label pair: one take number each side.
+  REQUIRE(b.training_data->train_takes.size() == 1);
+  CHECK(b.training_data->train.size() == 36);
+  for (const std::string& name : b.training_data->train)
+    CHECK(saae::take_number(name) == b.training_data->train_takes[0]);
+
+  const std::string ev = (dir / "ev.safetensors").string();
+  auto eval_args = [&](const std::string& data) {
+    return std::vector<std::string>{"eval",   model,
+                                    "--data", data,
+                                    "--json", "--latent",
+                                    "prior",  "--n-gen",
+                                    "100",    "--n-metric",
+                                    "30",     "--seeds",
+                                    "2",      "--evaluator-epochs",
+                                    "1",      "--evaluator",
+                                    ev,       "--split",
+                                    "all"};
+  };
+  // Every clip scored, the training take among them: novelty still measures
+  // against the training windows, with the other takes as the reference.
+  const Run all = run(saae::app::cmd_eval, eval_args("demo"), dir);
+  INFO(all.err);
+  REQUIRE(all.code == 0);
+  CHECK(all.err.find("split by take, as") != std::string::npos);
+  const auto j = nlohmann::json::parse(all.out);
+  REQUIRE(j["models"][0].contains("novelty"));
+  CHECK(j["models"][0]["novelty"].get<double>() > 0.05);
+  CHECK(all.err.find("the 36 training clips its file records (split by take") != std::string::npos);
+
+  // Other takes of the same labels: no novelty without the training folder...
+  const auto other = dir / "other";
+  saae::save_demo_corpus(other.string(), {.seed = 5, .takes = 3});
+  const Run blind = run(saae::app::cmd_eval, eval_args(other.string()), dir);
+  INFO(blind.err);
+  REQUIRE(blind.code == 0);
+  CHECK_FALSE(nlohmann::json::parse(blind.out)["models"][0].contains("novelty"));
+  CHECK(blind.err.find("novelty cannot be measured and is left out") != std::string::npos);
+  CHECK(blind.err.find("--train-data") != std::string::npos);
+  // ...and with it, against the windows of the demo corpus it trained on.
+  std::vector<std::string> with_train = eval_args(other.string());
+  with_train.insert(with_train.end(), {"--train-data", "demo"});
+  const Run seen = run(saae::app::cmd_eval, with_train, dir);
+  INFO(seen.err);
+  REQUIRE(seen.code == 0);
+  const auto js = nlohmann::json::parse(seen.out);
+  REQUIRE(js["models"][0].contains("novelty"));
+  CHECK(js["models"][0]["novelty"].get<double>() > 0.05);
+  CHECK(seen.err.find("in demo)") != std::string::npos);
+
+  // A model evaluated on a split that holds clips it trained on is warned of.
+  std::vector<std::string> clip_split = eval_args("demo");
+  clip_split.resize(clip_split.size() - 2);  // --split test
+  clip_split.insert(clip_split.end(), {"--split-by", "clip"});
+  const Run mixed = run(saae::app::cmd_eval, clip_split, dir);
+  REQUIRE(mixed.code == 0);
+  CHECK(mixed.err.find("warning: " + model + " trained on") != std::string::npos);
+  CHECK(mixed.err.find("--split-by take --seed 1") != std::string::npos);
 }

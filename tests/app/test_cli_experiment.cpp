@@ -94,3 +94,44 @@ TEST_CASE("saae experiment paper writes the report and the JSON on the demo corp
   CHECK(differ > 500);
 #endif
 }
+
+TEST_CASE("saae experiment paper --split-by take holds a take number out of training",
+          "[cli][experiment]") {
+  const auto dir = saae::test::scratch_dir("cli_experiment_take");
+  const std::string out = (dir / "out").string();
+  REQUIRE(run_experiment({"experiment",
+                          "paper",
+                          "--data",
+                          "demo",
+                          "--out",
+                          out,
+                          "--config",
+                          "tiny",
+                          "--epochs",
+                          "1",
+                          "--max-steps",
+                          "10",
+                          "--n-gen",
+                          "100",
+                          "--n-metric",
+                          "30",
+                          "--seeds",
+                          "2",
+                          "--evaluator-epochs",
+                          "1",
+                          "--split-by",
+                          "take"}) == 0);
+  const std::string report = slurp(dir / "out" / "report.md");
+  CHECK(report.find("--split-by take") != std::string::npos);
+  CHECK(report.find("split by take: no test take number was seen in training") !=
+        std::string::npos);
+  const saae::ModelBundle b = saae::load_model_file((dir / "out" / "saae.safetensors").string());
+  REQUIRE(b.training_data);
+  CHECK(b.training_data->split_by == saae::SplitBy::take);
+  REQUIRE(b.training_data->test_takes.size() == 1);
+  for (int t : b.training_data->train_takes) CHECK(t != b.training_data->test_takes[0]);
+  CHECK(report.find("takes " + std::to_string(b.training_data->test_takes[0]) + " in test") !=
+        std::string::npos);
+  const auto j = nlohmann::json::parse(slurp(dir / "out" / "eval.json"));
+  for (const auto& m : j.at("models")) CHECK(m.at("novelty").get<double>() > 0);
+}

@@ -1,16 +1,17 @@
 // Tests of the evaluation pipeline (core/eval/eval.h) and the experiment's
 // training loop (core/eval/experiment.h), on tiny models and the demo corpus.
 #include <catch2/catch.hpp>
-
 #include <cmath>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 #include <random>
+#include <set>
 
-#include "core/data/demo_corpus.h"
 #include "core/base/error.h"
+#include "core/data/demo_corpus.h"
 #include "core/eval/eval.h"
 #include "core/eval/experiment.h"
+#include "core/model/training_data.h"
 #include "tests/test_paths.h"
 
 using namespace saae;
@@ -338,4 +339,105 @@ TEST_CASE("reconstruction error is the model's L_rec on test windows beside pred
   EvalModel u = m;
   u.model = &raw;
   CHECK(reconstruction_error(u, rows, a, e).mse > r.mse);
+}
+
+TEST_CASE("novelty is measured against the windows the model trained on, whatever data is scored",
+          "[eval][novelty]") {
+  const Dataset ds = small_demo(3, 2.0f);
+  const EvalData test_split = make_eval_data(ds, 16, 4, 1);
+  const EvalData all = make_eval_data(ds, 16, 4, 1, "all");
+  const Split trained_on = make_split(ds, SplitBy::take, 2);
+  const TrainingDataRecord record = training_data_record(ds, trained_on, SplitBy::take, 2, 8);
+  std::set<std::string> train_names(record.train.begin(), record.train.end());
+  std::string why;
+
+  // The evaluated data is the training data: the record's clips, its stride,
+  // and only the evaluated windows of other clips as the reference.
+  const auto on_all = novelty_base(record, all, nullptr, 1, 4, why);
+  REQUIRE(on_all);
+  CHECK(on_all->dataset == &ds);
+  CHECK(on_all->train.size() == make_windows(ds, trained_on.train, 16, 8).size());
+  for (const Window& w : on_all->train) CHECK(train_names.count(ds.clips[w.clip].name));
+  REQUIRE_FALSE(on_all->unseen.empty());
+  CHECK(on_all->unseen.size() < all.test.size());
+  for (int i : on_all->unseen) CHECK_FALSE(train_names.count(ds.clips[all.test[i].clip].name));
+  // Every window of a clip outside the training take is a reference.
+  std::size_t outside = 0;
+  for (const Window& w : all.test) outside += !train_names.count(ds.clips[w.clip].name);
+  CHECK(on_all->unseen.size() == outside);
+
+  // Other data: not measurable without its training folder, which --train-data gives.
+  const Dataset other = make_demo_corpus({.seed = 9, .takes = 2, .seconds = 2.0f});
+  REQUIRE(dataset_fingerprint(other) != dataset_fingerprint(ds));
+  const EvalData on_other = make_eval_data(other, 16, 4, 1, "all");
+  CHECK_FALSE(novelty_base(record, on_other, nullptr, 1, 4, why));
+  CHECK(why.find("--train-data") != std::string::npos);
+  const auto with_train = novelty_base(record, on_other, &ds, 1, 4, why);
+  REQUIRE(with_train);
+  CHECK(with_train->dataset == &ds);
+  CHECK(with_train->train.size() == on_all->train.size());
+  // Clips of the same names are the same takes: those the model trained on are no reference.
+  for (int i : with_train->unseen)
+    CHECK_FALSE(train_names.count(other.clips[on_other.test[i].clip].name));
+  std::size_t other_outside = 0;
+  for (const Window& w : on_other.test)
+    other_outside += !train_names.count(other.clips[w.clip].name);
+  CHECK(with_train->unseen.size() == other_outside);
+  // A --train-data that is not the data trained on is said to be so.
+  CHECK_FALSE(novelty_base(record, on_other, &other, 1, 4, why));
+  CHECK(why.find("neither") != std::string::npos);
+
+  // A file without a record: the split by clip of the given seed, as saae train cuts it by default.
+  const auto older = novelty_base(std::nullopt, test_split, nullptr, 1, 4, why);
+  REQUIRE(older);
+  const std::vector<Window> clip_windows = make_windows(ds, split_by_clip(ds, 1).train, 16, 4);
+  REQUIRE(older->train.size() == clip_windows.size());
+  for (std::size_t i = 0; i < clip_windows.size(); ++i) {
+    CHECK(older->train[i].clip == clip_windows[i].clip);
+    CHECK(older->train[i].start == clip_windows[i].start);
+  }
+  CHECK(older->unseen.size() == test_split.test.size());
+  CHECK(older->how.find("records no training data") != std::string::npos);
+
+  // Trained on every clip, scored on every clip: nothing unseen to measure against.
+  Split everything;
+  for (int i = 0; i < static_cast<int>(ds.clips.size()); ++i) everything.train.push_back(i);
+  CHECK_FALSE(novelty_base(training_data_record(ds, everything, SplitBy::clip, 1, 4), all, nullptr,
+                           1, 4, why));
+  CHECK(why.find("comes from a clip it trained on") != std::string::npos);
+}
+
+TEST_CASE("a figure that cannot be measured is left out of the report, not written as 0",
+          "[eval][novelty]") {
+  const Dataset ds = small_demo();
+  const EvalData data = make_eval_data(ds, 16, 4, 1);
+  EvaluatorSetup s;
+  s.epochs = 2;
+  const Evaluator ev = prepare_evaluator(data, 1, s);
+  const TrainedModel t = tiny_trained(data, ModelKind::saae, 20);
+  std::string why;
+  EvalModel known = eval_model(t, "known");
+  known.novelty = novelty_base(training_data_record(ds, data.split, SplitBy::clip, 1, 4), data,
+                               nullptr, 1, 4, why);
+  REQUIRE(known.novelty);
+  EvalModel unknown = eval_model(t, "unknown");
+  EvalOptions o;
+  o.n_gen = 100;
+  o.n_metric = 30;
+  o.seeds = 2;
+  std::vector<std::string> lines;
+  o.progress = [&](const std::string& line) { lines.push_back(line); };
+  const EvalReport rep = evaluate_models(data, ev, {known, unknown}, o);
+  REQUIRE(rep.models[0].novelty);
+  CHECK(*rep.models[0].novelty > 0);
+  CHECK_FALSE(rep.models[1].novelty);
+  const nlohmann::json j = nlohmann::json::parse(eval_report_json(rep));
+  CHECK(j["models"][0].at("novelty").get<double>() == Approx(*rep.models[0].novelty));
+  CHECK_FALSE(j["models"][1].contains("novelty"));
+  CHECK(std::count_if(lines.begin(), lines.end(), [](const std::string& l) {
+          return l.find("unknown: novelty left out") != std::string::npos;
+        }) == 1);
+  const std::string md = eval_report_markdown(rep);
+  CHECK(md.find("| unknown |") != std::string::npos);
+  CHECK(md.substr(md.find("| unknown |")).find("| – |\n") != std::string::npos);
 }

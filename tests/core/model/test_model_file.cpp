@@ -411,3 +411,56 @@ TEST_CASE("model file keeps a csaae's label latents and refuses damaged ones", "
   st.tensors["latent.label_count"].data[1] = 2.5f;
   CHECK_THAT(load_error(safetensors_to_bytes(st)), Catch::Contains("latent.label_count"));
 }
+
+TEST_CASE("model file records the data it was trained on, and reads older files without it",
+          "[model_file][training_data]") {
+  ModelBundle b = tiny_bundle(ModelKind::csaae);
+  TrainingDataRecord r;
+  r.dataset_id = "0123456789abcdef";
+  r.source = "/data/bandai/dataset-2";
+  r.split_by = SplitBy::take;
+  r.split_seed = 7;
+  r.stride = 16;
+  r.fps = 30;
+  r.train = {"walk_active_001", "walk_active_002"};
+  r.val = {"walk_active_009"};
+  r.train_takes = {1, 2};
+  r.val_takes = {9};
+  r.test_takes = {10};
+  b.training_data = r;
+  const ModelBundle back = parse_model_file(model_file_bytes(b), "m.safetensors");
+  REQUIRE(back.training_data);
+  const TrainingDataRecord& got = *back.training_data;
+  CHECK(got.dataset_id == r.dataset_id);
+  CHECK(got.source == r.source);
+  CHECK(got.split_by == SplitBy::take);
+  CHECK(got.split_seed == 7);
+  CHECK(got.stride == 16);
+  CHECK(got.fps == 30);
+  CHECK(got.train == r.train);
+  CHECK(got.val == r.val);
+  CHECK(got.train_takes == r.train_takes);
+  CHECK(got.val_takes == r.val_takes);
+  CHECK(got.test_takes == r.test_takes);
+
+  // A file of before the record reads, without one.
+  SafetensorsData st = parse_safetensors(model_file_bytes(b), "m");
+  SafetensorsData older = st;
+  older.metadata.erase("training_data");
+  CHECK_FALSE(parse_model_file(safetensors_to_bytes(older), "m.safetensors").training_data);
+  CHECK_FALSE(parse_model_file(model_file_bytes(tiny_bundle(ModelKind::saae)), "m").training_data);
+
+  // A damaged record is refused, naming the file and the key.
+  for (
+      const std::string& damaged :
+      {std::string("{\"dataset_id\": 3}"), std::string("[1, 2]"), std::string("{not json"),
+       training_data_json(r).replace(training_data_json(r).find("\"take\""), 6, "\"window\""),
+       std::string(
+           R"({"dataset_id":"x","source":"s","split_by":"clip","split_seed":1,"stride":0,"fps":0,"train":["a"],"val":[]})")}) {
+    SafetensorsData bad = st;
+    bad.metadata["training_data"] = damaged;
+    INFO(damaged);
+    CHECK_THAT(load_error(safetensors_to_bytes(bad)),
+               Catch::Contains("m.safetensors") && Catch::Contains("metadata training_data"));
+  }
+}
