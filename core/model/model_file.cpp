@@ -262,6 +262,14 @@ std::map<std::string, std::string> model_file_data_metadata(const ModelBundle& b
           {"feature_layout", b.feature_layout.empty() ? "{}" : b.feature_layout}};
 }
 
+std::string model_config_json(const ModelConfig& config) {
+  return config_to_json(config).dump();
+}
+
+ModelConfig model_config_from_json(const std::string& text, const std::string& name) {
+  return config_from_json(parse_json_metadata({{"config", text}}, "config", name), name);
+}
+
 std::string model_file_bytes(const ModelBundle& b) {
   const ModelConfig& cfg = b.model.config;
   const auto D = static_cast<std::size_t>(cfg.D);

@@ -79,6 +79,13 @@ void save_model_file(const std::string& path, const ModelBundle& bundle);
 // its model file without knowing how they are made.
 std::map<std::string, std::string> model_file_data_metadata(const ModelBundle& bundle);
 
+// The configuration as the model file's "config" metadata (JSON text) and
+// back, for other files that must name the model they belong to (training
+// checkpoints, core/model/checkpoint.h). Reading throws saae::Error naming
+// `name`.
+std::string model_config_json(const ModelConfig& config);
+ModelConfig model_config_from_json(const std::string& text, const std::string& name);
+
 // Parse and validate; throws saae::Error naming `name` (the path) on damage.
 ModelBundle parse_model_file(std::string_view bytes, const std::string& name);
 ModelBundle load_model_file(const std::string& path);

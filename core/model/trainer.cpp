@@ -5,7 +5,9 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <random>
+#include <sstream>
 
 #ifdef __linux__
 #include <sys/resource.h>
@@ -14,6 +16,7 @@
 #endif
 
 #include "core/base/error.h"
+#include "core/model/checkpoint.h"
 #include "core/model/training_data.h"
 
 namespace saae {
@@ -117,6 +120,25 @@ struct Trainer::Run {
   int epoch = 0;
   long steps_per_epoch = 0;
   double steps_per_second = 0;
+  // Where the loop stands, all that a checkpoint needs besides the above:
+  // the batch of `position` in epoch `epoch` is the next, drawn from
+  // `order`; the sums are over the epoch's kept steps so far.
+  long position = 0;
+  std::vector<int> order;
+  double sum_rec = 0, sum_d = 0, sum_g = 0, sum_acc = 0;
+  int counted = 0;
+  std::mt19937_64 batch_rng, prior_rng;
+  double seconds_before = 0;  // training time of the sessions before this one (resumed runs)
+  std::chrono::steady_clock::time_point t0;
+  std::chrono::steady_clock::time_point checkpoint_time;
+  long checkpoint_step = -1;  // of the last checkpoint written
+  long checkpoint_tried = 0;  // the step of the last attempt, written or not
+  int checkpoint_failures = 0;
+  long resumed_from = -1;
+  double seconds() const {
+    return seconds_before +
+           std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  }
 };
 
 namespace {
@@ -203,9 +225,32 @@ Trainer::Trainer(SaaeModel model, WindowSet train, WindowSet val, TrainerOptions
       !(options_.adversarial_lr_start > 0) || !std::isfinite(options_.adversarial_lr_start))
     throw Error("trainer: the adversarial learning-rate ratios must be positive");
   if (options_.snapshot_every < 1) options_.snapshot_every = 1;
-  auto first = std::make_shared<TrainerSnapshot>();
-  first->model = initial_model_;
   const RunLength length = run_length(options_, train_.count(), cfg.B);
+  if (!options_.checkpoint_path.empty() || options_.resume)
+    data_fingerprint_ = windows_fingerprint(train_, val_);
+  if (const auto& c = options_.resume) {
+    const std::string name =
+        options_.checkpoint_path.empty() ? "the checkpoint" : options_.checkpoint_path;
+    check_checkpoint_matches(*c, options_.run_identity, model_config_json(cfg), data_fingerprint_,
+                             name);
+    if (static_cast<int>(c->order.size()) != train_.count() || c->epoch >= length.epochs ||
+        c->position >= length.steps_per_epoch)
+      throw Error(name + ": the checkpoint's position (epoch " + std::to_string(c->epoch + 1) +
+                  ", batch " + std::to_string(c->position + 1) + ") is not in this run of " +
+                  std::to_string(length.epochs) + " epochs of " +
+                  std::to_string(length.steps_per_epoch) + " steps");
+    for (int i : c->order)
+      if (i < 0 || i >= train_.count())
+        throw Error(name + ": the checkpoint's batch order is damaged");
+  }
+  auto first = std::make_shared<TrainerSnapshot>();
+  first->model = options_.resume ? options_.resume->model : initial_model_;
+  if (options_.resume) {
+    first->step = options_.resume->step;
+    first->epoch = options_.resume->epoch;
+    first->history = options_.resume->history;
+    first->resumed_from = options_.resume->step;
+  }
   first->epochs_total = length.epochs;
   first->steps_per_epoch = length.steps_per_epoch;
   first->lr = length.peak_lr;
@@ -274,6 +319,9 @@ void Trainer::publish(Run& r, TrainerState s, const std::string& message) {
   snap->nan_recoveries = r.nan_recoveries;
   snap->save_failures = r.save_failures;
   snap->saved = r.saved;
+  snap->checkpoint_step = r.checkpoint_step;
+  snap->checkpoint_failures = r.checkpoint_failures;
+  snap->resumed_from = r.resumed_from;
   snap->history = r.history;
   snap->model = r.model;
   snap->message = message;
@@ -337,7 +385,8 @@ void Trainer::run() {
     if (options_.threads > 0) set_threads(options_.threads);
     else set_threads(default_threads());
     const ModelConfig& cfg = initial_model_.config;
-    r.model = initial_model_;
+    const TrainerCheckpoint* resume = options_.resume.get();
+    r.model = resume ? resume->model : initial_model_;
     r.opt = make_optimizers(r.model);
     const int B = cfg.B;
     const int N = train_.count();
@@ -351,48 +400,93 @@ void Trainer::run() {
     r.base_lr = length.peak_lr;
     r.lr = r.base_lr;
     apply_lr(r.opt, r.lr, r.adv_ratio);
-    r.good_model = r.model;
-    r.good_opt = r.opt;
     // Two generators so that the prior samples do not depend on how many
     // numbers the shuffles drew (and vice versa).
-    std::mt19937_64 batch_rng(options_.seed);
-    std::mt19937_64 prior_rng(options_.seed ^ 0x9e3779b97f4a7c15ull);
-    std::vector<int> order(static_cast<std::size_t>(N));
+    r.batch_rng.seed(options_.seed);
+    r.prior_rng.seed(options_.seed ^ 0x9e3779b97f4a7c15ull);
+    r.order.resize(static_cast<std::size_t>(N));
+    if (resume) {
+      // Everything the loop would hold at that point of the unbroken run.
+      r.opt = resume->opt;
+      r.step = resume->step;
+      r.epoch = resume->epoch;
+      r.position = resume->position;
+      r.order = resume->order;
+      r.sum_rec = resume->sum_rec;
+      r.sum_d = resume->sum_d;
+      r.sum_g = resume->sum_g;
+      r.sum_acc = resume->sum_acc;
+      r.counted = resume->counted;
+      std::istringstream(resume->batch_rng) >> r.batch_rng;
+      std::istringstream(resume->prior_rng) >> r.prior_rng;
+      r.lr = resume->lr;
+      r.base_lr = resume->base_lr;
+      r.nan_recoveries = resume->nan_recoveries;
+      r.save_failures = resume->save_failures;
+      r.seconds_before = resume->seconds;
+      r.events = resume->events;
+      r.history = resume->history;
+      r.checkpoint_step = resume->step;
+      r.checkpoint_tried = resume->step;
+      r.resumed_from = resume->step;
+      r.events.push_back("resumed from step " + std::to_string(r.step));
+      step_ = r.step;
+      epoch_ = r.epoch;
+    }
+    r.good_model = r.model;
+    r.good_opt = r.opt;
     std::vector<int> idx(static_cast<std::size_t>(B));
     std::vector<int> act(static_cast<std::size_t>(B)), emo(static_cast<std::size_t>(B));
     std::vector<float> x, c, z_real(static_cast<std::size_t>(B) * cfg.Z);
-    const auto t0 = std::chrono::steady_clock::now();
-    auto rate_t = t0;
-    long rate_step = 0;
-    publish(r, TrainerState::running, "training started");
+    r.t0 = std::chrono::steady_clock::now();
+    r.checkpoint_time = r.t0;
+    auto rate_t = r.t0;
+    long rate_step = r.step;
+    publish(r, TrainerState::running, resume ? r.events.back() : "training started");
     bool stopped = false;
-    for (int e = 0; e < r.epochs_total && !stopped; ++e) {
-      for (int i = 0; i < N; ++i) order[i] = i;
-      // Fisher-Yates with our own index draw: std::shuffle's use of the
-      // generator differs between standard libraries.
-      for (int i = N - 1; i > 0; --i)
-        std::swap(order[i], order[static_cast<int>(batch_rng() % static_cast<std::uint64_t>(i + 1))]);
-      double sum_rec = 0, sum_d = 0, sum_g = 0, sum_acc = 0;
-      int counted = 0;
-      for (long s = 0; s < r.steps_per_epoch; ++s) {
+    for (int e = r.epoch; e < r.epochs_total && !stopped; ++e) {
+      // A resumed epoch has its order and sums already.
+      if (!(resume && e == resume->epoch)) {
+        for (int i = 0; i < N; ++i) r.order[i] = i;
+        // Fisher-Yates with our own index draw: std::shuffle's use of the
+        // generator differs between standard libraries.
+        for (int i = N - 1; i > 0; --i)
+          std::swap(r.order[i],
+                    r.order[static_cast<int>(r.batch_rng() % static_cast<std::uint64_t>(i + 1))]);
+        r.position = 0;
+        r.sum_rec = r.sum_d = r.sum_g = r.sum_acc = 0;
+        r.counted = 0;
+      }
+      for (; r.position < r.steps_per_epoch; ++r.position) {
+        const long s = r.position;
         if (!drain_commands(r)) {
           stopped = true;
+          if (!options_.checkpoint_path.empty()) write_checkpoint(r);
           break;
         }
-        for (int b = 0; b < B; ++b) idx[b] = order[(s * B + b) % N];
+        if (!options_.checkpoint_path.empty() && r.step != r.checkpoint_tried) {
+          const bool due = options_.checkpoint_steps > 0
+                               ? r.step - r.checkpoint_tried >= options_.checkpoint_steps
+                               : options_.checkpoint_seconds > 0 &&
+                                     std::chrono::duration<double>(
+                                         std::chrono::steady_clock::now() - r.checkpoint_time)
+                                             .count() >= options_.checkpoint_seconds;
+          if (due) write_checkpoint(r);
+        }
+        for (int b = 0; b < B; ++b) idx[b] = r.order[(s * B + b) % N];
         fill_windows(train_, idx.data(), B, x);
         fill_conditions(cfg, train_, idx.data(), B, c);
         for (int b = 0; b < B; ++b) {
           act[b] = train_.activity[idx[b]];
           emo[b] = train_.emotion[idx[b]];
         }
-        sample_prior(cfg, prior_rng, act.data(), emo.data(), B, z_real.data());
+        sample_prior(cfg, r.prior_rng, act.data(), emo.data(), B, z_real.data());
         if (options_.batch_hook) options_.batch_hook(r.step, x);
         if (options_.lr_schedule != LrSchedule::constant)
-          r.lr = scheduled_lr(options_.lr_schedule, r.base_lr, r.step, r.total_steps, options_.lr_warmup,
-                              options_.lr_floor);
-        r.adv_ratio = adversarial_ratio_at(options_.adversarial_lr_start, options_.adversarial_lr_ratio,
-                                           r.adv_ramp_steps, r.step);
+          r.lr = scheduled_lr(options_.lr_schedule, r.base_lr, r.step, r.total_steps,
+                              options_.lr_warmup, options_.lr_floor);
+        r.adv_ratio = adversarial_ratio_at(options_.adversarial_lr_start,
+                                           options_.adversarial_lr_ratio, r.adv_ramp_steps, r.step);
         apply_lr(r.opt, r.lr, r.adv_ratio);
         const StepLosses l = train_step(r.model, r.opt, x.data(), c.empty() ? nullptr : c.data(),
                                         z_real.data(), r.ws);
@@ -418,11 +512,11 @@ void Trainer::run() {
         r.good_opt = r.opt;
         ++r.step;
         r.history.steps.push_back({r.step, e + 1, l.L_rec, l.L_D, l.L_G, l.disc_acc});
-        sum_rec += l.L_rec;
-        sum_d += l.L_D;
-        sum_g += l.L_G;
-        sum_acc += l.disc_acc;
-        ++counted;
+        r.sum_rec += l.L_rec;
+        r.sum_d += l.L_D;
+        r.sum_g += l.L_G;
+        r.sum_acc += l.disc_acc;
+        ++r.counted;
         const auto now = std::chrono::steady_clock::now();
         const double dt = std::chrono::duration<double>(now - rate_t).count();
         if (dt >= 0.5 || r.step - rate_step >= 100 || r.steps_per_second == 0) {
@@ -440,11 +534,11 @@ void Trainer::run() {
       EpochRecord er;
       er.epoch = r.epoch;
       er.step = r.step;
-      if (counted > 0) {
-        er.L_rec = static_cast<float>(sum_rec / counted);
-        er.L_D = static_cast<float>(sum_d / counted);
-        er.L_G = static_cast<float>(sum_g / counted);
-        er.disc_acc = static_cast<float>(sum_acc / counted);
+      if (r.counted > 0) {
+        er.L_rec = static_cast<float>(r.sum_rec / r.counted);
+        er.L_D = static_cast<float>(r.sum_d / r.counted);
+        er.L_G = static_cast<float>(r.sum_g / r.counted);
+        er.disc_acc = static_cast<float>(r.sum_acc / r.counted);
       }
       if (val_.count() > 0) {
         // Validation L_rec over the whole split, batch by batch, weighted by
@@ -467,9 +561,15 @@ void Trainer::run() {
         try {
           ModelBundle b = options_.file_template;
           b.model = r.model;
-          b.training = {r.epoch, r.step, er.L_rec, er.L_D, er.L_G, er.disc_acc,
-                        std::max(er.val_L_rec, 0.0f), r.lr,
-                        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()};
+          b.training = {r.epoch,
+                        r.step,
+                        er.L_rec,
+                        er.L_D,
+                        er.L_G,
+                        er.disc_acc,
+                        std::max(er.val_L_rec, 0.0f),
+                        r.lr,
+                        r.seconds()};
           save_model_file(options_.save_path, b);
           msg += "; saved " + options_.save_path;
         } catch (const Error& err) {
@@ -504,9 +604,15 @@ void Trainer::run() {
     }
     const EpochRecord last_epoch = r.history.epochs.empty() ? EpochRecord{} : r.history.epochs.back();
     const StepRecord last_step = r.history.steps.empty() ? StepRecord{} : r.history.steps.back();
-    b.training = {r.epoch, r.step, last_step.L_rec, last_step.L_D, last_step.L_G,
-                  last_step.disc_acc, std::max(last_epoch.val_L_rec, 0.0f), r.lr,
-                  std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()};
+    b.training = {r.epoch,
+                  r.step,
+                  last_step.L_rec,
+                  last_step.L_D,
+                  last_step.L_G,
+                  last_step.disc_acc,
+                  std::max(last_epoch.val_L_rec, 0.0f),
+                  r.lr,
+                  r.seconds()};
     std::string msg = stopped ? "stopped at step " + std::to_string(r.step) : "training finished";
     if (!options_.save_path.empty()) {
       try {
@@ -519,6 +625,11 @@ void Trainer::run() {
       }
       r.events.push_back(msg);
     }
+    // A finished run whose model is kept needs its checkpoint no more.
+    if (!stopped && !options_.checkpoint_path.empty() && (options_.save_path.empty() || r.saved)) {
+      std::error_code ec;
+      std::filesystem::remove(options_.checkpoint_path, ec);
+    }
     result_ = std::move(b);
     have_result_ = true;
     const TrainerState end = stopped ? TrainerState::stopped : TrainerState::finished;
@@ -528,6 +639,49 @@ void Trainer::run() {
     r.events.push_back(std::string("training failed: ") + err.what());
     publish(r, TrainerState::failed, r.events.back());
     state_ = TrainerState::failed;
+  }
+}
+
+void Trainer::write_checkpoint(Run& r) {
+  TrainerCheckpoint c;
+  c.identity = options_.run_identity;
+  c.model_config = model_config_json(initial_model_.config);
+  c.data_fingerprint = data_fingerprint_;
+  c.step = r.step;
+  c.epoch = r.epoch;
+  c.position = r.position;
+  c.order = r.order;
+  c.sum_rec = r.sum_rec;
+  c.sum_d = r.sum_d;
+  c.sum_g = r.sum_g;
+  c.sum_acc = r.sum_acc;
+  c.counted = r.counted;
+  std::ostringstream batch, prior;
+  batch << r.batch_rng;
+  prior << r.prior_rng;
+  c.batch_rng = batch.str();
+  c.prior_rng = prior.str();
+  c.lr = r.lr;
+  c.base_lr = r.base_lr;
+  c.nan_recoveries = r.nan_recoveries;
+  c.save_failures = r.save_failures;
+  c.seconds = r.seconds();
+  c.events = r.events;
+  c.history = r.history;
+  // Between steps the weights are those of the last kept step: a discarded
+  // step has already been undone (r.model == r.good_model).
+  c.model = r.model;
+  c.opt = r.opt;
+  r.checkpoint_time = std::chrono::steady_clock::now();
+  r.checkpoint_tried = r.step;
+  try {
+    save_checkpoint(options_.checkpoint_path, c);
+    r.checkpoint_step = r.step;
+  } catch (const Error& err) {
+    // Tried again at the next interval, not at the next step.
+    ++r.checkpoint_failures;
+    r.events.push_back(std::string("checkpoint failed, training goes on: ") + err.what());
+    publish(r, state_.load(), r.events.back());
   }
 }
 

@@ -16,7 +16,9 @@
 // optimiser moments are restored, the learning rates halved, and the event
 // reported; a poisoned model is never published or written. Periodic saves
 // (`save_every` epochs) are atomic; a failed save is reported and training
-// goes on, leaving the previous file intact. After the last epoch the trainer
+// goes on, leaving the previous file intact. Checkpoints of the whole run
+// (core/model/checkpoint.h) are written between steps and when it is
+// stopped; a trainer given one continues that run exactly. After the last epoch the trainer
 // encodes the training windows, fits the Seq2Seq sampling Gaussian and the
 // principal axes of the codes (for the studio's latent sliders).
 #pragma once
@@ -30,6 +32,7 @@
 #include <mutex>
 #include <string>
 #include <thread>
+#include <utility>
 #include <vector>
 
 #include "core/model/model_file.h"
@@ -37,6 +40,8 @@
 #include "core/model/step_series.h"
 
 namespace saae {
+
+struct TrainerCheckpoint;  // core/model/checkpoint.h
 
 // Windows of normalised features as views. The frames of every clip are
 // stored once, concatenated in `frames`, and window i is the T rows starting
@@ -234,6 +239,24 @@ struct TrainerOptions {
   int nice = 0;
   int save_every = 0;         // epochs between saves to save_path; 0 = only at the end
   std::string save_path;      // empty: never save (the caller saves result())
+  // Checkpoints of the whole run (core/model/checkpoint.h), written
+  // atomically to checkpoint_path between two steps: every
+  // checkpoint_steps steps when that is > 0, else every checkpoint_seconds
+  // of training when that is > 0, and whenever the run is stopped. A failed
+  // write is reported and training goes on; the previous checkpoint stays.
+  // The file is removed when the run finishes and its model is saved (or
+  // there is no save_path): the model then holds everything. Empty: none.
+  std::string checkpoint_path;
+  double checkpoint_seconds = 0;
+  long checkpoint_steps = 0;
+  // The caller's options that make the run what it is (data, model, seed,
+  // ...), kept in each checkpoint and compared when resuming.
+  std::vector<std::pair<std::string, std::string>> run_identity;
+  // Continue the run of this checkpoint instead of starting one: the model
+  // given to the constructor only says its configuration. The constructor
+  // throws saae::Error when the checkpoint's options, model or data differ
+  // from this run's (check_checkpoint_matches).
+  std::shared_ptr<const TrainerCheckpoint> resume;
   // Everything the model file needs besides weights and training summary
   // (normalisation, labels, skeleton, ...); `model` and `training` are ignored.
   ModelBundle file_template;
@@ -278,6 +301,9 @@ struct TrainerSnapshot {
   int nan_recoveries = 0;
   int save_failures = 0;
   bool saved = false;         // the final model was written to save_path
+  long checkpoint_step = -1;  // the step of the last checkpoint written (-1: none yet)
+  int checkpoint_failures = 0;
+  long resumed_from = -1;  // the checkpoint's step when the run was resumed (-1: it was not)
   LossHistory history;
   SaaeModel model;            // a copy of the weights at `step`
   std::string message;        // the latest event ("NaN at step 12: ...", "saved ...", errors)
@@ -320,6 +346,7 @@ class Trainer {
 
   void run();
   void publish(Run& r, TrainerState s, const std::string& message);
+  void write_checkpoint(Run& r);
   bool drain_commands(Run& r);  // false when a stop was asked
 
   SaaeModel initial_model_;
@@ -339,6 +366,7 @@ class Trainer {
   std::atomic<int> epoch_{0};
   std::atomic<double> steps_per_second_{0};
 
+  std::uint64_t data_fingerprint_ = 0;  // of train_ and val_, when checkpoints are kept or read
   ModelBundle result_;  // written by the thread before it ends, read after join
   bool have_result_ = false;
 };
