@@ -7,21 +7,31 @@
 // finished run (the summary says it was stopped early). A second signal
 // exits at once with code 130; the atomic write leaves the previous model
 // file, if any, intact.
+//
+// The run's whole state is checkpointed to MODEL.ckpt (core/model/checkpoint.h)
+// every --checkpoint-every and when it is stopped; --resume continues from
+// there to the very model the unbroken run would have made. A finished run
+// whose model was saved removes its checkpoint.
+#include <unistd.h>
+
 #include <CLI/CLI.hpp>
 #include <atomic>
 #include <chrono>
+#include <cmath>
 #include <csignal>
 #include <cstdio>
+#include <filesystem>
+#include <memory>
 #include <string>
 #include <thread>
-#include <unistd.h>
 
 #include "app/cli/cli_parse.h"
 #include "app/cli/commands.h"
 #include "app/cli/model_args.h"
 #include "core/base/atomic_file.h"
-#include "core/data/dataset.h"
 #include "core/base/error.h"
+#include "core/data/dataset.h"
+#include "core/model/checkpoint.h"
 #include "core/model/trainer.h"
 #include "core/model/training_data.h"
 
@@ -84,6 +94,43 @@ void print_progress(const TrainerSnapshot& s, bool tty) {
                 last.L_D, last.L_G, last.disc_acc, s.steps_per_second, clock_text(eta).c_str());
   if (tty) std::fprintf(stderr, "\r%s\033[K", line);
   else std::fprintf(stderr, "%s\n", line);
+}
+
+// How often to checkpoint: "60s", "2min", "200steps", or a bare number of
+// seconds; "0" never (but on a stop).
+struct CheckpointEvery {
+  double seconds = 0;
+  long steps = 0;
+};
+
+CheckpointEvery parse_checkpoint_every(const std::string& text) {
+  std::size_t used = 0;
+  double n = 0;
+  try {
+    n = std::stod(text, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  const std::string unit = text.substr(used);
+  CheckpointEvery e;
+  const bool ok = used > 0 && std::isfinite(n) && n >= 0;
+  if (ok && (unit.empty() || unit == "s"))
+    e.seconds = n;
+  else if (ok && unit == "min")
+    e.seconds = 60 * n;
+  else if (ok && (unit == "steps" || unit == "step") && n == std::floor(n) && n < 1e12)
+    e.steps = static_cast<long>(n);
+  else
+    throw Error("--checkpoint-every " + text +
+                ": give seconds (60, 60s), minutes (2min) or steps (200steps)");
+  return e;
+}
+
+// Seven digits: a float option as the user gave it.
+std::string number_text(double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.7g", v);
+  return buf;
 }
 
 }  // namespace
@@ -217,9 +264,33 @@ int cmd_train(int argc, char** argv) {
          "as without either term (README; default: 1 with --config default on a small corpus "
          "(see --hidden); else 0, the reference loss)")
       ->check(CLI::Range(0.0, static_cast<double>(max_amplitude_loss)));
+  std::string checkpoint_every = "60s";
+  bool resume = false;
+  cli.add_option(
+         "--checkpoint-every", checkpoint_every,
+         "Checkpoint the whole run (weights, optimiser, schedule, random streams, losses) to "
+         "MODEL.ckpt this often: seconds of training (60, 60s, 2min) or steps (200steps); 0: only "
+         "when stopped. A finished, saved run removes it")
+      ->capture_default_str();
+  cli.add_flag(
+      "--resume", resume,
+      "Continue the run of MODEL.ckpt (give the same options and --out): it ends at the very "
+      "model the run would have made unbroken; a checkpoint of other options, data or model is "
+      "refused, saying what differs");
   if (const int rc = parse_or_exit(cli, argc, argv); rc >= 0) return rc;
 
   try {
+    const CheckpointEvery every = parse_checkpoint_every(checkpoint_every);
+    const std::string checkpoint = checkpoint_path_for(out);
+    std::shared_ptr<TrainerCheckpoint> resume_from;
+    if (resume) {
+      std::error_code ec;
+      if (!std::filesystem::exists(checkpoint, ec))
+        throw Error(
+            "--resume: there is no checkpoint " + checkpoint +
+            " to resume from (a finished run leaves none); train without --resume to start again");
+      resume_from = std::make_shared<TrainerCheckpoint>(load_checkpoint(checkpoint));
+    }
     DatasetOptions dopt;
     dopt.fps = fps;
     dopt.threads = threads;
@@ -292,6 +363,35 @@ int cmd_train(int argc, char** argv) {
     opt.save_path = out;
     opt.snapshot_every = 5;
     opt.file_template = model_file_template(dataset, td.stats);
+    opt.checkpoint_path = checkpoint;
+    opt.checkpoint_seconds = every.seconds;
+    opt.checkpoint_steps = every.steps;
+    // What makes the run what it is, as the effective values of its
+    // options: a resumed run must have every one the same. The model's own
+    // options (--hidden, --batch, --decoder-clock, ...) are compared through
+    // its configuration, the data's contents through their fingerprint.
+    std::string data_id = data;
+    if (data != "demo") {
+      std::error_code ec;
+      const auto canonical = std::filesystem::weakly_canonical(data, ec);
+      if (!ec) data_id = canonical.string();
+    }
+    opt.run_identity = {{"--data", data_id},
+                        {"--model", kind_name},
+                        {"--config", config},
+                        {"--prior", prior},
+                        {"--fps", number_text(fps)},
+                        {"--seed", std::to_string(seed)},
+                        {"--split-seed", std::to_string(split_opt->count() ? split_seed : seed)},
+                        {"--epochs", std::to_string(epochs)},
+                        {"--min-steps", std::to_string(min_steps)},
+                        {"--schedule", schedule},
+                        {"--lr", number_text(lr)},
+                        {"--lr-full-steps", std::to_string(lr_full_steps)},
+                        {"--adversarial-lr-ratio", number_text(adv_ratio)},
+                        {"--adversarial-ramp", std::to_string(adv_ramp)},
+                        {"--adversarial-ramp-epochs", std::to_string(opt.adversarial_ramp_epochs)}};
+    opt.resume = resume_from;
     // Moved, not copied: the windows' frames are the largest thing in memory.
     Trainer trainer(make_model(cfg, seed), std::move(td.train), std::move(td.val), opt);
     {
@@ -306,7 +406,8 @@ int cmd_train(int argc, char** argv) {
     const bool tty = ::isatty(2) != 0;
     int printed_epoch = 0;
     auto last_print = std::chrono::steady_clock::now();
-    std::size_t events_seen = 0;
+    // A resumed run's earlier events were printed by the run that had them.
+    std::size_t events_seen = resume_from ? resume_from->events.size() : 0;
     for (;;) {
       const TrainerState st = trainer.state();
       const bool done = st == TrainerState::finished || st == TrainerState::stopped ||
@@ -337,13 +438,26 @@ int cmd_train(int argc, char** argv) {
     for (; events_seen < snap->events.size(); ++events_seen)
       std::fprintf(stderr, "saae train: %s\n", snap->events[events_seen].c_str());
     if (tty) std::fprintf(stderr, "\n");
+    if (snap->state == TrainerState::stopped && snap->checkpoint_step >= 0)
+      std::fprintf(
+          stderr,
+          "saae train: checkpoint of step %ld in %s: the same command with --resume continues it\n",
+          snap->checkpoint_step, checkpoint.c_str());
     if (snap->state == TrainerState::failed) return 1;
     const std::string csv = csv_path_for(out);
-    write_file_atomic(csv, loss_history_csv(snap->history));
+    bool csv_written = true;
+    try {
+      write_file_atomic(csv, loss_history_csv(snap->history));
+    } catch (const Error& e) {
+      // Said, and the model's fate is still reported below.
+      std::fprintf(stderr, "saae train: error: the loss history was not saved: %s\n", e.what());
+      csv_written = false;
+    }
     if (!snap->saved) {
       std::fprintf(stderr, "saae train: error: the model was not saved to %s\n", out.c_str());
       return 1;
     }
+    if (!csv_written) return 1;
     const EpochRecord last = snap->history.epochs.empty() ? EpochRecord{} : snap->history.epochs.back();
     std::fprintf(stderr, "saae train: wrote %s and %s (%ld steps%s, L_rec %.4f, val L_rec %.4f)\n",
                  out.c_str(), csv.c_str(), snap->step,
