@@ -14,6 +14,7 @@ namespace saae::ui::key {
 constexpr int Space = 32;
 constexpr int E = 'E';
 constexpr int R = 'R';
+constexpr int Q = 'Q';
 constexpr int S = 'S';
 constexpr int Right = 262;
 constexpr int Left = 263;

@@ -45,6 +45,10 @@ void shortcuts(const StudioView& view, UiState& ui, std::vector<Command>& out);
 // camera from the mouse over the viewport, i.e. where no window is.
 void viewport_input(UiState& ui);
 
+// The question asked before the studio closes on work in no file (a modal:
+// Save / Discard / Cancel, and Keep the run while training), and Ctrl+Q.
+void quit_dialog(const StudioView& view, UiState& ui, std::vector<Command>& out);
+
 // One whole studio frame of panels, between ImGui::NewFrame and Render.
 void studio_frame(const StudioView& view, UiState& ui, std::vector<Command>& out);
 

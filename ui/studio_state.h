@@ -203,7 +203,21 @@ struct CompareView {
   std::string note;                // why a character asked for is missing ("select a clip ...")
 };
 
+// Quitting with work that is in no file yet: the App asks (Save, Discard,
+// Cancel, and with a run under way, keep it to resume) before it closes.
+struct QuitView {
+  bool asking = false;         // the question is open
+  bool unsaved_model = false;  // a model trained here, in no file
+  long steps = 0;              // its steps
+  bool training = false;       // a run is under way
+  std::string error;           // a Save that failed: the dialog stays
+};
+// The answers: Save the model and close; Discard it and close; Keep the run
+// (and the model) to resume at the next launch and close; Cancel.
+enum class QuitChoice : int { Save, Discard, KeepRun, Cancel };
+
 struct StudioView {
+  QuitView quit;
   EditView edit;
   CompareView compare;
   DataView data;
@@ -339,6 +353,11 @@ struct OpenClip { std::string path; };
 struct DropFiles { std::vector<std::string> paths; };
 // The Compare view's toggles (the App builds the characters it asks for).
 struct SetCompare { CompareSettings settings; };
+// Close the studio (the window's close box, Ctrl+Q): at once when nothing
+// would be lost, else the App asks first (QuitView).
+struct Quit {};
+// The answer (QuitChoice) and the file a Save writes.
+struct AnswerQuit { QuitChoice choice = QuitChoice::Cancel; std::string path; };
 }  // namespace cmd
 
 using Command = std::variant<
@@ -349,6 +368,7 @@ using Command = std::variant<
     cmd::SetFootLock, cmd::SetDetail, cmd::ExportBvh, cmd::ExportGltf, cmd::ExportVideo,
     cmd::CancelVideo, cmd::Undo, cmd::Redo, cmd::OpenClip, cmd::DropFiles, cmd::AddSegment,
     cmd::RemoveSegment, cmd::MoveSegment, cmd::EditSegment, cmd::SetTransition, cmd::ClearSequence,
-    cmd::PlaySequence, cmd::SetClipSeconds, cmd::SetCompare, cmd::SetLoopClip>;
+    cmd::PlaySequence, cmd::SetClipSeconds, cmd::SetCompare, cmd::SetLoopClip,
+    cmd::Quit, cmd::AnswerQuit>;
 
 }  // namespace saae::ui

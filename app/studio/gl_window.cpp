@@ -76,6 +76,11 @@ GlWindow::~GlWindow() {
 
 bool GlWindow::should_close() const { return context->should_close(); }
 
+void GlWindow::cancel_close() {
+  if (auto* w = static_cast<GLFWwindow*>(context->native_window()))
+    glfwSetWindowShouldClose(w, GLFW_FALSE);
+}
+
 void GlWindow::begin_frame() {
   context->poll_events();
   ImGui_ImplOpenGL3_NewFrame();

@@ -36,6 +36,8 @@ struct GlWindow {
   GlWindow& operator=(const GlWindow&) = delete;
 
   bool should_close() const;
+  // Takes back a close request (the user is asked first, and may cancel).
+  void cancel_close();
   // Polls events and starts ImGui's platform and renderer frames.
   void begin_frame();
   // Draws a frame into the window's canvas, an offscreen framebuffer that

@@ -73,6 +73,20 @@ App::App(StudioOptions o) : options(std::move(o)) {
   std::string warning;
   settings = load_settings(config, warning);
   if (!warning.empty()) std::fprintf(stderr, "saae-studio: %s\n", warning.c_str());
+  // The session a crash (or a kept run) left: its settings are newer than
+  // settings.json's, and its data and model open below.
+  std::optional<SessionRecord> last_session;
+  if (options.save_settings) {
+    last_session = read_session(config, warning);
+    if (!warning.empty()) std::fprintf(stderr, "saae-studio: %s\n", warning.c_str());
+    if (last_session) {
+      settings.ui = last_session->settings.ui;
+      settings.sequence = last_session->settings.sequence;
+      settings.transition_s = last_session->settings.transition_s;
+      settings.recent = last_session->settings.recent;
+    }
+    session = std::make_unique<SessionWriter>(config);
+  }
   ui = settings.ui;
   clip_seconds = std::isfinite(ui.export_seconds) ? std::clamp(ui.export_seconds, 0.0f, 36000.0f) : 10.0f;
   view.sequence.segments = settings.sequence;
@@ -94,7 +108,10 @@ App::App(StudioOptions o) : options(std::move(o)) {
   view.exporting.gltf_available = true;
   view.exporting.ffmpeg_available = !find_ffmpeg().empty();
   // The demo corpus at first start, so there is something to look at at once.
-  const std::string data = !options.data.empty() ? options.data : !settings.last_data.empty() ? settings.last_data : "demo";
+  const std::string data = !options.data.empty()                         ? options.data
+                           : last_session && !last_session->data.empty() ? last_session->data
+                           : !settings.last_data.empty()                 ? settings.last_data
+                                                                         : "demo";
   open_dataset(data);
   if (!view.data.error.empty() && options.data.empty() && data != "demo") {
     // Last session's folder is gone: say so, and fall back to the demo.
@@ -103,6 +120,8 @@ App::App(StudioOptions o) : options(std::move(o)) {
     view.data.error = why;
   }
   if (!options.model.empty()) apply(ui::cmd::LoadModel{options.model});
+  else if (last_session)
+    recover(*last_session);
   first_sight();
   // The first map is in before the first frame, as the dataset and the
   // model are: the studio opens with its Latent map drawn and a model's
@@ -124,6 +143,7 @@ Renderer& App::image_renderer() {
 App::~App() {
   // A read still running would outlive the App's members it reports to.
   if (dataset_loading.valid()) dataset_loading.wait();
+  if (session) end_session();
   if (!options.save_settings) return;
   settings.ui = ui;
   // What plays from a saved model opens the next session; an unsaved one
@@ -180,6 +200,7 @@ void App::frame(double dt) {
   update_compare();
   advance(dt);
   if (video) advance_video(10.0);
+  autosave(dt);
   if (window) {
     const ui::Rect vr = ui::default_layout(io.DisplaySize.x, io.DisplaySize.y).viewport;
     if (io.DisplaySize.x != last_w || io.DisplaySize.y != last_h) damage.first = true;
@@ -256,7 +277,12 @@ int App::run() {
   int done = 0;
   int status = 0;
   while (options.frames == 0 || done < options.frames) {
-    if (window && window->should_close()) break;
+    if (window && window->should_close()) {
+      // Asked first when something would be lost (quit_dialog).
+      window->cancel_close();
+      apply(ui::cmd::Quit{});
+    }
+    if (quit_now) break;
     const auto start = clock::now();
     const double dt = std::chrono::duration<double>(start - last).count();
     last = start;
@@ -289,14 +315,17 @@ int App::run() {
       if (sorted.empty()) return 0.0;
       return sorted[std::min(sorted.size() - 1, static_cast<std::size_t>(std::ceil(p * sorted.size())) - (p > 0))];
     };
-    nlohmann::json j = {{"frames", done},
-                        {"frame_ms_p50", pct(0.50)},
-                        {"frame_ms_p95", pct(0.95)},
-                        {"frame_ms_max", sorted.empty() ? 0.0 : sorted.back()},
-                        {"train_steps", view.training.step},
-                        {"width", options.width},
-                        {"height", options.height},
-                        {"headless", window == nullptr}};
+    nlohmann::json j = {
+        {"frames", done},
+        {"frame_ms_p50", pct(0.50)},
+        {"frame_ms_p95", pct(0.95)},
+        {"frame_ms_max", sorted.empty() ? 0.0 : sorted.back()},
+        {"train_steps", view.training.step},
+        {"model_steps", model_steps()},
+        {"recovered", recovered.empty() ? nlohmann::json(nullptr) : nlohmann::json(recovered)},
+        {"width", options.width},
+        {"height", options.height},
+        {"headless", window == nullptr}};
     try {
       write_file_atomic(options.stats, j.dump(2) + "\n");
     } catch (const std::exception& e) {

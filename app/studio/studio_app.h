@@ -23,6 +23,7 @@
 #include <vector>
 
 #include "app/studio/studio_model.h"
+#include "app/studio/studio_session.h"
 #include "app/studio/studio_settings.h"
 #include "core/motion/foot_contacts.h"
 #include "core/nn/saae_workspace.h"
@@ -49,7 +50,11 @@ struct StudioOptions {
   int width = 1280, height = 800;
   bool headless = false;   // no window: ImGui frames without a platform
   std::string config_dir;  // empty: $SAAE_STUDIO_CONFIG_DIR, $XDG_CONFIG_HOME/saae-studio, ~/.config/saae-studio
-  bool save_settings = true;
+  bool save_settings =
+      true;  // and keep the session (autosave and recovery, app/studio/studio_session.h)
+  // Seconds of training between checkpoints of the run, and between the
+  // autosaves of the model it trains.
+  double checkpoint_seconds = 30;
 };
 
 // Owns the ImGui context (created first, destroyed last).
@@ -105,6 +110,28 @@ struct App {
   ui::UiState ui;
   ui::StudioView view;
   std::vector<ui::Command> pending;
+
+  // The session kept on disk (app/studio/studio_session.h): null when
+  // settings are not saved. Declared before the trainer, so that the
+  // trainer, whose checkpoints go into the session's folder, ends first.
+  std::unique_ptr<SessionWriter> session;
+  std::string recovered;          // what this launch recovered, as said to the user; "": nothing
+  std::string resume_checkpoint;  // a recovered run's checkpoint, which Resume continues; "": none
+  double autosave_age = 0;        // seconds since the session was last looked at
+  double autosave_model_age = 1e9;  // seconds since a model of a training run was last autosaved
+  std::string autosave_key;         // what the last record posted held, but its model
+  std::uint64_t autosave_model = ~std::uint64_t{0};  // the model_version last posted
+  long autosave_steps = 0;  // the steps of the model last posted, and its curves
+  std::vector<ui::LossSeries> autosave_train_curves, autosave_val_curves;
+  // Quitting (ui::cmd::Quit): the frame loop ends once quit_now is set; how
+  // the session ends: kept when something would be lost (automatic, as after
+  // Ctrl-C or a test's App going), removed (Discard, or Save with the model
+  // in its file), or kept with the run (Keep the run to resume).
+  bool quit_now = false;
+  enum class SessionEnd { automatic, discard, keep };
+  SessionEnd session_end = SessionEnd::automatic;
+  // The steps of the model the view holds.
+  long model_steps() const { return bundle ? bundle->training.steps : 0; }
 
   // The core side. The trainer is last, so it is destroyed (stopped and
   // joined) first; it owns copies of its data and model, and the UI only
@@ -248,7 +275,8 @@ struct App {
   void poll_dataset();
   void install_dataset(std::unique_ptr<Dataset> d, const std::string& path);
   void size_training_to_data();
-  void start_training(const ui::TrainSettings& settings);
+  // With `resume`, the run of resume_checkpoint goes on instead.
+  void start_training(const ui::TrainSettings& settings, bool resume = false);
   // Starts the trainer once its windows are cut (training_prep is ready).
   void poll_training_prep();
   void poll_trainer();
@@ -309,6 +337,13 @@ struct App {
   static std::vector<Actor> compare_actors(const std::vector<CompareActor>& cast, bool overlaid);
   static std::vector<Actor> clip_actors(const Motion& motion, const Motion* reference);
   void write_outputs();
+  // The session (app/studio/studio_session.cpp): what would be autosaved
+  // now; a look once a second that posts it when it changed; the recovery
+  // of a session at start; and its end, kept or removed, when the App goes.
+  SessionRecord session_record() const;
+  void autosave(double dt, bool force = false);
+  void recover(const SessionRecord& record);
+  void end_session();
   std::vector<unsigned char> screenshot_rgba(int& w, int& h);
 };
 

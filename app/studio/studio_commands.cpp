@@ -14,6 +14,7 @@
 
 #include "app/studio/studio_app.h"
 #include "app/studio/overloaded.h"
+#include "core/model/checkpoint.h"
 #include "core/model/saae_model.h"
 #include "core/motion/foot_contacts.h"
 #include "core/motion/foot_lock.h"
@@ -180,7 +181,7 @@ void App::size_training_to_data() {
 
 // ---------------------------------------------------------------- training
 
-void App::start_training(const ui::TrainSettings& s) {
+void App::start_training(const ui::TrainSettings& s, bool resume) {
   ui::TrainingView& t = view.training;
   if (!dataset) {
     t.error = "Open a dataset before training.";
@@ -191,11 +192,27 @@ void App::start_training(const ui::TrainSettings& s) {
     return;
   }
   if (trainer) trainer.reset();  // a finished one: joined already
+  // The panel shows the run's settings, which a recovered run resumes with.
+  if (!resume) ui.train = s;
   // The windows are cut on a thread of their own; poll_training_prep starts
   // the trainer when they are. `dataset` stays in place until then
   // (install_dataset waits for it).
   const Dataset* d = dataset.get();
-  training_prep = std::async(std::launch::async, [d, s] {
+  // The run is checkpointed into the session, which Resume continues after
+  // a crash; a new Start replaces a recovered run.
+  const std::string checkpoint = session ? session_checkpoint_path(config) : std::string();
+  if (session) {
+    // The trainer writes into the session's folder, which the first
+    // autosave may not have made yet.
+    std::error_code ec;
+    std::filesystem::create_directories(session_dir(config), ec);
+  }
+  const std::string resume_from = resume ? resume_checkpoint : std::string();
+  resume_checkpoint.clear();
+  const double checkpoint_seconds = options.checkpoint_seconds;
+  const std::string data_path = settings.last_data;
+  training_prep = std::async(std::launch::async, [d, s, checkpoint, resume_from, checkpoint_seconds,
+                                                  data_path] {
     TrainingPrep p;
     // `saae train`'s default network, the panel's sizes on top: what the
     // preset adds to the reference model (a csaae's discriminator that sees
@@ -232,6 +249,18 @@ void App::start_training(const ui::TrainSettings& s) {
     o.adversarial_ramp_epochs = kTrainingDefaults.adversarial_ramp_epochs;
     o.snapshot_every = 10;
     o.file_template = p.file_template;
+    o.checkpoint_path = checkpoint;
+    o.checkpoint_seconds = checkpoint_seconds;
+    // The Training panel's settings that the model's configuration and the
+    // data's fingerprint do not already hold.
+    o.run_identity = {{"data", data_path},
+                      {"epochs", std::to_string(s.epochs)},
+                      {"min steps", std::to_string(s.min_steps)},
+                      {"schedule", s.cosine ? "cosine" : "constant"},
+                      {"learning rate", std::to_string(s.lr)},
+                      {"seed", std::to_string(s.seed)}};
+    if (!resume_from.empty())
+      o.resume = std::make_shared<TrainerCheckpoint>(load_checkpoint(resume_from));
     p.status = "training " + std::string(ui::model_kind_name(s.kind)) + " on " + std::to_string(d->clips.size()) +
                " clips";
     return p;
@@ -351,6 +380,8 @@ void App::poll_trainer() {
                    std::to_string(snap->step);
     ModelBundle b = train_template;
     b.model = snap->model;
+    b.training.steps = snap->step;
+    b.training.epochs = snap->epoch;
     set_model(std::move(b), true);
   }
 }
@@ -924,9 +955,20 @@ void App::apply(const ui::Command& command) {
           },
           [&](const ui::cmd::ResumeTraining&) {
             if (trainer) trainer->resume();
+            // A run recovered from the last session goes on from its checkpoint.
+            else if (!resume_checkpoint.empty())
+              start_training(ui.train, /*resume=*/true);
           },
           [&](const ui::cmd::StopTraining&) {
-            if (trainer) trainer->stop();
+            if (trainer)
+              trainer->stop();
+            else if (!resume_checkpoint.empty()) {
+              // A recovered run the user will not go on with.
+              std::error_code ec;
+              std::filesystem::remove(resume_checkpoint, ec);
+              resume_checkpoint.clear();
+              t.state = ui::TrainState::Finished;
+            }
           },
           [&](const ui::cmd::SaveModel& c) {
             try {
@@ -1088,6 +1130,46 @@ void App::apply(const ui::Command& command) {
             ui.loop_clip = c.on;
             // A sequence and a dataset clip are not loops.
             if (plays_generated() && !plays_sequence()) regenerate = true;
+          },
+          [&](const ui::cmd::Quit&) {
+            ui::QuitView& q = view.quit;
+            q = {};
+            q.unsaved_model = bundle && bundle_file.empty();
+            q.steps = model_steps();
+            q.training =
+                active(trainer.get()) || training_prep.valid() || !resume_checkpoint.empty();
+            if (!q.unsaved_model && !q.training)
+              quit_now = true;
+            else
+              q.asking = true;
+          },
+          [&](const ui::cmd::AnswerQuit& c) {
+            ui::QuitView& q = view.quit;
+            switch (c.choice) {
+              case ui::QuitChoice::Cancel:
+                q = {};
+                return;
+              case ui::QuitChoice::Discard:
+                session_end = SessionEnd::discard;
+                break;
+              case ui::QuitChoice::KeepRun:
+                session_end = SessionEnd::keep;
+                break;
+              case ui::QuitChoice::Save:
+                if (bundle) {
+                  apply(ui::cmd::SaveModel{c.path});
+                  // A Save that failed leaves the question open, with why.
+                  if (bundle_file != c.path || c.path.empty()) {
+                    q.error = view.training.error;
+                    return;
+                  }
+                }
+                // The model is in its file; a run under way goes with the studio.
+                session_end = SessionEnd::discard;
+                break;
+            }
+            q.asking = false;
+            quit_now = true;
           },
           [&](const ui::cmd::ExportBvh& c) { export_motion(c.path, c.frames, c.fps, false); },
           [&](const ui::cmd::ExportGltf& c) { export_motion(c.path, c.frames, c.fps, true); },

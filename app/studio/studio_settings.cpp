@@ -55,12 +55,23 @@ StudioSettings default_settings() {
 }  // namespace
 
 StudioSettings load_settings(const std::string& dir, std::string& warning) {
-  StudioSettings s = default_settings();
   warning.clear();
   const std::string path = (fs::path(dir) / "settings.json").string();
-  if (!fs::exists(path)) return s;
+  if (!fs::exists(path)) return default_settings();
   try {
-    const json j = json::parse(read_file(path));
+    return parse_settings(read_file(path), path, warning);
+  } catch (const std::exception& e) {
+    warning = path + ": ignored (" + e.what() + ")";
+    return default_settings();
+  }
+}
+
+StudioSettings parse_settings(const std::string& text, const std::string& name,
+                              std::string& warning) {
+  StudioSettings s = default_settings();
+  warning.clear();
+  try {
+    const json j = json::parse(text);
     read(j, "recent", s.recent);
     read(j, "last_data", s.last_data);
     if (auto l = j.find("last_generated"); l != j.end() && l->is_object()) {
@@ -146,13 +157,21 @@ StudioSettings load_settings(const std::string& dir, std::string& warning) {
       read(*c, "follow", u.camera.follow);
     }
   } catch (const std::exception& e) {
-    warning = path + ": ignored (" + e.what() + ")";
+    warning = name + ": ignored (" + e.what() + ")";
     return default_settings();
   }
   return s;
 }
 
 void save_settings(const std::string& dir, const StudioSettings& s) {
+  const std::string text = settings_text(s);
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec) throw Error(dir + ": cannot create the settings folder: " + ec.message());
+  write_file_atomic((fs::path(dir) / "settings.json").string(), text);
+}
+
+std::string settings_text(const StudioSettings& s) {
   const ui::UiState& u = s.ui;
   json segments = json::array();
   for (const ui::SegmentView& v : s.sequence)
@@ -216,10 +235,7 @@ void save_settings(const std::string& dir, const StudioSettings& s) {
               {"pitch_deg", u.camera.pitch_deg},
               {"zoom", u.camera.zoom},
               {"follow", u.camera.follow}}}};
-  std::error_code ec;
-  fs::create_directories(dir, ec);
-  if (ec) throw Error(dir + ": cannot create the settings folder: " + ec.message());
-  write_file_atomic((fs::path(dir) / "settings.json").string(), j.dump(2) + "\n");
+  return j.dump(2) + "\n";
 }
 
 void remember_recent(std::vector<std::string>& recent, const std::string& path) {

@@ -47,6 +47,12 @@ std::string config_dir(const std::string& flag);
 StudioSettings load_settings(const std::string& dir, std::string& warning);
 // Writes settings.json atomically, creating the folder. Throws saae::Error.
 void save_settings(const std::string& dir, const StudioSettings& settings);
+// settings.json's text and back (the session file holds the same,
+// app/studio/studio_session.h). Damaged text yields the defaults and a
+// message naming `name` in `warning`.
+std::string settings_text(const StudioSettings& settings);
+StudioSettings parse_settings(const std::string& text, const std::string& name,
+                              std::string& warning);
 
 // Puts `path` first in `recent`, without duplicates, at most 8 entries.
 void remember_recent(std::vector<std::string>& recent, const std::string& path);

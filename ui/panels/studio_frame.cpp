@@ -132,6 +132,7 @@ void studio_frame(const StudioView& view, UiState& ui, std::vector<Command>& out
     bg->AddText(ImVec2(l.viewport.x + 12, l.viewport.y + l.viewport.h - 22), IM_COL32(60, 62, 70, 255),
                 "drag: orbit   shift/middle drag: pan   wheel: zoom   double-click: reset view");
   shortcuts(view, ui, out);
+  quit_dialog(view, ui, out);
   viewport_input(ui);
 }
 
