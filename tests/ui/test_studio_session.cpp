@@ -4,14 +4,18 @@
 // damaged one is reported and ignored; and a studio killed (SIGKILL) at
 // random moments while it trains, edits and exports always relaunches on
 // its last saved edit and its last checkpoint.
+#include <imgui.h>
 #include <signal.h>
+#include <sys/mount.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <catch2/catch.hpp>
+#include <cerrno>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 #include <random>
@@ -261,6 +265,81 @@ TEST_CASE(
     CHECK_THAT(again.recovered, Catch::Contains("its training can go on"));
     CHECK(again.bundle);
   }
+}
+
+TEST_CASE(
+    "Ctrl+Q closes at once with nothing to lose and opens the question with a model in no file",
+    "[ui][app][session][quit]") {
+  const std::string dir = test::scratch_dir("session-ctrl-q").string();
+  app::App app(session_options(dir));
+  ImGui::SetCurrentContext(app.imgui->context);
+  ImGuiIO& io = ImGui::GetIO();
+  auto ctrl_q = [&] {
+    io.KeyCtrl = true;
+    io.KeysDown['Q'] = true;
+    test::frames(app, 1);
+    io.KeysDown['Q'] = false;
+    io.KeyCtrl = false;
+    test::frames(app, 1);
+  };
+  ctrl_q();
+  CHECK(app.quit_now);
+  app.quit_now = false;
+  app.apply(ui::cmd::StartTraining{small_training()});
+  app.wait_for_training_start();
+  REQUIRE(run_until(app, [&] { return app.view.training.step >= 5 && app.bundle; }));
+  ctrl_q();
+  CHECK_FALSE(app.quit_now);
+  CHECK(app.view.quit.asking);
+  ImGui::SetCurrentContext(app.imgui->context);
+  CHECK(ImGui::IsPopupOpen("", ImGuiPopupFlags_AnyPopupId | ImGuiPopupFlags_AnyPopupLevel));
+}
+
+TEST_CASE(
+    "an autosave that cannot be written is shown, the studio goes on and the last session stays",
+    "[ui][app][session][faults]") {
+  const std::string dir = test::scratch_dir("session-read-only").string();
+  const std::string sdir = app::session_dir(dir);
+  fs::create_directories(sdir);
+  // As in the trainer's fault tests: root ignores permissions, so as root
+  // the folder is a small tmpfs remounted read-only (EROFS); otherwise its
+  // write permission is taken away (EACCES).
+  const bool root = ::geteuid() == 0;
+  if (root && ::mount("tmpfs", sdir.c_str(), "tmpfs", 0, "size=16m") != 0)
+    SAAE_SKIP("cannot mount a tmpfs here: " << std::strerror(errno));
+  struct Restore {
+    std::string dir;
+    bool root;
+    ~Restore() {
+      if (root)
+        ::umount2(dir.c_str(), MNT_DETACH);
+      else
+        fs::permissions(dir, fs::perms::owner_all);
+    }
+  } restore{sdir, root};
+  app::App app(session_options(dir));
+  app.ui.export_path = dir + "/first.bvh";
+  app.frame(1.0);
+  app.session->flush();
+  REQUIRE(app.session->error().empty());
+  const std::string before = read_file(sdir + "/session.json");
+  REQUIRE_THAT(before, Catch::Contains("first.bvh"));
+
+  if (root)
+    REQUIRE(::mount("tmpfs", sdir.c_str(), "tmpfs", MS_REMOUNT | MS_RDONLY, "size=16m") == 0);
+  else
+    fs::permissions(sdir, fs::perms::owner_read | fs::perms::owner_exec);
+  app.ui.export_path = dir + "/second.bvh";
+  app.frame(1.0);
+  app.session->flush();
+  CHECK_THAT(app.session->error(), Catch::Contains("autosave failed, the studio goes on") &&
+                                       Catch::Contains("session.json"));
+  // Shown on the next look, and the studio goes on.
+  app.frame(1.0);
+  CHECK_THAT(app.view.training.error, Catch::Contains("autosave failed"));
+  CHECK(read_file(sdir + "/session.json") == before);
+  test::frames(app, 2);
+  CHECK(app.view.play.has_motion);
 }
 
 namespace {
