@@ -8,7 +8,7 @@
 // exits at once with code 130; the atomic write leaves the previous model
 // file, if any, intact.
 //
-// The run's whole state is checkpointed to MODEL.ckpt (core/model/checkpoint.h)
+// The run's whole state is checkpointed to MODEL.ckpt (core/model/checkpoint/checkpoint.h)
 // every --checkpoint-every and when it is stopped; --resume continues from
 // there to the very model the unbroken run would have made. A finished run
 // whose model was saved removes its checkpoint.
@@ -31,7 +31,7 @@
 #include "core/base/atomic_file.h"
 #include "core/base/error.h"
 #include "core/data/dataset.h"
-#include "core/model/checkpoint.h"
+#include "core/model/checkpoint/checkpoint.h"
 #include "core/model/trainer.h"
 #include "core/model/training_data.h"
 

@@ -14,7 +14,7 @@
 
 #include "app/studio/studio_app.h"
 #include "app/studio/overloaded.h"
-#include "core/model/checkpoint.h"
+#include "core/model/checkpoint/checkpoint.h"
 #include "core/model/saae_model.h"
 #include "core/motion/foot_contacts.h"
 #include "core/motion/foot_lock.h"

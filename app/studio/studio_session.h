@@ -10,7 +10,7 @@
 //   model-N.safetensors   the model the view held (a model file), when there
 //                         was one; session.json names the one it goes with
 //   training.ckpt         the checkpoint of a training run under way
-//                         (core/model/checkpoint.h), written by the trainer
+//                         (core/model/checkpoint/checkpoint.h), written by the trainer
 // session.json is the commit point: a model file is written first under a
 // new name, then session.json naming it (atomically), then older model
 // files are removed; so whatever moment the process dies at, the folder

@@ -81,7 +81,7 @@ std::map<std::string, std::string> model_file_data_metadata(const ModelBundle& b
 
 // The configuration as the model file's "config" metadata (JSON text) and
 // back, for other files that must name the model they belong to (training
-// checkpoints, core/model/checkpoint.h). Reading throws saae::Error naming
+// checkpoints, core/model/checkpoint/checkpoint.h). Reading throws saae::Error naming
 // `name`.
 std::string model_config_json(const ModelConfig& config);
 ModelConfig model_config_from_json(const std::string& text, const std::string& name);

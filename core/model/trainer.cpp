@@ -16,7 +16,7 @@
 #endif
 
 #include "core/base/error.h"
-#include "core/model/checkpoint.h"
+#include "core/model/checkpoint/checkpoint.h"
 #include "core/model/training_data.h"
 
 namespace saae {

@@ -17,7 +17,7 @@
 // reported; a poisoned model is never published or written. Periodic saves
 // (`save_every` epochs) are atomic; a failed save is reported and training
 // goes on, leaving the previous file intact. Checkpoints of the whole run
-// (core/model/checkpoint.h) are written between steps and when it is
+// (core/model/checkpoint/checkpoint.h) are written between steps and when it is
 // stopped; a trainer given one continues that run exactly. After the last epoch the trainer
 // encodes the training windows, fits the Seq2Seq sampling Gaussian and the
 // principal axes of the codes (for the studio's latent sliders).
@@ -41,7 +41,7 @@
 
 namespace saae {
 
-struct TrainerCheckpoint;  // core/model/checkpoint.h
+struct TrainerCheckpoint;  // core/model/checkpoint/checkpoint.h
 
 // Windows of normalised features as views. The frames of every clip are
 // stored once, concatenated in `frames`, and window i is the T rows starting
@@ -239,7 +239,7 @@ struct TrainerOptions {
   int nice = 0;
   int save_every = 0;         // epochs between saves to save_path; 0 = only at the end
   std::string save_path;      // empty: never save (the caller saves result())
-  // Checkpoints of the whole run (core/model/checkpoint.h), written
+  // Checkpoints of the whole run (core/model/checkpoint/checkpoint.h), written
   // atomically to checkpoint_path between two steps: every
   // checkpoint_steps steps when that is > 0, else every checkpoint_seconds
   // of training when that is > 0, and whenever the run is stopped. A failed

@@ -18,7 +18,7 @@
 #include <vector>
 
 #include "core/base/atomic_file.h"
-#include "core/model/checkpoint.h"
+#include "core/model/checkpoint/checkpoint.h"
 #include "core/model/model_file.h"
 #include "tests/app/child_process.h"
 #include "tests/test_paths.h"

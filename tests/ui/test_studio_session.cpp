@@ -24,7 +24,7 @@
 
 #include "core/base/atomic_file.h"
 #include "core/formats/bvh.h"
-#include "core/model/checkpoint.h"
+#include "core/model/checkpoint/checkpoint.h"
 #include "tests/ui/studio_fixtures.h"
 
 using namespace saae;

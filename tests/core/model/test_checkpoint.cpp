@@ -15,7 +15,7 @@
 
 #include "core/base/atomic_file.h"
 #include "core/base/error.h"
-#include "core/model/checkpoint.h"
+#include "core/model/checkpoint/checkpoint.h"
 #include "core/model/trainer.h"
 #include "tests/core/trainer_fixtures.h"
 #include "tests/test_paths.h"

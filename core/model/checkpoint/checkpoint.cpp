@@ -1,4 +1,4 @@
-#include "core/model/checkpoint.h"
+#include "core/model/checkpoint/checkpoint.h"
 
 #include <cmath>
 #include <cstdio>

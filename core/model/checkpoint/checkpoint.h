@@ -1,4 +1,4 @@
-// core/model/checkpoint.h: the whole state of a training run, so that a run
+// core/model/checkpoint/checkpoint.h: the whole state of a training run, so that a run
 // killed part-way continues where it stood and ends at the very model an
 // unbroken run would have made.
 //
