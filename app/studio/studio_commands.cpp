@@ -261,6 +261,8 @@ void App::start_training(const ui::TrainSettings& s, bool resume) {
                       {"seed", std::to_string(s.seed)}};
     if (!resume_from.empty())
       o.resume = std::make_shared<TrainerCheckpoint>(load_checkpoint(resume_from));
+    // Here, off the UI thread, which constructs the trainer.
+    if (!checkpoint.empty()) o.data_fingerprint = windows_fingerprint(p.train, p.val);
     p.status = "training " + std::string(ui::model_kind_name(s.kind)) + " on " + std::to_string(d->clips.size()) +
                " clips";
     return p;

@@ -226,7 +226,9 @@ Trainer::Trainer(SaaeModel model, WindowSet train, WindowSet val, TrainerOptions
     throw Error("trainer: the adversarial learning-rate ratios must be positive");
   if (options_.snapshot_every < 1) options_.snapshot_every = 1;
   const RunLength length = run_length(options_, train_.count(), cfg.B);
-  if (!options_.checkpoint_path.empty() || options_.resume)
+  if (options_.data_fingerprint != 0)
+    data_fingerprint_ = options_.data_fingerprint;
+  else if (!options_.checkpoint_path.empty() || options_.resume)
     data_fingerprint_ = windows_fingerprint(train_, val_);
   if (const auto& c = options_.resume) {
     const std::string name =

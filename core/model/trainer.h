@@ -257,6 +257,11 @@ struct TrainerOptions {
   // throws saae::Error when the checkpoint's options, model or data differ
   // from this run's (check_checkpoint_matches).
   std::shared_ptr<const TrainerCheckpoint> resume;
+  // windows_fingerprint of the training and validation windows, when the
+  // caller has it already (hashing a large dataset's frames takes a good
+  // part of a second, which a UI thread should not spend); 0: the
+  // constructor computes it when checkpoints are kept or read.
+  std::uint64_t data_fingerprint = 0;
   // Everything the model file needs besides weights and training summary
   // (normalisation, labels, skeleton, ...); `model` and `training` are ignored.
   ModelBundle file_template;
