@@ -37,6 +37,10 @@ void viewport_input(UiState& ui);
 // Draws one panel into the current window (or tab).
 void draw_panel(Panel panel, const StudioView& view, UiState& ui, std::vector<Command>& out);
 
+// The question asked before the studio closes on work in no file (a modal:
+// Save / Discard / Cancel, and Keep the run while training), and Ctrl+Q.
+void quit_dialog(const StudioView& view, UiState& ui, std::vector<Command>& out);
+
 // One whole studio frame of panels, between ImGui::NewFrame and Render: the
 // layout for ImGui's display size at ui.layout.scale, each slot a window.
 void studio_frame(const StudioView& view, UiState& ui, std::vector<Command>& out);

@@ -220,6 +220,7 @@ void studio_frame(const StudioView& view, UiState& ui, std::vector<Command>& out
     text_in(bg, l.help, l.help.y, IM_COL32(60, 62, 70, 255), help);
   }
   shortcuts(view, ui, out);
+  quit_dialog(view, ui, out);
   viewport_input(ui);
 }
 
