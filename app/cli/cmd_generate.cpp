@@ -40,9 +40,12 @@ std::vector<float> parse_code(const std::string& text, int Z) {
 }  // namespace
 
 int cmd_generate(int argc, char** argv) {
-  CLI::App cli{"Generate a BVH clip from a trained model: any length (stitched from overlapping "
-               "windows with cross-fades), a loop, or a sequence of labelled segments; feet planted "
-               "by foot locking unless --no-foot-lock."};
+  CLI::App cli{
+      "Generate a BVH clip from a trained model: any length (stitched from overlapping "
+      "windows with cross-fades), a loop, a sequence of labelled segments, or a clip along a path "
+      "on the "
+      "ground (--path); feet planted "
+      "by foot locking unless --no-foot-lock."};
   cli.name("saae generate");
   std::string model_path, z_text, out, latent = "label";
   ClipArgs clip;
@@ -58,9 +61,22 @@ int cmd_generate(int argc, char** argv) {
   try {
     const std::vector<float> code = z_text.empty() ? std::vector<float>{}
                                                    : parse_code(z_text, bundle->model.config.Z);
-    const Motion m = generate_clip("generate", *bundle, model_path, clip, code);
+    PathClipInfo path;
+    const Motion m = generate_clip("generate", *bundle, model_path, clip, code, &path);
     for (const auto& w : save_bvh(out, m))
       std::fprintf(stderr, "saae generate: warning: %s\n", w.c_str());
+    if (!clip.path.empty()) {
+      std::fprintf(stderr,
+                   "saae generate: path of %.4g units followed at %.4g units/s in %.3g s, braking "
+                   "from %.3g s, "
+                   "standing from %.3g s\n",
+                   path.path_length, path.pace, m.duration(), path.brake_start / m.fps(),
+                   path.stand_start / m.fps());
+      if (path.capped)
+        std::fprintf(stderr,
+                     "saae generate: note: the cap stopped the clip at %.0f%% of the path\n",
+                     100 * path.reached);
+    }
     std::fprintf(stderr, "saae generate: wrote %s (%d frames at %.3g fps)\n", out.c_str(), m.frames,
                  m.fps());
     return 0;

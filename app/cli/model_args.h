@@ -11,12 +11,13 @@
 #include <string>
 #include <vector>
 
-#include "core/formats/bvh.h"
 #include "core/base/error.h"
+#include "core/formats/bvh.h"
 #include "core/model/model_file.h"
-#include "core/synthesis/clip_plan.h"
-#include "core/synthesis/synthesis.h"
 #include "core/model/training_data.h"
+#include "core/synthesis/clip_plan.h"
+#include "core/synthesis/path_follow.h"
+#include "core/synthesis/synthesis.h"
 
 namespace saae::app {
 
@@ -72,6 +73,7 @@ inline int label_index(const char* cmd, const ModelBundle& b, const std::string&
 // the foot lock, as options of their CLI11 parser, turned into a ClipPlan.
 struct ClipArgs {
   std::string activity, emotion, sequence;
+  std::string path;  // --path: points "x,z x,z ..." or a .json file
   std::uint64_t seed = 1;
   int frames = 0;  // 0: the model's window
   double seconds = 0;
@@ -105,6 +107,15 @@ inline CLI::Option* add_clip_options(CLI::App& cli, ClipArgs& a, const std::stri
       ->excludes(frames);
   cli.add_option("--transition", a.transition, pre + "--sequence: seconds of each transition (default 0.5)")
       ->check(CLI::Range(0.0, 60.0));
+  cli.add_option("--path", a.path,
+                 pre +
+                     "follow a path on the ground: points \"x,z x,z ...\" in the data's units "
+                     "(joined by a smooth "
+                     "curve), or a .json file of them; the clip lasts as long as the path takes at "
+                     "the labels' pace "
+                     "(--seconds or --frames then only cap it) and ends standing; a --sequence's "
+                     "segments share it "
+                     "in order");
   cli.add_flag("--no-foot-lock", a.no_foot_lock, pre + "keep the model's raw output (no foot locking)");
   cli.add_flag("--no-detail", a.no_detail,
                pre +
@@ -131,6 +142,10 @@ inline ClipPlan clip_plan(const char* cmd, const ModelBundle& bundle, const Clip
     if (!a.activity.empty() || !a.emotion.empty())
       throw Error("--sequence names its own labels; leave out --activity and --emotion");
     plan.segments = parse_sequence(bundle, a.sequence);
+    if (!a.path.empty()) {
+      plan.path = path_from_argument(a.path);
+      plan.frames = a.seconds > 0 ? segment_frames(bundle, a.seconds) : a.frames;
+    }
     return plan;
   }
   plan.activity = label_index(cmd, bundle, a.activity, true, true);
@@ -143,14 +158,21 @@ inline ClipPlan clip_plan(const char* cmd, const ModelBundle& bundle, const Clip
     plan.emotion = label_index(cmd, bundle, a.emotion, false, true);
   }
   plan.frames = a.seconds > 0 ? segment_frames(bundle, a.seconds) : a.frames;
+  if (!a.path.empty()) {
+    if (a.loop) throw Error("--loop and --path cannot be combined: a path has a start and an end");
+    plan.path = path_from_argument(a.path);
+  }
   return plan;
 }
 
 // A generated clip: the plan made with the model's rig. Shared by generate
 // and render so both give the same clip for the same arguments.
-inline Motion generate_clip(const char* cmd, const ModelBundle& bundle, const std::string& model_path,
-                            const ClipArgs& a, const std::vector<float>& code = {}) {
-  return make_clip(bundle, model_rig(bundle, model_path), clip_plan(cmd, bundle, a, code));
+inline Motion generate_clip(const char* cmd, const ModelBundle& bundle,
+                            const std::string& model_path, const ClipArgs& a,
+                            const std::vector<float>& code = {},
+                            PathClipInfo* path_info = nullptr) {
+  return make_clip(bundle, model_rig(bundle, model_path), clip_plan(cmd, bundle, a, code),
+                   path_info);
 }
 
 // What the commands that fit something more of a model to its training

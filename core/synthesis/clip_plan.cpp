@@ -7,6 +7,7 @@
 
 #include "core/base/error.h"
 #include "core/motion/foot_lock.h"
+#include "core/synthesis/path_follow.h"
 #include "core/synthesis/synthesis.h"
 
 namespace saae {
@@ -315,7 +316,9 @@ FeatureMatrix plan_features(const ModelBundle& bundle, const ClipPlan& plan) {
   return out;
 }
 
-Motion make_clip(const ModelBundle& bundle, const FeatureRig& rig, const ClipPlan& plan) {
+Motion make_clip(const ModelBundle& bundle, const FeatureRig& rig, const ClipPlan& plan,
+                 PathClipInfo* path_info) {
+  if (!plan.path.empty()) return make_path_clip(bundle, rig, plan, path_info);
   const FeatureMatrix x = plan_features(bundle, plan);
   const bool loop = plan.loop && plan.segments.empty();
   if (plan.foot_lock && loop) {

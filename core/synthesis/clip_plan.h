@@ -31,6 +31,9 @@
 //   clip of emotion_b.
 // - Feet: the foot-locking pass of core/motion/foot_lock.h, unless
 //   `foot_lock` is off (to see the model's raw output).
+// - Path: a clip or a sequence may follow a path on the ground (`path`,
+//   core/synthesis/path_follow.h): it then lasts as long as the path takes
+//   at its labels' pace, and `frames` only caps it.
 #pragma once
 
 #include <cstdint>
@@ -39,8 +42,11 @@
 
 #include "core/data/features.h"
 #include "core/model/model_file.h"
+#include "core/synthesis/ground_path.h"
 
 namespace saae {
+
+struct PathClipInfo;
 
 // One labelled piece of a sequence.
 struct ClipSegment {
@@ -59,7 +65,9 @@ struct ClipPlan {
   int emotion = 0;
   int emotion_b = -1;  // a second emotion blended in by `mix`; -1: none (ignored with `segments`)
   float mix = 0;       // 0: all `emotion`, 1: all `emotion_b`
-  int frames = 0;  // 0: the model's window; ignored when `segments` is set
+  // 0: the model's window; ignored when `segments` is set. With a path: the
+  // most frames the clip may take (0: as many as the path takes).
+  int frames = 0;
   std::vector<ClipSegment> segments;  // a sequence when not empty
   std::uint64_t seed = 1;             // of the latent path(s)
   std::vector<float> code;            // a fixed code (Z values) for every window, instead of a path
@@ -73,6 +81,9 @@ struct ClipPlan {
   // The model's detail (ModelBundle::detail, core/model/detail_noise.h)
   // sampled into each piece, where its file has one; off: the decoder's mean.
   bool detail = true;
+  // Points on the ground (x, z) the clip follows, through a smooth curve;
+  // empty: the clip goes where the model's trajectory leads.
+  std::vector<PathPoint> path;
 };
 
 // The frame rate of the model's clips (its training data's).
@@ -106,8 +117,10 @@ FeatureMatrix plan_features(const ModelBundle& bundle, const ClipPlan& plan);
 // The planned clip as a motion with `rig` (model_rig of the bundle), feet
 // locked unless plan.foot_lock is off (plan.frames frames, or one more with
 // loop_closing_frame). Throws saae::Error on labels outside
-// the model's classes, a bad length or a code of the wrong size.
-Motion make_clip(const ModelBundle& bundle, const FeatureRig& rig, const ClipPlan& plan);
+// the model's classes, a bad length or a code of the wrong size. A plan
+// with a path is made by make_path_clip, which fills `path_info` when given.
+Motion make_clip(const ModelBundle& bundle, const FeatureRig& rig, const ClipPlan& plan,
+                 PathClipInfo* path_info = nullptr);
 
 // Cross-fades the last `k` rows of x into its first k and drops them: row i
 // < k becomes a smoothstep blend from x[n + i] (exactly, at i = 0) to x[i]
