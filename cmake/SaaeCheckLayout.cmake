@@ -20,7 +20,7 @@ if(NOT SRC)
 endif()
 get_filename_component(SRC "${SRC}" ABSOLUTE)
 
-set(SAAE_CORE_FOLDERS base motion formats character retarget data nn model synthesis eval)
+set(SAAE_CORE_FOLDERS base motion formats character retarget data nn model synthesis eval path)
 set(SAAE_MAX_FILES_PER_FOLDER 15)
 
 set(_errors "")

@@ -48,6 +48,10 @@ std::span<const Command> commands() {
       {"eval-clips",
        "The long-clip check: each label pair's 30 s clip and loop against the real clips",
        cmd_eval_clips},
+      {"eval-path",
+       "The path check: clips along a line, a curve and corners against the path and the real "
+       "clips' pace",
+       cmd_eval_path},
       {"experiment",
        "Reproduce the SAAE paper's comparison (experiment paper --data DIR --out DIR)",
        cmd_experiment},

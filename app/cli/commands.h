@@ -49,6 +49,7 @@ int cmd_render(int argc, char** argv);
 int cmd_bench_render(int argc, char** argv);
 int cmd_eval(int argc, char** argv);
 int cmd_eval_clips(int argc, char** argv);
+int cmd_eval_path(int argc, char** argv);
 int cmd_experiment(int argc, char** argv);
 int cmd_bench_parzen(int argc, char** argv);
 
