@@ -126,11 +126,15 @@ GroundPath round_corners(const GroundPath& path, double radius) {
     const double u = k * path.spacing / radius;
     w[static_cast<std::size_t>(k)] = std::exp(-0.5 * u * u);
   }
-  // Past an end the curve goes on by point reflection through that end.
+  // Past an end the curve goes on straight along its end's direction, so
+  // that the rounded curve leaves and reaches its ends heading as the drawn
+  // one does.
+  const auto along = [](double h) { return Vec2(std::sin(h), std::cos(h)); };
   const auto at = [&](int i) -> Vec2 {
-    if (i < 0) return 2 * path.points.front() - path.points[std::min(n - 1, -i)];
-    if (i >= n) return 2 * path.points.back() - path.points[std::max(0, 2 * (n - 1) - i)];
-    return path.points[i];
+    if (i < 0) return path.points.front() + i * path.spacing * along(path.heading.front());
+    if (i >= n)
+      return path.points.back() + (i - (n - 1)) * path.spacing * along(path.heading.back());
+    return path.points[static_cast<std::size_t>(i)];
   };
   std::vector<Vec2> line(static_cast<std::size_t>(n));
   for (int i = 0; i < n; ++i) {

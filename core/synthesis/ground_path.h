@@ -46,8 +46,9 @@ struct GroundPath {
 GroundPath catmull_rom_path(const std::vector<PathPoint>& points, double spacing);
 
 // The curve low-passed along its length by a Gaussian of deviation
-// `radius` units (past its ends it continues straight on, by point
-// reflection, so the ends stay where they are), resampled uniformly again.
+// `radius` units (past its ends it continues straight on along its end
+// directions, so the ends stay where they are and keep their headings),
+// resampled uniformly again.
 // radius <= 0 returns it as it is.
 GroundPath round_corners(const GroundPath& path, double radius);
 

@@ -133,15 +133,18 @@ std::vector<double> travel_direction(const std::vector<Eigen::Vector3f>& q, doub
 }
 
 // Moves every frame of `m` by the turn and shift that carry its travel
-// point along `travel` (see the header).
+// point along `travel` (see the header). From frame `hold` on (the stand),
+// every frame takes that frame's move: the low-passed travel point still
+// creeps after the body has stopped, and would turn and shift the still
+// stand.
 void warp_onto(Motion& m, const Track& track, const GroundPath& travel, float fps,
-               const PathOptions& o, double body_height) {
+               const PathOptions& o, double body_height, int hold) {
   const std::vector<Eigen::Vector3f> q = smooth_track(track.ground, fps, o.travel_smooth_seconds);
   const std::vector<double> s = travelled(q);
   // Slower than 2% of the body's height a second is standing still.
   const std::vector<double> dir = travel_direction(q, 0.02 * body_height / fps, track.heading);
   for (int f = 0; f < m.frames; ++f) {
-    const std::size_t i = static_cast<std::size_t>(f);
+    const std::size_t i = static_cast<std::size_t>(std::min(f, hold));
     const double alpha = path_heading(travel, s[i]) - dir[i];
     const Vec2 target = path_point(travel, s[i]);
     const Eigen::Quaternionf turn(
@@ -166,14 +169,16 @@ GroundPath drawn_curve(const std::vector<PathPoint>& points, const Skeleton& ske
   return catmull_rom_path(points, h / 200);
 }
 
-GroundPath travel_curve(const std::vector<PathPoint>& points, const Skeleton& skeleton,
+GroundPath travel_curve(const std::vector<PathPoint>& points, const Skeleton& skeleton, double pace,
                         const PathOptions& options) {
   const double h = std::max(1e-6, static_cast<double>(rest_height(skeleton)));
-  return round_corners(drawn_curve(points, skeleton), options.corner_radius * h);
+  const double radius = std::clamp(pace * options.corner_seconds, options.corner_radius * h,
+                                   std::max(options.corner_radius, options.corner_radius_max) * h);
+  return round_corners(drawn_curve(points, skeleton), radius);
 }
 
 std::optional<Motion> path_clip_from_features(const FeatureMatrix& source, const FeatureRig& rig,
-                                              const GroundPath& travel, int max_frames,
+                                              const std::vector<PathPoint>& points, int max_frames,
                                               const PathOptions& o, PathClipInfo* info) {
   const FeatureLayout& L = rig.layout;
   const float fps = rig.frame_time > 0 ? 1.0f / rig.frame_time : 30.0f;
@@ -185,11 +190,12 @@ std::optional<Motion> path_clip_from_features(const FeatureMatrix& source, const
   e.source = std::max(1, static_cast<int>(std::lround(o.stand_source_seconds * fps)));
   PathClipInfo local;
   PathClipInfo& out = info ? *info : local;
-  out.travel_length = travel.length;
   {
     const double seconds = std::max(1, F - 1) / static_cast<double>(fps);
     out.pace = travel_of(source, L, fps, o.travel_smooth_seconds) / seconds;
   }
+  const GroundPath travel = travel_curve(points, rig.skeleton, out.pace, o);
+  out.travel_length = travel.length;
   // The latest the brake may start: the source must last through it, and
   // the clip stay within the cap.
   int last = F - e.brake;
@@ -222,7 +228,7 @@ std::optional<Motion> path_clip_from_features(const FeatureMatrix& source, const
   const FeatureMatrix x = with_stand(source, L, b, e);
   Motion m = features_to_motion(x, rig);
   const Track track = integrate_track(x, L);
-  warp_onto(m, track, travel, fps, o, body);
+  warp_onto(m, track, travel, fps, o, body, b + e.brake);
   out.frames = m.frames;
   out.brake_start = b;
   out.stand_start = b + e.brake;
@@ -241,7 +247,6 @@ std::optional<Motion> path_clip_from_features(const FeatureMatrix& source, const
 Motion make_path_clip(const ModelBundle& bundle, const FeatureRig& rig, const ClipPlan& plan,
                       PathClipInfo* info, const PathOptions& options) {
   if (plan.loop) throw Error("a loop cannot follow a path: a path has a start and an end");
-  const GroundPath travel = travel_curve(plan.path, rig.skeleton, options);
   PathClipInfo local;
   PathClipInfo& out = info ? *info : local;
   const double fps = model_fps(bundle);
@@ -274,7 +279,7 @@ Motion make_path_clip(const ModelBundle& bundle, const FeatureRig& rig, const Cl
     const int frames = static_cast<int>(x.rows());
     denormalise(x, stats);
     const double seconds = frames / fps;
-    made = path_clip_from_features(x, rig, travel, cap, options, &out);
+    made = path_clip_from_features(x, rig, plan.path, cap, options, &out);
     if (out.pace < 0.05 * body)
       throw Error(
           "this motion travels " + std::to_string(out.pace) +
@@ -283,7 +288,7 @@ Motion make_path_clip(const ModelBundle& bundle, const FeatureRig& rig, const Cl
     // The source's length that would end at the path's end: its travel at
     // its pace, the brake's travel less, and the brake itself.
     const double wanted =
-        std::max(1.0 / fps, travel.length / out.pace - brake_travel_s) + options.brake_seconds;
+        std::max(1.0 / fps, out.travel_length / out.pace - brake_travel_s) + options.brake_seconds;
     if (made) {
       // A sequence's segments share the path in order, so its last segment
       // must not be cut much: stretch them again when more than a tenth of

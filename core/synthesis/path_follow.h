@@ -16,9 +16,10 @@
 //
 // A sharp corner would turn the body on the spot: the root travels a curve
 // with its corners rounded (ground_path.h's round_corners, a deviation of
-// a fifth of the body's height), so a 90-degree corner is walked round in
-// about a step, the turn spread over it. The warp only turns the body about
-// the vertical, so it never tilts it out of a turn.
+// the distance the labels travel in a quarter of a second, at least 0.15
+// and at most 0.4 of the body's height), so a 90-degree corner is walked
+// round in about a step, the turn spread over it, and a run takes it wider. The warp only turns the
+// body about the vertical, so it never tilts it out of a turn.
 //
 // The end: the clip is cut where, braking, it comes to the path's end.
 // Over the brake (a second) every feature eases (smoothstep) into a
@@ -46,9 +47,16 @@
 namespace saae {
 
 struct PathOptions {
-  // The corners' rounding (round_corners' deviation), as a fraction of the
-  // body's height (rest_height): 34 cm on a 170 cm body.
-  float corner_radius = 0.2f;
+  // The corners' rounding (round_corners' deviation): the distance the
+  // labels travel in corner_seconds, held between corner_radius and
+  // corner_radius_max of the body's height (rest_height): 26 to 68 cm on a
+  // 170 cm body. A faster body takes a corner wider, and its turn then
+  // spreads over as many steps as a walk's: with a fixed fifth of the
+  // height, the demo's real angry run skated 1.52x as much in the corners
+  // of the path check as on its straight line, over the 1.5x it allows.
+  float corner_radius = 0.15f;
+  float corner_radius_max = 0.4f;
+  float corner_seconds = 0.25f;
   // The low-pass of the root's ground track that is its travel; what it
   // takes out is sway. A stride of a walk is about a second, of a run
   // two-thirds of one, and a deviation of 0.35 s keeps under a tenth of
@@ -74,19 +82,21 @@ struct PathClipInfo {
 };
 
 // The drawn curve through the points (sampled every 1/200 of the body's
-// height) and the curve the root travels (its corners rounded).
+// height) and the curve the root travels at `pace` (units per second): its
+// corners rounded.
 GroundPath drawn_curve(const std::vector<PathPoint>& points, const Skeleton& skeleton);
-GroundPath travel_curve(const std::vector<PathPoint>& points, const Skeleton& skeleton,
+GroundPath travel_curve(const std::vector<PathPoint>& points, const Skeleton& skeleton, double pace,
                         const PathOptions& options = {});
 
 // The core of the warp, on any features: `source` (frames, D), in the
 // data's units (not normalised), is the labels' motion from the path's
 // start on; the result is the clip along `travel` (ending braked into a
-// stand), its feet not yet locked. At most `max_frames` frames (0: no cap).
+// stand), its feet not yet locked; the travel curve is the points'
+// travel_curve at the source's pace. At most `max_frames` frames (0: no cap).
 // std::nullopt when the source does not travel far enough to reach the
 // path's end within the cap (info->pace then holds the source's pace).
 std::optional<Motion> path_clip_from_features(const FeatureMatrix& source, const FeatureRig& rig,
-                                              const GroundPath& travel, int max_frames,
+                                              const std::vector<PathPoint>& points, int max_frames,
                                               const PathOptions& options, PathClipInfo* info);
 
 // The plan's clip along plan.path (make_clip calls this for a plan with a
