@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <string>
 
 #include "core/base/error.h"
@@ -280,11 +281,16 @@ Motion make_path_clip(const ModelBundle& bundle, const FeatureRig& rig, const Cl
     denormalise(x, stats);
     const double seconds = frames / fps;
     made = path_clip_from_features(x, rig, plan.path, cap, options, &out);
-    if (out.pace < 0.05 * body)
-      throw Error(
-          "this motion travels " + std::to_string(out.pace) +
-          " units a second, too little to follow a path (under 5% of the body's height a second); "
-          "follow a path with labels that go somewhere, such as a walk or a run");
+    if (out.pace < 0.15 * body) {
+      char text[200];
+      std::snprintf(text, sizeof text,
+                    "this motion travels %.3g units a second, under 15%% of the body's height "
+                    "(%.3g units) a second: "
+                    "too little to follow a path; follow one with labels that go somewhere, such "
+                    "as a walk or a run",
+                    out.pace, 0.15 * body);
+      throw Error(text);
+    }
     // The source's length that would end at the path's end: its travel at
     // its pace, the brake's travel less, and the brake itself.
     const double wanted =

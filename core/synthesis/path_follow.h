@@ -103,7 +103,8 @@ std::optional<Motion> path_clip_from_features(const FeatureMatrix& source, const
 // path): single labels or a sequence, plan.frames the cap (0: none), feet
 // locked unless plan.foot_lock is off. Throws saae::Error for a loop, a
 // path of fewer than two distinct points, or labels whose motion does not
-// travel (a bow, a wave), naming their pace.
+// travel (slower than 15% of the body's height a second: a bow, a wave),
+// naming their pace.
 Motion make_path_clip(const ModelBundle& bundle, const FeatureRig& rig, const ClipPlan& plan,
                       PathClipInfo* info = nullptr, const PathOptions& options = {});
 

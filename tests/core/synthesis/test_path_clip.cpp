@@ -44,7 +44,7 @@ TEST_CASE("a model's clip follows its path to the end and stands there", "[path]
                                     {static_cast<float>(1.5 * h), static_cast<float>(1.5 * h)}};
   PathClipInfo info;
   const Motion clip = make_clip(m.bundle, m.rig, walk_plan(m.bundle, path), &info);
-  REQUIRE(info.pace > 0.05 * h);
+  REQUIRE(info.pace > 0.15 * h);
   CHECK(clip.frames == info.frames);
   CHECK_FALSE(info.capped);
   CHECK(info.path_length == Approx(drawn_curve(path, m.rig.skeleton).length));
