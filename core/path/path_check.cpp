@@ -44,6 +44,7 @@ PathCheckReport check_paths(const ModelBundle& bundle, const FeatureRig& rig, co
   PathCheckReport report;
   report.options = o;
   const double height = rest_height(rig.skeleton);
+  report.body_height = height;
   const std::vector<PathCase> cases = check_path_cases(height);
   if (!o.bvh_dir.empty()) std::filesystem::create_directories(o.bvh_dir);
   for (std::size_t a = 0; a < bundle.activities.size(); ++a) {
@@ -148,7 +149,7 @@ std::string path_check_markdown(const ModelBundle& bundle, const PathCheckReport
   md += "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const PathCheck& row : r.rows) {
     const PathFit& f = row.fit;
-    const double h = f.body_height > 0 ? f.body_height : 1;
+    const double h = r.body_height > 0 ? r.body_height : 1;
     md += "| " + bundle.activities[static_cast<std::size_t>(row.activity)] + "/" +
           bundle.emotions[static_cast<std::size_t>(row.emotion)] + " | " + row.path + " | " +
           figure(f.seconds) + " | " + figure(100 * f.median_distance / h, "%.2f") + " | " +

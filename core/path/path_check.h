@@ -59,6 +59,10 @@ struct PathCheck {
 
 struct PathCheckReport {
   PathCheckOptions options;
+  // The model's body height (rest_height of its rig), which every fraction
+  // is of. (A BVH read back can stand a little otherwise in its rest pose:
+  // a moving joint's first frame goes into its OFFSET.)
+  double body_height = 0;
   std::vector<PathCheck> rows;
   int passed = 0;
 };
