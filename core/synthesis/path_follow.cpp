@@ -189,6 +189,12 @@ std::optional<Motion> path_clip_from_features(const FeatureMatrix& source, const
   e.brake = std::max(1, static_cast<int>(std::lround(o.brake_seconds * fps)));
   e.stand = std::max(1, static_cast<int>(std::lround(o.stand_seconds * fps)));
   e.source = std::max(1, static_cast<int>(std::lround(o.stand_source_seconds * fps)));
+  // A cap too short for the brake and the stand shortens them, to a
+  // quarter of the cap each, so that the clip stays within it.
+  if (max_frames > 0 && e.brake + e.stand > max_frames / 2) {
+    e.brake = std::max(1, max_frames / 4);
+    e.stand = std::max(1, max_frames / 4);
+  }
   PathClipInfo local;
   PathClipInfo& out = info ? *info : local;
   {
