@@ -10,7 +10,8 @@
 # - Inside core, the folders in the order of SAAE_CORE_FOLDERS: a folder
 #   includes only itself and the folders before it.
 # - Inside render and ui, the sub-folders are below the folder's own files
-#   for render (render/gl is the plumbing the renderer stands on) and above
+#   for render (render/gl is the plumbing the renderer stands on, render/skin
+#   the skinned characters' GPU side) and above
 #   them for ui (ui/panels implements ui/panels.h).
 # - core includes no GL, GLFW, GLM or ImGui header; render no ImGui; ui no
 #   GLFW.
@@ -108,8 +109,8 @@ foreach(file IN LISTS _sources)
         _fail("${where}: core/${from_name} includes \"${inc}\" of core/${to_name}, which comes after it")
       endif()
     endif()
-    if(file MATCHES "^render/gl/" AND inc MATCHES "^render/[^/]+$")
-      _fail("${where}: render/gl includes the renderer's \"${inc}\" (render/gl is below it)")
+    if(file MATCHES "^render/(gl|skin)/" AND inc MATCHES "^render/[^/]+$")
+      _fail("${where}: includes the renderer's \"${inc}\" (render/gl and render/skin are below it)")
     endif()
     if(file MATCHES "^ui/[^/]+$" AND inc MATCHES "^ui/panels/")
       _fail("${where}: ui includes \"${inc}\" of ui/panels, which is above it")

@@ -8,12 +8,14 @@
 #include "core/base/atomic_file.h"
 #include "core/base/error.h"
 
-// stb's implementations live in this one translation unit.
+// stb's implementations live in this one translation unit. Reading takes
+// PNG (goldens, test images) and JPEG (characters' base colour textures).
 #define STB_IMAGE_WRITE_IMPLEMENTATION
 #define STB_IMAGE_WRITE_STATIC
 #define STB_IMAGE_IMPLEMENTATION
 #define STB_IMAGE_STATIC
 #define STBI_ONLY_PNG
+#define STBI_ONLY_JPEG
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wmissing-field-initializers"
 #pragma GCC diagnostic ignored "-Wunused-function"
@@ -49,6 +51,17 @@ Image read_png(const std::string& path) {
   unsigned char* data = stbi_load_from_memory(reinterpret_cast<const unsigned char*>(bytes.data()),
                                               static_cast<int>(bytes.size()), &w, &h, &n, 4);
   if (!data) throw Error(path + ": not a readable PNG (" + stbi_failure_reason() + ")");
+  Image img(w, h);
+  std::copy(data, data + static_cast<size_t>(w) * h * 4, img.rgba.begin());
+  stbi_image_free(data);
+  return img;
+}
+
+Image decode_image(std::string_view bytes, const std::string& name) {
+  int w = 0, h = 0, n = 0;
+  unsigned char* data = stbi_load_from_memory(reinterpret_cast<const unsigned char*>(bytes.data()),
+                                              static_cast<int>(bytes.size()), &w, &h, &n, 4);
+  if (!data) throw Error(name + ": not a readable PNG or JPEG image (" + stbi_failure_reason() + ")");
   Image img(w, h);
   std::copy(data, data + static_cast<size_t>(w) * h * 4, img.rgba.begin());
   stbi_image_free(data);

@@ -27,6 +27,9 @@ std::string encode_png(const Image& img);
 void write_png(const std::string& path, const Image& img);
 // Reads a PNG (any channel count, converted to RGBA8); throws saae::Error naming the path.
 Image read_png(const std::string& path);
+// Decodes PNG or JPEG bytes (any channel count) to RGBA8, rows top to
+// bottom; throws saae::Error naming `name` (the file and image it came from).
+Image decode_image(std::string_view bytes, const std::string& name);
 
 struct ImageDiff {
   bool same_size = false;

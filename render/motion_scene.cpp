@@ -12,7 +12,9 @@ namespace saae {
 
 namespace {
 
-glm::vec3 to_glm(const Eigen::Vector3f& v) { return {v.x(), v.y(), v.z()}; }
+glm::vec3 to_glm(const Eigen::Vector3f& v) {
+  return {v.x(), v.y(), v.z()};
+}
 
 // World positions of the joints and of the End Sites (one per joint that has
 // one, in joint order) of one frame, shifted by `offset`.
@@ -42,9 +44,55 @@ void extend(glm::vec3& lo, glm::vec3& hi, const Pose& p) {
   for (const auto& e : p.end_sites) lo = glm::min(lo, e.second), hi = glm::max(hi, e.second);
 }
 
-glm::vec3 actor_offset(const Actor& a) { return {a.x_offset, 0.0f, 0.0f}; }
+glm::vec3 actor_offset(const Actor& a) {
+  return {a.x_offset, 0.0f, 0.0f};
+}
+
+// How far an actor's skin reaches beyond its joints, below (<= 0) and above
+// (>= 0) on each axis: measured once on the character's bind pose, skinned
+// on the CPU, and added to every frame's joint bounds.
+struct SkinMargin {
+  glm::vec3 below{0.0f}, above{0.0f};
+};
+
+SkinMargin skin_margin(const Actor& a) {
+  SkinMargin out;
+  if (!drawn_as_mesh(a)) return out;
+  const Character& c = *a.character;
+  const Motion rest = rest_motion(c, 1);
+  std::vector<Eigen::Matrix4f> skinning;
+  skinning_matrices(c, rest, 0, skinning);
+  constexpr float kBig = std::numeric_limits<float>::max();
+  glm::vec3 vlo(kBig), vhi(-kBig), jlo(kBig), jhi(-kBig);
+  for (const SkinnedMesh& m : c.meshes)
+    for (const Eigen::Vector3f& v : skin_positions(m, skinning))
+      vlo = glm::min(vlo, to_glm(v)), vhi = glm::max(vhi, to_glm(v));
+  extend(jlo, jhi, pose_at(rest, 0, glm::vec3(0.0f)));
+  if (!(vlo.x <= vhi.x) || !(jlo.x <= jhi.x)) return out;
+  out.below = glm::min(vlo - jlo, glm::vec3(0.0f));
+  out.above = glm::max(vhi - jhi, glm::vec3(0.0f));
+  return out;
+}
 
 }  // namespace
+
+bool drawn_as_mesh(const Actor& a) {
+  return a.character && a.character_mesh >= 0 && a.motion && a.character->has_mesh() &&
+         a.motion->joint_count() == a.character->joint_count();
+}
+
+std::vector<glm::mat4> skinning_at(const Character& character, const Motion& motion, int frame,
+                                   const glm::vec3& offset) {
+  std::vector<Eigen::Matrix4f> m;
+  skinning_matrices(character, motion, std::clamp(frame, 0, motion.frames - 1), m);
+  std::vector<glm::mat4> out(m.size());
+  for (size_t j = 0; j < m.size(); ++j) {
+    for (int col = 0; col < 4; ++col)
+      for (int row = 0; row < 4; ++row) out[j][col][row] = m[j](row, col);
+    out[j][3] += glm::vec4(offset, 0.0f);
+  }
+  return out;
+}
 
 glm::vec3 actor_color(int i) {
   // Linear RGB; saturated enough to tell apart under the grey-blue ambient.
@@ -59,7 +107,8 @@ glm::vec3 actor_color(int i) {
 }
 
 const char* actor_color_name(int i) {
-  static constexpr std::array<const char*, 6> names{"orange", "blue", "green", "violet", "yellow", "red"};
+  static constexpr std::array<const char*, 6> names{"orange", "blue",   "green",
+                                                    "violet", "yellow", "red"};
   return names[static_cast<size_t>(((i % 6) + 6) % 6)];
 }
 
@@ -68,7 +117,8 @@ float nice_grid_spacing(float size) {
   const float decade = std::pow(10.0f, std::floor(std::log10(target)));
   float best = decade;
   for (float m : {1.0f, 2.0f, 5.0f, 10.0f})
-    if (std::abs(std::log(m * decade / target)) < std::abs(std::log(best / target))) best = m * decade;
+    if (std::abs(std::log(m * decade / target)) < std::abs(std::log(best / target)))
+      best = m * decade;
   return best;
 }
 
@@ -84,11 +134,23 @@ Stage make_stage(std::span<const Actor> actors) {
       throw Error("render: a clip has no frames or no joints");
     s.frames = std::max(s.frames, a.motion->frames);
   }
+  std::vector<SkinMargin> margins;
+  for (const Actor& a : actors) {
+    margins.push_back(skin_margin(a));
+    s.skin_below.push_back(margins.back().below);
+    s.skin_above.push_back(margins.back().above);
+  }
+  // The capsules' feet stand on the ground by their radius, a mesh's by its soles.
+  float lowest_capsule = kBig, lowest_mesh = kBig;
   for (int f = 0; f < s.frames; ++f) {
     glm::vec3 flo(kBig), fhi(-kBig);
-    for (const Actor& a : actors) {
+    for (size_t i = 0; i < actors.size(); ++i) {
+      const Actor& a = actors[i];
       glm::vec3 alo(kBig), ahi(-kBig);
       extend(alo, ahi, pose_at(*a.motion, f, actor_offset(a)));
+      alo += margins[i].below, ahi += margins[i].above;
+      float& lowest = drawn_as_mesh(a) ? lowest_mesh : lowest_capsule;
+      lowest = std::min(lowest, alo.y);
       s.size = std::max(s.size, glm::length(ahi - alo));
       flo = glm::min(flo, alo), fhi = glm::max(fhi, ahi);
     }
@@ -99,7 +161,7 @@ Stage make_stage(std::span<const Actor> actors) {
   if (!(s.size > 0.0f)) s.size = 1.0f;
   s.bone_radius = 0.022f * s.size;
   s.grid_spacing = nice_grid_spacing(s.size);
-  s.ground_y = s.lo.y - Scene{}.joint_radius_scale * s.bone_radius;
+  s.ground_y = std::min(lowest_mesh, lowest_capsule - Scene{}.joint_radius_scale * s.bone_radius);
   return s;
 }
 
@@ -149,6 +211,7 @@ Scene make_scene(std::span<const Actor> actors, const Stage& stage, int frame, b
     const Pose p = pose_at(m, frame, actor_offset(a));
     Figure fig;
     fig.color = a.color;
+    const bool mesh = drawn_as_mesh(a);
     fig.joints.assign(p.joints.begin() + p.first, p.joints.end());
     for (int j = p.first + 1; j < m.joint_count(); ++j) {
       const int parent = m.skeleton.joints[j].parent;
@@ -157,7 +220,17 @@ Scene make_scene(std::span<const Actor> actors, const Stage& stage, int frame, b
     }
     for (const auto& [j, e] : p.end_sites)
       if (glm::length(e - p.joints[j]) > min_bone) fig.bones.push_back({p.joints[j], e});
-    scene.figures.push_back(std::move(fig));
+    if (mesh) {
+      SkinnedFigure skinned;
+      skinned.character = a.character_mesh;
+      skinned.skinning = skinning_at(*a.character, m, frame, actor_offset(a));
+      skinned.tint = a.mesh_tint;
+      skinned.skeleton = std::move(fig);
+      skinned.overlay = a.skeleton_overlay;
+      scene.skinned.push_back(std::move(skinned));
+    } else {
+      scene.figures.push_back(std::move(fig));
+    }
 
     if (trails) {
       std::vector<int> tracked = foot_joints(m);
@@ -175,7 +248,9 @@ Scene make_scene(std::span<const Actor> actors, const Stage& stage, int frame, b
   return scene;
 }
 
-glm::vec3 contact_color() { return {0.95f, 0.82f, 0.04f}; }
+glm::vec3 contact_color() {
+  return {0.95f, 0.82f, 0.04f};
+}
 
 Scene make_scene(std::span<const Actor> actors, const Stage& stage, int frame, const Marks& marks) {
   Scene scene = make_scene(actors, stage, frame, false);
@@ -223,7 +298,19 @@ void frame_camera(Camera& cam, std::span<const Actor> actors, const Stage& stage
                   float aspect) {
   constexpr float kBig = std::numeric_limits<float>::max();
   glm::vec3 lo(kBig), hi(-kBig);
-  for (const Actor& a : actors) extend(lo, hi, pose_at(*a.motion, frame, actor_offset(a)));
+  for (size_t i = 0; i < actors.size(); ++i) {
+    const Actor& a = actors[i];
+    glm::vec3 alo(kBig), ahi(-kBig);
+    extend(alo, ahi, pose_at(*a.motion, frame, actor_offset(a)));
+    if (drawn_as_mesh(a)) {
+      // The stage's margins where it was made for these actors.
+      const SkinMargin margin = stage.skin_below.size() == actors.size()
+                                    ? SkinMargin{stage.skin_below[i], stage.skin_above[i]}
+                                    : skin_margin(a);
+      alo += margin.below, ahi += margin.above;
+    }
+    lo = glm::min(lo, alo), hi = glm::max(hi, ahi);
+  }
   const glm::vec3 c = 0.5f * (lo + hi);
   // The box of the largest pose around this frame's centre, padded by the
   // capsules' thickness and reaching down to the ground the feet stand on.

@@ -1,9 +1,13 @@
 // render/renderer.cpp: the frame, pass by pass.
 //
-//   1. instances: every bone and joint of every figure -> one capsule each
-//   2. high only, shadow pass: capsules into the key light's depth map
-//      (orthographic, fitted around the figures of this frame)
-//   3. main pass, front to back so hidden pixels are not shaded: capsules,
+//   1. instances: every bone and joint of every figure -> one capsule each;
+//      the skinned characters' matrices into their joint texture
+//      (render/skin/skinned_meshes.h)
+//   2. high only, shadow pass: skinned meshes and capsules into the key
+//      light's depth map (orthographic, fitted around the figures of this
+//      frame)
+//   3. main pass, front to back so hidden pixels are not shaded: skinned
+//      meshes, capsules, the skeleton overlays (seen through the meshes),
 //      ground, trails, then the sky gradient. The ground is
 //        high: one quad with the grid, shadow map and contact occlusion
 //              computed per pixel (ground.frag.glsl);
@@ -22,7 +26,9 @@
 #include <vector>
 
 #include "core/base/error.h"
+#include "core/character/character.h"
 #include "render/gl/shader.h"
+#include "render/skin/skinned_meshes.h"
 
 namespace saae {
 
@@ -67,7 +73,8 @@ struct CapsuleDetail {
   int stacks, segments;
   float max_radius_px;  // the finest mesh needed for capsules up to this radius
 };
-constexpr std::array<CapsuleDetail, 3> kCapsuleDetails{{{2, 8, 4.0f}, {4, 12, 12.0f}, {6, 18, 1e30f}}};
+constexpr std::array<CapsuleDetail, 3> kCapsuleDetails{
+    {{2, 8, 4.0f}, {4, 12, 12.0f}, {6, 18, 1e30f}}};
 
 struct CapsuleMesh {
   GLuint vao = 0, vbo = 0, ibo = 0;
@@ -85,28 +92,52 @@ constexpr int kFloorCells = 48;
 // Bands of the fast sky.
 constexpr int kSkyRows = 16;
 
-glm::vec3 tint(const glm::vec3& c, float towards_white) { return glm::mix(c, glm::vec3(1.0f), towards_white); }
+glm::vec3 tint(const glm::vec3& c, float towards_white) {
+  return glm::mix(c, glm::vec3(1.0f), towards_white);
+}
+
+// A skinned body is thicker than its skeleton's capsules: its soft shadows
+// on the fast ground and its contact shadows are this much wider.
+constexpr float kSkinnedShadowScale = 2.0f;
+// The skeleton overlay's capsules are thinner than a figure's, so that the
+// mesh around them still reads.
+constexpr float kOverlayRadiusScale = 0.6f;
+
+// What casts the soft shadows and the contact shadows: every figure, and the
+// skeleton of every skinned one, each with the factor its radius takes.
+struct ShadowCaster {
+  const Figure* figure;
+  float radius_scale;
+};
+
+std::vector<ShadowCaster> shadow_casters(const Scene& scene) {
+  std::vector<ShadowCaster> out;
+  for (const Figure& f : scene.figures) out.push_back({&f, 1.0f});
+  for (const SkinnedFigure& f : scene.skinned) out.push_back({&f.skeleton, kSkinnedShadowScale});
+  return out;
+}
 
 // Uploads a static mesh of (x, y, z, w) vertices, attributes 0 (xyz) and
 // 1 (w), and its triangle indices into a new vertex array, which it leaves
 // bound so the caller can add per-instance attributes.
 template <typename Index>
-void upload_static_mesh(const GlApi& gl, const std::vector<float>& vertices, const std::vector<Index>& indices,
-                        GLuint& vao, GLuint& vbo, GLuint& ibo) {
+void upload_static_mesh(const GlApi& gl, const std::vector<float>& vertices,
+                        const std::vector<Index>& indices, GLuint& vao, GLuint& vbo, GLuint& ibo) {
   gl.GenVertexArrays(1, &vao);
   gl.BindVertexArray(vao);
   gl.GenBuffers(1, &vbo);
   gl.BindBuffer(GL_ARRAY_BUFFER, vbo);
-  gl.BufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(vertices.size() * sizeof(float)), vertices.data(),
-                GL_STATIC_DRAW);
+  gl.BufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(vertices.size() * sizeof(float)),
+                vertices.data(), GL_STATIC_DRAW);
   gl.EnableVertexAttribArray(0);
   gl.VertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, 4 * sizeof(float), nullptr);
   gl.EnableVertexAttribArray(1);
-  gl.VertexAttribPointer(1, 1, GL_FLOAT, GL_FALSE, 4 * sizeof(float), reinterpret_cast<const void*>(3 * sizeof(float)));
+  gl.VertexAttribPointer(1, 1, GL_FLOAT, GL_FALSE, 4 * sizeof(float),
+                         reinterpret_cast<const void*>(3 * sizeof(float)));
   gl.GenBuffers(1, &ibo);
   gl.BindBuffer(GL_ELEMENT_ARRAY_BUFFER, ibo);
-  gl.BufferData(GL_ELEMENT_ARRAY_BUFFER, static_cast<GLsizeiptr>(indices.size() * sizeof(Index)), indices.data(),
-                GL_STATIC_DRAW);
+  gl.BufferData(GL_ELEMENT_ARRAY_BUFFER, static_cast<GLsizeiptr>(indices.size() * sizeof(Index)),
+                indices.data(), GL_STATIC_DRAW);
 }
 
 }  // namespace
@@ -129,18 +160,21 @@ struct Renderer::Resources {
   std::vector<BlobInstance> blobs;
   GLuint line_vao = 0, line_vbo = 0;
   GLuint shadow_fbo = 0, shadow_tex = 0;
+  std::unique_ptr<SkinnedMeshes> skinned;
+  std::vector<SkinnedDraw> skinned_draws;  // this frame's, views of scene.skinned
   // Offscreen target: MSAA colour + depth, resolved into `color_tex`.
   int off_w = 0, off_h = 0, off_samples = 0;
   GLuint msaa_fbo = 0, msaa_color_rb = 0, msaa_depth_rb = 0;
   GLuint resolve_fbo = 0, color_tex = 0, resolve_depth_rb = 0;
   // Scratch buffers reused from frame to frame.
-  std::vector<CapsuleInstance> instances;
+  std::vector<CapsuleInstance> instances, overlay_instances;
   std::vector<float> line_points;
 
   GLint loc(GLuint prog, const char* name) const { return gl->GetUniformLocation(prog, name); }
 
   void draw_fast_ground(const Scene& scene, const Camera& camera, const glm::mat4& view_proj,
-                        const glm::vec3& eye, const glm::vec3& key_dir, float focal_px, bool shadows);
+                        const glm::vec3& eye, const glm::vec3& key_dir, float focal_px,
+                        bool shadows);
 
   void destroy_offscreen() {
     gl->DeleteFramebuffers(1, &msaa_fbo);
@@ -186,8 +220,10 @@ struct Renderer::Resources {
       gl->RenderbufferStorageMultisample(GL_RENDERBUFFER, off_samples, GL_DEPTH_COMPONENT24, w, h);
       gl->GenFramebuffers(1, &msaa_fbo);
       gl->BindFramebuffer(GL_FRAMEBUFFER, msaa_fbo);
-      gl->FramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, msaa_color_rb);
-      gl->FramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, msaa_depth_rb);
+      gl->FramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER,
+                                  msaa_color_rb);
+      gl->FramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER,
+                                  msaa_depth_rb);
       if (gl->CheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
         throw Error("renderer: the MSAA framebuffer is incomplete");
     }
@@ -207,7 +243,6 @@ void Renderer::Resources::draw_fast_ground(const Scene& scene, const Camera& cam
                                            const glm::vec3& key_dir, float focal_px, bool shadows) {
   Resources& r = *this;
   const GlApi& gl = *r.gl;
-  const float radius = std::max(scene.bone_radius, 1e-9f);
   const float g = scene.ground_y;
   const glm::vec3 gc(camera.target.x, g, camera.target.z);
   const float extent = camera.distance * 8.0f, fade = camera.distance * 3.5f;
@@ -238,14 +273,17 @@ void Renderer::Resources::draw_fast_ground(const Scene& scene, const Camera& cam
   for (int major = 0; major < 2; ++major) {
     const float step = major ? 5.0f * spacing : spacing;
     const float reach = std::min(fade, (major ? line_fade.y : line_fade.x) + camera.distance);
-    const long first_x = std::lround(std::ceil((gc.x - reach) / step)), last_x = std::lround(std::floor((gc.x + reach) / step));
-    const long first_z = std::lround(std::ceil((gc.z - reach) / step)), last_z = std::lround(std::floor((gc.z + reach) / step));
+    const long first_x = std::lround(std::ceil((gc.x - reach) / step)),
+               last_x = std::lround(std::floor((gc.x + reach) / step));
+    const long first_z = std::lround(std::ceil((gc.z - reach) / step)),
+               last_z = std::lround(std::floor((gc.z + reach) / step));
     if (last_x - first_x > 400 || last_z - first_z > 400) continue;  // too dense to see anyway
     const int pieces = std::max(1, static_cast<int>(std::ceil(2.0f * reach / piece)));
     const float type = major ? 2.0f : 1.0f;
     auto line = [&](glm::vec2 a, glm::vec2 b) {
       for (int k = 0; k < pieces; ++k) {
-        const glm::vec2 u = glm::mix(a, b, float(k) / pieces), v = glm::mix(a, b, float(k + 1) / pieces);
+        const glm::vec2 u = glm::mix(a, b, float(k) / pieces),
+                        v = glm::mix(a, b, float(k + 1) / pieces);
         r.grid_vertices.insert(r.grid_vertices.end(), {u.x, g, u.y, type, v.x, g, v.y, type});
       }
     };
@@ -282,7 +320,9 @@ void Renderer::Resources::draw_fast_ground(const Scene& scene, const Camera& cam
     return glm::vec2(q.x - key_dir.x * h / ky, q.z - key_dir.z * h / ky);
   };
   constexpr float kKeyShadow = 0.4f, kContact = 0.55f;
-  for (const Figure& f : scene.figures) {
+  for (const ShadowCaster& caster : shadow_casters(scene)) {
+    const Figure& f = *caster.figure;
+    const float radius = caster.radius_scale * std::max(scene.bone_radius, 1e-9f);
     for (const Bone& b : f.bones) {
       const glm::vec2 a = on_ground(b.start), c = on_ground(b.end);
       const float h = 0.5f * (std::max(b.start.y - g, 0.0f) + std::max(b.end.y - g, 0.0f));
@@ -291,10 +331,12 @@ void Renderer::Resources::draw_fast_ground(const Scene& scene, const Camera& cam
     for (const glm::vec3& j : f.joints) {
       const glm::vec2 a = on_ground(j);
       const float h = std::max(j.y - g, 0.0f);
-      r.blobs.push_back({{a.x, a.y, a.x, a.y}, {1.4f * radius * scene.joint_radius_scale + 0.04f * h, kKeyShadow}});
+      r.blobs.push_back({{a.x, a.y, a.x, a.y},
+                         {1.4f * radius * scene.joint_radius_scale + 0.04f * h, kKeyShadow}});
       const float near = 1.0f - h / (12.0f * radius);
       if (near > 0.0f)
-        r.blobs.push_back({{j.x, j.z, j.x, j.z}, {2.6f * radius + 0.4f * h, kContact * near * near}});
+        r.blobs.push_back(
+            {{j.x, j.z, j.x, j.z}, {2.6f * radius + 0.4f * h, kContact * near * near}});
     }
   }
   if (r.blobs.empty()) return;
@@ -303,8 +345,12 @@ void Renderer::Resources::draw_fast_ground(const Scene& scene, const Camera& cam
   glm::vec2 lo(1e30f), hi(-1e30f);
   for (const BlobInstance& b : r.blobs) {
     const float rad = b.radius_strength[0];
-    lo = glm::min(lo, glm::min(glm::vec2(b.segment[0], b.segment[1]), glm::vec2(b.segment[2], b.segment[3])) - rad);
-    hi = glm::max(hi, glm::max(glm::vec2(b.segment[0], b.segment[1]), glm::vec2(b.segment[2], b.segment[3])) + rad);
+    lo = glm::min(
+        lo, glm::min(glm::vec2(b.segment[0], b.segment[1]), glm::vec2(b.segment[2], b.segment[3])) -
+                rad);
+    hi = glm::max(
+        hi, glm::max(glm::vec2(b.segment[0], b.segment[1]), glm::vec2(b.segment[2], b.segment[3])) +
+                rad);
   }
   gl.BindVertexArray(r.blob_vao);
   gl.BindBuffer(GL_ARRAY_BUFFER, r.blob_vbo);
@@ -378,6 +424,7 @@ Renderer::Renderer(GlContext& context, const RendererOptions& options)
   r.sky_fast_prog = build_program(gl, "sky_fast.vert.glsl", "flat.frag.glsl");
   r.blob_prog = build_program(gl, "blob.vert.glsl", "blob.frag.glsl");
   r.darken_prog = build_program(gl, "darken.vert.glsl", "darken.frag.glsl");
+  r.skinned = std::make_unique<SkinnedMeshes>(gl);
 
   gl.GenBuffers(1, &r.instance_vbo);
   for (size_t d = 0; d < kCapsuleDetails.size(); ++d) {
@@ -390,7 +437,8 @@ Renderer::Renderer(GlContext& context, const RendererOptions& options)
     gl.BindBuffer(GL_ARRAY_BUFFER, r.instance_vbo);
     const GLsizei stride = sizeof(CapsuleInstance);
     const std::array<std::pair<GLint, size_t>, 3> attrs{
-        {{3, offsetof(CapsuleInstance, start)}, {3, offsetof(CapsuleInstance, end)},
+        {{3, offsetof(CapsuleInstance, start)},
+         {3, offsetof(CapsuleInstance, end)},
          {4, offsetof(CapsuleInstance, color_radius)}}};
     for (GLuint i = 0; i < attrs.size(); ++i) {
       gl.EnableVertexAttribArray(2 + i);
@@ -454,7 +502,8 @@ Renderer::Renderer(GlContext& context, const RendererOptions& options)
   const int sm = r.options.shadow_map_size;
   gl.GenTextures(1, &r.shadow_tex);
   gl.BindTexture(GL_TEXTURE_2D, r.shadow_tex);
-  gl.TexImage2D(GL_TEXTURE_2D, 0, GL_DEPTH_COMPONENT24, sm, sm, 0, GL_DEPTH_COMPONENT, GL_FLOAT, nullptr);
+  gl.TexImage2D(GL_TEXTURE_2D, 0, GL_DEPTH_COMPONENT24, sm, sm, 0, GL_DEPTH_COMPONENT, GL_FLOAT,
+                nullptr);
   gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
   gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
   gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_BORDER);
@@ -478,8 +527,9 @@ Renderer::~Renderer() {
   Resources& r = *res_;
   const GlApi& gl = *r.gl;
   r.destroy_offscreen();
-  for (GLuint p : {r.capsule_prog, r.shadow_prog, r.ground_prog, r.sky_prog, r.line_prog, r.flat_prog,
-                   r.sky_fast_prog, r.blob_prog, r.darken_prog})
+  r.skinned.reset();
+  for (GLuint p : {r.capsule_prog, r.shadow_prog, r.ground_prog, r.sky_prog, r.line_prog,
+                   r.flat_prog, r.sky_fast_prog, r.blob_prog, r.darken_prog})
     gl.DeleteProgram(p);
   for (const CapsuleMesh& m : r.capsules) {
     gl.DeleteBuffers(1, &m.vbo);
@@ -488,7 +538,8 @@ Renderer::~Renderer() {
   }
   for (GLuint b : {r.instance_vbo, r.line_vbo, r.floor_vbo, r.floor_ibo, r.grid_vbo, r.blob_vbo})
     gl.DeleteBuffers(1, &b);
-  for (GLuint v : {r.empty_vao, r.line_vao, r.floor_vao, r.grid_vao, r.blob_vao}) gl.DeleteVertexArrays(1, &v);
+  for (GLuint v : {r.empty_vao, r.line_vao, r.floor_vao, r.grid_vao, r.blob_vao})
+    gl.DeleteVertexArrays(1, &v);
   gl.DeleteFramebuffers(1, &r.shadow_fbo);
   gl.DeleteTextures(1, &r.shadow_tex);
 }
@@ -516,29 +567,54 @@ void Renderer::draw(const Scene& scene, const Camera& camera, const Viewport& ta
   const GLsizei instance_count = static_cast<GLsizei>(r.instances.size());
   if (instance_count > 0) {
     gl.BindBuffer(GL_ARRAY_BUFFER, r.instance_vbo);
-    gl.BufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(r.instances.size() * sizeof(CapsuleInstance)),
+    gl.BufferData(GL_ARRAY_BUFFER,
+                  static_cast<GLsizeiptr>(r.instances.size() * sizeof(CapsuleInstance)),
                   r.instances.data(), GL_STREAM_DRAW);
   }
+  // The skinned characters: their matrices uploaded, their bounds added to
+  // what casts a shadow; and the capsules of the overlays, drawn later.
+  r.skinned_draws.clear();
+  for (const SkinnedFigure& f : scene.skinned)
+    r.skinned_draws.push_back({f.character, f.skinning, f.tint});
+  r.skinned->prepare(r.skinned_draws, lo, hi);
+  r.overlay_instances.clear();
+  for (const SkinnedFigure& f : scene.skinned) {
+    if (!f.overlay) continue;
+    const float rad = kOverlayRadiusScale * radius;
+    const glm::vec3 jc = tint(f.skeleton.color, 0.22f);
+    for (const Bone& b : f.skeleton.bones)
+      r.overlay_instances.push_back(
+          {{b.start.x, b.start.y, b.start.z},
+           {b.end.x, b.end.y, b.end.z},
+           {f.skeleton.color.r, f.skeleton.color.g, f.skeleton.color.b, rad}});
+    for (const glm::vec3& j : f.skeleton.joints)
+      r.overlay_instances.push_back(
+          {{j.x, j.y, j.z}, {j.x, j.y, j.z}, {jc.r, jc.g, jc.b, rad * scene.joint_radius_scale}});
+  }
+  const bool casters = lo.x <= hi.x;  // something (capsules or a mesh) is drawn
 
   // The key light comes from over the viewer's shoulder (40 degrees to the
   // side, 55 up), so the lit side faces the camera and the shadow falls
   // beside the character, where it can be seen on the ground.
   const float az = glm::radians(camera.yaw_deg + 40.0f), el = glm::radians(55.0f);
   const glm::vec3 key_dir(std::cos(el) * std::sin(az), std::sin(el), std::cos(el) * std::cos(az));
-  const glm::vec3 centre = instance_count > 0 ? 0.5f * (lo + hi) : camera.target;
-  const float sphere = instance_count > 0 ? std::max(0.5f * glm::length(hi - lo), radius) : radius;
+  const glm::vec3 centre = casters ? 0.5f * (lo + hi) : camera.target;
+  const float sphere = casters ? std::max(0.5f * glm::length(hi - lo), radius) : radius;
   const float height_above_ground = std::max(centre.y - scene.ground_y, 0.0f);
   const float light_far = 3.0f * sphere + height_above_ground / std::sin(el) + sphere;
-  const glm::mat4 light_view = glm::lookAt(centre + key_dir * (2.0f * sphere), centre, glm::vec3(0, 1, 0));
+  const glm::mat4 light_view =
+      glm::lookAt(centre + key_dir * (2.0f * sphere), centre, glm::vec3(0, 1, 0));
   const glm::mat4 light_proj = glm::ortho(-sphere, sphere, -sphere, sphere, 0.0f, light_far);
   const glm::mat4 light_vp = light_proj * light_view;
   const bool fast = r.options.quality == RenderQuality::fast;
-  const bool shadows = scene.shadows && instance_count > 0 && !fast;
+  const bool shadows = scene.shadows && casters && !fast;
   // Fast: the coarsest capsule mesh that stays round at the capsules' size
   // on screen (the figure's distance from the eye sets it, the radius at
   // the camera's target standing for all of them).
-  const float focal_px = 0.5f * float(target.height) / std::tan(0.5f * glm::radians(camera.fov_y_deg));
-  const float radius_px = scene.joint_radius_scale * radius * focal_px / std::max(camera.distance, 1e-9f);
+  const float focal_px =
+      0.5f * float(target.height) / std::tan(0.5f * glm::radians(camera.fov_y_deg));
+  const float radius_px =
+      scene.joint_radius_scale * radius * focal_px / std::max(camera.distance, 1e-9f);
   size_t detail = kCapsuleDetails.size() - 1;
   if (fast)
     for (size_t d = 0; d < kCapsuleDetails.size(); ++d)
@@ -564,10 +640,15 @@ void Renderer::draw(const Scene& scene, const Camera& camera, const Viewport& ta
     gl.Clear(GL_DEPTH_BUFFER_BIT);
     gl.Enable(GL_POLYGON_OFFSET_FILL);
     gl.PolygonOffset(1.5f, 2.0f);
-    gl.UseProgram(r.shadow_prog);
-    gl.UniformMatrix4fv(r.loc(r.shadow_prog, "u_view_proj"), 1, GL_FALSE, glm::value_ptr(light_vp));
-    gl.BindVertexArray(mesh.vao);
-    gl.DrawElementsInstanced(GL_TRIANGLES, mesh.index_count, GL_UNSIGNED_SHORT, nullptr, instance_count);
+    r.skinned->draw_shadow(r.skinned_draws, light_vp);
+    if (instance_count > 0) {
+      gl.UseProgram(r.shadow_prog);
+      gl.UniformMatrix4fv(r.loc(r.shadow_prog, "u_view_proj"), 1, GL_FALSE,
+                          glm::value_ptr(light_vp));
+      gl.BindVertexArray(mesh.vao);
+      gl.DrawElementsInstanced(GL_TRIANGLES, mesh.index_count, GL_UNSIGNED_SHORT, nullptr,
+                               instance_count);
+    }
     gl.Disable(GL_POLYGON_OFFSET_FILL);
   }
 
@@ -584,7 +665,18 @@ void Renderer::draw(const Scene& scene, const Camera& camera, const Viewport& ta
   gl.ActiveTexture(GL_TEXTURE0);
   gl.BindTexture(GL_TEXTURE_2D, r.shadow_tex);
 
-  if (instance_count > 0) {
+  SkinnedLighting lighting;
+  lighting.view_proj = view_proj;
+  lighting.light_view_proj = light_vp;
+  lighting.eye = eye;
+  lighting.key_dir = key_dir;
+  lighting.shadow_bias = shadow_bias;
+  lighting.normal_offset = 0.4f * radius;
+  lighting.shadows = shadows;
+  lighting.shadow_map = r.shadow_tex;
+  r.skinned->draw(r.skinned_draws, lighting);
+
+  auto draw_capsules = [&](GLsizei count, bool shadowed) {
     const GLuint p = r.capsule_prog;
     gl.UseProgram(p);
     gl.UniformMatrix4fv(r.loc(p, "u_view_proj"), 1, GL_FALSE, glm::value_ptr(view_proj));
@@ -594,22 +686,39 @@ void Renderer::draw(const Scene& scene, const Camera& camera, const Viewport& ta
     gl.Uniform1i(r.loc(p, "u_shadow_map"), 0);
     gl.Uniform1f(r.loc(p, "u_shadow_bias"), shadow_bias);
     gl.Uniform1f(r.loc(p, "u_normal_offset"), 0.4f * radius);
-    gl.Uniform1f(r.loc(p, "u_shadows"), shadows ? 1.0f : 0.0f);
+    gl.Uniform1f(r.loc(p, "u_shadows"), shadowed ? 1.0f : 0.0f);
     gl.BindVertexArray(mesh.vao);
-    gl.DrawElementsInstanced(GL_TRIANGLES, mesh.index_count, GL_UNSIGNED_SHORT, nullptr, instance_count);
+    gl.DrawElementsInstanced(GL_TRIANGLES, mesh.index_count, GL_UNSIGNED_SHORT, nullptr, count);
+  };
+  if (instance_count > 0) draw_capsules(instance_count, shadows);
+  if (!r.overlay_instances.empty()) {
+    // The overlays are seen through the meshes: squeezed into the front of
+    // the depth range they win against everything else and still hide
+    // their own far side. Inside the mesh they are in its shadow, so they
+    // are lit as if unshadowed, to read as clearly as capsules do.
+    gl.BindBuffer(GL_ARRAY_BUFFER, r.instance_vbo);
+    gl.BufferData(GL_ARRAY_BUFFER,
+                  static_cast<GLsizeiptr>(r.overlay_instances.size() * sizeof(CapsuleInstance)),
+                  r.overlay_instances.data(), GL_STREAM_DRAW);
+    gl.DepthRange(0.0, 0.01);
+    draw_capsules(static_cast<GLsizei>(r.overlay_instances.size()), false);
+    gl.DepthRange(0.0, 1.0);
   }
 
   if (scene.ground && fast) {
-    r.draw_fast_ground(scene, camera, view_proj, eye, key_dir, focal_px, instance_count > 0 && scene.shadows);
+    r.draw_fast_ground(scene, camera, view_proj, eye, key_dir, focal_px, casters && scene.shadows);
   } else if (scene.ground) {
     // Contact shadows from the joints nearest the floor, lowest first.
     std::vector<glm::vec4> contacts;
-    for (const Figure& f : scene.figures)
-      for (const glm::vec3& j : f.joints)
-        if (j.y - scene.ground_y < 12.0f * radius) contacts.emplace_back(j, 2.2f * radius);
+    for (const ShadowCaster& caster : shadow_casters(scene)) {
+      const float rad = caster.radius_scale * radius;
+      for (const glm::vec3& j : caster.figure->joints)
+        if (j.y - scene.ground_y < 12.0f * rad) contacts.emplace_back(j, 2.2f * rad);
+    }
     std::sort(contacts.begin(), contacts.end(),
               [](const glm::vec4& a, const glm::vec4& b) { return a.y < b.y; });
-    if (contacts.size() > static_cast<size_t>(kMaxContactSpheres)) contacts.resize(kMaxContactSpheres);
+    if (contacts.size() > static_cast<size_t>(kMaxContactSpheres))
+      contacts.resize(kMaxContactSpheres);
     const GLuint p = r.ground_prog;
     gl.UseProgram(p);
     const glm::vec3 gc(camera.target.x, scene.ground_y, camera.target.z);
@@ -634,7 +743,8 @@ void Renderer::draw(const Scene& scene, const Camera& camera, const Viewport& ta
   if (!scene.trails.empty()) {
     r.line_points.clear();
     for (const Trail& t : scene.trails)
-      for (const glm::vec3& q : t.points) r.line_points.insert(r.line_points.end(), {q.x, q.y, q.z});
+      for (const glm::vec3& q : t.points)
+        r.line_points.insert(r.line_points.end(), {q.x, q.y, q.z});
     gl.BindVertexArray(r.line_vao);
     gl.BindBuffer(GL_ARRAY_BUFFER, r.line_vbo);
     gl.BufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(r.line_points.size() * sizeof(float)),
@@ -709,6 +819,28 @@ Image Renderer::read_offscreen() const {
     std::swap_ranges(img.rgba.begin() + y * row, img.rgba.begin() + (y + 1) * row,
                      img.rgba.begin() + (r.off_h - 1 - y) * row);
   return img;
+}
+
+int Renderer::add_character(const Character& character) {
+  // The base colour textures arrive as the file's PNG or JPEG bytes.
+  std::vector<SkinnedMeshes::Texture> decoded;
+  for (std::size_t i = 0; i < character.textures.size(); ++i) {
+    const CharacterTexture& t = character.textures[i];
+    const std::string name = character.path + ": texture " + std::to_string(i) +
+                             (t.name.empty() ? "" : " '" + t.name + "'");
+    Image img = decode_image(
+        std::string_view(reinterpret_cast<const char*>(t.encoded.data()), t.encoded.size()), name);
+    decoded.push_back({img.width, img.height, std::move(img.rgba)});
+  }
+  return res_->skinned->add(character, decoded);
+}
+
+void Renderer::remove_character(int id) {
+  res_->skinned->remove(id);
+}
+
+int Renderer::character_triangles(int id) const {
+  return res_->skinned->triangle_count(id);
 }
 
 Image Renderer::render_image(const Scene& scene, const Camera& camera, int w, int h) {

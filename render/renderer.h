@@ -1,7 +1,8 @@
 // render/renderer.h: the skeleton renderer, one interface for both context
 // backends. Draws a Scene seen by a Camera: a sky gradient, a gridded ground
 // with the key light's shadow and soft contact shadows, the figures as lit
-// instanced capsules, and trails.
+// instanced capsules, characters as their skinned meshes (uploaded once by
+// add_character, skinned on the GPU each frame), and trails.
 //
 // Two qualities. `high` (stills, goldens): 4x MSAA, a per-pixel grid, the
 // key light's shadow map with PCF on the ground and on the figures, and
@@ -30,6 +31,8 @@
 
 namespace saae {
 
+struct Character;
+
 struct Viewport {
   GLuint framebuffer = 0;  // 0: the context's default framebuffer
   int x = 0, y = 0, width = 0, height = 0;
@@ -38,7 +41,7 @@ struct Viewport {
 enum class RenderQuality { high, fast };
 
 struct RendererOptions {
-  int msaa_samples = 4;   // of the offscreen target; 0 or 1 disables MSAA
+  int msaa_samples = 4;        // of the offscreen target; 0 or 1 disables MSAA
   int shadow_map_size = 1024;  // high quality only
   RenderQuality quality = RenderQuality::high;
 };
@@ -70,6 +73,15 @@ class Renderer {
   Image read_offscreen() const;
   // render_offscreen then read_offscreen.
   Image render_image(const Scene& scene, const Camera& camera, int w, int h);
+
+  // Uploads a character's meshes, materials and textures (a Character of
+  // core/character/character.h) and returns the id a SkinnedFigure names.
+  // Throws saae::Error naming its file on skin data the GPU cannot take.
+  int add_character(const Character& character);
+  // Frees an id of add_character; figures that still name it are not drawn.
+  void remove_character(int id);
+  // The triangles of a held character (0 for an id it does not hold).
+  int character_triangles(int id) const;
 
   GlContext& context() const { return context_; }
 

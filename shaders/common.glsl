@@ -33,3 +33,17 @@ float key_visibility(sampler2DShadow shadow_map, mat4 light_view_proj, vec3 worl
     }
   return sum * 0.25;
 }
+
+// The characters' shading, capsules and skinned meshes alike. Hemispheric
+// ambient (sky above, warm bounce from the ground below) keeps the side away
+// from the key light readable; the key light, seen through `vis` (its
+// shadow), lights the rest; a faint rim separates the silhouette from the
+// background. n and v are unit vectors (the normal, towards the eye), ndl is
+// max(dot(n, key_dir), 0); the result is linear.
+vec3 lit_surface(vec3 n, vec3 v, vec3 key_dir, vec3 albedo, float vis, float ndl) {
+  vec3 ambient = mix(AMBIENT_GROUND, AMBIENT_SKY, n.y * 0.5 + 0.5);
+  vec3 h = normalize(key_dir + v);
+  float spec = pow(max(dot(n, h), 0.0), 40.0) * 0.18 * vis * step(0.0, ndl);
+  float rim = pow(1.0 - max(dot(n, v), 0.0), 3.0) * 0.22;
+  return albedo * (ambient * 0.95 + KEY_COLOR * ndl * vis * 1.0) + KEY_COLOR * spec + AMBIENT_SKY * rim;
+}

@@ -44,6 +44,7 @@ namespace saae {
   X(DELETEVERTEXARRAYS, DeleteVertexArrays)                     \
   X(DEPTHFUNC, DepthFunc)                                       \
   X(DEPTHMASK, DepthMask)                                       \
+  X(DEPTHRANGE, DepthRange)                                     \
   X(DISABLE, Disable)                                           \
   X(DRAWARRAYS, DrawArrays)                                     \
   X(DRAWARRAYSINSTANCED, DrawArraysInstanced)                   \
@@ -56,6 +57,7 @@ namespace saae {
   X(FRAMEBUFFERRENDERBUFFER, FramebufferRenderbuffer)           \
   X(FRAMEBUFFERTEXTURE2D, FramebufferTexture2D)                 \
   X(GENBUFFERS, GenBuffers)                                     \
+  X(GENERATEMIPMAP, GenerateMipmap)                             \
   X(GENFRAMEBUFFERS, GenFramebuffers)                           \
   X(GENRENDERBUFFERS, GenRenderbuffers)                         \
   X(GENTEXTURES, GenTextures)                                   \
@@ -79,6 +81,7 @@ namespace saae {
   X(TEXIMAGE2D, TexImage2D)                                     \
   X(TEXPARAMETERFV, TexParameterfv)                             \
   X(TEXPARAMETERI, TexParameteri)                               \
+  X(TEXSUBIMAGE2D, TexSubImage2D)                               \
   X(UNIFORM1F, Uniform1f)                                       \
   X(UNIFORM1I, Uniform1i)                                       \
   X(UNIFORM2F, Uniform2f)                                       \
