@@ -5,7 +5,7 @@ file(GLOB_RECURSE SAAE_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}
 list(FILTER SAAE_CLI_SOURCES EXCLUDE REGEX "/saae_main\\.cpp$")
 # Commands that draw need the renderer; without it commands.cpp says so.
 if(NOT SAAE_BUILD_STUDIO)
-  list(FILTER SAAE_CLI_SOURCES EXCLUDE REGEX "/cmd_render\\.cpp$")
+  list(FILTER SAAE_CLI_SOURCES EXCLUDE REGEX "/cmd_render\\.cpp$|/cmd_bench_character\\.cpp$")
 endif()
 add_library(saae_cli STATIC ${SAAE_CLI_SOURCES})
 target_link_libraries(saae_cli PUBLIC saae_core CLI11::CLI11)

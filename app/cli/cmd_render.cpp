@@ -5,6 +5,8 @@
 // colour; a model file is drawn as the clip `saae generate` makes with the
 // same arguments. Sheets and videos carry a caption naming each input (the
 // clip, or the labels it was generated for), so a picture says what it shows.
+// With --character C every input is retargeted onto C's skeleton and drawn
+// as C's skinned mesh (--skeleton draws the skeleton over it).
 // Also `saae bench render`: milliseconds per frame of the renderer.
 #include <CLI/CLI.hpp>
 #include <algorithm>
@@ -24,6 +26,8 @@
 #include "core/data/dataset.h"
 #include "core/data/demo_corpus.h"
 #include "core/base/error.h"
+#include "core/character/character.h"
+#include "core/retarget/retarget.h"
 #include "render/contact_sheet.h"
 #include "render/gl/gl_context.h"
 #include "render/motion_scene.h"
@@ -175,10 +179,27 @@ std::uint32_t caption_colour(int i) {
   return byte(c.r) << 24 | byte(c.g) << 16 | byte(c.b) << 8 | 0xFFu;
 }
 
-// Side by side along X, centred, each in its palette colour.
-std::vector<Actor> place_actors(const std::vector<Motion>& motions) {
+// How the actors are drawn when they are on a character (--character): its
+// mesh in the renderer, and whether its skeleton is drawn over it.
+struct Dressing {
+  const Character* character = nullptr;
+  int mesh = -1;
+  bool skeleton = false;
+};
+
+// Side by side along X, centred, each in its palette colour; on the
+// character where there is one (several are told apart by a tint of their
+// colour on its materials).
+std::vector<Actor> place_actors(const std::vector<Motion>& motions, const Dressing& dressing = {}) {
   std::vector<Actor> actors;
-  for (size_t i = 0; i < motions.size(); ++i) actors.push_back({&motions[i], actor_color(int(i)), 0.0f});
+  for (size_t i = 0; i < motions.size(); ++i) {
+    Actor a{&motions[i], actor_color(int(i)), 0.0f};
+    a.character = dressing.character;
+    a.character_mesh = dressing.mesh;
+    a.skeleton_overlay = dressing.skeleton;
+    if (motions.size() > 1) a.mesh_tint = glm::mix(glm::vec3(1.0f), a.color, 0.5f);
+    actors.push_back(a);
+  }
   if (actors.size() > 1) {
     // Space them by the widest character's largest pose, plus a little air.
     float spacing = 0.0f;
@@ -244,6 +265,13 @@ int cmd_render(int argc, char** argv) {
                  "YAW,PITCH[,DISTANCE]: degrees about the up axis and above the horizon; the distance "
                  "in the clip's units (default 30,12 and framed on the clip)");
   cli.add_flag("--trails", trails, "Draw the paths of the root and the feet over the clip");
+  std::string character_path;
+  bool skeleton = false;
+  auto* character_opt = cli.add_option(
+      "--character", character_path,
+      "A character to draw every input on: a .glb or .gltf with a skin (drawn as its skinned mesh, with its "
+      "materials) or a .bvh skeleton; each input is retargeted onto its skeleton");
+  cli.add_flag("--skeleton", skeleton, "--character: draw the skeleton over the character's mesh")->needs(character_opt);
   std::string quality;
   cli.add_option("--quality", quality,
                  "high (4x MSAA, shadow map; the default for stills) or fast (the studio's live viewport "
@@ -269,17 +297,31 @@ int cmd_render(int argc, char** argv) {
       return 2;
     }
     std::vector<std::string> captions;
-    const std::vector<Motion> motions = load_inputs(inputs, data, clips, "render", gen, &captions);
+    std::vector<Motion> motions = load_inputs(inputs, data, clips, "render", gen, &captions);
+    Character character;
+    if (!character_path.empty()) {
+      character = load_character(character_path);
+      for (std::size_t i = 0; i < motions.size(); ++i) {
+        motions[i] = retarget(motions[i], character);
+        if (i < captions.size()) captions[i] += " on " + character.name;
+      }
+    }
     std::vector<std::uint32_t> caption_colours;
     for (std::size_t i = 0; i < captions.size(); ++i) caption_colours.push_back(caption_colour(static_cast<int>(i)));
     if (no_caption) captions.clear();
-    const std::vector<Actor> actors = place_actors(motions);
+    auto context = make_context(backend, 16, 16, false);
+    Renderer renderer(*context, renderer_options(parse_render_quality(quality)));
+    Dressing dressing;
+    if (!character_path.empty()) {
+      dressing.character = &character;
+      dressing.mesh = character.has_mesh() ? renderer.add_character(character) : -1;
+      dressing.skeleton = skeleton;
+    }
+    const std::vector<Actor> actors = place_actors(motions, dressing);
     const Stage stage = make_stage(actors);
     if (frame >= stage.frames)
       throw Error("--frame " + std::to_string(frame) + ": the clip has " + std::to_string(stage.frames) +
                   " frames (0.." + std::to_string(stage.frames - 1) + ")");
-    auto context = make_context(backend, 16, 16, false);
-    Renderer renderer(*context, renderer_options(parse_render_quality(quality)));
     Camera cam;
     cam.yaw_deg = cam_arg.yaw;
     cam.pitch_deg = cam_arg.pitch;

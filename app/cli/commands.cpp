@@ -16,6 +16,10 @@ int cmd_bench_render(int, char**) {
   std::fprintf(stderr, "saae bench render: this saae was built without the renderer (SAAE_BUILD_STUDIO=OFF)\n");
   return 1;
 }
+int cmd_bench_character(int, char**) {
+  std::fprintf(stderr, "saae bench character: this saae was built without the renderer (SAAE_BUILD_STUDIO=OFF)\n");
+  return 1;
+}
 #endif
 
 // Function-local constant tables: no registration through static
@@ -67,6 +71,8 @@ std::span<const Command> benchmarks() {
       {"decode", "SAAE decoding speed for one clip and a batch (--peer)", cmd_bench_decode},
       {"clip", "The clip plan the studio plays and exports (10 s, a sequence) against one decoder run", cmd_bench_clip},
       {"render", "Renderer ms per frame, headless (demo walk or IN.bvh; --size 512x512 --frames N)", cmd_bench_render},
+      {"character", "The studio viewport's p95 frame time with a skinned character playing (CHARACTER.glb)",
+       cmd_bench_character},
       {"parzen", "Parzen log-likelihood, 10,000 x 10,000 windows of 64 x 136", cmd_bench_parzen},
   };
   return table;

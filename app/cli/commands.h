@@ -48,6 +48,7 @@ int cmd_bench_decode(int argc, char** argv);  // app/cmd_bench_model.cpp
 int cmd_bench_clip(int argc, char** argv);    // app/cli/bench/cmd_bench_clip.cpp
 int cmd_render(int argc, char** argv);
 int cmd_bench_render(int argc, char** argv);
+int cmd_bench_character(int argc, char** argv);  // app/cli/bench/cmd_bench_character.cpp
 int cmd_eval(int argc, char** argv);
 int cmd_eval_clips(int argc, char** argv);
 int cmd_experiment(int argc, char** argv);
