@@ -203,8 +203,21 @@ struct CompareView {
   std::string note;                // why a character asked for is missing ("select a clip ...")
 };
 
+// The user's character (Character menu): what plays is retargeted onto it
+// and drawn as its skinned mesh.
+struct CharacterView {
+  bool loaded = false;
+  std::string name;  // the file's stem
+  std::string path;
+  int joints = 0;
+  int triangles = 0;  // 0: a skeleton without a mesh (a .bvh), drawn as capsules
+  std::string error;  // the last file that could not be loaded, or clip that could not be retargeted, and why
+  std::vector<std::string> recent;  // character files, most recent first
+};
+
 struct StudioView {
   EditView edit;
+  CharacterView character;
   CompareView compare;
   DataView data;
   TrainingView training;
@@ -272,6 +285,8 @@ struct UiState {
   bool reset_layout = false;  // re-apply the default window layout next frame
   int heat_activity = -1;     // heat-map cell whose clips are listed
   int heat_emotion = -1;
+  std::string character_path;       // the Character menu's file field
+  bool character_skeleton = false;  // the skeleton drawn over the character's mesh
 };
 
 // ---------------------------------------------------------------- commands
@@ -339,6 +354,13 @@ struct OpenClip { std::string path; };
 struct DropFiles { std::vector<std::string> paths; };
 // The Compare view's toggles (the App builds the characters it asks for).
 struct SetCompare { CompareSettings settings; };
+// A character (.glb or .gltf with a skin, or a .bvh skeleton) to play
+// everything on; a file that fails leaves the current one.
+struct LoadCharacter {
+  std::string path;
+};
+// Back to each clip's own skeleton, drawn as capsules.
+struct ClearCharacter {};
 }  // namespace cmd
 
 using Command = std::variant<
@@ -349,6 +371,7 @@ using Command = std::variant<
     cmd::SetFootLock, cmd::SetDetail, cmd::ExportBvh, cmd::ExportGltf, cmd::ExportVideo,
     cmd::CancelVideo, cmd::Undo, cmd::Redo, cmd::OpenClip, cmd::DropFiles, cmd::AddSegment,
     cmd::RemoveSegment, cmd::MoveSegment, cmd::EditSegment, cmd::SetTransition, cmd::ClearSequence,
-    cmd::PlaySequence, cmd::SetClipSeconds, cmd::SetCompare, cmd::SetLoopClip>;
+    cmd::PlaySequence, cmd::SetClipSeconds, cmd::SetCompare, cmd::SetLoopClip, cmd::LoadCharacter,
+    cmd::ClearCharacter>;
 
 }  // namespace saae::ui

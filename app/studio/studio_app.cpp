@@ -103,6 +103,9 @@ App::App(StudioOptions o) : options(std::move(o)) {
     view.data.error = why;
   }
   if (!options.model.empty()) apply(ui::cmd::LoadModel{options.model});
+  // Last session's character, if it can still be read (else the menu says why).
+  view.character.recent = settings.character_recent;
+  if (!settings.character.empty()) load_character_file(settings.character);
   first_sight();
   // The first map is in before the first frame, as the dataset and the
   // model are: the studio opens with its Latent map drawn and a model's
@@ -133,6 +136,8 @@ App::~App() {
     settings.last = {fs::absolute(bundle_file).string(), g.activity, g.emotion_a, g.emotion_b, g.emotion_mix, g.z, g.origin};
   }
   settings.recent = view.data.recent;
+  settings.character_recent = view.character.recent;
+  settings.character = character.character ? character.character->path : std::string();
   settings.sequence = view.sequence.segments;
   settings.transition_s = view.sequence.transition_s;
   try {
@@ -189,7 +194,7 @@ void App::frame(double dt) {
     Scene scene;
     Camera camera;
     SceneKey key;
-    key.visible = vr.w > 0 && vr.h > 0 && stage_scene(vr.w / vr.h, scene, camera);
+    key.visible = vr.w > 0 && vr.h > 0 && stage_scene(vr.w / vr.h, scene, camera, *renderer);
     if (key.visible) {
       key.frame = view.play.frame;
       key.motion = motion_version;
@@ -200,6 +205,7 @@ void App::frame(double dt) {
       key.ty = camera.target.y;
       key.tz = camera.target.z;
       key.compare = compare_version;
+      key.character = 2 * character.version + (ui.character_skeleton ? 1 : 0);
     }
     const bool changed = !(key == last_scene);
     last_scene = key;
@@ -245,8 +251,9 @@ std::vector<unsigned char> App::screenshot_rgba(int& w, int& h) {
 std::optional<Image> App::render_view(int w, int h) {
   Scene scene;
   Camera camera;
-  if (w <= 0 || h <= 0 || !stage_scene(static_cast<float>(w) / h, scene, camera)) return std::nullopt;
-  return image_renderer().render_image(scene, camera, w, h);
+  Renderer& target = image_renderer();
+  if (w <= 0 || h <= 0 || !stage_scene(static_cast<float>(w) / h, scene, camera, target)) return std::nullopt;
+  return target.render_image(scene, camera, w, h);
 }
 
 int App::run() {
@@ -342,13 +349,15 @@ std::vector<Actor> App::clip_actors(const Motion& motion, const Motion* referenc
   return actors;
 }
 
-bool App::stage_scene(float aspect, Scene& scene, Camera& camera) const {
+bool App::stage_scene(float aspect, Scene& scene, Camera& camera, Renderer& target) {
   if (!view.play.has_motion || generated.frames == 0) return false;
   const bool compare = ui.compare.on && !compare_cast.empty();
   const bool pair = reference && ui.side_by_side && reference->frames > 0;
-  const std::vector<Actor> actors = compare ? compare_actors(compare_cast, ui.compare.overlaid)
-                                            : clip_actors(generated, pair ? &*reference : nullptr);
+  std::vector<Actor> actors = compare ? compare_actors(compare_cast, ui.compare.overlaid)
+                                      : clip_actors(generated, pair ? &*reference : nullptr);
   try {
+    dress_actors(character, target, actors, ui.character_skeleton);
+    update_character_view();
     const Stage stage = make_stage(actors);
     // The compared clips loop at their own length while the playing one runs on.
     const int frame = compare ? view.play.frame % std::max(stage.frames, 1)

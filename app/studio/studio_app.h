@@ -22,6 +22,7 @@
 #include <utility>
 #include <vector>
 
+#include "app/studio/studio_character.h"
 #include "app/studio/studio_model.h"
 #include "app/studio/studio_settings.h"
 #include "core/motion/foot_contacts.h"
@@ -102,6 +103,9 @@ struct App {
   std::unique_ptr<GlWindow> window;  // null when headless
   std::unique_ptr<GlContext> offscreen;  // headless only: OSMesa, made for the screenshot
   std::unique_ptr<Renderer> renderer;    // on the window's context, or on `offscreen`
+  // The user's character, which everything that plays is drawn on (none:
+  // each clip on its own skeleton, as capsules).
+  StudioCharacter character;
   ui::UiState ui;
   ui::StudioView view;
   std::vector<ui::Command> pending;
@@ -169,6 +173,7 @@ struct App {
     std::uint64_t motion = 0;
     float yaw = 0, pitch = 0, distance = 0, tx = 0, ty = 0, tz = 0;
     std::uint64_t compare = 0;
+    std::uint64_t character = 0;  // the character's version and the overlay toggle
     bool operator==(const SceneKey&) const = default;
   };
   ui::DamageTracker damage;
@@ -301,8 +306,14 @@ struct App {
   // OSMesa context made on first use.
   Renderer& image_renderer();
   // The characters on stage this frame and the camera that frames them in a
-  // viewport of aspect w/h; false when nothing plays.
-  bool stage_scene(float aspect, Scene& scene, Camera& camera) const;
+  // viewport of aspect w/h, as `target` draws them (the user's character is
+  // uploaded to it); false when nothing plays.
+  bool stage_scene(float aspect, Scene& scene, Camera& camera, Renderer& target);
+  // The Character menu's commands: a file loaded (its errors in the menu,
+  // the current character kept), or back to the clips' own skeletons.
+  void load_character_file(const std::string& path);
+  void clear_character();
+  void update_character_view();
   // The characters laid out on stage: the Compare view's, side by side
   // (left to right, a body width apart) or overlaid; or one clip, beside
   // its original (blue, left) when `reference` is given.

@@ -851,10 +851,13 @@ void App::advance_video(double budget_ms) {
   const auto t0 = std::chrono::steady_clock::now();
   try {
     VideoJob& j = *video;
-    const std::vector<Actor> actors =
+    std::vector<Actor> actors =
         j.cast.empty() ? clip_actors(j.motion, j.reference ? &*j.reference : nullptr) : compare_actors(j.cast, j.overlaid);
-    const Stage stage = make_stage(actors);
     Renderer& r = image_renderer();
+    // On the user's character as the view draws them (retargeted once: the
+    // view has seen these clips already).
+    dress_actors(character, r, actors, ui.character_skeleton);
+    const Stage stage = make_stage(actors);
     const float ft = std::max(j.cast.empty() ? j.motion.frame_time : j.cast.front().motion.frame_time, 1e-6f);
     do {
       const int at = static_cast<int>(std::lround(j.next / j.fps / ft));
@@ -1098,6 +1101,8 @@ void App::apply(const ui::Command& command) {
           [&](const ui::cmd::DropFiles& c) {
             for (const std::string& p : c.paths) open_dropped(p);
           },
+          [&](const ui::cmd::LoadCharacter& c) { load_character_file(c.path); },
+          [&](const ui::cmd::ClearCharacter&) { clear_character(); },
           [&](const ui::cmd::SetCompare& c) {
             ui.compare = c.settings;
             ui.compare.trail_frames = std::clamp(ui.compare.trail_frames, 2, 240);
@@ -1210,6 +1215,9 @@ void App::open_dropped(const std::string& path) {
     apply(ui::cmd::OpenDataset{path});
   } else if (ext == ".safetensors") {
     apply(ui::cmd::LoadModel{path});
+  } else if ((ext == ".glb" || ext == ".gltf") && unanimated_character(path)) {
+    // A character without animations of its own: everything plays on it.
+    load_character_file(path);
   } else if (ext == ".bvh" || ext == ".glb" || ext == ".gltf") {
     open_clip(path);
   } else {

@@ -63,6 +63,10 @@ StudioSettings load_settings(const std::string& dir, std::string& warning) {
     const json j = json::parse(read_file(path));
     read(j, "recent", s.recent);
     read(j, "last_data", s.last_data);
+    read(j, "character_recent", s.character_recent);
+    read(j, "character", s.character);
+    read(j, "character_path", s.ui.character_path);
+    read(j, "character_skeleton", s.ui.character_skeleton);
     if (auto l = j.find("last_generated"); l != j.end() && l->is_object()) {
       read(*l, "model", s.last.model);
       read(*l, "activity", s.last.activity);
@@ -164,6 +168,10 @@ void save_settings(const std::string& dir, const StudioSettings& s) {
                         {"transition", v.transition}});
   json j = {{"recent", s.recent},
             {"last_data", s.last_data},
+            {"character_recent", s.character_recent},
+            {"character", s.character},
+            {"character_path", u.character_path},
+            {"character_skeleton", u.character_skeleton},
             {"last_generated",
              {{"model", s.last.model},
               {"activity", s.last.activity},

@@ -32,6 +32,8 @@ struct StudioSettings {
   // The timeline's sequence (its labels are indices into the model's).
   std::vector<ui::SegmentView> sequence;
   float transition_s = 0.5f;
+  std::vector<std::string> character_recent;  // character files, most recent first
+  std::string character;                      // the character of the last session; empty: none
   ui::UiState ui;                   // the persistent part: paths, hyperparameters, toggles, camera
 };
 

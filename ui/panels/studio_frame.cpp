@@ -1,5 +1,6 @@
 // The fixed layout and one whole frame of the studio's panels.
 #include <imgui.h>
+#include <imgui_stdlib.h>
 
 #include <algorithm>
 
@@ -41,6 +42,44 @@ void window(const char* title, const Rect& r, bool reset, Panel&& panel) {
   ImGui::End();
 }
 
+// The Character menu: which character everything plays on, a file to load
+// (typed, or from the recent list), the skeleton overlay, and the way back
+// to the clips' own skeletons.
+void character_menu(const StudioView& view, UiState& ui, std::vector<Command>& out) {
+  const CharacterView& c = view.character;
+  if (c.loaded && c.triangles > 0)
+    ImGui::Text("%s: %d joints, %d triangles", c.name.c_str(), c.joints, c.triangles);
+  else if (c.loaded)
+    ImGui::Text("%s: %d joints, no mesh (drawn as its skeleton)", c.name.c_str(), c.joints);
+  else
+    ImGui::TextDisabled("No character: each clip is drawn as its own skeleton.");
+  if (!c.error.empty()) {
+    ImGui::PushTextWrapPos(ImGui::GetFontSize() * 30);
+    ImGui::TextColored(ImVec4(0.95f, 0.35f, 0.3f, 1), "%s", c.error.c_str());
+    ImGui::PopTextWrapPos();
+  }
+  ImGui::SetNextItemWidth(ImGui::GetFontSize() * 22);
+  const bool enter = ImGui::InputTextWithHint("##character", "character.glb, .gltf or .bvh", &ui.character_path,
+                                              ImGuiInputTextFlags_EnterReturnsTrue);
+  ImGui::SameLine();
+  if ((ImGui::Button("Load") || enter) && !ui.character_path.empty()) {
+    out.push_back(cmd::LoadCharacter{ui.character_path});
+    ImGui::CloseCurrentPopup();
+  }
+  if (ImGui::BeginMenu("Recent", !c.recent.empty())) {
+    for (const std::string& p : c.recent)
+      if (ImGui::MenuItem(p.c_str())) {
+        ui.character_path = p;
+        out.push_back(cmd::LoadCharacter{p});
+      }
+    ImGui::EndMenu();
+  }
+  ImGui::Separator();
+  ImGui::MenuItem("Skeleton over the character", nullptr, &ui.character_skeleton, c.loaded && c.triangles > 0);
+  if (ImGui::MenuItem("Back to the clips' own skeletons", nullptr, false, c.loaded)) out.push_back(cmd::ClearCharacter{});
+  ImGui::EndMenu();
+}
+
 void menu_bar(const StudioView& view, UiState& ui, std::vector<Command>& out) {
   if (!ImGui::BeginMainMenuBar()) return;
   if (ImGui::BeginMenu("Edit")) {
@@ -50,6 +89,7 @@ void menu_bar(const StudioView& view, UiState& ui, std::vector<Command>& out) {
     if (ImGui::MenuItem(redo.c_str(), "Ctrl+Shift+Z", false, view.edit.can_redo)) out.push_back(cmd::Redo{});
     ImGui::EndMenu();
   }
+  if (ImGui::BeginMenu("Character")) character_menu(view, ui, out);
   if (ImGui::BeginMenu("View")) {
     if (ImGui::MenuItem("Reset layout")) ui.reset_layout = true;
     ImGui::MenuItem("Follow the character", nullptr, &ui.camera.follow);
@@ -66,6 +106,7 @@ void menu_bar(const StudioView& view, UiState& ui, std::vector<Command>& out) {
     ImGui::TextUnformatted("Keys: space play/pause, arrows step, R randomise, Ctrl+S save model,");
     ImGui::TextUnformatted("      Ctrl+Z undo, Ctrl+Shift+Z redo (labels, sliders, the map's point, the sequence).");
     ImGui::TextUnformatted("Drop a .bvh/.glb/.gltf clip, a dataset folder or a .safetensors model on the window.");
+    ImGui::TextUnformatted("Character: load a .glb/.gltf (or drop one without animations) to play everything on it.");
     ImGui::EndMenu();
   }
   ImGui::Separator();
