@@ -217,10 +217,22 @@ struct QuitView {
 // The answers: Save the model and close; Discard it and close; Keep the run
 // (and the model) to resume at the next launch and close; Cancel.
 enum class QuitChoice : int { Save, Discard, KeepRun, Cancel };
+// The user's character (Character menu): what plays is retargeted onto it
+// and drawn as its skinned mesh.
+struct CharacterView {
+  bool loaded = false;
+  std::string name;  // the file's stem
+  std::string path;
+  int joints = 0;
+  int triangles = 0;  // 0: a skeleton without a mesh (a .bvh), drawn as capsules
+  std::string error;  // the last file that could not be loaded, or clip that could not be retargeted, and why
+  std::vector<std::string> recent;  // character files, most recent first
+};
 
 struct StudioView {
   QuitView quit;
   EditView edit;
+  CharacterView character;
   CompareView compare;
   DataView data;
   TrainingView training;
@@ -305,6 +317,8 @@ struct UiState {
   int heat_activity = -1;     // heat-map cell whose clips are listed
   int heat_emotion = -1;
   LayoutState layout;
+  std::string character_path;       // the Character menu's file field
+  bool character_skeleton = false;  // the skeleton drawn over the character's mesh
 };
 
 // ---------------------------------------------------------------- commands
@@ -377,6 +391,13 @@ struct SetCompare { CompareSettings settings; };
 struct Quit {};
 // The answer (QuitChoice) and the file a Save writes.
 struct AnswerQuit { QuitChoice choice = QuitChoice::Cancel; std::string path; };
+// A character (.glb or .gltf with a skin, or a .bvh skeleton) to play
+// everything on; a file that fails leaves the current one.
+struct LoadCharacter {
+  std::string path;
+};
+// Back to each clip's own skeleton, drawn as capsules.
+struct ClearCharacter {};
 }  // namespace cmd
 
 using Command = std::variant<
@@ -388,6 +409,6 @@ using Command = std::variant<
     cmd::CancelVideo, cmd::Undo, cmd::Redo, cmd::OpenClip, cmd::DropFiles, cmd::AddSegment,
     cmd::RemoveSegment, cmd::MoveSegment, cmd::EditSegment, cmd::SetTransition, cmd::ClearSequence,
     cmd::PlaySequence, cmd::SetClipSeconds, cmd::SetCompare, cmd::SetLoopClip,
-    cmd::Quit, cmd::AnswerQuit>;
+    cmd::Quit, cmd::AnswerQuit, cmd::LoadCharacter, cmd::ClearCharacter>;
 
 }  // namespace saae::ui
