@@ -29,7 +29,7 @@ saae_warnings(saae)
 # test_ui binary can drive it headless.
 if(SAAE_BUILD_STUDIO)
   find_package(glfw3 3.3 REQUIRED)
-  file(GLOB SAAE_STUDIO_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/studio/*.cpp)
+  file(GLOB_RECURSE SAAE_STUDIO_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/studio/*.cpp)
   list(FILTER SAAE_STUDIO_SOURCES EXCLUDE REGEX "/studio_main\\.cpp$")
   add_library(saae_studio_app STATIC ${SAAE_STUDIO_SOURCES})
   target_link_libraries(saae_studio_app PUBLIC saae_ui saae_core nlohmann_json::nlohmann_json

@@ -24,7 +24,7 @@
 
 #include "app/studio/studio_character.h"
 #include "app/studio/studio_model.h"
-#include "app/studio/studio_session.h"
+#include "app/studio/session/studio_session.h"
 #include "app/studio/studio_settings.h"
 #include "core/motion/foot_contacts.h"
 #include "core/nn/saae_workspace.h"

@@ -1,9 +1,9 @@
-// app/studio/studio_session.cpp: the session on disk.
+// app/studio/session/studio_session.cpp: the session on disk.
 //
 // Sections:
 //   1. The session folder, its record and the writer's thread
 //   2. The App's autosave, recovery and end of session
-#include "app/studio/studio_session.h"
+#include "app/studio/session/studio_session.h"
 
 #include <cstdio>
 #include <ctime>

@@ -1,4 +1,4 @@
-// app/studio/studio_session.h: the studio's work kept on disk while it runs,
+// app/studio/session/studio_session.h: the studio's work kept on disk while it runs,
 // so that a crash, a power cut or a kill loses at most a second of edits and
 // one checkpoint interval of training.
 //
