@@ -56,24 +56,20 @@ void read_rig(const Reader& rd, const SkeletonNodes& sn, Character& c) {
   c.above_scale = static_cast<float>(above.s);
   for (int j = 0; j < J; ++j) {
     const int node = sn.order[j];
-    const tinygltf::Node& n = m.nodes[node];
-    const Trs rest = node_trs(rd, node);
-    if (!unit_scale(rest.s))
-      rd.fail("joint node " + std::to_string(node) + " ('" + n.name +
-              "') is scaled in its rest pose; SAAE rigs have no scale");
+    const Trs rest = joint_rest(rd, node, " in its rest pose; SAAE rigs have no scale");
     Joint& jt = c.skeleton.joints[j];
-    jt.name = n.name.empty() ? "node" + std::to_string(node) : n.name;
+    jt.name = joint_name(m, node);
     jt.parent = sn.parent[j];
-    if (jt.parent < 0) {
-      jt.offset = (above.t + above.s * (above.r * rest.t)).cast<float>();
-      c.rest_rotations[j] = (above.r * rest.r).normalized().cast<float>();
+    Eigen::Vector3d t = rest.t;
+    Eigen::Quaterniond r = rest.r;
+    bake_above(above, jt.parent < 0, t, r);
+    jt.offset = t.cast<float>();
+    c.rest_rotations[j] = r.normalized().cast<float>();
+    if (jt.parent < 0)
       jt.channels = {Channel::Xposition, Channel::Yposition, Channel::Zposition,
                      Channel::Zrotation, Channel::Xrotation, Channel::Yrotation};
-    } else {
-      jt.offset = (above.s * rest.t).cast<float>();
-      c.rest_rotations[j] = rest.r.normalized().cast<float>();
+    else
       jt.channels = {Channel::Zrotation, Channel::Xrotation, Channel::Yrotation};
-    }
   }
 
   // Inverse bind matrices: the skin's, for its joints, scaled by the nodes

@@ -249,9 +249,6 @@ Motion build_motion(const Reader& rd, const GltfImportOptions& options) {
   // rotation and translation into the root, a uniform scale into every
   // translation.
   const AboveRoot baked = above_root(rd, sn);
-  const Eigen::Quaterniond r_above = baked.r;
-  const Eigen::Vector3d t_above = baked.t;
-  const double s_above = baked.s;
 
   Motion motion;
   motion.frames = frames;
@@ -262,12 +259,9 @@ Motion build_motion(const Reader& rd, const GltfImportOptions& options) {
   for (int j = 0; j < J; ++j) {
     const int node = sn.order[j];
     const tinygltf::Node& n = m.nodes[node];
-    const Trs rest = node_trs(rd, node);
-    if (!unit_scale(rest.s))
-      rd.fail("joint node " + std::to_string(node) + " ('" + n.name +
-              "') is scaled; SAAE motions have no scale");
+    const Trs rest = joint_rest(rd, node, "; SAAE motions have no scale");
     Joint& jt = motion.skeleton.joints[j];
-    jt.name = n.name.empty() ? "node" + std::to_string(node) : n.name;
+    jt.name = joint_name(m, node);
     jt.parent = sn.parent[j];
     for (int f = 0; f < frames; ++f) {
       const double t = std::min(t_first + f * dt, t_last);
@@ -282,22 +276,17 @@ Motion build_motion(const Reader& rd, const GltfImportOptions& options) {
         sample(*rot[j], t, v);
         q = Eigen::Quaterniond(v[3], v[0], v[1], v[2]);
       }
-      if (jt.parent < 0) {
-        tr = t_above + s_above * (r_above * tr);
-        q = r_above * q;
-      } else {
-        tr *= s_above;
-      }
+      bake_above(baked, jt.parent < 0, tr, q);
       motion.translation(f, j) = tr.cast<float>();
       motion.rotation(f, j) = q.normalized().cast<float>();
     }
-    const Eigen::Vector3d offset = jt.parent < 0
-                                       ? Eigen::Vector3d(t_above + s_above * (r_above * rest.t))
-                                       : Eigen::Vector3d(s_above * rest.t);
+    Eigen::Vector3d offset = rest.t;
+    Eigen::Quaterniond rest_rotation = rest.r;  // SAAE motions keep no rest rotation
+    bake_above(baked, jt.parent < 0, offset, rest_rotation);
     jt.offset = offset.cast<float>();
     if (const auto e = extras_end_site(n)) {
       jt.has_end_site = true;
-      jt.end_site = (s_above * *e).cast<float>();
+      jt.end_site = (baked.s * *e).cast<float>();
     }
 
     // Channels: the BVH layout SAAE stored, or the conventional one. A joint

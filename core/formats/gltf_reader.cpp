@@ -330,6 +330,27 @@ AboveRoot above_root(const Reader& rd, const SkeletonNodes& sn) {
   return out;
 }
 
+void bake_above(const AboveRoot& above, bool root, Eigen::Vector3d& t, Eigen::Quaterniond& r) {
+  if (root) {
+    t = above.t + above.s * (above.r * t);
+    r = above.r * r;
+  } else {
+    t *= above.s;
+  }
+}
+
+Trs joint_rest(const Reader& rd, int node, const std::string& why) {
+  const Trs rest = node_trs(rd, node);
+  if (!unit_scale(rest.s))
+    rd.fail("joint node " + std::to_string(node) + " ('" + rd.model.nodes[node].name +
+            "') is scaled" + why);
+  return rest;
+}
+
+std::string joint_name(const tinygltf::Model& m, int node) {
+  return m.nodes[node].name.empty() ? "node" + std::to_string(node) : m.nodes[node].name;
+}
+
 // ---------------------------------------------------------------------------
 // Image URIs
 

@@ -68,6 +68,16 @@ struct AboveRoot {
 };
 AboveRoot above_root(const Reader& rd, const SkeletonNodes& sn);
 
+// A joint's local transform (its rest, or an animation's sample) as the
+// baked rig holds it: the root's rotation and translation taken through
+// the nodes above, every translation scaled by their scale.
+void bake_above(const AboveRoot& above, bool root, Eigen::Vector3d& t, Eigen::Quaterniond& r);
+// A joint node's rest transform; refused, naming the node and `why`, when
+// it scales, since a rig here has no scale.
+Trs joint_rest(const Reader& rd, int node, const std::string& why);
+// A joint's name: the node's, or "nodeN" for a node without one.
+std::string joint_name(const tinygltf::Model& m, int node);
+
 // An external image's URI as a relative path (percent-escapes decoded),
 // and the MIME type its extension gives ("" where it gives none).
 std::string uri_to_path(const std::string& uri);

@@ -237,8 +237,13 @@ int keep_soles_above(Motion& m, const Character& c, const Body& b) {
   std::vector<float> need(F, 0.0f);
   std::vector<Eigen::Vector3f> p;
   std::vector<Eigen::Quaternionf> r;
+  // The world rotation the hips' translation is expressed in, per frame,
+  // kept from this pass for the lift below.
+  const int hips = b.hips, parent = m.skeleton.joints[hips].parent;
+  std::vector<Eigen::Quaternionf> above(F, Eigen::Quaternionf::Identity());
   for (int f = 0; f < F; ++f) {
     forward_kinematics(m, f, p, &r);
+    if (parent >= 0) above[f] = r[parent];
     float low = INFINITY;
     for (const SolePoint& s : soles)
       low = std::min(low, (p[s.joint] + r[s.joint] * s.local).dot(b.up));
@@ -266,13 +271,7 @@ int keep_soles_above(Motion& m, const Character& c, const Body& b) {
   for (int f = 0; f < F; ++f) {
     if (smooth[f] <= 0) continue;
     ++lifted;
-    const int hips = b.hips, parent = m.skeleton.joints[hips].parent;
-    Eigen::Quaternionf above = Eigen::Quaternionf::Identity();
-    if (parent >= 0) {
-      forward_kinematics(m, f, p, &r);
-      above = r[parent];
-    }
-    m.translation(f, hips) += above.conjugate() * (smooth[f] * b.up);
+    m.translation(f, hips) += above[f].conjugate() * (smooth[f] * b.up);
   }
   return lifted;
 }

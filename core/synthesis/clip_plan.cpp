@@ -21,30 +21,20 @@ float smoothstep(float t) {
 
 // Frames of one labelled piece: decoded along its own latent path (or the
 // fixed code) for its labels, the emotion blended with emotion_b by mix.
-FeatureMatrix piece_features(const ModelBundle& bundle, const ClipPlan& plan, int activity, int emotion,
-                             int emotion_b, float mix, int frames, std::uint64_t seed) {
+FeatureMatrix piece_features(const ModelBundle& bundle, const ClipPlan& plan, int activity,
+                             int emotion, int emotion_b, float mix, int frames,
+                             std::uint64_t seed) {
   std::vector<float> codes = plan.code;
   if (codes.empty()) {
     std::mt19937_64 rng(seed);
-    codes = latent_path(bundle, rng, activity, emotion, window_count(bundle, frames), emotion_b, mix);
+    codes =
+        latent_path(bundle, rng, activity, emotion, window_count(bundle, frames), emotion_b, mix);
   }
   FeatureMatrix x = decode_frames(bundle, codes, activity, emotion, frames, emotion_b, mix);
   if (plan.detail && bundle.detail)
     add_detail_noise(*bundle.detail, activity, emotion, emotion_b, mix, x.data(),
                      static_cast<int>(x.rows()), seed ^ 0x6a09e667f3bcc909ull);
   return x;
-}
-
-// `text` read whole as a number; NaN when it is not one (or has more after it).
-double whole_number(const std::string& text) {
-  std::size_t used = 0;
-  double v = std::nan("");
-  try {
-    v = std::stod(text, &used);
-  } catch (const std::exception&) {
-    used = 0;
-  }
-  return used > 0 && used == text.size() ? v : std::nan("");
 }
 
 // The foot lock of a model's clip: on the floor of the model's data, where
@@ -56,7 +46,9 @@ FootLockOptions lock_on_floor(const FeatureRig& rig) {
 }
 
 // The loop's cross-fade length for a clip of n frames and windows of T.
-int loop_blend(int n, int T) { return std::clamp(T / 4, 4, std::max(1, n / 2)); }
+int loop_blend(int n, int T) {
+  return std::clamp(T / 4, 4, std::max(1, n / 2));
+}
 
 // A closed loop (its rows a cycle) turned to start where its pose changes
 // least from the frame before, which becomes its seam. The cross-fade made
@@ -200,7 +192,8 @@ EmotionBlend parse_emotion_blend(const ModelBundle& bundle, const std::string& t
   }
   const auto at = text.find('@', plus);
   if (at == std::string::npos || text.find('+', plus + 1) != std::string::npos)
-    throw Error("emotion blend '" + text + "': expected one emotion, or two as EMOTION+EMOTION@MIX (e.g. sad+happy@0.3)");
+    throw Error("emotion blend '" + text +
+                "': expected one emotion, or two as EMOTION+EMOTION@MIX (e.g. sad+happy@0.3)");
   out.emotion = find_label(bundle.emotions, text.substr(0, plus), "emotion");
   out.emotion_b = find_label(bundle.emotions, text.substr(plus + 1, at - plus - 1), "emotion");
   const std::string mix = text.substr(at + 1);
@@ -222,12 +215,15 @@ std::vector<ClipSegment> parse_sequence(const ModelBundle& bundle, const std::st
     std::vector<std::string> fields;
     for (std::size_t from = 0;;) {
       const auto colon = piece.find(':', from);
-      fields.push_back(piece.substr(from, colon == std::string::npos ? std::string::npos : colon - from));
+      fields.push_back(
+          piece.substr(from, colon == std::string::npos ? std::string::npos : colon - from));
       if (colon == std::string::npos) break;
       from = colon + 1;
     }
     if (fields.size() != 3 && fields.size() != 4)
-      throw Error(where + ": expected activity:emotion:seconds[:transition], e.g. walk:neutral:3 or walk:neutral:3:1");
+      throw Error(where +
+                  ": expected activity:emotion:seconds[:transition], e.g. walk:neutral:3 or "
+                  "walk:neutral:3:1");
     ClipSegment s;
     s.activity = find_label(bundle.activities, fields[0], "activity");
     try {
@@ -275,7 +271,8 @@ FeatureMatrix plan_features(const ModelBundle& bundle, const ClipPlan& plan) {
     const int frames = plan.frames > 0 ? plan.frames : cfg.T;
     if (frames > 1000000) throw Error("at most 1,000,000 frames can be generated at once");
     if (!plan.loop)
-      return piece_features(bundle, plan, plan.activity, plan.emotion, plan.emotion_b, plan.mix, frames, plan.seed);
+      return piece_features(bundle, plan, plan.activity, plan.emotion, plan.emotion_b, plan.mix,
+                            frames, plan.seed);
     if (frames < 8) throw Error("a loop needs at least 8 frames");
     const int k = loop_blend(frames, cfg.T);
     return start_where_stillest(
@@ -290,7 +287,8 @@ FeatureMatrix plan_features(const ModelBundle& bundle, const ClipPlan& plan) {
     total += lengths.back();
   }
   if (total > 1000000) throw Error("at most 1,000,000 frames can be generated at once");
-  const int wanted = std::max(0, static_cast<int>(std::lround(plan.transition_s * model_fps(bundle))));
+  const int wanted =
+      std::max(0, static_cast<int>(std::lround(plan.transition_s * model_fps(bundle))));
   FeatureMatrix out(total, cfg.D);
   long at = 0;
   FeatureMatrix tail;  // the previous segment's extra frames, to cross-fade
@@ -299,14 +297,18 @@ FeatureMatrix plan_features(const ModelBundle& bundle, const ClipPlan& plan) {
     const int n = lengths[i];
     // The overlap with the next segment: the transition, but never more than
     // half of either segment, so each keeps a stretch of its own labels.
-    const int fade = s.transition_s >= 0 ? static_cast<int>(std::lround(s.transition_s * model_fps(bundle))) : wanted;
+    const int fade = s.transition_s >= 0
+                         ? static_cast<int>(std::lround(s.transition_s * model_fps(bundle)))
+                         : wanted;
     const int k = i + 1 < plan.segments.size() ? std::min({fade, n / 2, lengths[i + 1] / 2}) : 0;
-    const FeatureMatrix piece = piece_features(bundle, plan, s.activity, s.emotion, s.emotion_b, s.mix, n + k,
-                                               plan.seed + 0x9e3779b97f4a7c15ull * i);
+    const FeatureMatrix piece = piece_features(bundle, plan, s.activity, s.emotion, s.emotion_b,
+                                               s.mix, n + k, plan.seed + 0x9e3779b97f4a7c15ull * i);
     FeatureMatrix own = piece.topRows(n);
     for (int t = 0; t < tail.rows(); ++t) {
       // From the previous segment's own next frame (t = 0) to this one's.
-      const float w = tail.rows() > 1 ? smoothstep(static_cast<float>(t) / static_cast<float>(tail.rows() - 1)) : 1.0f;
+      const float w = tail.rows() > 1
+                          ? smoothstep(static_cast<float>(t) / static_cast<float>(tail.rows() - 1))
+                          : 1.0f;
       own.row(t) = (1.0f - w) * tail.row(t) + w * own.row(t);
     }
     out.middleRows(at, n) = own;

@@ -49,18 +49,6 @@ GroundPath resample(const std::vector<Vec2>& line, double spacing) {
   return out;
 }
 
-// A number read whole from `text`, or NaN.
-double whole_number(const std::string& text) {
-  std::size_t used = 0;
-  double v = std::nan("");
-  try {
-    v = std::stod(text, &used);
-  } catch (const std::exception&) {
-    used = 0;
-  }
-  return used > 0 && used == text.size() ? v : std::nan("");
-}
-
 // The line and column (from 1) of byte `at` of `text`.
 std::string line_col(const std::string& text, std::size_t at) {
   int line = 1, col = 1;
@@ -76,6 +64,17 @@ std::string line_col(const std::string& text, std::size_t at) {
 }
 
 }  // namespace
+
+double whole_number(const std::string& text) {
+  std::size_t used = 0;
+  double v = std::nan("");
+  try {
+    v = std::stod(text, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  return used > 0 && used == text.size() ? v : std::nan("");
+}
 
 GroundPath catmull_rom_path(const std::vector<PathPoint>& given, double spacing) {
   if (!(spacing > 0)) throw Error("a path's sampling must be positive");

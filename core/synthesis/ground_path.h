@@ -61,6 +61,11 @@ double path_heading(const GroundPath& path, double s);
 // The horizontal distance from (x, z) to the nearest point of the path.
 double distance_to_path(const GroundPath& path, const Eigen::Vector2d& p);
 
+// `text` read whole as a number; NaN when it is not one (or has more after
+// it). The path's points and the clip plan's fields (core/synthesis/clip_plan.h)
+// are read with it.
+double whole_number(const std::string& text);
+
 // Reads "x,z x,z ...": points separated by spaces (or ';'), each two numbers
 // joined by a comma. Throws saae::Error naming the point that is wrong, and
 // when fewer than two points are given.
